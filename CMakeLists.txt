@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(lamina VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LAMINA_WERROR "Treat warnings as errors" OFF)
+option(LAMINA_TESTS "Build the test suite" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(LAMINA_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+find_package(OpenMP REQUIRED)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE LAMINA_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT LAMINA_GIT_DESCRIBE)
+  set(LAMINA_GIT_DESCRIBE "unknown")
+endif()
+configure_file(src/lamina/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/lamina/core/version.hpp @ONLY)
+
+file(GLOB_RECURSE LAMINA_SOURCES CONFIGURE_DEPENDS src/lamina/*.cpp)
+list(FILTER LAMINA_SOURCES EXCLUDE REGEX ".*/app/main\\.cpp$")
+
+add_library(lamina_core STATIC ${LAMINA_SOURCES})
+target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(lamina_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(lamina_core PUBLIC LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(lamina src/lamina/app/main.cpp)
+target_link_libraries(lamina PRIVATE lamina_core CLI11::CLI11)
+set_target_properties(lamina PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(LAMINA_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

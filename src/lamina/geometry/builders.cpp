@@ -1,0 +1,96 @@
+#include "lamina/geometry/builders.hpp"
+
+#include <cmath>
+
+namespace lamina {
+namespace {
+
+long layers(double length, double spacing) {
+  return std::max(1L, std::lround(length / spacing));
+}
+
+// Coordinates of n lattice points centred on 0 at half-integer spacings,
+// keeping only the positive half when `half` (n is then taken even).
+std::vector<double> centred_axis(double length, double spacing, bool half) {
+  long n = layers(length, spacing);
+  if (n % 2) ++n;  // even, so that the halves mirror onto each other
+  std::vector<double> out;
+  for (long i = 0; i < n; ++i) {
+    const double x = (static_cast<double>(i) + 0.5 - 0.5 * static_cast<double>(n)) * spacing;
+    if (!half || x > 0.0) out.push_back(x);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::array<double, 3> built_plate_size(const std::array<double, 3>& size, double spacing) {
+  std::array<double, 3> out{};
+  for (int a = 0; a < 3; ++a) {
+    long n = layers(size[a], spacing);
+    if (a < 2 && n % 2) ++n;
+    out[a] = static_cast<double>(n) * spacing;
+  }
+  return out;
+}
+
+std::vector<Vec3> plate_lattice(const std::array<double, 3>& size, double spacing,
+                                Symmetry symmetry) {
+  const auto xs = centred_axis(size[0], spacing, symmetry == Symmetry::quarter);
+  const auto ys = centred_axis(size[1], spacing, symmetry != Symmetry::full);
+  const long nz = layers(size[2], spacing);
+  std::vector<Vec3> out;
+  out.reserve(xs.size() * ys.size() * static_cast<std::size_t>(nz));
+  for (long k = 0; k < nz; ++k)
+    for (double y : ys)
+      for (double x : xs) out.push_back({x, y, -(static_cast<double>(k) + 0.5) * spacing});
+  return out;
+}
+
+std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Symmetry symmetry) {
+  const double radius = 0.5 * diameter;
+  const long n = static_cast<long>(std::ceil(radius / spacing)) + 1;
+  std::vector<Vec3> local;
+  double zmin = radius;
+  for (long k = -n; k < n; ++k)
+    for (long j = -n; j < n; ++j)
+      for (long i = -n; i < n; ++i) {
+        const Vec3 p{(static_cast<double>(i) + 0.5) * spacing, (static_cast<double>(j) + 0.5) * spacing,
+                     (static_cast<double>(k) + 0.5) * spacing};
+        if (dot(p, p) > radius * radius) continue;
+        if (symmetry == Symmetry::quarter && p.x < 0.0) continue;
+        if (symmetry != Symmetry::full && p.y < 0.0) continue;
+        local.push_back(p);
+        zmin = std::min(zmin, p.z);
+      }
+  const double shift = gap + 0.5 * spacing - zmin;
+  for (auto& p : local) p.z += shift;
+  return local;
+}
+
+std::vector<MirrorPlane> symmetry_planes(Symmetry symmetry) {
+  switch (symmetry) {
+    case Symmetry::quarter: return {{0, 0.0, +1}, {1, 0.0, +1}};
+    case Symmetry::half: return {{1, 0.0, +1}};
+    case Symmetry::full: return {};
+  }
+  return {};
+}
+
+void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& planes, double range) {
+  store.clear_ghosts();
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    const MirrorPlane& plane = planes[k];
+    const std::size_t existing = store.size();
+    for (std::size_t p = 0; p < existing; ++p) {
+      const double d = plane.side * (store.position[p][plane.axis] - plane.offset);
+      if (d < 0.0 || d >= range) continue;
+      GhostLink link{static_cast<std::uint32_t>(p), 0u};
+      if (p >= store.owned()) link = store.ghost_link[p - store.owned()];
+      link.planes |= 1u << k;
+      store.add_ghost(link, planes);
+    }
+  }
+}
+
+}  // namespace lamina

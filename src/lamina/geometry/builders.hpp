@@ -1,0 +1,40 @@
+#pragma once
+/// Body builders on a simple cubic lattice (physics.md 2), and the symmetry
+/// planes of a model.
+///
+/// Lattice points sit at half-integer multiples of the spacing from the
+/// symmetry planes x = 0 and y = 0, so that a quarter model and its mirror
+/// images form exactly the lattice of the full model.
+#include <array>
+#include <vector>
+
+#include "lamina/core/case.hpp"
+#include "lamina/core/tensor.hpp"
+#include "lamina/particles/store.hpp"
+
+namespace lamina {
+
+/// Lattice points of a plate of the whole size (x, y, z) centred on x = y = 0,
+/// its top face at z = 0, restricted to the part the symmetry keeps
+/// (quarter: x, y > 0; half: y > 0). The plate has round(size/dp) layers in
+/// each direction (made even along x and y so the halves match).
+std::vector<Vec3> plate_lattice(const std::array<double, 3>& size, double spacing,
+                                Symmetry symmetry);
+
+/// Lattice points of a sphere of that diameter whose lowest particle layer
+/// lies `gap + spacing/2` above z = 0 (so with gap 0 its surface touches the
+/// plate's top face), restricted like the plate.
+std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Symmetry symmetry);
+
+/// Mirror planes of a symmetry: quarter: x = 0 and y = 0; half: y = 0; full: none.
+std::vector<MirrorPlane> symmetry_planes(Symmetry symmetry);
+
+/// The plate dimensions actually built: whole size rounded to lattice layers.
+std::array<double, 3> built_plate_size(const std::array<double, 3>& size, double spacing);
+
+/// Replace every ghost by mirror images of the particles (owned, and ghosts
+/// already made for earlier planes, which gives the corner images) lying
+/// within `range` of each plane.
+void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& planes, double range);
+
+}  // namespace lamina

@@ -1,0 +1,122 @@
+#include "lamina/particles/store.hpp"
+
+#include <cassert>
+
+namespace lamina {
+namespace {
+
+// Apply `f(vector)` to every field that exists for all particles, owned and ghost.
+template <class Store, class F>
+void for_each_hot(Store& s, F&& f) {
+  f(s.position); f(s.velocity); f(s.mass); f(s.density); f(s.smoothing); f(s.spacing);
+  f(s.sound_speed); f(s.pressure); f(s.stress); f(s.artificial_stress); f(s.material); f(s.body);
+}
+template <class Store, class F>
+void for_each_owned_only(Store& s, F&& f) {
+  f(s.acceleration); f(s.internal_energy); f(s.energy_rate); f(s.density_rate);
+  f(s.velocity_gradient); f(s.deviatoric_stress); f(s.held); f(s.id); f(s.initial_position);
+}
+
+// Mirror a stress across a plane normal to `axis`: the reflection R = I - 2 n n
+// gives R s R, which negates exactly the shear components with one index on the axis.
+Sym3 mirror_stress(Sym3 s, int axis) {
+  if (axis == 0) { s.xy = -s.xy; s.xz = -s.xz; }
+  else if (axis == 1) { s.xy = -s.xy; s.yz = -s.yz; }
+  else { s.xz = -s.xz; s.yz = -s.yz; }
+  return s;
+}
+
+}  // namespace
+
+std::size_t ParticleStore::add(const Vec3& x, const Vec3& v, double m, double rho, double h,
+                               double dp, std::int32_t mat, std::int32_t b) {
+  assert(ghosts() == 0);
+  position.push_back(x);
+  velocity.push_back(v);
+  mass.push_back(m);
+  density.push_back(rho);
+  smoothing.push_back(h);
+  spacing.push_back(dp);
+  sound_speed.push_back(0.0);
+  pressure.push_back(0.0);
+  stress.push_back({});
+  artificial_stress.push_back({});
+  material.push_back(mat);
+  body.push_back(b);
+  acceleration.push_back({});
+  internal_energy.push_back(0.0);
+  energy_rate.push_back(0.0);
+  density_rate.push_back(0.0);
+  velocity_gradient.push_back({});
+  deviatoric_stress.push_back({});
+  held.push_back(0);
+  id.push_back(static_cast<std::uint32_t>(owned_));
+  initial_position.push_back(x);
+  return owned_++;
+}
+
+void ParticleStore::clear_ghosts() {
+  for_each_hot(*this, [&](auto& v) { v.resize(owned_); });
+  ghost_link.clear();
+}
+
+void ParticleStore::add_ghost(const GhostLink& link, const std::vector<MirrorPlane>& planes) {
+  const std::size_t s = link.source;
+  for_each_hot(*this, [&](auto& v) { v.push_back(v[s]); });
+  ghost_link.push_back(link);
+  refresh_ghost(size() - 1, planes);
+}
+
+void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes) {
+  const GhostLink link = ghost_link[g - owned_];
+  const std::size_t s = link.source;
+  Vec3 x = position[s], v = velocity[s];
+  Sym3 sig = stress[s], r = artificial_stress[s];
+  for (std::size_t p = 0; p < planes.size(); ++p) {
+    if (!(link.planes & (1u << p))) continue;
+    const int a = planes[p].axis;
+    x = mirror(x, planes[p]);
+    v[a] = -v[a];
+    sig = mirror_stress(sig, a);
+    r = mirror_stress(r, a);
+  }
+  position[g] = x;
+  velocity[g] = v;
+  stress[g] = sig;
+  artificial_stress[g] = r;
+  mass[g] = mass[s];
+  density[g] = density[s];
+  smoothing[g] = smoothing[s];
+  spacing[g] = spacing[s];
+  sound_speed[g] = sound_speed[s];
+  pressure[g] = pressure[s];
+  material[g] = material[s];
+  body[g] = body[s];
+}
+
+void ParticleStore::refresh_ghosts(const std::vector<MirrorPlane>& planes) {
+  const std::size_t n = ghosts();
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < n; ++k) refresh_ghost(owned_ + k, planes);
+}
+
+void ParticleStore::permute(const std::vector<std::size_t>& order) {
+  assert(ghosts() == 0 && order.size() == owned_);
+  auto apply = [&](auto& v) {
+    auto copy = v;
+    for (std::size_t k = 0; k < order.size(); ++k) v[k] = copy[order[k]];
+  };
+  for_each_hot(*this, apply);
+  for_each_owned_only(*this, apply);
+}
+
+std::size_t ParticleStore::bytes() const {
+  std::size_t b = 0;
+  auto add_bytes = [&](const auto& v) { b += v.capacity() * sizeof(v[0]); };
+  for_each_hot(*this, add_bytes);
+  for_each_owned_only(*this, add_bytes);
+  b += ghost_link.capacity() * sizeof(GhostLink);
+  return b;
+}
+
+}  // namespace lamina

@@ -1,0 +1,103 @@
+#pragma once
+/// Structure-of-arrays particle store.
+///
+/// Indices [0, owned) are the particles this process integrates. Indices
+/// [owned, size()) are ghosts: copies of other particles that the pair loops
+/// read like any other neighbour (mirror images across symmetry planes now;
+/// halo particles of neighbouring MPI domains later). Each ghost knows where
+/// its values come from (GhostLink), and `refresh_ghosts` copies them with the
+/// transform the link describes. The pair loops never know whether a
+/// neighbour is a ghost.
+///
+/// Hot fields (read by the pair loops) and cold fields (history, bookkeeping)
+/// live in separate arrays; every field has a name that output uses.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "lamina/core/tensor.hpp"
+
+namespace lamina {
+
+/// A plane x_axis = offset across which particles are mirrored.
+struct MirrorPlane {
+  int axis = 0;         ///< 0: x, 1: y, 2: z
+  double offset = 0.0;  ///< position of the plane along that axis, m
+  int side = +1;        ///< +1: the body lies at axis >= offset, -1: at axis <= offset
+};
+
+/// Where a ghost's values come from: an owned particle, mirrored across the
+/// planes whose bits are set in `planes` (applied in increasing plane index).
+struct GhostLink {
+  std::uint32_t source = 0;
+  std::uint32_t planes = 0;
+};
+
+class ParticleStore {
+ public:
+  // --- hot fields, size() entries (owned + ghosts) ---
+  std::vector<Vec3> position;       ///< m
+  std::vector<Vec3> velocity;       ///< m/s
+  std::vector<double> mass;         ///< kg
+  std::vector<double> density;      ///< kg/m3
+  std::vector<double> smoothing;    ///< h, m
+  std::vector<double> spacing;      ///< initial lattice spacing dp, m
+  std::vector<double> sound_speed;  ///< largest longitudinal wave speed, m/s
+  std::vector<double> pressure;     ///< Pa (EOS materials; 0 otherwise)
+  std::vector<Sym3> stress;         ///< Cauchy stress, global frame, tension positive, Pa
+  std::vector<Sym3> artificial_stress;  ///< R_i of Monaghan 2000, Pa m6/kg2
+  std::vector<std::int32_t> material;   ///< index into the solver's material table
+  std::vector<std::int32_t> body;       ///< 0: projectile, 1: target, ...
+
+  // --- owned-only fields, owned entries ---
+  std::vector<Vec3> acceleration;        ///< m/s2
+  std::vector<double> internal_energy;   ///< J/kg, specific
+  std::vector<double> energy_rate;       ///< J/(kg s)
+  std::vector<double> density_rate;      ///< kg/(m3 s)
+  std::vector<Mat3> velocity_gradient;   ///< L = grad v, 1/s
+  std::vector<Sym3> deviatoric_stress;   ///< S of isotropic materials, Pa
+  std::vector<std::uint8_t> held;        ///< 1: velocity held at zero (fixed region)
+  std::vector<std::uint32_t> id;         ///< stable particle number (output, restart)
+  std::vector<Vec3> initial_position;    ///< m, for displacements and bounding checks
+
+  // --- ghost bookkeeping, size() - owned entries ---
+  std::vector<GhostLink> ghost_link;
+
+  std::size_t owned() const { return owned_; }
+  std::size_t size() const { return position.size(); }
+  std::size_t ghosts() const { return size() - owned_; }
+
+  /// Append one owned particle (all ghosts must have been dropped first).
+  std::size_t add(const Vec3& x, const Vec3& v, double mass, double density, double h,
+                  double dp, std::int32_t material, std::int32_t body);
+
+  /// Drop every ghost.
+  void clear_ghosts();
+  /// Append a ghost that mirrors `link.source` across `link.planes`.
+  void add_ghost(const GhostLink& link, const std::vector<MirrorPlane>& planes);
+  /// Copy the hot fields of ghost g from its source, with the mirror transform.
+  void refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes);
+  /// Copy the hot fields of every ghost from its source, with the mirror
+  /// transform: positions reflected, the normal velocity component and the
+  /// shear stresses that involve the normal axis negated (physics.md 6).
+  void refresh_ghosts(const std::vector<MirrorPlane>& planes);
+
+  /// Reorder owned particles by `order` (new index k holds old order[k]).
+  /// Ghosts must have been dropped.
+  void permute(const std::vector<std::size_t>& order);
+
+  /// Bytes held by all arrays (capacity), for memory reports.
+  std::size_t bytes() const;
+
+ private:
+  std::size_t owned_ = 0;
+};
+
+/// The mirror image of a point across a plane.
+inline Vec3 mirror(const Vec3& x, const MirrorPlane& p) {
+  Vec3 r = x;
+  r[p.axis] = 2.0 * p.offset - x[p.axis];
+  return r;
+}
+
+}  // namespace lamina

@@ -1,0 +1,315 @@
+#include "lamina/solver/solver.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "lamina/core/error.hpp"
+#include "lamina/geometry/builders.hpp"
+#include "lamina/sph/kernel.hpp"
+
+namespace lamina {
+
+Solver::Solver(SolverSetup setup, ParticleStore store)
+    : setup_(std::move(setup)), store_(std::move(store)) {
+  store_.clear_ghosts();
+  const std::size_t n = store_.owned();
+  groups_.assign(setup_.materials.size(), {});
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto m = static_cast<std::size_t>(store_.material[i]);
+    if (m >= setup_.materials.size())
+      throw InputError(fmt::format("particle {} refers to material {} of {}", i, m,
+                                   setup_.materials.size()));
+    groups_[m].push_back(static_cast<std::uint32_t>(i));
+  }
+  for (const auto& mat : setup_.materials) plane_wave_modulus_.push_back(mat.plane_wave_modulus);
+
+  double hmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i) hmax = std::max(hmax, store_.smoothing[i]);
+  const double support = 2.0;  // both kernels have support 2h
+  criteria_ = {.support = support,
+               .contact_ratio = setup_.contact.distance_ratio,
+               .skin = setup_.model.skin_ratio * support * hmax};
+  ghost_range_ = support * hmax + criteria_.skin;
+  half_velocity_.resize(n);
+  previous_energy_rate_.resize(n);
+  strain_power_.assign(n, 0.0);
+  contact_dt_ = contact_time_step();
+
+  rebuild_neighbours();
+  refresh_state();
+  first_dt_ = stable_time_step();
+}
+
+double Solver::contact_time_step() const {
+  // A contact spring k = stiffness M d0 between the lightest particles has
+  // omega = sqrt(2 k / m); keep dt at half the explicit limit 2 / omega.
+  double mmin = std::numeric_limits<double>::max(), dpmax = 0.0, mod = 0.0;
+  std::vector<int> bodies;
+  for (std::size_t i = 0; i < store_.owned(); ++i) {
+    mmin = std::min(mmin, store_.mass[i]);
+    dpmax = std::max(dpmax, store_.spacing[i]);
+    if (std::find(bodies.begin(), bodies.end(), store_.body[i]) == bodies.end())
+      bodies.push_back(store_.body[i]);
+  }
+  if (bodies.size() < 2) return std::numeric_limits<double>::max();
+  for (double m : plane_wave_modulus_) mod = std::max(mod, m);
+  const double k = setup_.contact.stiffness * mod * setup_.contact.distance_ratio * dpmax;
+  return 0.5 * 2.0 / std::sqrt(2.0 * k / mmin);
+}
+
+void Solver::rebuild_neighbours() {
+  make_mirror_ghosts(store_, setup_.planes, ghost_range_);
+  build_neighbour_lists(store_, criteria_, lists_);
+  reference_position_.assign(store_.position.begin(),
+                             store_.position.begin() + static_cast<long>(store_.owned()));
+  ++rebuilds_;
+}
+
+void Solver::maybe_rebuild() {
+  const std::size_t n = store_.owned();
+  double max2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max2)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 d = store_.position[i] - reference_position_[i];
+    max2 = std::max(max2, dot(d, d));
+  }
+  // Two particles each moving skin/2 towards each other use up the skin.
+  const double half_skin = 0.5 * criteria_.skin;
+  if (max2 >= half_skin * half_skin) {
+    rebuild_neighbours();
+  } else {
+    store_.refresh_ghosts(setup_.planes);
+  }
+}
+
+void Solver::refresh_state() {
+  update_sound_speed_and_stress();
+  switch (setup_.model.kernel) {
+    case KernelKind::cubic_spline: evaluate_forces<CubicSplineKernel>(); break;
+    case KernelKind::wendland_c2: evaluate_forces<WendlandC2Kernel>(); break;
+  }
+}
+
+void Solver::update_sound_speed_and_stress() {
+  for (std::size_t m = 0; m < groups_.size(); ++m) {
+    const Material& mat = setup_.materials[m];
+    const auto& members = groups_[m];
+    std::visit(
+        [&](const auto& eos) {
+          const double shear_term = 4.0 / 3.0 * mat.strength.shear_modulus;
+#pragma omp parallel for schedule(static)
+          for (std::size_t k = 0; k < members.size(); ++k) {
+            const std::size_t i = members[k];
+            const double rho = store_.density[i], e = store_.internal_energy[i];
+            const double p = eos.pressure(rho, e);
+            store_.pressure[i] = p;
+            Sym3 sig = store_.deviatoric_stress[i];
+            sig.xx -= p;
+            sig.yy -= p;
+            sig.zz -= p;
+            store_.stress[i] = sig;
+            store_.sound_speed[i] = std::sqrt(eos.sound_speed_squared(rho, e) + shear_term / rho);
+          }
+        },
+        mat.eos);
+  }
+}
+
+template <class Kernel>
+void Solver::evaluate_forces() {
+  compute_artificial_stress(store_, setup_.sph);
+  store_.refresh_ghosts(setup_.planes);
+  compute_forces<Kernel>(store_, lists_.body, setup_.sph);
+  contact_ = compute_contact_forces(store_, lists_.contact, setup_.contact, plane_wave_modulus_);
+  const std::size_t n = store_.owned();
+  const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (strain_rate) store_.energy_rate[i] += strain_power_[i];
+    if (store_.held[i]) store_.acceleration[i] = Vec3{};
+  }
+}
+
+void Solver::update_materials(double dt) {
+  const bool continuity = setup_.sph.density == DensityForm::continuity;
+  const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
+  for (std::size_t m = 0; m < groups_.size(); ++m) {
+    const Material& mat = setup_.materials[m];
+    const auto& members = groups_[m];
+    std::visit(
+        [&](const auto& eos) {
+          const double shear_term = 4.0 / 3.0 * mat.strength.shear_modulus;
+#pragma omp parallel for schedule(static)
+          for (std::size_t k = 0; k < members.size(); ++k) {
+            const std::size_t i = members[k];
+            const Mat3& l = store_.velocity_gradient[i];
+            const double rho0 = store_.density[i];
+            double rho;
+            if (continuity) {
+              rho = rho0 + dt * store_.density_rate[i];
+            } else {
+              // drho/dt = -rho tr(L), integrated with the trapezoidal rule.
+              const double half = 0.5 * dt * trace(l);
+              rho = rho0 * (1.0 - half) / (1.0 + half);
+            }
+            const Sym3 s_old = store_.deviatoric_stress[i];
+            const Sym3 s_new = mat.strength.update(s_old, l, dt);
+            // Pressure at n+1 with the internal energy predicted from de_n.
+            const double e_pred = store_.internal_energy[i] + dt * store_.energy_rate[i];
+            const double p_old = store_.pressure[i];
+            const double p = eos.pressure(rho, e_pred);
+            Sym3 sig = s_new;
+            sig.xx -= p;
+            sig.yy -= p;
+            sig.zz -= p;
+            if (strain_rate) {
+              // sigma : D / rho at mid-step (physics.md 3, strain_rate form).
+              Sym3 mid = 0.5 * (s_old + s_new);
+              const double pm = 0.5 * (p_old + p);
+              mid.xx -= pm;
+              mid.yy -= pm;
+              mid.zz -= pm;
+              strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho0 + rho));
+            }
+            store_.density[i] = rho;
+            store_.deviatoric_stress[i] = s_new;
+            store_.pressure[i] = p;
+            store_.stress[i] = sig;
+            store_.sound_speed[i] = std::sqrt(eos.sound_speed_squared(rho, e_pred) + shear_term / rho);
+          }
+        },
+        mat.eos);
+  }
+}
+
+double Solver::stable_time_step() const {
+  const std::size_t n = store_.owned();
+  double dt = std::numeric_limits<double>::max();
+  const double ca = setup_.run.acceleration_cfl;
+#pragma omp parallel for schedule(static) reduction(min : dt)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = store_.smoothing[i];
+    dt = std::min(dt, h / (store_.sound_speed[i] + norm(store_.velocity[i])));
+    if (ca > 0.0) {
+      const double a = norm(store_.acceleration[i]);
+      if (a > 0.0) dt = std::min(dt, ca / setup_.run.cfl * std::sqrt(h / a));
+    }
+  }
+  return std::min(setup_.run.cfl * dt, contact_dt_);
+}
+
+double Solver::step() {
+  const double dt = stable_time_step();
+  switch (setup_.model.kernel) {
+    case KernelKind::cubic_spline: step_impl<CubicSplineKernel>(dt); break;
+    case KernelKind::wendland_c2: step_impl<WendlandC2Kernel>(dt); break;
+  }
+  return dt;
+}
+
+template <class Kernel>
+void Solver::step_impl(double dt) {
+  ParticleStore& s = store_;
+  const std::size_t n = s.owned();
+  const double half = 0.5 * dt;
+  // Kick and drift.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (s.held[i]) s.velocity[i] = Vec3{};
+    else s.velocity[i] += half * s.acceleration[i];
+    half_velocity_[i] = s.velocity[i];
+    s.position[i] += dt * s.velocity[i];
+  }
+  maybe_rebuild();
+
+  // Rates at mid-step velocity, state to n+1.
+  fallbacks_ = compute_velocity_gradient<Kernel>(s, lists_.body, setup_.sph);
+  update_materials(dt);
+
+  // Forces at n+1, with the velocity predicted to n+1 for viscosity and energy.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    previous_energy_rate_[i] = s.energy_rate[i];
+    if (!s.held[i]) s.velocity[i] = half_velocity_[i] + half * s.acceleration[i];
+  }
+  evaluate_forces<Kernel>();
+
+  // Second kick and the trapezoidal energy update.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    s.internal_energy[i] += half * (previous_energy_rate_[i] + s.energy_rate[i]);
+    s.velocity[i] = s.held[i] ? Vec3{} : half_velocity_[i] + half * s.acceleration[i];
+  }
+  time_ += dt;
+  ++steps_;
+  check_finite();
+}
+
+void Solver::check_finite() const {
+  const ParticleStore& s = store_;
+  const std::size_t n = s.owned();
+  std::size_t bad = n;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 &x = s.position[i], &v = s.velocity[i];
+    const Sym3& sig = s.stress[i];
+    const double sum = x.x + x.y + x.z + v.x + v.y + v.z + sig.xx + sig.yy + sig.zz + sig.yz +
+                       sig.xz + sig.xy + s.internal_energy[i];
+    if (!std::isfinite(sum) || !(s.density[i] > 0.0)) bad = std::min(bad, i);
+  }
+  if (bad == n) return;
+  const std::size_t i = bad;
+  const char* what = !(s.density[i] > 0.0) ? "density"
+                     : !std::isfinite(norm(s.position[i])) ? "position"
+                     : !std::isfinite(norm(s.velocity[i])) ? "velocity"
+                     : !std::isfinite(s.internal_energy[i]) ? "internal energy"
+                                                            : "stress";
+  throw InstabilityError(fmt::format(
+      "particle {} (body {}, material \"{}\") has a non-finite or non-positive {} at t = {:.6g} s "
+      "(step {}); density {:.6g} kg/m3, pressure {:.6g} Pa",
+      s.id[i], s.body[i], setup_.materials[static_cast<std::size_t>(s.material[i])].spec.name, what,
+      time_, steps_, s.density[i], s.pressure[i]));
+}
+
+Diagnostics Solver::diagnostics() const {
+  const ParticleStore& s = store_;
+  const std::size_t n = s.owned();
+  double ke = 0.0, ie = 0.0, px = 0.0, py = 0.0, pz = 0.0;
+  double pm = 0.0, ppx = 0.0, ppy = 0.0, ppz = 0.0, cx = 0.0, cy = 0.0, cz = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : ke, ie, px, py, pz, pm, ppx, ppy, ppz, cx, cy, cz)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = s.mass[i];
+    const Vec3& v = s.velocity[i];
+    ke += 0.5 * m * dot(v, v);
+    ie += m * s.internal_energy[i];
+    px += m * v.x;
+    py += m * v.y;
+    pz += m * v.z;
+    if (s.body[i] == 0) {
+      pm += m;
+      ppx += m * v.x;
+      ppy += m * v.y;
+      ppz += m * v.z;
+      cx += m * s.position[i].x;
+      cy += m * s.position[i].y;
+      cz += m * s.position[i].z;
+    }
+  }
+  Diagnostics d;
+  d.kinetic = ke;
+  d.internal = ie;
+  d.contact = contact_.energy;
+  d.momentum = {px, py, pz};
+  d.projectile_mass = pm;
+  if (pm > 0.0) {
+    d.projectile_velocity = {ppx / pm, ppy / pm, ppz / pm};
+    d.projectile_position = {cx / pm, cy / pm, cz / pm};
+  }
+  d.contact_force = contact_.force_on_projectile;
+  return d;
+}
+
+}  // namespace lamina

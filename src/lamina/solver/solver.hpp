@@ -1,0 +1,105 @@
+#pragma once
+/// The time-stepping engine: owns the particles, materials, ghosts and
+/// neighbour lists, and advances them with leapfrog kick-drift-kick
+/// (physics.md 3, choice):
+///
+///   v+ = v_n + dt/2 a_n,  x_{n+1} = x_n + dt v+,
+///   L from v+ at x_{n+1};  rho, S, p, sigma -> n+1 (per material group),
+///   a_{n+1}, de_{n+1} from sigma_{n+1} with the velocity v+ + dt/2 a_n,
+///   e_{n+1} = e_n + dt/2 (de_n + de_{n+1}),  v_{n+1} = v+ + dt/2 a_{n+1}.
+///
+/// The trapezoidal energy update matches the kinetic-energy change of the two
+/// half kicks, so kinetic + internal + contact energy is conserved to O(dt^2)
+/// with the pair form of the energy equation.
+#include <cstddef>
+#include <vector>
+
+#include "lamina/core/case.hpp"
+#include "lamina/materials/material.hpp"
+#include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/particles/store.hpp"
+#include "lamina/sph/operators.hpp"
+
+namespace lamina {
+
+/// Everything the solver needs besides the particles.
+struct SolverSetup {
+  RunSettings run;
+  ModelSettings model;
+  SphSettings sph;
+  ContactSettings contact;
+  std::vector<Material> materials;
+  std::vector<MirrorPlane> planes;
+};
+
+/// Global quantities of the owned particles.
+struct Diagnostics {
+  double kinetic = 0.0;   ///< J
+  double internal = 0.0;  ///< J, sum m e (elastic strain energy and heat)
+  double contact = 0.0;   ///< J, energy stored in the contact springs
+  double total() const { return kinetic + internal + contact; }
+  Vec3 momentum{};        ///< kg m/s
+  double projectile_mass = 0.0;       ///< kg, of the modelled part of body 0
+  Vec3 projectile_velocity{};         ///< m/s, mass-weighted mean of body 0
+  Vec3 projectile_position{};         ///< m, centroid of body 0
+  Vec3 contact_force{};               ///< N, contact force on body 0
+};
+
+class Solver {
+ public:
+  Solver(SolverSetup setup, ParticleStore store);
+
+  /// One step; returns the dt it used.
+  double step();
+  /// The step size the next step will use (CFL votes, physics.md 3).
+  double stable_time_step() const;
+  Diagnostics diagnostics() const;
+
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  const ParticleStore& particles() const { return store_; }
+  ParticleStore& particles() { return store_; }
+  const SolverSetup& setup() const { return setup_; }
+  const NeighbourLists& neighbours() const { return lists_; }
+  /// Particles whose M_i fell back to the identity in the last gradient pass.
+  std::size_t correction_fallbacks() const { return fallbacks_; }
+  std::size_t neighbour_rebuilds() const { return rebuilds_; }
+  /// The first step size, for the time-step collapse check.
+  double first_time_step() const { return first_dt_; }
+
+  /// Rebuild ghosts and neighbour lists now (after particles were moved by hand).
+  void rebuild_neighbours();
+  /// Recompute pressure, stress and forces from the current state (after the
+  /// state was set by hand, e.g. an initial stress in a test).
+  void refresh_state();
+
+ private:
+  template <class Kernel> void step_impl(double dt);
+  template <class Kernel> void evaluate_forces();
+  void update_materials(double dt);
+  void update_sound_speed_and_stress();
+  void maybe_rebuild();
+  void check_finite() const;
+  double contact_time_step() const;
+
+  SolverSetup setup_;
+  ParticleStore store_;
+  NeighbourLists lists_;
+  NeighbourCriteria criteria_;
+  std::vector<std::vector<std::uint32_t>> groups_;  ///< owned particles per material
+  std::vector<double> plane_wave_modulus_;           ///< per material, for contact
+  std::vector<Vec3> reference_position_;             ///< positions at the last rebuild
+  std::vector<Vec3> half_velocity_;
+  std::vector<double> previous_energy_rate_;
+  std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
+  double ghost_range_ = 0.0;
+  double time_ = 0.0;
+  long steps_ = 0;
+  double first_dt_ = 0.0;
+  double contact_dt_ = 0.0;
+  std::size_t fallbacks_ = 0;
+  std::size_t rebuilds_ = 0;
+  ContactResult contact_;
+};
+
+}  // namespace lamina

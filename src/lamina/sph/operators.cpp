@@ -1,0 +1,197 @@
+#include "lamina/sph/operators.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lamina/sph/kernel.hpp"
+
+namespace lamina {
+
+template <class Kernel>
+std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& body,
+                                      const SphSettings& settings) {
+  const std::size_t n = s.owned();
+  std::size_t fallbacks = 0;
+  const bool correct = settings.gradient_correction;
+  const bool continuity = settings.density == DensityForm::continuity;
+  const double min_det = settings.correction_min_determinant;
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 xi = s.position[i], vi = s.velocity[i];
+    const double hi = s.smoothing[i];
+    Mat3 g, m;
+    double div_sum = 0.0;
+    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
+      const std::uint32_t j = body.index[p];
+      const Vec3 dx = xi - s.position[j];
+      const double r = norm(dx);
+      const double h = 0.5 * (hi + s.smoothing[j]);
+      if (r >= Kernel::support * h || r == 0.0) continue;
+      const double dw = Kernel::derivative(r, h);
+      const Vec3 grad = (dw / r) * dx;  // grad_i W_ij
+      const double vj = s.mass[j] / s.density[j];
+      const Vec3 dv = s.velocity[j] - vi;
+      g += outer(vj * dv, grad);
+      m += outer(-vj * dx, grad);
+      div_sum += s.mass[j] * dot(-1.0 * dv, grad);
+    }
+    Mat3 l = g;
+    if (correct) {
+      const double det = determinant(m);
+      if (std::abs(det) >= min_det) {
+        l = g * inverse(m, det);
+      } else {
+        ++fallbacks;  // physics.md 3: ill-conditioned M_i, fall back to M = I
+      }
+    }
+    s.velocity_gradient[i] = l;
+    s.density_rate[i] = continuity ? div_sum : -s.density[i] * trace(l);
+  }
+  return fallbacks;
+}
+
+void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
+  const std::size_t n = s.owned();
+  if (!settings.artificial_stress || settings.artificial_stress_epsilon == 0.0) {
+    std::fill(s.artificial_stress.begin(), s.artificial_stress.begin() + static_cast<long>(n), Sym3{});
+    return;
+  }
+  const double eps = settings.artificial_stress_epsilon;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Sym3 sig = s.stress[i];
+    // Most particles are in compression or unstressed: skip the eigen solve
+    // when no principal stress can be tensile (Gershgorin bound).
+    const double bound = std::max({sig.xx + std::abs(sig.xy) + std::abs(sig.xz),
+                                   sig.yy + std::abs(sig.xy) + std::abs(sig.yz),
+                                   sig.zz + std::abs(sig.xz) + std::abs(sig.yz)});
+    if (bound <= 0.0) {
+      s.artificial_stress[i] = Sym3{};
+      continue;
+    }
+    const Eigen3 e = eigen(sig);
+    const double rho2 = s.density[i] * s.density[i];
+    Sym3 diag;
+    diag.xx = e.values.x > 0.0 ? -eps * e.values.x / rho2 : 0.0;
+    diag.yy = e.values.y > 0.0 ? -eps * e.values.y / rho2 : 0.0;
+    diag.zz = e.values.z > 0.0 ? -eps * e.values.z / rho2 : 0.0;
+    s.artificial_stress[i] = rotate(e.vectors, diag);
+  }
+}
+
+template <class Kernel>
+void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings) {
+  const std::size_t n = s.owned();
+  const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;
+  const bool use_r = settings.artificial_stress && settings.artificial_stress_epsilon != 0.0;
+  const double exponent = settings.artificial_stress_exponent;
+  const bool pair_energy = settings.energy == EnergyForm::pair;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 xi = s.position[i], vi = s.velocity[i];
+    const double rhoi = s.density[i], hi = s.smoothing[i], ci = s.sound_speed[i];
+    const double dpi = s.spacing[i];
+    const Sym3 ai = (1.0 / (rhoi * rhoi)) * s.stress[i];
+    const Sym3 ri = s.artificial_stress[i];
+    Vec3 acc;
+    double de = 0.0;
+    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
+      const std::uint32_t j = body.index[p];
+      const Vec3 dx = xi - s.position[j];
+      const double r2 = dot(dx, dx);
+      const double h = 0.5 * (hi + s.smoothing[j]);
+      const double r = std::sqrt(r2);
+      if (r >= Kernel::support * h || r == 0.0) continue;
+      const Vec3 grad = (Kernel::derivative(r, h) / r) * dx;
+      const double rhoj = s.density[j];
+      Sym3 a = ai + (1.0 / (rhoj * rhoj)) * s.stress[j];
+      if (use_r) {
+        // Gray, Monaghan & Swift 2001, Eq. 23: f_ij = W(r)/W(dp), to the power n.
+        const double dp = 0.5 * (dpi + s.spacing[j]);
+        const double f = std::pow(Kernel::value(r, h) / Kernel::value(dp, h), exponent);
+        a += f * (ri + s.artificial_stress[j]);
+      }
+      const Vec3 dv = vi - s.velocity[j];
+      const double vx = dot(dv, dx);
+      double visc = 0.0;
+      if (vx < 0.0) {
+        // Monaghan & Gingold 1983 artificial viscosity (physics.md 3).
+        const double mu = h * vx / (r2 + 0.01 * h * h);
+        visc = (-alpha * 0.5 * (ci + s.sound_speed[j]) * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
+        a.xx -= visc;
+        a.yy -= visc;
+        a.zz -= visc;
+      }
+      const double mj = s.mass[j];
+      const Vec3 t = a * grad;
+      acc += mj * t;
+      if (pair_energy) {
+        de -= 0.5 * mj * dot(dv, t);
+      } else {
+        de += 0.5 * mj * visc * dot(dv, grad);
+      }
+    }
+    s.acceleration[i] = acc;
+    s.energy_rate[i] = de;
+  }
+}
+
+ContactResult compute_contact_forces(ParticleStore& s, const NeighbourList& contact,
+                                     const ContactSettings& settings,
+                                     const std::vector<double>& plane_wave_modulus) {
+  const std::size_t n = s.owned();
+  double energy = 0.0, fx = 0.0, fy = 0.0, fz = 0.0;
+  std::size_t active = 0;
+  const double ratio = settings.distance_ratio, stiffness = settings.stiffness;
+  const double damping = settings.damping;
+#pragma omp parallel for schedule(static) reduction(+ : energy, fx, fy, fz, active)
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t begin = contact.offset[i], end = contact.offset[i + 1];
+    if (begin == end) continue;
+    const Vec3 xi = s.position[i], vi = s.velocity[i];
+    const double mi = s.mass[i];
+    const double modulus_i = plane_wave_modulus[static_cast<std::size_t>(s.material[i])];
+    Vec3 force;
+    double heat = 0.0;
+    for (std::uint32_t p = begin; p < end; ++p) {
+      const std::uint32_t j = contact.index[p];
+      const Vec3 dx = xi - s.position[j];
+      const double r = norm(dx);
+      const double d0 = ratio * 0.5 * (s.spacing[i] + s.spacing[j]);
+      if (r >= d0 || r == 0.0) continue;
+      const double modulus =
+          std::max(modulus_i, plane_wave_modulus[static_cast<std::size_t>(s.material[j])]);
+      const double k = stiffness * modulus * d0;
+      const double overlap = d0 - r;
+      const Vec3 normal = (1.0 / r) * dx;  // from j towards i
+      const double vn = dot(vi - s.velocity[j], normal);  // < 0: approaching
+      const double mj = s.mass[j];
+      const double c = damping * 2.0 * std::sqrt(k * mi * mj / (mi + mj));
+      // Spring plus dashpot, clipped so that the pair never pulls.
+      const double f = std::max(k * overlap - c * vn, 0.0);
+      force += f * normal;
+      // The dashpot's power -(f - k overlap) vn >= 0 is heat; half to each particle.
+      heat += -0.5 * (f - k * overlap) * vn;
+      // Each pair appears in both rows: count half its spring energy per row.
+      energy += 0.25 * k * overlap * overlap;
+      ++active;
+    }
+    s.acceleration[i] += (1.0 / mi) * force;
+    s.energy_rate[i] += heat / mi;
+    if (s.body[i] == 0) {
+      fx += force.x;
+      fy += force.y;
+      fz += force.z;
+    }
+  }
+  return {energy, {fx, fy, fz}, active / 2};
+}
+
+template std::size_t compute_velocity_gradient<CubicSplineKernel>(ParticleStore&, const NeighbourList&,
+                                                                  const SphSettings&);
+template std::size_t compute_velocity_gradient<WendlandC2Kernel>(ParticleStore&, const NeighbourList&,
+                                                                 const SphSettings&);
+template void compute_forces<CubicSplineKernel>(ParticleStore&, const NeighbourList&, const SphSettings&);
+template void compute_forces<WendlandC2Kernel>(ParticleStore&, const NeighbourList&, const SphSettings&);
+
+}  // namespace lamina

@@ -1,0 +1,61 @@
+#pragma once
+/// The SPH operators of physics.md section 3, as loops over a neighbour list.
+///
+/// Every function reads pair geometry and particle fields only (never the
+/// cell grid), writes the sums of owned particles only, and is templated on
+/// the kernel so that the inner loop is monomorphic. The explicit
+/// instantiations for CubicSplineKernel and WendlandC2Kernel are in the .cpp.
+#include <cstddef>
+#include <vector>
+
+#include "lamina/core/case.hpp"
+#include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/particles/store.hpp"
+
+namespace lamina {
+
+/// Corrected velocity gradient (Randles & Libersky 1996; Bonet & Lok 1999):
+/// G_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij,
+/// L_i = G_i M_i^-1, with M_i = I where det(M_i) < settings.correction_min_determinant.
+/// Also the density rate: -rho_i tr(L_i), or the continuity sum
+/// sum_j m_j v_ij . grad_i W_ij (physics.md 3, choice).
+/// Returns the number of particles that fell back to M = I.
+template <class Kernel>
+std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& body,
+                                      const SphSettings& settings);
+
+/// Artificial stress R_i (Monaghan 2000; Gray, Monaghan & Swift 2001, Eq. 23):
+/// in the principal frame of sigma_i, R'_a = -eps sigma'_a / rho_i^2 where
+/// sigma'_a > 0, else 0; rotated back. Owned particles only.
+void compute_artificial_stress(ParticleStore& s, const SphSettings& settings);
+
+/// Momentum and energy (physics.md 3):
+/// dv_i/dt = sum_j m_j [sigma_i/rho_i^2 + sigma_j/rho_j^2 + (R_i + R_j) f_ij^n - Pi_ij I] . grad_i W_ij
+/// with the Monaghan-Gingold viscosity Pi_ij for approaching pairs. Writes
+/// acceleration; writes energy_rate with the pair form
+/// -1/2 sum_j m_j [..] : (v_ij (x) grad_i W_ij) when settings.energy is pair,
+/// or with the viscous heating 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij only
+/// (the caller adds sigma : D / rho) when it is strain_rate.
+template <class Kernel>
+void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings);
+
+/// What the contact loop measured.
+struct ContactResult {
+  double energy = 0.0;         ///< J, elastic energy stored in the contact springs
+  Vec3 force_on_projectile{};  ///< N, total contact force on body 0
+  std::size_t active_pairs = 0;
+};
+
+/// Penalty contact between bodies (physics.md 6, choice): particles i, j of
+/// different bodies closer than d0 = ratio (dp_i + dp_j)/2 repel with
+/// F = max(k (d0 - r) - c v_n, 0), k = stiffness max(M_i, M_j) d0 (M the
+/// plane-wave modulus), c = damping x the pair's critical damping, v_n the
+/// normal relative velocity. The force only pushes: pairs farther than d0 exert
+/// nothing and the clip keeps the dashpot from pulling, so the bodies can
+/// neither stick nor pull on each other. Adds to acceleration, and the
+/// dashpot's heat to energy_rate (after compute_forces has written it).
+ContactResult compute_contact_forces(ParticleStore& s, const NeighbourList& contact,
+                                     const ContactSettings& settings,
+                                     const std::vector<double>& plane_wave_modulus);
+
+}  // namespace lamina

@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per tier; each tier carries its CTest label (style.md: tiers).
+foreach(tier unit verification)
+  file(GLOB_RECURSE tier_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/*.cpp)
+  if(tier_sources)
+    add_executable(lamina_${tier}_tests ${tier_sources})
+    target_link_libraries(lamina_${tier}_tests PRIVATE lamina_core GTest::gtest_main)
+    target_compile_definitions(lamina_${tier}_tests PRIVATE
+      LAMINA_BINARY="$<TARGET_FILE:lamina>"
+      LAMINA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    add_dependencies(lamina_${tier}_tests lamina)
+    gtest_discover_tests(lamina_${tier}_tests PROPERTIES LABELS ${tier} DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()

@@ -1,0 +1,97 @@
+// Two-body impacts: conservation (physics.md 8), symmetry planes against the
+// full model, and contact that pushes and never pulls (physics.md 6).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "impact.hpp"
+
+namespace lamina::testing {
+namespace {
+
+TEST(ImpactTest, MomentumConservedToRoundOff) {
+  Model m = build_model(small_impact_case(300.0, Symmetry::full));
+  Solver solver(m.setup, m.store);
+  const auto samples = run_samples(solver, 0.6e-6, 10);
+  const Vec3 p0 = samples.front().d.momentum;
+  double worst = 0.0;
+  for (const auto& s : samples) worst = std::max(worst, norm(s.d.momentum - p0) / norm(p0));
+  std::printf("momentum: |P0| = %.6e kg m/s, worst relative drift %.3e over %ld steps\n", norm(p0),
+              worst, solver.steps());
+  EXPECT_LT(worst, 1e-12);
+  // The ball has slowed down: momentum went into the plate, none was lost.
+  EXPECT_LT(std::abs(samples.back().d.projectile_velocity.z), 0.98 * 300.0);
+}
+
+TEST(ImpactTest, EnergyOfElasticImpactWithinOnePercent) {
+  Model m = build_model(small_impact_case(300.0, Symmetry::quarter));
+  Solver solver(m.setup, m.store);
+  const auto samples = run_samples(solver, 1.0e-6, 5);
+  const double e0 = samples.front().d.total();
+  double worst = 0.0, max_internal = 0.0;
+  for (const auto& s : samples) {
+    worst = std::max(worst, std::abs(s.d.total() - e0) / e0);
+    max_internal = std::max(max_internal, s.d.internal);
+  }
+  std::printf("energy: E0 = %.6e J, worst relative error %.3e, peak internal %.3e J\n", e0, worst,
+              max_internal);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_GT(max_internal, 0.05 * e0);  // the check is not trivial: energy did change form
+}
+
+TEST(ImpactTest, QuarterModelMatchesFullModel) {
+  Model quarter = build_model(small_impact_case(300.0, Symmetry::quarter));
+  Model full = build_model(small_impact_case(300.0, Symmetry::full));
+  EXPECT_NEAR(double(full.store.owned()), 4.0 * double(quarter.store.owned()), 0.0);
+  Solver sq(quarter.setup, quarter.store), sf(full.setup, full.store);
+  const auto a = run_samples(sq, 0.8e-6), b = run_samples(sf, 0.8e-6);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_DOUBLE_EQ(a[k].time, b[k].time);
+    const double va = a[k].d.projectile_velocity.z, vb = b[k].d.projectile_velocity.z;
+    worst = std::max(worst, std::abs(va - vb) / std::abs(vb));
+  }
+  std::printf("quarter vs full: final vz %.4f vs %.4f m/s, worst relative difference %.3e\n",
+              a.back().d.projectile_velocity.z, b.back().d.projectile_velocity.z, worst);
+  // The issue asks for 1 %; mirror ghosts reproduce the full model to round-off,
+  // and a looser bound once hid a ghost-velocity bug that cost 0.3 %.
+  EXPECT_LT(worst, 1e-8);
+  // The impact must have happened for the comparison to mean anything.
+  EXPECT_GT(b.back().d.projectile_velocity.z, -0.98 * 300.0);
+}
+
+TEST(ImpactTest, SlowSphereSeparatesWithoutSticking) {
+  Case c = small_impact_case(20.0, Symmetry::quarter);
+  c.target.material = "steel";
+  c.target.size = {6.0e-3, 6.0e-3, 3.0e-3};
+  Model m = build_model(c);
+  Solver solver(m.setup, m.store);
+  double min_force = 0.0, max_force = 0.0;
+  bool separated = false;
+  double separation_time = 0.0;
+  while (solver.time() < 8.0e-6) {
+    solver.step();
+    const Diagnostics d = solver.diagnostics();
+    min_force = std::min(min_force, d.contact_force.z);
+    max_force = std::max(max_force, d.contact_force.z);
+    if (max_force > 0.0 && d.projectile_velocity.z > 0.0 && solver.neighbours().contact.pairs() == 0) {
+      separated = true;
+      separation_time = solver.time();
+      break;
+    }
+  }
+  const Diagnostics d = solver.diagnostics();
+  std::printf("separation: %s at %.3f us, rebound %.3f m/s, peak force %.3f N, min force %.3e N\n",
+              separated ? "yes" : "no", separation_time * 1e6, d.projectile_velocity.z, max_force,
+              min_force);
+  EXPECT_TRUE(separated);
+  EXPECT_GT(max_force, 0.0);
+  // The contact force on the ball never points into the plate (no tension).
+  EXPECT_GE(min_force, 0.0);
+  EXPECT_GT(d.projectile_velocity.z, 0.0);
+}
+
+}  // namespace
+}  // namespace lamina::testing
