@@ -67,12 +67,11 @@ struct SphSettings {
 struct ContactSettings {
   double stiffness = 1.0;       ///< k = stiffness x M_max x d0 (M: plane-wave modulus)
   double distance_ratio = 1.0;  ///< d0 = distance_ratio x mean spacing
-  /// Viscous damping of the approach as a fraction of the pair's critical
-  /// damping 2 sqrt(k m_i m_j / (m_i + m_j)); the heat goes to the pair's
-  /// internal energy. Without it a light particle struck by a heavy one leaves
-  /// at up to twice the impact speed (a billiard-ball rebound on the scale of
-  /// one particle).
-  double damping = 1.0;
+  /// Viscous damping of the normal approach as a fraction of the pair's
+  /// critical damping 2 sqrt(k m_i m_j / (m_i + m_j)); its heat goes to the
+  /// pair's internal energy. Off by default: with the explicit step the heat
+  /// bookkeeping drifts once the ratio exceeds about 0.2 (docs/numerics.md).
+  double damping = 0.0;
 
   bool operator==(const ContactSettings&) const = default;
 };

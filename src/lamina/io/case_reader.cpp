@@ -1,0 +1,723 @@
+#include "lamina/io/case_reader.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "lamina/core/error.hpp"
+#include "lamina/io/units.hpp"
+#include "lamina/materials/library.hpp"
+
+namespace lamina {
+namespace {
+
+constexpr double infinity = std::numeric_limits<double>::infinity();
+
+// ---------------------------------------------------------------------------
+// The schema: which keys each section may hold (docs/case-format.md).
+
+struct SectionSchema {
+  std::string_view name;
+  bool required;
+  std::vector<std::string_view> keys;
+  std::vector<std::string_view> required_keys;  ///< named when the section is missing
+};
+
+const std::vector<SectionSchema>& schema() {
+  static const std::vector<SectionSchema> sections = {
+      {"run",
+       true,
+       {"name", "end_time", "output_interval", "cfl", "acceleration_cfl", "max_steps",
+        "progress_interval"},
+       {"end_time", "output_interval"}},
+      {"model",
+       true,
+       {"spacing", "symmetry", "smoothing_ratio", "kernel", "skin_ratio"},
+       {"spacing"}},
+      {"sph",
+       false,
+       {"viscosity_alpha", "viscosity_beta", "artificial_stress", "artificial_stress_epsilon",
+        "artificial_stress_exponent", "gradient_correction", "correction_min_determinant",
+        "density", "energy", "integrator"},
+       {}},
+      {"contact", false, {"stiffness", "distance_ratio", "damping"}, {}},
+      {"projectile",
+       true,
+       {"shape", "diameter", "velocity", "material", "gap"},
+       {"diameter", "velocity", "material"}},
+      {"target", true, {"shape", "size", "material", "fixed_edge_width"}, {"size", "material"}},
+      {"output", false, {"vtk", "history"}, {}},
+      {"materials", false, {}, {}},
+  };
+  return sections;
+}
+
+const std::vector<std::string_view> material_keys = {
+    "base", "description",  "density",     "shear_modulus", "youngs_modulus", "poisson_ratio",
+    "eos",  "bulk_modulus", "sound_speed", "gruneisen",     "hugoniot_slope",
+};
+const std::vector<std::string_view> linear_eos_keys = {"bulk_modulus"};
+const std::vector<std::string_view> mie_gruneisen_keys = {"sound_speed", "gruneisen",
+                                                          "hugoniot_slope"};
+
+bool contains(const std::vector<std::string_view>& list, std::string_view s) {
+  return std::find(list.begin(), list.end(), s) != list.end();
+}
+
+// ---------------------------------------------------------------------------
+// Suggestions for misspelt names.
+
+/// Optimal-string-alignment distance, case-insensitive: a swap of two
+/// neighbouring letters ("modle") costs one edit, as people make that typo.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  auto lower = [](char c) {
+    return static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  };
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
+          lower(a[i - 2]) == lower(b[j - 1]))
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  }
+  return d[a.size()][b.size()];
+}
+
+/// The candidate nearest to `word`, if it is near enough to be a typo of it.
+template <class Strings>
+std::optional<std::string> closest(std::string_view word, const Strings& candidates) {
+  const std::size_t limit = std::clamp<std::size_t>(word.size() / 3, 1, 3);
+  std::optional<std::string> best;
+  std::size_t best_distance = limit + 1;
+  for (const auto& c : candidates) {
+    std::string_view candidate = c;
+    // The length difference bounds the distance from below; skipping saves
+    // the quadratic table for long garbage keys.
+    if (std::max(word.size(), candidate.size()) - std::min(word.size(), candidate.size()) > limit)
+      continue;
+    std::size_t d = edit_distance(word, candidate);
+    if (d < best_distance) {
+      best_distance = d;
+      best = std::string(c);
+    }
+  }
+  return best;
+}
+
+/// `"a", "b" or "c"`.
+template <class Strings>
+std::string quoted_list(const Strings& names, std::string_view last_joint = " or ") {
+  std::string out;
+  std::size_t i = 0;
+  for (const auto& n : names) {
+    if (i > 0) out += (i + 1 == std::size(names)) ? std::string(last_joint) : std::string(", ");
+    out += fmt::format("\"{}\"", n);
+    ++i;
+  }
+  return out;
+}
+
+/// Keys of other sections whose name is `leaf`: a key put in the wrong table.
+std::vector<std::string> misplaced(std::string_view leaf) {
+  std::vector<std::string> found;
+  for (const auto& s : schema())
+    for (auto k : s.keys)
+      if (edit_distance(leaf, k) == 0) found.push_back(fmt::format("{}.{}", s.name, k));
+  return found;
+}
+
+// ---------------------------------------------------------------------------
+// Where a message points: the file, and --set when the key came from there.
+
+class Context {
+ public:
+  explicit Context(std::string source) : source_(std::move(source)) {}
+
+  const std::string& source() const { return source_; }
+  void note_override(std::string key, std::string text) {
+    overrides_.emplace_back(std::move(key), std::move(text));
+  }
+  /// " (from --set k=v)" when `key`, a table above it or one below it was set
+  /// on the command line, so that people look there rather than in the file.
+  std::string origin(std::string_view key) const {
+    for (const auto& [k, text] : overrides_) {
+      std::string_view set = k;
+      bool related = key == set || (key.starts_with(set) && key[set.size()] == '.') ||
+                     (set.starts_with(key) && set[key.size()] == '.');
+      if (related) return fmt::format(" (from --set {})", text);
+    }
+    return "";
+  }
+  [[noreturn]] void fail(std::string_view message) const {
+    throw InputError(fmt::format("{}: {}", source_, message));
+  }
+  [[noreturn]] void fail_at(std::string_view key, std::string_view message) const {
+    throw InputError(fmt::format("{}: {}: {}{}", source_, key, message, origin(key)));
+  }
+
+ private:
+  std::string source_;
+  std::vector<std::pair<std::string, std::string>> overrides_;
+};
+
+/// The TOML value as a message shows it: `an integer (3)`, `a string ("abc")`.
+std::string describe_value(const toml::node& n) {
+  if (auto s = n.as_string()) return fmt::format("a string (\"{}\")", s->get());
+  if (auto i = n.as_integer()) return fmt::format("an integer ({})", i->get());
+  if (auto f = n.as_floating_point()) return fmt::format("a number ({})", f->get());
+  if (auto b = n.as_boolean()) return fmt::format("a boolean ({})", b->get());
+  if (auto a = n.as_array())
+    return fmt::format("an array of {} value{}", a->size(), a->size() == 1 ? "" : "s");
+  if (n.is_table()) return "a table";
+  return "a date or time";
+}
+
+// ---------------------------------------------------------------------------
+// Allowed ranges, written in messages as relations: "0 < cfl <= 1".
+
+struct Range {
+  double low = -infinity;
+  double high = infinity;
+  bool low_open = false;
+  bool high_open = false;
+
+  bool contains(double v) const {
+    return (low_open ? v > low : v >= low) && (high_open ? v < high : v <= high);
+  }
+  std::string relation(std::string_view name, Dimension d) const {
+    auto bound = [d](double b) {
+      return b == 0.0 || d == Dimension::dimensionless ? fmt::format("{}", b)
+                                                       : format_quantity(b, d);
+    };
+    const bool has_low = std::isfinite(low), has_high = std::isfinite(high);
+    if (has_low && has_high)
+      return fmt::format("{} {} {} {} {}", bound(low), low_open ? "<" : "<=", name,
+                         high_open ? "<" : "<=", bound(high));
+    if (has_low) return fmt::format("{} {} {}", name, low_open ? ">" : ">=", bound(low));
+    if (has_high) return fmt::format("{} {} {}", name, high_open ? "<" : "<=", bound(high));
+    return std::string(name);
+  }
+};
+
+constexpr Range positive{.low = 0.0, .low_open = true};
+constexpr Range non_negative{.low = 0.0};
+constexpr Range closed(double low, double high) { return {.low = low, .high = high}; }
+
+// ---------------------------------------------------------------------------
+// One table of the case file, read key by key.
+
+class Section {
+ public:
+  Section(const Context& ctx, const toml::table* table, std::string path)
+      : ctx_(ctx), table_(table), path_(std::move(path)) {}
+
+  std::string key(std::string_view k) const { return fmt::format("{}.{}", path_, k); }
+  const toml::node* node(std::string_view k) const { return table_ ? table_->get(k) : nullptr; }
+  bool has(std::string_view k) const { return node(k) != nullptr; }
+
+  [[noreturn]] void missing(std::string_view k, std::string_view note) const {
+    ctx_.fail(fmt::format("missing required key \"{}\"{}", key(k), note));
+  }
+
+  /// A quantity checked against its range; `full_key` and `name` (the name in
+  /// the range's relation) are separate so that array elements read well.
+  double quantity(const toml::node& n, const std::string& full_key, std::string_view name,
+                  Dimension d, Range r) const {
+    double v = 0.0;
+    try {
+      v = parse_quantity(n, d, fmt::format("{}: {}", ctx_.source(), full_key));
+    } catch (const InputError& e) {
+      auto origin = ctx_.origin(full_key);
+      if (origin.empty()) throw;
+      throw InputError(e.what() + origin);
+    }
+    if (!r.contains(v)) {
+      auto shown =
+          n.is_string() ? fmt::format("\"{}\"", n.as_string()->get()) : fmt::format("{}", v);
+      ctx_.fail_at(full_key,
+                   fmt::format("{} is out of range; expected {}", shown, r.relation(name, d)));
+    }
+    return v;
+  }
+
+  std::optional<double> number(std::string_view k, Dimension d, Range r) const {
+    auto* n = node(k);
+    if (!n) return std::nullopt;
+    return quantity(*n, key(k), k, d, r);
+  }
+  double required_number(std::string_view k, Dimension d, Range r) const {
+    if (auto v = number(k, d, r)) return *v;
+    missing(k, fmt::format(" ({})", expected_form(d)));
+  }
+
+  std::optional<long> integer(std::string_view k, Range r) const {
+    auto* n = node(k);
+    if (!n) return std::nullopt;
+    double v = 0.0;
+    if (auto i = n->as_integer()) {
+      v = static_cast<double>(i->get());
+    } else if (auto f = n->as_floating_point();
+               f && std::isfinite(f->get()) && std::floor(f->get()) == f->get()) {
+      // --set run.max_steps=1e6 arrives as a float; a whole one is meant as an integer.
+      v = f->get();
+    } else {
+      ctx_.fail_at(key(k), fmt::format("expected a whole number, got {}", describe_value(*n)));
+    }
+    if (!r.contains(v) || std::abs(v) > 9.0e18)
+      ctx_.fail_at(key(k), fmt::format("{} is out of range; expected {}", v,
+                                       r.relation(k, Dimension::dimensionless)));
+    return static_cast<long>(v);
+  }
+
+  std::optional<bool> boolean(std::string_view k) const {
+    auto* n = node(k);
+    if (!n) return std::nullopt;
+    if (auto b = n->as_boolean()) return b->get();
+    ctx_.fail_at(key(k), fmt::format("expected true or false, got {}", describe_value(*n)));
+  }
+
+  /// Names must not be empty; free text such as a description may.
+  std::optional<std::string> string(std::string_view k, bool may_be_empty = false) const {
+    auto* n = node(k);
+    if (!n) return std::nullopt;
+    auto s = n->as_string();
+    if (!s) ctx_.fail_at(key(k), fmt::format("expected a string, got {}", describe_value(*n)));
+    if (s->get().empty() && !may_be_empty) ctx_.fail_at(key(k), "expected a non-empty string");
+    return s->get();
+  }
+  std::string required_string(std::string_view k, std::string_view note) const {
+    if (auto s = string(k)) return *s;
+    missing(k, note);
+  }
+
+  /// The index of the value among `names`.
+  std::optional<std::size_t> choice(std::string_view k,
+                                    const std::vector<std::string>& names) const {
+    auto s = string(k);
+    if (!s) return std::nullopt;
+    auto it = std::find(names.begin(), names.end(), *s);
+    if (it != names.end()) return static_cast<std::size_t>(it - names.begin());
+    std::string hint;
+    if (auto near = closest(*s, names)) hint = fmt::format(" (did you mean \"{}\"?)", *near);
+    ctx_.fail_at(key(k), fmt::format("\"{}\" is not {}{}", *s,
+                                     names.size() == 1 ? "allowed; expected \"" + names[0] + "\""
+                                                       : "one of " + quoted_list(names),
+                                     hint));
+  }
+  /// An enum whose names are case.hpp's to_string of each value.
+  template <class E>
+  std::optional<E> enumeration(std::string_view k, std::initializer_list<E> values) const {
+    std::vector<std::string> names;
+    for (auto v : values) names.push_back(to_string(v));
+    if (auto i = choice(k, names)) return *(values.begin() + *i);
+    return std::nullopt;
+  }
+
+ private:
+  const Context& ctx_;
+  const toml::table* table_;
+  std::string path_;
+};
+
+template <class T>
+void assign(T& target, const std::optional<T>& value) {
+  if (value) target = *value;
+}
+
+// ---------------------------------------------------------------------------
+// Structure: unknown sections and keys are reported before any value, so a
+// typo reads "unknown key ... (did you mean ...)" and not "missing key".
+
+void check_keys(const Context& ctx, const toml::table& table, std::string_view path,
+                const std::vector<std::string_view>& known) {
+  for (auto&& [k, n] : table) {
+    std::string_view name = k.str();
+    if (contains(known, name)) continue;
+    auto full = fmt::format("{}.{}", path, name);
+    std::string hint;
+    if (auto near = closest(name, known)) {
+      hint = fmt::format(" (did you mean \"{}.{}\"?)", path, *near);
+    } else if (auto elsewhere = misplaced(name); !elsewhere.empty()) {
+      hint = fmt::format(" (did you mean {}?)", quoted_list(elsewhere));
+    } else if (!known.empty()) {
+      hint = fmt::format(" (known keys in [{}]: {})", path, quoted_list(known, ", "));
+    }
+    ctx.fail(fmt::format("unknown key \"{}\"{}{}", full, hint, ctx.origin(full)));
+  }
+}
+
+void check_structure(const Context& ctx, const toml::table& root) {
+  std::vector<std::string_view> section_names;
+  for (const auto& s : schema()) section_names.push_back(s.name);
+
+  for (auto&& [k, n] : root) {
+    std::string_view name = k.str();
+    if (contains(section_names, name)) continue;
+    auto near = closest(name, section_names);
+    if (n.is_table()) {
+      auto hint = near ? fmt::format(" (did you mean [{}]?)", *near)
+                       : fmt::format(" (sections: {})", quoted_list(section_names, ", "));
+      ctx.fail(fmt::format("unknown section [{}]{}{}", name, hint, ctx.origin(name)));
+    }
+    std::string hint;
+    if (auto elsewhere = misplaced(name); !elsewhere.empty())
+      hint = fmt::format(" (did you mean {}?)", quoted_list(elsewhere));
+    ctx.fail(fmt::format("unknown key \"{}\"{}; every setting belongs to a section such as [run]{}",
+                         name, hint, ctx.origin(name)));
+  }
+
+  for (const auto& s : schema()) {
+    auto* n = root.get(s.name);
+    if (!n) {
+      if (s.required)
+        ctx.fail(fmt::format("missing section [{}] (it needs {})", s.name,
+                             quoted_list(s.required_keys, " and ")));
+      continue;
+    }
+    if (!n->is_table())
+      ctx.fail_at(s.name, fmt::format("expected a table [{}], got {}", s.name, describe_value(*n)));
+    if (s.name != "materials") {
+      check_keys(ctx, *n->as_table(), s.name, s.keys);
+      continue;
+    }
+    for (auto&& [name, material] : *n->as_table()) {
+      auto path = fmt::format("materials.{}", name.str());
+      if (!material.is_table())
+        ctx.fail_at(path, fmt::format("expected a table [{}] that describes the material, got {}",
+                                      path, describe_value(material)));
+      check_keys(ctx, *material.as_table(), path, material_keys);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Sections.
+
+void read_run(const Section& s, RunSettings& run) {
+  assign(run.name, s.string("name"));
+  run.end_time = s.required_number("end_time", Dimension::time, positive);
+  run.output_interval = s.required_number("output_interval", Dimension::time, positive);
+  assign(run.cfl,
+         s.number("cfl", Dimension::dimensionless, {.low = 0.0, .high = 1.0, .low_open = true}));
+  assign(run.acceleration_cfl,
+         s.number("acceleration_cfl", Dimension::dimensionless, non_negative));
+  assign(run.max_steps, s.integer("max_steps", non_negative));
+  assign(run.progress_interval, s.number("progress_interval", Dimension::time, non_negative));
+}
+
+void read_model(const Section& s, ModelSettings& model) {
+  model.spacing = s.required_number("spacing", Dimension::length, positive);
+  assign(model.symmetry,
+         s.enumeration("symmetry", {Symmetry::quarter, Symmetry::half, Symmetry::full}));
+  assign(model.smoothing_ratio,
+         s.number("smoothing_ratio", Dimension::dimensionless, closed(1.0, 2.0)));
+  assign(model.kernel,
+         s.enumeration("kernel", {KernelKind::cubic_spline, KernelKind::wendland_c2}));
+  assign(model.skin_ratio, s.number("skin_ratio", Dimension::dimensionless, closed(0.0, 1.0)));
+}
+
+void read_sph(const Section& s, SphSettings& sph) {
+  const auto plain = Dimension::dimensionless;
+  assign(sph.viscosity_alpha, s.number("viscosity_alpha", plain, non_negative));
+  assign(sph.viscosity_beta, s.number("viscosity_beta", plain, non_negative));
+  assign(sph.artificial_stress, s.boolean("artificial_stress"));
+  assign(sph.artificial_stress_epsilon, s.number("artificial_stress_epsilon", plain, non_negative));
+  assign(sph.artificial_stress_exponent, s.number("artificial_stress_exponent", plain, positive));
+  assign(sph.gradient_correction, s.boolean("gradient_correction"));
+  assign(sph.correction_min_determinant, s.number("correction_min_determinant", plain, positive));
+  assign(sph.density,
+         s.enumeration("density", {DensityForm::velocity_gradient, DensityForm::continuity}));
+  assign(sph.energy, s.enumeration("energy", {EnergyForm::pair, EnergyForm::strain_rate}));
+  assign(sph.integrator, s.enumeration("integrator", {Integrator::leapfrog}));
+}
+
+void read_contact(const Section& s, ContactSettings& contact) {
+  assign(contact.stiffness, s.number("stiffness", Dimension::dimensionless, positive));
+  assign(contact.distance_ratio,
+         s.number("distance_ratio", Dimension::dimensionless, closed(0.5, 2.0)));
+  assign(contact.damping, s.number("damping", Dimension::dimensionless, closed(0.0, 1.0)));
+}
+
+constexpr std::string_view material_note =
+    " (a material name: one of [materials] or of the library)";
+
+void read_projectile(const Section& s, ProjectileSpec& p) {
+  if (s.choice("shape", {"sphere"})) p.shape = "sphere";
+  p.diameter = s.required_number("diameter", Dimension::length, positive);
+  p.velocity = s.required_number("velocity", Dimension::velocity, positive);
+  p.material = s.required_string("material", material_note);
+  assign(p.gap, s.number("gap", Dimension::length, non_negative));
+}
+
+void read_target(const Context& ctx, const Section& s, TargetSpec& t) {
+  if (s.choice("shape", {"plate"})) t.shape = "plate";
+  constexpr std::string_view form =
+      "an array of 3 lengths, the whole plate's x, y and z, "
+      "such as [\"18 mm\", \"18 mm\", \"1.6 mm\"]";
+  auto* n = s.node("size");
+  if (!n) s.missing("size", fmt::format(" ({})", form));
+  auto* array = n->as_array();
+  if (!array || array->size() != 3)
+    ctx.fail_at(s.key("size"), fmt::format("expected {}, got {}", form, describe_value(*n)));
+  for (std::size_t i = 0; i < 3; ++i) {
+    auto element = fmt::format("{}[{}]", s.key("size"), i);
+    t.size[i] = s.quantity(*array->get(i), element, fmt::format("size[{}]", i), Dimension::length,
+                           positive);
+  }
+  t.material = s.required_string("material", material_note);
+  assign(t.fixed_edge_width, s.number("fixed_edge_width", Dimension::length, non_negative));
+}
+
+void read_output(const Section& s, OutputSettings& output) {
+  assign(output.vtk, s.boolean("vtk"));
+  assign(output.history, s.boolean("history"));
+}
+
+// ---------------------------------------------------------------------------
+// Materials (physics.md 4.3).
+
+MaterialSpec read_material(const Context& ctx, const std::string& name, const toml::table& table) {
+  const Section s(ctx, &table, "materials." + name);
+
+  std::optional<MaterialSpec> base;
+  if (auto b = s.string("base")) {
+    base = library_material(*b);
+    if (!base) {
+      auto names = library_names();
+      auto near = closest(*b, names);
+      ctx.fail_at(s.key("base"), fmt::format("\"{}\" is not a library material; expected {}{}", *b,
+                                             quoted_list(names),
+                                             near ? " (did you mean \"" + *near + "\"?)" : ""));
+    }
+  }
+  MaterialSpec m = base.value_or(MaterialSpec{});
+  m.name = name;
+  // Without a base every value is needed; a library name suggests the user
+  // meant to change a library material.
+  const std::string base_hint =
+      !base && library_material(name)
+          ? fmt::format("; to start from the library's values, add base = \"{}\"", name)
+          : "";
+
+  if (auto rho = s.number("density", Dimension::density, positive))
+    m.density = *rho;
+  else if (!base)
+    s.missing("density", fmt::format(" ({}){}", expected_form(Dimension::density), base_hint));
+
+  auto shear = s.number("shear_modulus", Dimension::pressure, non_negative);
+  auto youngs = s.number("youngs_modulus", Dimension::pressure, positive);
+  auto poisson = s.number("poisson_ratio", Dimension::dimensionless,
+                          {.low = -1.0, .high = 0.5, .low_open = true, .high_open = true});
+  if (shear && (youngs || poisson))
+    ctx.fail_at(s.key("shear_modulus"),
+                "give either shear_modulus or youngs_modulus and poisson_ratio, not both");
+  if (youngs && !poisson) s.missing("poisson_ratio", " (youngs_modulus needs it)");
+  if (poisson && !youngs) s.missing("youngs_modulus", " (poisson_ratio needs it)");
+  if (shear)
+    m.shear_modulus = *shear;
+  else if (youngs)
+    m.shear_modulus = *youngs / (2.0 * (1.0 + *poisson));  // isotropic: G = E / (2 (1 + nu))
+  else if (!base)
+    s.missing("shear_modulus",
+              " (a pressure such as \"81 GPa\"; or give youngs_modulus and "
+              "poisson_ratio)" +
+                  base_hint);
+
+  const std::vector<std::string> eos_names = {"linear", "mie_gruneisen"};
+  auto chosen = s.choice("eos", eos_names);
+  if (!chosen && !base) s.missing("eos", " (\"linear\" or \"mie_gruneisen\")" + base_hint);
+  const std::size_t kind = chosen ? *chosen : m.eos.index();
+  // The base's EOS values are the starting point only if the EOS stays the same.
+  const bool keep = base && base->eos.index() == kind;
+  const auto& foreign = kind == 0 ? mie_gruneisen_keys : linear_eos_keys;
+  for (auto k : foreign)
+    if (s.has(k))
+      ctx.fail_at(s.key(k),
+                  fmt::format("applies to eos = \"{}\", but this material's eos is \"{}\"",
+                              eos_names[1 - kind], eos_names[kind]));
+
+  if (kind == 0) {
+    LinearEos eos = keep ? std::get<LinearEos>(base->eos) : LinearEos{};
+    auto bulk = s.number("bulk_modulus", Dimension::pressure, positive);
+    if (bulk && youngs)
+      ctx.fail_at(s.key("bulk_modulus"),
+                  "is derived from youngs_modulus and poisson_ratio; give one or the other");
+    if (bulk)
+      eos.bulk_modulus = *bulk;
+    else if (youngs)
+      eos.bulk_modulus = *youngs / (3.0 * (1.0 - 2.0 * *poisson));  // K = E / (3 (1 - 2 nu))
+    else if (!keep)
+      s.missing("bulk_modulus",
+                " (a pressure such as \"160 GPa\"; or give youngs_modulus and "
+                "poisson_ratio)");
+    m.eos = eos;
+  } else {
+    MieGruneisenEos eos = keep ? std::get<MieGruneisenEos>(base->eos) : MieGruneisenEos{};
+    auto read = [&](std::string_view k, Dimension d, Range r, double& target) {
+      if (auto v = s.number(k, d, r))
+        target = *v;
+      else if (!keep)
+        s.missing(k, fmt::format(" ({}; needed by eos = \"mie_gruneisen\")", expected_form(d)));
+    };
+    read("sound_speed", Dimension::velocity, positive, eos.sound_speed);
+    read("gruneisen", Dimension::dimensionless, non_negative, eos.gruneisen);
+    read("hugoniot_slope", Dimension::dimensionless, non_negative, eos.hugoniot_slope);
+    m.eos = eos;
+  }
+
+  if (auto d = s.string("description", true)) {
+    m.description = *d;
+  } else if (base) {
+    // Keep the base's source, and say what the case changed.
+    std::vector<std::string> changed;
+    for (auto&& [k, _] : table)
+      if (k.str() != "base") changed.emplace_back(k.str());
+    if (!changed.empty())
+      m.description =
+          fmt::format("{}; changed in the case: {}", base->description, fmt::join(changed, ", "));
+  }
+  return m;
+}
+
+// ---------------------------------------------------------------------------
+// --set overrides.
+
+std::string_view trim(std::string_view s) {
+  auto space = [](char c) { return c == ' ' || c == '\t'; };
+  while (!s.empty() && space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+bool is_bare_key(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+}
+
+void apply_override(Context& ctx, toml::table& root, const std::string& text) {
+  auto eq = text.find('=');
+  auto key = trim(std::string_view(text).substr(0, eq));
+  if (eq == std::string::npos || key.empty())
+    ctx.fail(
+        fmt::format("--set \"{}\": expected key=value, such as --set run.end_time=\"2 us\"", text));
+  auto value_text = trim(std::string_view(text).substr(eq + 1));
+
+  std::vector<std::string_view> parts;
+  for (std::string_view rest = key;;) {
+    auto dot = rest.find('.');
+    parts.push_back(rest.substr(0, dot));
+    if (dot == std::string_view::npos) break;
+    rest.remove_prefix(dot + 1);
+  }
+  for (auto p : parts)
+    if (!is_bare_key(p))
+      ctx.fail(
+          fmt::format("--set \"{}\": \"{}\" is not a dotted key such as run.end_time", text, key));
+
+  // The value as TOML if it is one (2e-6, "2 us", true, [1, 2]), else a bare string.
+  toml::table parsed;
+  try {
+    parsed = toml::parse(fmt::format("value = {}", value_text));
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+  }
+  if (parsed.size() != 1 || !parsed.contains("value"))
+    parsed = toml::table{{"value", std::string(value_text)}};
+
+  toml::table* table = &root;
+  std::string path;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    path += (i ? "." : "") + std::string(parts[i]);
+    auto* n = table->get(parts[i]);
+    if (!n) n = table->insert(parts[i], toml::table{}).first->second.as_table();
+    if (!n->is_table())
+      ctx.fail(fmt::format("--set \"{}\": \"{}\" is a value, not a table", text, path));
+    table = n->as_table();
+  }
+  parsed["value"].node()->visit([&](auto&& v) { table->insert_or_assign(parts.back(), v); });
+  ctx.note_override(std::string(key), text);
+}
+
+}  // namespace
+
+Case parse_case(std::string_view toml_text, std::string source_name,
+                const std::vector<std::string>& overrides) {
+  Context ctx(source_name);
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    ctx.fail(fmt::format("TOML syntax error at line {}, column {}: {}", e.source().begin.line,
+                         e.source().begin.column, e.description()));
+  }
+  for (const auto& o : overrides) apply_override(ctx, root, o);
+  check_structure(ctx, root);
+
+  auto section = [&](std::string_view name) {
+    auto* n = root.get(name);
+    return Section(ctx, n ? n->as_table() : nullptr, std::string(name));
+  };
+  Case c;
+  c.source = source_name;
+  auto stem = std::filesystem::path(source_name).stem().string();
+  c.run.name = stem.empty() ? "case" : stem;
+  read_run(section("run"), c.run);
+  read_model(section("model"), c.model);
+  read_sph(section("sph"), c.sph);
+  read_contact(section("contact"), c.contact);
+  read_projectile(section("projectile"), c.projectile);
+  read_target(ctx, section("target"), c.target);
+  read_output(section("output"), c.output);
+  if (auto* materials = root.get_as<toml::table>("materials"))
+    for (auto&& [name, n] : *materials)
+      c.materials[std::string(name.str())] =
+          read_material(ctx, std::string(name.str()), *n.as_table());
+
+  // The resolved case carries the library materials it uses too, so that it
+  // is complete on its own and writes back (io/case_writer) to the same Case.
+  for (const auto& [material, key] : {std::pair{c.projectile.material, "projectile.material"},
+                                      std::pair{c.target.material, "target.material"}}) {
+    try {
+      c.materials.emplace(material, resolve_material(c, material, key));
+    } catch (const InputError& e) {
+      auto names = library_names();
+      for (const auto& [name, _] : c.materials) names.push_back(name);
+      auto near = closest(material, names);
+      throw InputError(fmt::format(
+          "{}{}{}", e.what(), near ? " (did you mean \"" + *near + "\"?)" : "", ctx.origin(key)));
+    }
+  }
+  return c;
+}
+
+Case read_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw InputError(fmt::format("{}: is a folder, not a case file", file.string()));
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw InputError(fmt::format("{}: cannot open the case file: {}", file.string(),
+                                 std::error_code(errno, std::generic_category()).message()));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(fmt::format("{}: cannot read the case file", file.string()));
+  return parse_case(text.str(), file.string(), overrides);
+}
+
+}  // namespace lamina

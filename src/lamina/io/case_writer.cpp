@@ -1,0 +1,190 @@
+#include "lamina/io/case_writer.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "lamina/io/units.hpp"
+#include "lamina/materials/library.hpp"
+
+namespace lamina {
+namespace {
+
+/// The shortest text that reads back as the same double, always a TOML float
+/// ("300.0", not the integer "300").
+std::string toml_float(double v) {
+  auto s = fmt::format("{}", v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string toml_string(std::string_view s) {
+  std::string out = "\"";
+  for (char ch : s) {
+    auto c = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f)
+          out += fmt::format("\\u{:04X}", c);
+        else
+          out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+std::string toml_key(std::string_view k) {
+  bool bare = !k.empty() && std::all_of(k.begin(), k.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+  return bare ? std::string(k) : toml_string(k);
+}
+
+class Writer {
+ public:
+  void comment(std::string_view text) {
+    std::size_t start = 0;
+    while (start <= text.size()) {
+      auto end = text.find('\n', start);
+      auto line = text.substr(start, end == std::string_view::npos ? end : end - start);
+      out_ += line.empty() ? "#\n" : fmt::format("# {}\n", line);
+      if (end == std::string_view::npos) break;
+      start = end + 1;
+    }
+  }
+  void section(std::string_view header) { out_ += fmt::format("\n[{}]\n", header); }
+  void entry(std::string_view key, std::string_view value, std::string_view note = {}) {
+    auto line = fmt::format("{} = {}", key, value);
+    if (!note.empty()) line = fmt::format("{:<40} # {}", line, note);
+    out_ += line + "\n";
+  }
+  void text(std::string_view key, std::string_view value, std::string_view note = {}) {
+    entry(key, toml_string(value), note);
+  }
+  void flag(std::string_view key, bool value, std::string_view note = {}) {
+    entry(key, value ? "true" : "false", note);
+  }
+  void number(std::string_view key, double value, std::string_view note = {}) {
+    entry(key, toml_float(value), note);
+  }
+  /// An SI number with its unit, and the value in a friendlier unit.
+  void quantity(std::string_view key, double si, Dimension d, std::string_view note = {}) {
+    auto human = format_quantity(si, d);
+    auto unit = human.ends_with(fmt::format(" {}", si_unit(d)))
+                    ? std::string(si_unit(d))
+                    : fmt::format("{} ({})", si_unit(d), human);
+    entry(key, toml_float(si), note.empty() ? unit : fmt::format("{}, {}", unit, note));
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+void write_material(Writer& w, const MaterialSpec& m) {
+  w.section("materials." + toml_key(m.name));
+  if (auto library = library_material(m.name); library && *library == m)
+    w.comment(fmt::format("the library's \"{}\", written out in full", m.name));
+  w.text("description", m.description);
+  w.quantity("density", m.density, Dimension::density);
+  w.quantity("shear_modulus", m.shear_modulus, Dimension::pressure);
+  if (auto* linear = std::get_if<LinearEos>(&m.eos)) {
+    w.text("eos", "linear");
+    w.quantity("bulk_modulus", linear->bulk_modulus, Dimension::pressure);
+  } else {
+    auto& mg = std::get<MieGruneisenEos>(m.eos);
+    w.text("eos", "mie_gruneisen");
+    w.quantity("sound_speed", mg.sound_speed, Dimension::velocity, "c0");
+    w.number("gruneisen", mg.gruneisen, "Gamma0");
+    w.number("hugoniot_slope", mg.hugoniot_slope, "s, the paper's xi");
+  }
+}
+
+}  // namespace
+
+std::string write_case_toml(const Case& c, std::string_view header_comment) {
+  Writer w;
+  if (!header_comment.empty()) w.comment(header_comment);
+  w.comment(
+      "The resolved case: every setting with its default filled in, numbers in SI units\n"
+      "(m, s, kg, Pa) with the unit in a comment, and every material the case uses.\n"
+      "Reading this file again gives the same case.");
+
+  w.section("run");
+  w.text("name", c.run.name);
+  w.quantity("end_time", c.run.end_time, Dimension::time);
+  w.quantity("output_interval", c.run.output_interval, Dimension::time);
+  w.number("cfl", c.run.cfl);
+  w.number("acceleration_cfl", c.run.acceleration_cfl, "0: off");
+  w.entry("max_steps", fmt::format("{}", c.run.max_steps), "0: unlimited");
+  w.quantity("progress_interval", c.run.progress_interval, Dimension::time, "wall-clock time");
+
+  w.section("model");
+  w.quantity("spacing", c.model.spacing, Dimension::length);
+  w.text("symmetry", to_string(c.model.symmetry));
+  w.number("smoothing_ratio", c.model.smoothing_ratio, "h / spacing");
+  w.text("kernel", to_string(c.model.kernel));
+  w.number("skin_ratio", c.model.skin_ratio, "Verlet skin / kernel support");
+
+  w.section("sph");
+  w.number("viscosity_alpha", c.sph.viscosity_alpha);
+  w.number("viscosity_beta", c.sph.viscosity_beta);
+  w.flag("artificial_stress", c.sph.artificial_stress);
+  w.number("artificial_stress_epsilon", c.sph.artificial_stress_epsilon);
+  w.number("artificial_stress_exponent", c.sph.artificial_stress_exponent);
+  w.flag("gradient_correction", c.sph.gradient_correction);
+  w.number("correction_min_determinant", c.sph.correction_min_determinant);
+  w.text("density", to_string(c.sph.density));
+  w.text("energy", to_string(c.sph.energy));
+  w.text("integrator", to_string(c.sph.integrator));
+
+  w.section("contact");
+  w.number("stiffness", c.contact.stiffness, "x plane-wave modulus x contact distance");
+  w.number("distance_ratio", c.contact.distance_ratio, "x mean spacing");
+  w.number("damping", c.contact.damping, "fraction of critical damping");
+
+  w.section("projectile");
+  w.text("shape", c.projectile.shape);
+  w.quantity("diameter", c.projectile.diameter, Dimension::length);
+  w.quantity("velocity", c.projectile.velocity, Dimension::velocity, "toward the target (-z)");
+  w.text("material", c.projectile.material);
+  w.quantity("gap", c.projectile.gap, Dimension::length);
+
+  w.section("target");
+  w.text("shape", c.target.shape);
+  const auto& size = c.target.size;
+  w.entry(
+      "size",
+      fmt::format("[{}, {}, {}]", toml_float(size[0]), toml_float(size[1]), toml_float(size[2])),
+      fmt::format("m, the whole plate ({} x {} x {})", format_quantity(size[0], Dimension::length),
+                  format_quantity(size[1], Dimension::length),
+                  format_quantity(size[2], Dimension::length)));
+  w.text("material", c.target.material);
+  w.quantity("fixed_edge_width", c.target.fixed_edge_width, Dimension::length);
+
+  w.section("output");
+  w.flag("vtk", c.output.vtk);
+  w.flag("history", c.output.history);
+
+  // The case's own materials and the library ones it uses, so that the file
+  // does not depend on the library of the version that reads it.
+  std::map<std::string, MaterialSpec> materials = c.materials;
+  materials.emplace(c.projectile.material,
+                    resolve_material(c, c.projectile.material, "projectile.material"));
+  materials.emplace(c.target.material, resolve_material(c, c.target.material, "target.material"));
+  for (const auto& [name, m] : materials) {
+    MaterialSpec named = m;
+    named.name = name;  // the key is the name the case uses
+    write_material(w, named);
+  }
+  return w.take();
+}
+
+}  // namespace lamina
