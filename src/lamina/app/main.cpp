@@ -1,1 +1,105 @@
-int main() { return 0; }
+// The `lamina` command: run, check, --version. Exit codes are documented in
+// docs/case-format.md: 0 success, 1 internal error, 2 bad input, 3 unstable,
+// 4 output could not be written, 130 interrupted.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+
+#include "lamina/app/simulation.hpp"
+#include "lamina/core/error.hpp"
+#include "lamina/io/case_reader.hpp"
+
+namespace {
+
+std::atomic<bool> stop_requested{false};
+
+extern "C" void on_signal(int) { stop_requested.store(true); }
+
+int code(lamina::ExitCode c) { return static_cast<int>(c); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace lamina;
+  CLI::App app{"lamina: SPH prediction of high-velocity impact damage in composite laminates"};
+  app.set_version_flag("--version", version_string());
+  app.require_subcommand(1);
+
+  std::string case_path, out_dir;
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool quiet = false;
+
+  auto* run = app.add_subcommand("run", "run a case and write its results");
+  run->add_option("case", case_path, "the case file (TOML)")->required();
+  run->add_option("--out", out_dir, "output folder (default: out/<run.name>)");
+  run->add_option("--set", sets, "override a case key: --set model.spacing=\"0.16 mm\"");
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::Range(1, 4096));
+  run->add_flag("--quiet", quiet, "no progress lines");
+
+  auto* check = app.add_subcommand("check", "validate a case and print the resolved model");
+  check->add_option("case", case_path, "the case file (TOML)")->required();
+  check->add_option("--set", sets, "override a case key");
+  check->add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 4096));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return code(ExitCode::bad_input);
+  }
+
+  try {
+    const Case c = read_case(case_path, sets);
+    if (*check) {
+      std::fputs(describe_model(c, threads).c_str(), stdout);
+      std::printf("%s: ok\n", case_path.c_str());
+      return code(ExitCode::success);
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    RunOptions options;
+    options.out = out_dir.empty() ? std::filesystem::path("out") / c.run.name
+                                  : std::filesystem::path(out_dir);
+    options.threads = threads;
+    options.quiet = quiet;
+    options.stop_requested = &stop_requested;
+    if (!quiet) std::fprintf(stderr, "%s: running case \"%s\" into %s\n", version_string().c_str(),
+                             c.run.name.c_str(), options.out.c_str());
+    const RunResult r = run_simulation(c, options);
+    switch (r.status) {
+      case RunStatus::completed:
+        if (!quiet) std::fprintf(stderr, "done: results in %s\n", options.out.c_str());
+        return code(ExitCode::success);
+      case RunStatus::unstable:
+        std::fprintf(stderr, "error: the run went unstable: %s\n", r.message.c_str());
+        return code(ExitCode::unstable);
+      case RunStatus::interrupted:
+        std::fprintf(stderr, "stopped: %s; results so far in %s\n", r.message.c_str(),
+                     options.out.c_str());
+        return 130;
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return code(ExitCode::bad_input);
+  } catch (const IoError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return code(ExitCode::io_failure);
+  } catch (const InstabilityError& e) {
+    std::fprintf(stderr, "error: the run went unstable: %s\n", e.what());
+    return code(ExitCode::unstable);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "internal error: %s (please report this)\n", e.what());
+    return code(ExitCode::failure);
+  }
+  return code(ExitCode::failure);
+}

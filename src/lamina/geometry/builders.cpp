@@ -83,8 +83,10 @@ void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& pl
     const MirrorPlane& plane = planes[k];
     const std::size_t existing = store.size();
     for (std::size_t p = 0; p < existing; ++p) {
-      const double d = plane.side * (store.position[p][plane.axis] - plane.offset);
-      if (d < 0.0 || d >= range) continue;
+      // A particle pushed across the plane keeps its image: in the full model
+      // it and its twin have passed each other, and the image stands for the twin.
+      const double d = std::abs(store.position[p][plane.axis] - plane.offset);
+      if (d >= range) continue;
       GhostLink link{static_cast<std::uint32_t>(p), 0u};
       if (p >= store.owned()) link = store.ghost_link[p - store.owned()];
       link.planes |= 1u << k;

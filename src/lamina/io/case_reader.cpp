@@ -643,7 +643,8 @@ void apply_override(Context& ctx, toml::table& root, const std::string& text) {
   toml::table* table = &root;
   std::string path;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    path += (i ? "." : "") + std::string(parts[i]);
+    if (i) path += '.';
+    path += parts[i];
     auto* n = table->get(parts[i]);
     if (!n) n = table->insert(parts[i], toml::table{}).first->second.as_table();
     if (!n->is_table())

@@ -201,8 +201,8 @@ double Solver::stable_time_step() const {
   return std::min(setup_.run.cfl * dt, contact_dt_);
 }
 
-double Solver::step() {
-  const double dt = stable_time_step();
+double Solver::step(double max_dt) {
+  const double dt = std::min(stable_time_step(), max_dt);
   switch (setup_.model.kernel) {
     case KernelKind::cubic_spline: step_impl<CubicSplineKernel>(dt); break;
     case KernelKind::wendland_c2: step_impl<WendlandC2Kernel>(dt); break;

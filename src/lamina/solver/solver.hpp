@@ -12,6 +12,7 @@
 /// half kicks, so kinetic + internal + contact energy is conserved to O(dt^2)
 /// with the pair form of the energy equation.
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "lamina/core/case.hpp"
@@ -49,8 +50,9 @@ class Solver {
  public:
   Solver(SolverSetup setup, ParticleStore store);
 
-  /// One step; returns the dt it used.
-  double step();
+  /// One step of the stable size, or of max_dt if that is smaller (to land on
+  /// an output time); returns the dt it used.
+  double step(double max_dt = std::numeric_limits<double>::infinity());
   /// The step size the next step will use (CFL votes, physics.md 3).
   double stable_time_step() const;
   Diagnostics diagnostics() const;
