@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Install lamina's build dependencies from Debian 12 packages (run as root).
+# With --test, also what the test suite needs.
+set -euo pipefail
+packages=(g++ cmake ninja-build git libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev)
+if [[ "${1:-}" == "--test" ]]; then
+  packages+=(libgtest-dev python3-meshio)
+fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${packages[@]}" >/dev/null
+echo "installed: ${packages[*]}"

@@ -1,0 +1,132 @@
+// The lamina command as a user meets it: exit codes, messages, outputs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string command = std::string(LAMINA_BINARY) + " " + args + " 2>&1";
+  Result r{-1, ""};
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("lamina_app_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string minimal_case() {
+  std::ifstream in(std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml");
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+fs::path write(const fs::path& dir, const std::string& name, const std::string& text) {
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+TEST(AppTest, VersionPrintsAndExitsZero) {
+  const Result r = run("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.output.find("lamina "), std::string::npos);
+}
+
+TEST(AppTest, TypoInKeyExitsTwoNamingTheKey) {
+  const fs::path d = temp_dir("typo");
+  const fs::path f = write(d, "typo.toml", replaced(minimal_case(), "velocity = ", "velocty = "));
+  const Result r = run("run " + f.string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("projectile.velocty"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("projectile.velocity"), std::string::npos) << r.output;  // the suggestion
+  EXPECT_FALSE(fs::exists(d / "out" / "summary.json"));
+}
+
+TEST(AppTest, NegativeDensityExitsTwoNamingTheKey) {
+  const fs::path d = temp_dir("density");
+  const std::string text = minimal_case() +
+                           "\n[materials.bad_steel]\nbase = \"steel\"\ndensity = \"-7810 kg/m3\"\n";
+  const fs::path f = write(d, "density.toml", replaced(text, "material = \"steel\"\n\n[target]",
+                                                        "material = \"bad_steel\"\n\n[target]"));
+  const Result r = run("check " + f.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("materials.bad_steel.density"), std::string::npos) << r.output;
+}
+
+TEST(AppTest, MissingSectionExitsTwoNamingTheSection) {
+  const fs::path d = temp_dir("missing");
+  std::string text = minimal_case();
+  text = text.substr(0, text.find("[projectile]"));  // drops [projectile] and [target]
+  const fs::path f = write(d, "missing.toml", text);
+  const Result r = run("check " + f.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("projectile"), std::string::npos) << r.output;
+}
+
+TEST(AppTest, BadSetValueExitsTwo) {
+  const Result r = run("check " + std::string(LAMINA_TEST_DATA) +
+                       "/cases/minimal.toml --set model.symmetry=diagonal");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("model.symmetry"), std::string::npos) << r.output;
+}
+
+TEST(AppTest, CheckPrintsTheResolvedModel) {
+  const Result r = run("check " + std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml");
+  EXPECT_EQ(r.code, 0) << r.output;
+  for (const char* what : {"projectile", "target", "time step", "steps", "memory"})
+    EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
+}
+
+TEST(AppTest, RunWritesEveryOutput) {
+  const fs::path d = temp_dir("run");
+  const Result r = run("run " + std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml --quiet --threads 2 --out " +
+                       (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"particles.pvd", "history.csv", "summary.json", "case.resolved.toml",
+                        "particles_000000.vtu", "particles_000005.vtu"})
+    EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
+  std::ifstream in(d / "out" / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  for (const char* key : {"case", "particles", "steps", "wall_seconds", "threads",
+                          "energy_balance_error", "momentum_drift"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["threads"], 2);
+  EXPECT_NEAR(j["projectile"]["initial_velocity"].get<double>(), -100.0, 1e-9);
+  EXPECT_GT(j["projectile"]["final_velocity"].get<double>(), -100.0);  // the plate slowed it
+  EXPECT_LT(j["energy_balance_error"].get<double>(), 0.01);
+  EXPECT_LT(j["momentum_drift"].get<double>(), 1e-12);
+  // The resolved case runs again as it stands.
+  const Result again = run("check " + (d / "out" / "case.resolved.toml").string());
+  EXPECT_EQ(again.code, 0) << again.output;
+}
+
+}  // namespace
