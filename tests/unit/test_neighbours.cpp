@@ -1,0 +1,74 @@
+// The cell-linked list finds exactly the pairs that testing all pairs finds
+// (style.md: keep the brute-force path and diff against it), for two bodies
+// with mirror ghosts, and mirror ghosts carry the mirrored fields.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "lamina/geometry/builders.hpp"
+#include "lamina/neighbours/neighbour_list.hpp"
+
+namespace lamina {
+namespace {
+
+ParticleStore random_store(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0e-3);
+  ParticleStore s;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dp = i % 3 ? 0.05e-3 : 0.07e-3;
+    s.add({u(rng), u(rng), u(rng)}, {u(rng), -u(rng), u(rng)}, 1.0, 1000.0, 1.2 * dp, dp, 0,
+          static_cast<std::int32_t>(i % 2));
+  }
+  return s;
+}
+
+TEST(NeighbourTest, CellListEqualsBruteForceWithGhostsAndTwoBodies) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    ParticleStore s = random_store(1500, seed);
+    make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.2e-3);
+    ASSERT_GT(s.ghosts(), 0u);
+    const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3};
+    NeighbourLists cell, brute;
+    build_neighbour_lists(s, c, cell);
+    build_neighbour_lists_brute_force(s, c, brute);
+    EXPECT_EQ(cell.body.offset, brute.body.offset);
+    EXPECT_EQ(cell.body.index, brute.body.index);
+    EXPECT_EQ(cell.contact.offset, brute.contact.offset);
+    EXPECT_EQ(cell.contact.index, brute.contact.index);
+    EXPECT_GT(cell.body.pairs(), 1000u);
+    EXPECT_GT(cell.contact.pairs(), 100u);
+  }
+}
+
+TEST(NeighbourTest, MirrorGhostsCarryMirroredFields) {
+  ParticleStore s;
+  s.add({0.1e-3, 0.2e-3, -0.3e-3}, {1.0, 2.0, 3.0}, 1.0, 1000.0, 1e-4, 1e-4, 0, 0);
+  s.stress[0] = {1.0, 2.0, 3.0, 4.0, 5.0, 6.0};  // xx yy zz yz xz xy
+  const auto planes = symmetry_planes(Symmetry::quarter);
+  make_mirror_ghosts(s, planes, 1.0e-3);
+  ASSERT_EQ(s.ghosts(), 3u);  // across x, across y, and the corner image
+  // Across x = 0: x and vx negated, and the shears with one x index (xy, xz).
+  EXPECT_DOUBLE_EQ(s.position[1].x, -0.1e-3);
+  EXPECT_DOUBLE_EQ(s.velocity[1].x, -1.0);
+  EXPECT_DOUBLE_EQ(s.velocity[1].y, 2.0);
+  EXPECT_DOUBLE_EQ(s.stress[1].xy, -6.0);
+  EXPECT_DOUBLE_EQ(s.stress[1].xz, -5.0);
+  EXPECT_DOUBLE_EQ(s.stress[1].yz, 4.0);
+  // The corner image: both mirrors, so xy is back to +, xz and yz negated.
+  const std::size_t corner = 3;
+  EXPECT_DOUBLE_EQ(s.position[corner].x, -0.1e-3);
+  EXPECT_DOUBLE_EQ(s.position[corner].y, -0.2e-3);
+  EXPECT_DOUBLE_EQ(s.stress[corner].xy, 6.0);
+  EXPECT_DOUBLE_EQ(s.stress[corner].xz, -5.0);
+  EXPECT_DOUBLE_EQ(s.stress[corner].yz, -4.0);
+  // Refreshing after the source moved keeps the images in step.
+  s.position[0].x = 0.15e-3;
+  s.velocity[0].x = -7.0;
+  s.refresh_ghosts(planes);
+  EXPECT_DOUBLE_EQ(s.position[1].x, -0.15e-3);
+  EXPECT_DOUBLE_EQ(s.velocity[1].x, 7.0);
+}
+
+}  // namespace
+}  // namespace lamina
