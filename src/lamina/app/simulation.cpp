@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lamina/core/error.hpp"
+#include "lamina/damage/chang_chang.hpp"
 #include "lamina/core/version.hpp"
 #include "lamina/io/atomic_file.hpp"
 #include "lamina/io/case_writer.hpp"
@@ -233,6 +234,18 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   j["projectile"]["initial_velocity"] = d0.projectile_velocity.z;
   j["projectile"]["final_velocity"] = d.projectile_velocity.z;
   j["projectile"]["final_z"] = d.projectile_position.z;
+  j["energy"]["damage_released_J"] = model.symmetry_factor * d.damage_released;
+  if (model.laminate) {
+    // Particles in each damage mode, whole plate (no particle lies on a mirror plane).
+    const auto& p = solver.particles();
+    std::array<std::size_t, damage_mode_count> counts{};
+    for (std::size_t i = 0; i < p.owned(); ++i)
+      for (int mode = 0; mode < damage_mode_count; ++mode)
+        if (p.damage[i] & damage_mode_flag(mode)) ++counts[static_cast<std::size_t>(mode)];
+    for (int mode = 0; mode < damage_mode_count; ++mode)
+      j["damage"]["counts"][std::string(damage_mode_name(mode))] =
+          static_cast<double>(counts[static_cast<std::size_t>(mode)]) * model.symmetry_factor;
+  }
   j["outputs"]["frames"] = frame;
   j["outputs"]["vtk"] = c.output.vtk ? "particles.pvd" : "";
   j["outputs"]["history"] = "history.csv";

@@ -18,5 +18,23 @@ std::string to_string(DensityForm f) {
 }
 std::string to_string(EnergyForm f) { return f == EnergyForm::pair ? "pair" : "strain_rate"; }
 std::string to_string(Integrator) { return "leapfrog"; }
+std::string to_string(MaterialModel m) {
+  return m == MaterialModel::isotropic ? "isotropic" : "orthotropic";
+}
+std::string to_string(DamageRole r) {
+  switch (r) {
+    case DamageRole::none: return "none";
+    case DamageRole::ply: return "ply";
+    case DamageRole::interlayer: return "interlayer";
+  }
+  return "?";
+}
+
+std::string to_string(InterlayerPlacement p) {
+  return p == InterlayerPlacement::between_angles ? "between_angles" : "every_interface";
+}
+std::string to_string(DelaminationStrengths d) {
+  return d == DelaminationStrengths::interlayer ? "interlayer" : "ply";
+}
 
 }  // namespace lamina

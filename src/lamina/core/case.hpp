@@ -91,15 +91,94 @@ struct MieGruneisenEos {
 };
 using EosSpec = std::variant<LinearEos, MieGruneisenEos>;
 
-/// An isotropic hypoelastic solid with an EOS (physics.md 4.3).
+/// How a material computes its stress (physics.md 4).
+enum class MaterialModel {
+  isotropic,    ///< hypoelastic deviator + EOS pressure (the steel ball, physics.md 4.3)
+  orthotropic,  ///< linear elastic in material axes, rate form (plies, physics.md 4.1)
+};
+/// Which failure criteria a material is judged by (physics.md 5).
+enum class DamageRole {
+  none,        ///< no damage
+  ply,         ///< fibre and matrix modes, Yashiro et al. Eqs. 3-5
+  interlayer,  ///< delamination only, Eq. 6
+};
+
+/// Transversely isotropic elastic constants about axis 1 (Yashiro et al., Table 1):
+/// E3 = E2, G13 = G12, nu13 = nu12.
+struct OrthotropicSpec {
+  double e1 = 0.0, e2 = 0.0, g12 = 0.0, g23 = 0.0;  ///< Pa
+  double nu12 = 0.0, nu23 = 0.0;
+  bool operator==(const OrthotropicSpec&) const = default;
+};
+/// Ply strengths (Yashiro et al., Table 3a), Pa.
+struct PlyStrengthSpec {
+  double fiber_tension = 0.0, fiber_compression = 0.0;            ///< FLt, FLc
+  double transverse_tension = 0.0, transverse_compression = 0.0;  ///< FTt, FTc
+  double fiber_shear = 0.0;                                       ///< FLTf
+  double longitudinal_shear = 0.0, transverse_shear = 0.0;        ///< FLTs, FTTs
+  bool operator==(const PlyStrengthSpec&) const = default;
+};
+/// Interlayer strengths (Yashiro et al., Table 3b), Pa.
+struct InterlayerStrengthSpec {
+  double tension = 0.0, compression = 0.0, shear = 0.0;  ///< FEt, FEc, FEs
+  bool operator==(const InterlayerStrengthSpec&) const = default;
+};
+/// Stiffness factors applied when a mode is reached (Yashiro et al., Table 4).
+struct DegradationSpec {
+  double fiber_tension = 0.07;      ///< E1
+  double fiber_compression = 0.14;  ///< E1
+  double matrix_cracking = 0.2;     ///< E2, G12, G23
+  double matrix_crushing = 0.4;     ///< E2, G12, G23
+  double delamination = 0.0;        ///< the interlayer's E
+  bool operator==(const DegradationSpec&) const = default;
+};
+
+/// A material: an isotropic solid with an EOS (physics.md 4.3) or an
+/// orthotropic elastic one (physics.md 4.1, 4.2), with its damage role.
 struct MaterialSpec {
   std::string name;
   std::string description;   ///< where the values come from
   double density = 0.0;      ///< rho0, kg/m3
+  MaterialModel model = MaterialModel::isotropic;
+  // isotropic
   double shear_modulus = 0.0;  ///< G, Pa (0: a fluid, as in the Hugoniot check)
   EosSpec eos = LinearEos{};
+  // orthotropic
+  OrthotropicSpec elastic;
+  DamageRole damage = DamageRole::none;
+  PlyStrengthSpec ply_strengths;
+  InterlayerStrengthSpec interlayer_strengths;
+  DegradationSpec degradation;
 
   bool operator==(const MaterialSpec&) const = default;
+};
+
+/// Where virtual interlaminar layers go (physics.md 4.2).
+enum class InterlayerPlacement {
+  between_angles,   ///< at every interface between plies of different angle (the paper's)
+  every_interface,  ///< at every ply interface, same angle or not
+};
+/// Which strengths Eq. 6 uses (physics.md 5, choice).
+enum class DelaminationStrengths {
+  interlayer,  ///< FEt, FEs, FEs of Table 3b (default: Eq. 6 is for interlayer particles)
+  ply,         ///< FTt, FTTs, FLTs as printed in Eq. 6 (Table 3a)
+};
+
+/// A laminated target (physics.md 1, 4.1, 4.2, 5): plies of the ply material
+/// at the lay-up's angles, with interlaminar layers between them.
+struct LaminateSpec {
+  std::string layup;          ///< notation such as "[0_4/90_4]s"; empty: no laminate
+  double ply_thickness = 0.0; ///< m
+  std::string ply_material = "t700s_2521r";
+  std::string interlayer_material = "epoxy";
+  InterlayerPlacement interlayers = InterlayerPlacement::between_angles;
+  bool damage = true;                  ///< judge the criteria of physics.md 5
+  bool nonlinear_shear = false;        ///< Appendix, Eq. 7
+  DelaminationStrengths delamination_strengths = DelaminationStrengths::interlayer;
+  bool delamination_compression = false;  ///< add (s33/FEc)^2 in compression (not in Eq. 6)
+
+  bool present() const { return !layup.empty(); }
+  bool operator==(const LaminateSpec&) const = default;
 };
 
 struct ProjectileSpec {
@@ -137,6 +216,7 @@ struct Case {
   ContactSettings contact;
   ProjectileSpec projectile;
   TargetSpec target;
+  LaminateSpec laminate;
   OutputSettings output;
   /// Materials defined or overridden in the case file, by name; the library
   /// supplies the rest (materials/library.hpp). io/case_reader also copies in
@@ -151,5 +231,9 @@ std::string to_string(KernelKind k);
 std::string to_string(DensityForm f);
 std::string to_string(EnergyForm f);
 std::string to_string(Integrator i);
+std::string to_string(MaterialModel m);
+std::string to_string(DamageRole r);
+std::string to_string(InterlayerPlacement p);
+std::string to_string(DelaminationStrengths d);
 
 }  // namespace lamina

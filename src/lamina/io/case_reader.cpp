@@ -56,16 +56,33 @@ const std::vector<SectionSchema>& schema() {
        {"shape", "diameter", "velocity", "material", "gap"},
        {"diameter", "velocity", "material"}},
       {"target", true, {"shape", "size", "material", "fixed_edge_width"}, {"size", "material"}},
+      {"laminate",
+       false,
+       {"layup", "ply_thickness", "ply_material", "interlayer_material", "interlayers", "damage",
+        "nonlinear_shear", "delamination_strengths", "delamination_compression"},
+       {"layup", "ply_thickness"}},
       {"output", false, {"vtk", "history"}, {}},
       {"materials", false, {}, {}},
   };
   return sections;
 }
 
-const std::vector<std::string_view> material_keys = {
-    "base", "description",  "density",     "shear_modulus", "youngs_modulus", "poisson_ratio",
-    "eos",  "bulk_modulus", "sound_speed", "gruneisen",     "hugoniot_slope",
-};
+const std::vector<std::string_view> isotropic_keys = {
+    "shear_modulus", "eos", "bulk_modulus", "sound_speed", "gruneisen", "hugoniot_slope"};
+const std::vector<std::string_view> orthotropic_keys = {
+    "e1", "e2", "g12", "g23", "nu12", "nu23", "damage",
+    "fiber_tension_strength", "fiber_compression_strength", "transverse_tension_strength",
+    "transverse_compression_strength", "fiber_shear_strength", "longitudinal_shear_strength",
+    "transverse_shear_strength", "tension_strength", "compression_strength", "shear_strength",
+    "fiber_tension_degradation", "fiber_compression_degradation", "matrix_cracking_degradation",
+    "matrix_crushing_degradation", "delamination_degradation"};
+const std::vector<std::string_view> material_keys = [] {
+  std::vector<std::string_view> keys = {"base", "description", "density", "model",
+                                        "youngs_modulus", "poisson_ratio"};
+  keys.insert(keys.end(), isotropic_keys.begin(), isotropic_keys.end());
+  keys.insert(keys.end(), orthotropic_keys.begin(), orthotropic_keys.end());
+  return keys;
+}();
 const std::vector<std::string_view> linear_eos_keys = {"bulk_modulus"};
 const std::vector<std::string_view> mie_gruneisen_keys = {"sound_speed", "gruneisen",
                                                           "hugoniot_slope"};
@@ -479,8 +496,25 @@ void read_target(const Context& ctx, const Section& s, TargetSpec& t) {
     t.size[i] = s.quantity(*array->get(i), element, fmt::format("size[{}]", i), Dimension::length,
                            positive);
   }
-  t.material = s.required_string("material", material_note);
+  assign(t.material, s.string("material"));
   assign(t.fixed_edge_width, s.number("fixed_edge_width", Dimension::length, non_negative));
+}
+
+// [laminate] (physics.md 1, 4.1, 4.2, 5). The lay-up itself is parsed and
+// planned when the model is built (geometry/laminate), with this key in its messages.
+void read_laminate(const Section& s, LaminateSpec& l) {
+  l.layup = s.required_string("layup", " (a lay-up such as \"[0_4/90_4]s\")");
+  l.ply_thickness = s.required_number("ply_thickness", Dimension::length, positive);
+  assign(l.ply_material, s.string("ply_material"));
+  assign(l.interlayer_material, s.string("interlayer_material"));
+  assign(l.interlayers, s.enumeration("interlayers", {InterlayerPlacement::between_angles,
+                                                      InterlayerPlacement::every_interface}));
+  assign(l.damage, s.boolean("damage"));
+  assign(l.nonlinear_shear, s.boolean("nonlinear_shear"));
+  assign(l.delamination_strengths,
+         s.enumeration("delamination_strengths",
+                       {DelaminationStrengths::interlayer, DelaminationStrengths::ply}));
+  assign(l.delamination_compression, s.boolean("delamination_compression"));
 }
 
 void read_output(const Section& s, OutputSettings& output) {
@@ -490,6 +524,80 @@ void read_output(const Section& s, OutputSettings& output) {
 
 // ---------------------------------------------------------------------------
 // Materials (physics.md 4.3).
+
+// The orthotropic keys of a material (physics.md 4.1, 4.2, 5): elastic
+// constants (or youngs_modulus and poisson_ratio for an isotropic layer that is
+// computed like the plies), the damage role, strengths and degradation.
+void read_orthotropic(const Context& ctx, const Section& s, MaterialSpec& m, bool have_base,
+                      const std::string& base_hint) {
+  OrthotropicSpec& e = m.elastic;
+  auto youngs = s.number("youngs_modulus", Dimension::pressure, positive);
+  auto poisson = s.number("poisson_ratio", Dimension::dimensionless,
+                          {.low = -1.0, .high = 0.5, .low_open = true, .high_open = true});
+  if (youngs.has_value() != poisson.has_value())
+    s.missing(youngs ? "poisson_ratio" : "youngs_modulus", " (youngs_modulus and poisson_ratio go together)");
+  if (youngs) {
+    for (auto k : {"e1", "e2", "g12", "g23", "nu12", "nu23"})
+      if (s.has(k))
+        ctx.fail_at(s.key(k), "give either youngs_modulus and poisson_ratio or e1 ... nu23, not both");
+    // An isotropic layer in the orthotropic model: E1 = E2, G = E / (2 (1 + nu)).
+    e = {.e1 = *youngs, .e2 = *youngs, .g12 = *youngs / (2.0 * (1.0 + *poisson)),
+         .g23 = *youngs / (2.0 * (1.0 + *poisson)), .nu12 = *poisson, .nu23 = *poisson};
+  } else {
+    const Range ratio{.low = -1.0, .high = 1.0, .low_open = true, .high_open = true};
+    const std::pair<const char*, double*> moduli[] = {
+        {"e1", &e.e1}, {"e2", &e.e2}, {"g12", &e.g12}, {"g23", &e.g23}};
+    for (auto [k, target] : moduli) {
+      if (auto v = s.number(k, Dimension::pressure, positive)) *target = *v;
+      else if (!have_base) s.missing(k, " (a modulus such as \"139 GPa\")" + base_hint);
+    }
+    const std::pair<const char*, double*> ratios[] = {{"nu12", &e.nu12}, {"nu23", &e.nu23}};
+    for (auto [k, target] : ratios) {
+      if (auto v = s.number(k, Dimension::dimensionless, ratio)) *target = *v;
+      else if (!have_base) s.missing(k, " (a Poisson's ratio such as 0.25)" + base_hint);
+    }
+  }
+  if (auto role = s.enumeration("damage", {DamageRole::none, DamageRole::ply, DamageRole::interlayer}))
+    m.damage = *role;
+  const std::pair<const char*, double*> strengths[] = {
+      {"fiber_tension_strength", &m.ply_strengths.fiber_tension},
+      {"fiber_compression_strength", &m.ply_strengths.fiber_compression},
+      {"transverse_tension_strength", &m.ply_strengths.transverse_tension},
+      {"transverse_compression_strength", &m.ply_strengths.transverse_compression},
+      {"fiber_shear_strength", &m.ply_strengths.fiber_shear},
+      {"longitudinal_shear_strength", &m.ply_strengths.longitudinal_shear},
+      {"transverse_shear_strength", &m.ply_strengths.transverse_shear},
+      {"tension_strength", &m.interlayer_strengths.tension},
+      {"compression_strength", &m.interlayer_strengths.compression},
+      {"shear_strength", &m.interlayer_strengths.shear}};
+  for (auto [k, target] : strengths)
+    if (auto v = s.number(k, Dimension::pressure, positive)) *target = *v;
+  const std::pair<const char*, double*> factors[] = {
+      {"fiber_tension_degradation", &m.degradation.fiber_tension},
+      {"fiber_compression_degradation", &m.degradation.fiber_compression},
+      {"matrix_cracking_degradation", &m.degradation.matrix_cracking},
+      {"matrix_crushing_degradation", &m.degradation.matrix_crushing},
+      {"delamination_degradation", &m.degradation.delamination}};
+  for (auto [k, target] : factors)
+    if (auto v = s.number(k, Dimension::dimensionless, closed(0.0, 1.0))) *target = *v;
+  // A damage role needs its strengths: from the base or the case.
+  const bool ply_ok = m.ply_strengths.fiber_tension > 0 && m.ply_strengths.fiber_compression > 0 &&
+                      m.ply_strengths.transverse_tension > 0 &&
+                      m.ply_strengths.transverse_compression > 0 &&
+                      m.ply_strengths.fiber_shear > 0 && m.ply_strengths.longitudinal_shear > 0 &&
+                      m.ply_strengths.transverse_shear > 0;
+  const bool interlayer_ok = m.interlayer_strengths.tension > 0 &&
+                             m.interlayer_strengths.compression > 0 &&
+                             m.interlayer_strengths.shear > 0;
+  if (m.damage == DamageRole::ply && !ply_ok)
+    ctx.fail_at(s.key("damage"),
+                "\"ply\" needs the seven ply strengths (fiber_tension_strength ... "
+                "transverse_shear_strength, Table 3a) or a base that has them");
+  if (m.damage == DamageRole::interlayer && !interlayer_ok)
+    ctx.fail_at(s.key("damage"),
+                "\"interlayer\" needs tension_strength, compression_strength and shear_strength "
+                "(Table 3b) or a base that has them");
+}
 
 MaterialSpec read_material(const Context& ctx, const std::string& name, const toml::table& table) {
   const Section s(ctx, &table, "materials." + name);
@@ -518,6 +626,32 @@ MaterialSpec read_material(const Context& ctx, const std::string& name, const to
     m.density = *rho;
   else if (!base)
     s.missing("density", fmt::format(" ({}){}", expected_form(Dimension::density), base_hint));
+
+  if (auto model = s.enumeration("model", {MaterialModel::isotropic, MaterialModel::orthotropic}))
+    m.model = *model;
+  const auto& foreign_keys = m.model == MaterialModel::isotropic ? orthotropic_keys : isotropic_keys;
+  for (auto k : foreign_keys)
+    if (s.has(k))
+      ctx.fail_at(s.key(k), fmt::format("does not apply to model = \"{}\"", to_string(m.model)));
+  // Values of the other model stay at their defaults, so that a written case
+  // reads back to the same material.
+  if (m.model == MaterialModel::orthotropic) {
+    m.shear_modulus = 0.0;
+    m.eos = LinearEos{};
+  } else {
+    const MaterialSpec blank;
+    m.elastic = blank.elastic;
+    m.damage = blank.damage;
+    m.ply_strengths = blank.ply_strengths;
+    m.interlayer_strengths = blank.interlayer_strengths;
+    m.degradation = blank.degradation;
+  }
+  if (m.model == MaterialModel::orthotropic) {
+    read_orthotropic(ctx, s, m, base.has_value() && base->model == MaterialModel::orthotropic,
+                     base_hint);
+    if (auto d = s.string("description", true)) m.description = *d;
+    return m;
+  }
 
   auto shear = s.number("shear_modulus", Dimension::pressure, non_negative);
   auto youngs = s.number("youngs_modulus", Dimension::pressure, positive);
@@ -685,6 +819,15 @@ Case parse_case(std::string_view toml_text, std::string source_name,
   read_projectile(section("projectile"), c.projectile);
   read_target(ctx, section("target"), c.target);
   read_output(section("output"), c.output);
+  if (root.get("laminate")) read_laminate(section("laminate"), c.laminate);
+  // A laminated target takes its materials from [laminate]; a plain one needs target.material.
+  if (c.laminate.present() && !c.target.material.empty())
+    ctx.fail_at("target.material",
+                "a laminated target takes its materials from [laminate] (ply_material, "
+                "interlayer_material); remove target.material");
+  if (!c.laminate.present() && c.target.material.empty())
+    ctx.fail("missing required key \"target.material\" (a material name: one of [materials] or of "
+             "the library; or describe a laminate in [laminate])");
   if (auto* materials = root.get_as<toml::table>("materials"))
     for (auto&& [name, n] : *materials)
       c.materials[std::string(name.str())] =
@@ -692,8 +835,14 @@ Case parse_case(std::string_view toml_text, std::string source_name,
 
   // The resolved case carries the library materials it uses too, so that it
   // is complete on its own and writes back (io/case_writer) to the same Case.
-  for (const auto& [material, key] : {std::pair{c.projectile.material, "projectile.material"},
-                                      std::pair{c.target.material, "target.material"}}) {
+  std::vector<std::pair<std::string, const char*>> used = {
+      {c.projectile.material, "projectile.material"}};
+  if (!c.target.material.empty()) used.emplace_back(c.target.material, "target.material");
+  if (c.laminate.present()) {
+    used.emplace_back(c.laminate.ply_material, "laminate.ply_material");
+    used.emplace_back(c.laminate.interlayer_material, "laminate.interlayer_material");
+  }
+  for (const auto& [material, key] : used) {
     try {
       c.materials.emplace(material, resolve_material(c, material, key));
     } catch (const InputError& e) {

@@ -94,6 +94,35 @@ void write_material(Writer& w, const MaterialSpec& m) {
     w.comment(fmt::format("the library's \"{}\", written out in full", m.name));
   w.text("description", m.description);
   w.quantity("density", m.density, Dimension::density);
+  w.text("model", to_string(m.model));
+  if (m.model == MaterialModel::orthotropic) {
+    w.quantity("e1", m.elastic.e1, Dimension::pressure);
+    w.quantity("e2", m.elastic.e2, Dimension::pressure, "= E3");
+    w.quantity("g12", m.elastic.g12, Dimension::pressure, "= G13");
+    w.quantity("g23", m.elastic.g23, Dimension::pressure);
+    w.number("nu12", m.elastic.nu12, "= nu13");
+    w.number("nu23", m.elastic.nu23);
+    w.text("damage", to_string(m.damage));
+    const std::pair<const char*, double> strengths[] = {
+        {"fiber_tension_strength", m.ply_strengths.fiber_tension},
+        {"fiber_compression_strength", m.ply_strengths.fiber_compression},
+        {"transverse_tension_strength", m.ply_strengths.transverse_tension},
+        {"transverse_compression_strength", m.ply_strengths.transverse_compression},
+        {"fiber_shear_strength", m.ply_strengths.fiber_shear},
+        {"longitudinal_shear_strength", m.ply_strengths.longitudinal_shear},
+        {"transverse_shear_strength", m.ply_strengths.transverse_shear},
+        {"tension_strength", m.interlayer_strengths.tension},
+        {"compression_strength", m.interlayer_strengths.compression},
+        {"shear_strength", m.interlayer_strengths.shear}};
+    for (auto [k, v] : strengths)
+      if (v > 0.0) w.quantity(k, v, Dimension::pressure);  // zero: not given
+    w.number("fiber_tension_degradation", m.degradation.fiber_tension, "x E1");
+    w.number("fiber_compression_degradation", m.degradation.fiber_compression, "x E1");
+    w.number("matrix_cracking_degradation", m.degradation.matrix_cracking, "x E2, G12, G23");
+    w.number("matrix_crushing_degradation", m.degradation.matrix_crushing, "x E2, G12, G23");
+    w.number("delamination_degradation", m.degradation.delamination, "x E of the interlayer");
+    return;
+  }
   w.quantity("shear_modulus", m.shear_modulus, Dimension::pressure);
   if (auto* linear = std::get_if<LinearEos>(&m.eos)) {
     w.text("eos", "linear");
@@ -166,8 +195,21 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
       fmt::format("m, the whole plate ({} x {} x {})", format_quantity(size[0], Dimension::length),
                   format_quantity(size[1], Dimension::length),
                   format_quantity(size[2], Dimension::length)));
-  w.text("material", c.target.material);
+  if (!c.target.material.empty()) w.text("material", c.target.material);
   w.quantity("fixed_edge_width", c.target.fixed_edge_width, Dimension::length);
+
+  if (c.laminate.present()) {
+    w.section("laminate");
+    w.text("layup", c.laminate.layup);
+    w.quantity("ply_thickness", c.laminate.ply_thickness, Dimension::length);
+    w.text("ply_material", c.laminate.ply_material);
+    w.text("interlayer_material", c.laminate.interlayer_material);
+    w.text("interlayers", to_string(c.laminate.interlayers));
+    w.flag("damage", c.laminate.damage);
+    w.flag("nonlinear_shear", c.laminate.nonlinear_shear);
+    w.text("delamination_strengths", to_string(c.laminate.delamination_strengths));
+    w.flag("delamination_compression", c.laminate.delamination_compression);
+  }
 
   w.section("output");
   w.flag("vtk", c.output.vtk);
@@ -178,7 +220,15 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
   std::map<std::string, MaterialSpec> materials = c.materials;
   materials.emplace(c.projectile.material,
                     resolve_material(c, c.projectile.material, "projectile.material"));
-  materials.emplace(c.target.material, resolve_material(c, c.target.material, "target.material"));
+  if (!c.target.material.empty())
+    materials.emplace(c.target.material, resolve_material(c, c.target.material, "target.material"));
+  if (c.laminate.present()) {
+    materials.emplace(c.laminate.ply_material,
+                      resolve_material(c, c.laminate.ply_material, "laminate.ply_material"));
+    materials.emplace(c.laminate.interlayer_material,
+                      resolve_material(c, c.laminate.interlayer_material,
+                                       "laminate.interlayer_material"));
+  }
   for (const auto& [name, m] : materials) {
     MaterialSpec named = m;
     named.name = name;  // the key is the name the case uses

@@ -14,6 +14,7 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/damage/chang_chang.hpp"
 #include "lamina/particles/store.hpp"
 
 namespace lamina {
@@ -320,6 +321,26 @@ std::vector<PointField> particle_fields(const ParticleStore& store) {
                     .values = owned_copy(store.internal_energy, n)});
   fields.push_back({.name = "smoothing", .unit = "m", .values = owned_copy(store.smoothing, n)});
   fields.push_back({.name = "held", .unit = "", .values = owned_copy(store.held, n)});
+
+  // Laminate and damage (physics.md 7): ply index, interlayer interface,
+  // a flag per mode, the time each mode was reached (-1: not) and the shear
+  // share of its criterion at that moment (the paper's Fig. 7).
+  fields.push_back({.name = "ply", .unit = "", .values = owned_copy(store.ply, n)});
+  fields.push_back({.name = "interface", .unit = "", .values = owned_copy(store.interface, n)});
+  fields.push_back({.name = "damage", .unit = "", .values = owned_copy(store.damage, n)});
+  for (int mode = 0; mode < damage_mode_count; ++mode) {
+    const std::string name(damage_mode_name(mode));
+    std::vector<std::uint8_t> flag(n);
+    std::vector<float> onset(n), share(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      flag[i] = (store.damage[i] & damage_mode_flag(mode)) ? 1 : 0;
+      onset[i] = store.damage_time[i][static_cast<std::size_t>(mode)];
+      share[i] = store.shear_share[i][static_cast<std::size_t>(mode)];
+    }
+    fields.push_back({.name = "damage_" + name, .unit = "", .values = std::move(flag)});
+    fields.push_back({.name = "onset_" + name, .unit = "s", .values = std::move(onset)});
+    fields.push_back({.name = "shear_share_" + name, .unit = "1", .values = std::move(share)});
+  }
   return fields;
 }
 

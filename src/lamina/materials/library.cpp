@@ -26,6 +26,36 @@ std::vector<MaterialSpec> entries() {
        .density = 7810.0,
        .shear_modulus = 81.0e9,
        .eos = MieGruneisenEos{.sound_speed = 4578.0, .gruneisen = 1.67, .hugoniot_slope = 1.33}},
+      // The CFRP lamina T700S/#2521R: Yashiro et al., Table 1 (elastic constants,
+      // density), Table 3a (strengths), Table 4 (degradation factors).
+      {.name = "t700s_2521r",
+       .description = "CFRP lamina T700S/#2521R, Yashiro et al. Tables 1, 3a and 4",
+       .density = 1600.0,
+       .model = MaterialModel::orthotropic,
+       .elastic = {.e1 = 139.0e9, .e2 = 9.85e9, .g12 = 5.25e9, .g23 = 3.8e9, .nu12 = 0.25,
+                   .nu23 = 0.38},
+       .damage = DamageRole::ply,
+       .ply_strengths = {.fiber_tension = 2100e6,
+                         .fiber_compression = 1500e6,
+                         .transverse_tension = 84e6,
+                         .transverse_compression = 248e6,
+                         .fiber_shear = 450e6,
+                         .longitudinal_shear = 400e6,
+                         .transverse_shear = 400e6}},
+      // The virtual interlaminar layer (Yashiro et al., section 3.1): epoxy,
+      // E 2.65 GPa, nu 0.36, stresses computed like the plies' (so the
+      // orthotropic model with equal constants, G = E / (2 (1 + nu))).
+      // Strengths: Table 3b. Density (physics.md 4.2, choice): the ply's
+      // 1600 kg/m3, because the layer takes the place of a ply layer and so
+      // keeps the laminate's areal mass (docs/laminate.md).
+      {.name = "epoxy",
+       .description = "epoxy interlayer, Yashiro et al. section 3.1 and Table 3b (density of the ply)",
+       .density = 1600.0,
+       .model = MaterialModel::orthotropic,
+       .elastic = {.e1 = 2.65e9, .e2 = 2.65e9, .g12 = 2.65e9 / (2.0 * 1.36),
+                   .g23 = 2.65e9 / (2.0 * 1.36), .nu12 = 0.36, .nu23 = 0.36},
+       .damage = DamageRole::interlayer,
+       .interlayer_strengths = {.tension = 90e6, .compression = 150e6, .shear = 50e6}},
       // Issue 5's comparison plate: rho 1600, E 30 GPa, nu 0.3 with a linear EOS:
       // G = E / (2 (1 + nu)), K = E / (3 (1 - 2 nu)).
       {.name = "iso_plate",

@@ -1,15 +1,60 @@
 #include "lamina/materials/material.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
+
+#include "lamina/core/error.hpp"
 
 namespace lamina {
 
-Material make_material(const MaterialSpec& spec) {
+EngineeringConstants engineering_constants(const OrthotropicSpec& s) {
+  return {.e1 = s.e1, .e2 = s.e2, .e3 = s.e2, .g12 = s.g12, .g13 = s.g12, .g23 = s.g23,
+          .nu12 = s.nu12, .nu13 = s.nu12, .nu23 = s.nu23};
+}
+
+Material make_material(const MaterialSpec& spec, DelaminationStrengths delamination,
+                       bool delamination_compression) {
   Material m;
   m.spec = spec;
-  m.eos = make_eos(spec.eos, spec.density);
-  m.strength = IsotropicElastic{.shear_modulus = spec.shear_modulus};
-  m.plane_wave_modulus = reference_bulk_modulus(m.eos) + 4.0 / 3.0 * spec.shear_modulus;
+  if (spec.model == MaterialModel::isotropic) {
+    IsotropicSolid solid{make_eos(spec.eos, spec.density),
+                         IsotropicElastic{.shear_modulus = spec.shear_modulus}};
+    m.plane_wave_modulus = reference_bulk_modulus(solid.eos) + 4.0 / 3.0 * spec.shear_modulus;
+    m.model = solid;
+  } else {
+    OrthotropicSolid solid;
+    solid.intact = engineering_constants(spec.elastic);
+    if (auto problem = solid.intact.validate(); !problem.empty())
+      throw InputError(fmt::format("materials.{}: the elastic constants are not usable: {}",
+                                   spec.name, problem));
+    solid.role = spec.damage;
+    const auto& ps = spec.ply_strengths;
+    solid.ply_strengths = {.fiber_tension = ps.fiber_tension,
+                           .fiber_compression = ps.fiber_compression,
+                           .transverse_tension = ps.transverse_tension,
+                           .transverse_compression = ps.transverse_compression,
+                           .fiber_shear = ps.fiber_shear,
+                           .longitudinal_shear = ps.longitudinal_shear,
+                           .transverse_shear = ps.transverse_shear};
+    const auto& is = spec.interlayer_strengths;
+    solid.delamination.interlayer = {.tension = is.tension, .compression = is.compression,
+                                     .shear = is.shear};
+    solid.delamination.ply = solid.ply_strengths;
+    solid.delamination.strengths = delamination;
+    solid.delamination.compressive_check = delamination_compression;
+    const auto& d = spec.degradation;
+    solid.degradation.fiber_tension_e1 = d.fiber_tension;
+    solid.degradation.fiber_compression_e1 = d.fiber_compression;
+    solid.degradation.matrix_cracking = d.matrix_cracking;
+    solid.degradation.matrix_crushing = d.matrix_crushing;
+    solid.degradation.delamination_e = d.delamination;
+    solid.stiffness = degraded_stiffness_table(solid.intact, solid.degradation);
+    const Stiffness& c = solid.stiffness[0];
+    m.plane_wave_modulus = std::max({c[0][0], c[1][1], c[2][2]});
+    m.model = solid;
+  }
   m.wave_speed = std::sqrt(m.plane_wave_modulus / spec.density);
   return m;
 }

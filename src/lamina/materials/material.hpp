@@ -1,24 +1,54 @@
 #pragma once
-/// A material as the solver uses it: the EOS and strength model built from a
-/// case's MaterialSpec, with the derived wave speed and contact modulus.
+/// A material as the solver uses it: the model built from a case's
+/// MaterialSpec (an isotropic solid with an EOS, or an orthotropic elastic
+/// one with its damage data), with the derived wave speed and contact modulus.
+/// The solver visits the variant once per material group, never per pair.
+#include <array>
 #include <string>
+#include <variant>
 
 #include "lamina/core/case.hpp"
+#include "lamina/damage/chang_chang.hpp"
 #include "lamina/materials/eos.hpp"
 #include "lamina/materials/isotropic_elastic.hpp"
+#include "lamina/materials/orthotropic.hpp"
 
 namespace lamina {
 
-struct Material {
-  MaterialSpec spec;
+/// Hypoelastic deviator (Jaumann rate) and EOS pressure (physics.md 4.3).
+struct IsotropicSolid {
   EosModel eos;
   IsotropicElastic strength;
-  /// Plane-wave (P-wave) modulus at rest, K + 4G/3, Pa: the contact stiffness scale.
+};
+
+/// Linear elastic in the material axes, rate form (physics.md 4.1), with the
+/// damage criteria of its role (physics.md 5).
+struct OrthotropicSolid {
+  EngineeringConstants intact;
+  /// The stiffness for every combination of damage flags (Table 4), built once.
+  std::array<Stiffness, 32> stiffness;
+  DamageRole role = DamageRole::none;
+  PlyStrengths ply_strengths;
+  DelaminationSettings delamination;
+  Degradation degradation;
+};
+
+struct Material {
+  MaterialSpec spec;
+  std::variant<IsotropicSolid, OrthotropicSolid> model;
+  /// Largest plane-wave modulus at rest, Pa (K + 4G/3, or max C_ii): the contact stiffness scale.
   double plane_wave_modulus = 0.0;
-  /// Longitudinal wave speed at rest sqrt((K + 4G/3)/rho0), m/s (physics.md 8).
+  /// Largest longitudinal wave speed at rest, m/s (physics.md 3: sqrt(C11/rho) for the plies).
   double wave_speed = 0.0;
 };
 
-Material make_material(const MaterialSpec& spec);
+/// The solver's material for a spec; throws InputError naming the material
+/// when its constants are unusable (e.g. a compliance that is not positive definite).
+Material make_material(const MaterialSpec& spec,
+                       DelaminationStrengths delamination = DelaminationStrengths::interlayer,
+                       bool delamination_compression = false);
+
+/// The engineering constants of a transversely isotropic spec (E3 = E2, G13 = G12, nu13 = nu12).
+EngineeringConstants engineering_constants(const OrthotropicSpec& spec);
 
 }  // namespace lamina

@@ -14,7 +14,9 @@ void for_each_hot(Store& s, F&& f) {
 template <class Store, class F>
 void for_each_owned_only(Store& s, F&& f) {
   f(s.acceleration); f(s.internal_energy); f(s.energy_rate); f(s.density_rate);
-  f(s.velocity_gradient); f(s.deviatoric_stress); f(s.held); f(s.id); f(s.initial_position);
+  f(s.velocity_gradient); f(s.material_stress); f(s.material_axes); f(s.held); f(s.id);
+  f(s.initial_position); f(s.ply); f(s.interface); f(s.damage); f(s.damage_time);
+  f(s.shear_share); f(s.shear_strain);
 }
 
 // Mirror a stress across a plane normal to `axis`: the reflection R = I - 2 n n
@@ -48,7 +50,14 @@ std::size_t ParticleStore::add(const Vec3& x, const Vec3& v, double m, double rh
   energy_rate.push_back(0.0);
   density_rate.push_back(0.0);
   velocity_gradient.push_back({});
-  deviatoric_stress.push_back({});
+  material_stress.push_back({});
+  material_axes.push_back(Mat3::identity());
+  ply.push_back(-1);
+  interface.push_back(-1);
+  damage.push_back(0);
+  damage_time.push_back({-1.0f, -1.0f, -1.0f, -1.0f, -1.0f});
+  shear_share.push_back({0.0f, 0.0f, 0.0f, 0.0f, 0.0f});
+  shear_strain.push_back({0.0, 0.0, 0.0, 0.0});
   held.push_back(0);
   id.push_back(static_cast<std::uint32_t>(owned_));
   initial_position.push_back(x);

@@ -11,6 +11,7 @@
 ///
 /// Hot fields (read by the pair loops) and cold fields (history, bookkeeping)
 /// live in separate arrays; every field has a name that output uses.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -55,10 +56,23 @@ class ParticleStore {
   std::vector<double> energy_rate;       ///< J/(kg s)
   std::vector<double> density_rate;      ///< kg/(m3 s)
   std::vector<Mat3> velocity_gradient;   ///< L = grad v, 1/s
-  std::vector<Sym3> deviatoric_stress;   ///< S of isotropic materials, Pa
+  /// The stress each material integrates, Pa: the deviator S of isotropic
+  /// (EOS) materials; the whole stress in the material axes for orthotropic ones.
+  std::vector<Sym3> material_stress;
+  std::vector<Mat3> material_axes;       ///< Q: columns are material axes 1, 2, 3 (physics.md 4.1)
   std::vector<std::uint8_t> held;        ///< 1: velocity held at zero (fixed region)
   std::vector<std::uint32_t> id;         ///< stable particle number (output, restart)
   std::vector<Vec3> initial_position;    ///< m, for displacements and bounding checks
+
+  // --- laminate and damage history (cold), owned entries ---
+  std::vector<std::int32_t> ply;         ///< ply index from the top (0), -1 outside a laminate
+  std::vector<std::int32_t> interface;   ///< interface index of an interlayer particle, else -1
+  std::vector<std::uint8_t> damage;      ///< damage mode flags (damage/chang_chang.hpp), permanent
+  std::vector<std::array<float, 5>> damage_time;  ///< s, when each mode was reached; -1: not
+  std::vector<std::array<float, 5>> shear_share;  ///< shear part of the criterion at onset (Fig. 7)
+  /// Engineering shear strains 12 and 31 and their largest magnitudes so far,
+  /// for the nonlinear in-plane shear of the Appendix (Eq. 7).
+  std::vector<std::array<double, 4>> shear_strain;
 
   // --- ghost bookkeeping, size() - owned entries ---
   std::vector<GhostLink> ghost_link;

@@ -6,6 +6,7 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
+#include "lamina/geometry/laminate.hpp"
 #include "lamina/materials/library.hpp"
 
 namespace lamina {
@@ -16,9 +17,62 @@ std::int32_t material_index(std::vector<Material>& materials, const Case& c,
     if (materials[k].spec.name == name) return static_cast<std::int32_t>(k);
   MaterialSpec spec = resolve_material(c, name, key);
   spec.name = name;
-  materials.push_back(make_material(spec));
+  materials.push_back(make_material(spec, c.laminate.delamination_strengths,
+                                    c.laminate.delamination_compression));
   return static_cast<std::int32_t>(materials.size() - 1);
 }
+
+namespace {
+
+// The laminate's plies and interlayers on the plate lattice (physics.md 1, 4.2):
+// each particle layer gets the ply or interlayer of geometry/laminate's plan,
+// its material axes from the ply angle.
+template <class AddParticle>
+void build_laminate(const Case& c, Model& model, const std::vector<Vec3>& plate,
+                    AddParticle&& add_particle) {
+  const std::string where = c.source.empty() ? "" : c.source + ": ";
+  const Layup layup = parse_layup(c.laminate.layup, where + "laminate.layup");
+  if (c.model.symmetry != Symmetry::full && !maps_onto_itself_under_mirrors(layup))
+    throw InputError(fmt::format(
+        "{}model.symmetry: \"{}\" needs every ply at 0 or 90 degrees, so that the mirror planes "
+        "map each ply onto itself, but laminate.layup \"{}\" has {}; set model.symmetry = "
+        "\"full\"",
+        where, to_string(c.model.symmetry), c.laminate.layup, to_string(layup)));
+  const double dp = c.model.spacing;
+  LaminatePlan plan = plan_laminate(layup, c.laminate.ply_thickness, dp, c.laminate.interlayers,
+                                    where + "laminate");
+  const double nominal = plan.nominal_thickness;
+  if (std::abs(c.target.size[2] - nominal) > 1e-6 * nominal)
+    throw InputError(fmt::format(
+        "{}target.size[2]: {} m is not the laminate's thickness: {} plies of laminate.ply_thickness "
+        "{} m make {} m; set target.size[2] to \"{} mm\"",
+        where, c.target.size[2], layup.angles.size(), c.laminate.ply_thickness, nominal,
+        nominal * 1e3));
+  auto& materials = model.setup.materials;
+  const std::int32_t ply_material =
+      material_index(materials, c, c.laminate.ply_material, "laminate.ply_material");
+  const std::int32_t interlayer_material =
+      material_index(materials, c, c.laminate.interlayer_material, "laminate.interlayer_material");
+  for (auto [index, key] : {std::pair{ply_material, "laminate.ply_material"},
+                            std::pair{interlayer_material, "laminate.interlayer_material"}})
+    if (materials[static_cast<std::size_t>(index)].spec.model != MaterialModel::orthotropic)
+      throw InputError(fmt::format("{}{}: \"{}\" is an isotropic EOS material; a laminate needs an "
+                                   "orthotropic one (model = \"orthotropic\")",
+                                   where, key, materials[static_cast<std::size_t>(index)].spec.name));
+  for (const auto& x : plate) {
+    const long k = std::lround(-x.z / dp - 0.5);
+    const LaminateLayer& layer = plan.layers.at(static_cast<std::size_t>(k));
+    const std::size_t i = add_particle(x, layer.interlayer ? interlayer_material : ply_material);
+    auto& s = model.store;
+    s.ply[i] = layer.ply;
+    s.interface[i] = layer.interlayer ? layer.interface : -1;
+    s.material_axes[i] = ply_axes(layer.angle);
+  }
+  model.laminate = std::move(plan);
+  model.layup = layup;
+}
+
+}  // namespace
 
 Model build_model(const Case& c) {
   Model model;
@@ -36,7 +90,7 @@ Model build_model(const Case& c) {
   const std::string where = c.source.empty() ? "" : c.source + ": ";
 
   const std::int32_t pm = material_index(setup.materials, c, c.projectile.material, "projectile.material");
-  const std::int32_t tm = material_index(setup.materials, c, c.target.material, "target.material");
+  setup.damage = {.enabled = c.laminate.damage, .nonlinear_shear = c.laminate.nonlinear_shear};
 
   // Body 0: the projectile, moving along -z (physics.md 1).
   const auto ball = sphere_lattice(c.projectile.diameter, dp, c.projectile.gap, c.model.symmetry);
@@ -57,22 +111,27 @@ Model build_model(const Case& c) {
   // Body 1: the plate, top face at z = 0.
   const auto plate = plate_lattice(c.target.size, dp, c.model.symmetry);
   model.plate_size = built_plate_size(c.target.size, dp);
-  {
-    const double rho = setup.materials[static_cast<std::size_t>(tm)].spec.density;
-    BodyInfo info{"target", c.target.material, plate.size(), 0, 0.0};
-    const double hx = 0.5 * model.plate_size[0], hy = 0.5 * model.plate_size[1];
-    const double w = c.target.fixed_edge_width;
-    for (const auto& x : plate) {
-      const std::size_t i =
-          model.store.add(x, {}, rho * dp * dp * dp, rho, h, dp, tm, 1);
-      info.mass += rho * dp * dp * dp;
-      if (w > 0.0 && (std::abs(x.x) > hx - w || std::abs(x.y) > hy - w)) {
-        model.store.held[i] = 1;
-        ++info.held;
-      }
+  const double hx = 0.5 * model.plate_size[0], hy = 0.5 * model.plate_size[1];
+  const double w = c.target.fixed_edge_width;
+  BodyInfo info{"target", c.target.material, plate.size(), 0, 0.0};
+  auto add_target_particle = [&](const Vec3& x, std::int32_t material) {
+    const double rho = setup.materials[static_cast<std::size_t>(material)].spec.density;
+    const std::size_t i = model.store.add(x, {}, rho * dp * dp * dp, rho, h, dp, material, 1);
+    info.mass += rho * dp * dp * dp;
+    if (w > 0.0 && (std::abs(x.x) > hx - w || std::abs(x.y) > hy - w)) {
+      model.store.held[i] = 1;
+      ++info.held;
     }
-    model.bodies.push_back(info);
+    return i;
+  };
+  if (!c.laminate.present()) {
+    const std::int32_t tm = material_index(setup.materials, c, c.target.material, "target.material");
+    for (const auto& x : plate) add_target_particle(x, tm);
+  } else {
+    build_laminate(c, model, plate, add_target_particle);
+    info.material = c.laminate.ply_material + " + " + c.laminate.interlayer_material;
   }
+  model.bodies.push_back(info);
   return model;
 }
 

@@ -3,10 +3,12 @@
 /// (body 0) and the target (body 1) on their lattices, the materials, the
 /// symmetry planes and the held regions.
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "lamina/core/case.hpp"
+#include "lamina/geometry/laminate.hpp"
 #include "lamina/solver/solver.hpp"
 
 namespace lamina {
@@ -26,6 +28,9 @@ struct Model {
   std::array<double, 3> plate_size{};  ///< m, whole plate as built
   /// Factor from the modelled part to the whole system (4 quarter, 2 half, 1 full).
   double symmetry_factor = 1.0;
+  /// For a laminated target: the lay-up and the plan of its particle layers.
+  std::optional<Layup> layup;
+  std::optional<LaminatePlan> laminate;
 };
 
 /// Build the model a case describes. Throws InputError for what only shows

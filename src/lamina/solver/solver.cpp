@@ -97,24 +97,35 @@ void Solver::update_sound_speed_and_stress() {
   for (std::size_t m = 0; m < groups_.size(); ++m) {
     const Material& mat = setup_.materials[m];
     const auto& members = groups_[m];
-    std::visit(
-        [&](const auto& eos) {
-          const double shear_term = 4.0 / 3.0 * mat.strength.shear_modulus;
+    if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model)) {
+      std::visit(
+          [&](const auto& eos) {
+            const double shear_term = 4.0 / 3.0 * iso->strength.shear_modulus;
 #pragma omp parallel for schedule(static)
-          for (std::size_t k = 0; k < members.size(); ++k) {
-            const std::size_t i = members[k];
-            const double rho = store_.density[i], e = store_.internal_energy[i];
-            const double p = eos.pressure(rho, e);
-            store_.pressure[i] = p;
-            Sym3 sig = store_.deviatoric_stress[i];
-            sig.xx -= p;
-            sig.yy -= p;
-            sig.zz -= p;
-            store_.stress[i] = sig;
-            store_.sound_speed[i] = std::sqrt(eos.sound_speed_squared(rho, e) + shear_term / rho);
-          }
-        },
-        mat.eos);
+            for (std::size_t k = 0; k < members.size(); ++k) {
+              const std::size_t i = members[k];
+              const double rho = store_.density[i], e = store_.internal_energy[i];
+              const double p = eos.pressure(rho, e);
+              store_.pressure[i] = p;
+              Sym3 sig = store_.material_stress[i];
+              sig.xx -= p;
+              sig.yy -= p;
+              sig.zz -= p;
+              store_.stress[i] = sig;
+              store_.sound_speed[i] = std::sqrt(eos.sound_speed_squared(rho, e) + shear_term / rho);
+            }
+          },
+          iso->eos);
+    } else {
+#pragma omp parallel for schedule(static)
+      for (std::size_t k = 0; k < members.size(); ++k) {
+        const std::size_t i = members[k];
+        const Sym3 sig = rotate(store_.material_axes[i], store_.material_stress[i]);
+        store_.stress[i] = sig;
+        store_.pressure[i] = -trace(sig) / 3.0;
+        store_.sound_speed[i] = mat.wave_speed;
+      }
+    }
   }
 }
 
@@ -133,56 +144,144 @@ void Solver::evaluate_forces() {
   }
 }
 
+namespace {
+
+// drho/dt = -rho tr(L), integrated with the trapezoidal rule, or the continuity sum.
+double next_density(const ParticleStore& s, std::size_t i, double dt, bool continuity) {
+  if (continuity) return s.density[i] + dt * s.density_rate[i];
+  const double half = 0.5 * dt * trace(s.velocity_gradient[i]);
+  return s.density[i] * (1.0 - half) / (1.0 + half);
+}
+
+}  // namespace
+
 void Solver::update_materials(double dt) {
-  const bool continuity = setup_.sph.density == DensityForm::continuity;
-  const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
   for (std::size_t m = 0; m < groups_.size(); ++m) {
     const Material& mat = setup_.materials[m];
-    const auto& members = groups_[m];
-    std::visit(
-        [&](const auto& eos) {
-          const double shear_term = 4.0 / 3.0 * mat.strength.shear_modulus;
-#pragma omp parallel for schedule(static)
-          for (std::size_t k = 0; k < members.size(); ++k) {
-            const std::size_t i = members[k];
-            const Mat3& l = store_.velocity_gradient[i];
-            const double rho0 = store_.density[i];
-            double rho;
-            if (continuity) {
-              rho = rho0 + dt * store_.density_rate[i];
-            } else {
-              // drho/dt = -rho tr(L), integrated with the trapezoidal rule.
-              const double half = 0.5 * dt * trace(l);
-              rho = rho0 * (1.0 - half) / (1.0 + half);
-            }
-            const Sym3 s_old = store_.deviatoric_stress[i];
-            const Sym3 s_new = mat.strength.update(s_old, l, dt);
-            // Pressure at n+1 with the internal energy predicted from de_n.
-            const double e_pred = store_.internal_energy[i] + dt * store_.energy_rate[i];
-            const double p_old = store_.pressure[i];
-            const double p = eos.pressure(rho, e_pred);
-            Sym3 sig = s_new;
-            sig.xx -= p;
-            sig.yy -= p;
-            sig.zz -= p;
-            if (strain_rate) {
-              // sigma : D / rho at mid-step (physics.md 3, strain_rate form).
-              Sym3 mid = 0.5 * (s_old + s_new);
-              const double pm = 0.5 * (p_old + p);
-              mid.xx -= pm;
-              mid.yy -= pm;
-              mid.zz -= pm;
-              strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho0 + rho));
-            }
-            store_.density[i] = rho;
-            store_.deviatoric_stress[i] = s_new;
-            store_.pressure[i] = p;
-            store_.stress[i] = sig;
-            store_.sound_speed[i] = std::sqrt(eos.sound_speed_squared(rho, e_pred) + shear_term / rho);
-          }
-        },
-        mat.eos);
+    if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
+      update_isotropic(*iso, groups_[m], dt);
+    else
+      update_orthotropic(std::get<OrthotropicSolid>(mat.model), mat, groups_[m], dt);
   }
+}
+
+void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
+                              double dt) {
+  const bool continuity = setup_.sph.density == DensityForm::continuity;
+  const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
+  std::visit(
+      [&](const auto& eos) {
+        const double shear_term = 4.0 / 3.0 * solid.strength.shear_modulus;
+#pragma omp parallel for schedule(static)
+        for (std::size_t k = 0; k < members.size(); ++k) {
+          const std::size_t i = members[k];
+          const Mat3& l = store_.velocity_gradient[i];
+          const double rho_old = store_.density[i];
+          const double rho = next_density(store_, i, dt, continuity);
+          const Sym3 s_old = store_.material_stress[i];
+          const Sym3 s_new = solid.strength.update(s_old, l, dt);
+          // Pressure at n+1 with the internal energy predicted from de_n.
+          const double e_pred = store_.internal_energy[i] + dt * store_.energy_rate[i];
+          const double p_old = store_.pressure[i];
+          const double p = eos.pressure(rho, e_pred);
+          Sym3 sig = s_new;
+          sig.xx -= p;
+          sig.yy -= p;
+          sig.zz -= p;
+          if (strain_rate) {
+            // sigma : D / rho at mid-step (physics.md 3, strain_rate form).
+            Sym3 mid = 0.5 * (s_old + s_new);
+            const double pm = 0.5 * (p_old + p);
+            mid.xx -= pm;
+            mid.yy -= pm;
+            mid.zz -= pm;
+            strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
+          }
+          store_.density[i] = rho;
+          store_.material_stress[i] = s_new;
+          store_.pressure[i] = p;
+          store_.stress[i] = sig;
+          store_.sound_speed[i] = std::sqrt(eos.sound_speed_squared(rho, e_pred) + shear_term / rho);
+        }
+      },
+      solid.eos);
+}
+
+void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& mat,
+                                const std::vector<std::uint32_t>& members, double dt) {
+  const bool continuity = setup_.sph.density == DensityForm::continuity;
+  const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
+  const bool damage = setup_.damage.enabled && solid.role != DamageRole::none;
+  const bool nonlinear = setup_.damage.nonlinear_shear && solid.role == DamageRole::ply;
+  const float onset = static_cast<float>(time_ + dt);
+  const double g12 = solid.intact.g12;
+  const double initial_tangent = nonlinear_shear_tangent(0.0);
+  double released = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : released)
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const std::size_t i = members[k];
+    const Mat3& l = store_.velocity_gradient[i];
+    const double rho_old = store_.density[i];
+    const double rho = next_density(store_, i, dt, continuity);
+    // physics.md 4.1: the material axes turn with the spin (dQ/dt = W Q,
+    // Hughes-Winget, exactly orthogonal); the rate of deformation is taken
+    // into the axes at mid-step and the stress integrated there.
+    const Mat3 w = spin(l);
+    const Mat3 q_old = store_.material_axes[i];
+    const Mat3 q_mid = incremental_rotation(w, 0.5 * dt) * q_old;
+    const Mat3 q_new = incremental_rotation(w, dt) * q_old;
+    const Sym3 d = rotate_back(q_mid, symmetric_part(l));
+    std::uint8_t flags = store_.damage[i];
+    const Stiffness& c = solid.stiffness[flags];
+    const Sym3 s_old = store_.material_stress[i];
+    Sym3 s_new = s_old + dt * stress_rate(c, d);
+    if (nonlinear) {
+      // Yashiro et al., Appendix (Eq. 7): the in-plane shears 12 and 31 follow
+      // the tangent of Eq. 7 while |gamma| exceeds its largest value so far,
+      // and its initial stiffness below that; the tangent replaces G12 in
+      // proportion, so a matrix degradation still applies.
+      auto& g = store_.shear_strain[i];
+      const double ratio = c[5][5] / g12;
+      for (int comp = 0; comp < 2; ++comp) {
+        const double rate = 2.0 * (comp == 0 ? d.xy : d.xz);  // engineering shear rate
+        g[comp] += dt * rate;
+        const bool loading = std::abs(g[comp]) >= g[2 + comp];
+        if (loading) g[2 + comp] = std::abs(g[comp]);
+        const double tangent = loading ? nonlinear_shear_tangent(g[comp]) : initial_tangent;
+        (comp == 0 ? s_new.xy : s_new.xz) += dt * (ratio * tangent - c[comp == 0 ? 5 : 4][comp == 0 ? 5 : 4]) * rate;
+      }
+    }
+    if (damage) {
+      float* share = store_.shear_share[i].data();
+      const DamageUpdate u =
+          solid.role == DamageRole::ply
+              ? evaluate_ply(s_new, flags, solid.ply_strengths, solid.intact, solid.degradation, share)
+              : evaluate_interlayer(s_new, flags, solid.delamination, solid.intact, solid.degradation,
+                                    share);
+      if (u.newly_reached) {
+        for (int mode = 0; mode < damage_mode_count; ++mode)
+          if (u.newly_reached & damage_mode_flag(mode)) store_.damage_time[i][mode] = onset;
+        // A fully delaminated layer (factor 0) has no stiffness left and so
+        // cannot hold the in-plane stresses Table 4 leaves either.
+        if ((u.newly_reached & DamageMode::delamination) && solid.degradation.delamination_e == 0.0)
+          s_new = Sym3{};
+        released += u.released_energy_density * store_.mass[i] / rho;
+        store_.damage[i] = flags;
+      }
+    }
+    const Sym3 sig = rotate(q_new, s_new);
+    if (strain_rate) {
+      const Sym3 mid = 0.5 * (store_.stress[i] + sig);
+      strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
+    }
+    store_.density[i] = rho;
+    store_.material_axes[i] = q_new;
+    store_.material_stress[i] = s_new;
+    store_.stress[i] = sig;
+    store_.pressure[i] = -trace(sig) / 3.0;
+    store_.sound_speed[i] = mat.wave_speed;
+  }
+  damage_released_ += released;
 }
 
 double Solver::stable_time_step() const {
@@ -309,6 +408,7 @@ Diagnostics Solver::diagnostics() const {
     d.projectile_position = {cx / pm, cy / pm, cz / pm};
   }
   d.contact_force = contact_.force_on_projectile;
+  d.damage_released = damage_released_;
   return d;
 }
 

@@ -23,6 +23,12 @@
 
 namespace lamina {
 
+/// Damage evaluation (physics.md 5).
+struct DamageSettings {
+  bool enabled = true;           ///< judge the criteria of every material with a damage role
+  bool nonlinear_shear = false;  ///< Yashiro et al., Appendix, Eq. 7, for the plies
+};
+
 /// Everything the solver needs besides the particles.
 struct SolverSetup {
   RunSettings run;
@@ -31,6 +37,7 @@ struct SolverSetup {
   ContactSettings contact;
   std::vector<Material> materials;
   std::vector<MirrorPlane> planes;
+  DamageSettings damage;
 };
 
 /// Global quantities of the owned particles.
@@ -44,6 +51,9 @@ struct Diagnostics {
   Vec3 projectile_velocity{};         ///< m/s, mass-weighted mean of body 0
   Vec3 projectile_position{};         ///< m, centroid of body 0
   Vec3 contact_force{};               ///< N, contact force on body 0
+  /// J, elastic energy released when damage zeroed stresses (Table 4). Part of
+  /// `internal` already (which integrates the work done); reported apart.
+  double damage_released = 0.0;
 };
 
 class Solver {
@@ -79,6 +89,10 @@ class Solver {
   template <class Kernel> void step_impl(double dt);
   template <class Kernel> void evaluate_forces();
   void update_materials(double dt);
+  void update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
+                        double dt);
+  void update_orthotropic(const OrthotropicSolid& solid, const Material& mat,
+                          const std::vector<std::uint32_t>& members, double dt);
   void update_sound_speed_and_stress();
   void maybe_rebuild();
   void check_finite() const;
@@ -102,6 +116,7 @@ class Solver {
   std::size_t fallbacks_ = 0;
   std::size_t rebuilds_ = 0;
   ContactResult contact_;
+  double damage_released_ = 0.0;  ///< J, complementary energy removed by stress zeroing
 };
 
 }  // namespace lamina
