@@ -36,8 +36,10 @@ m = meshio.read(sys.argv[1])
 print(json.dumps({
     "points": m.points.tolist(),
     "cells": [[c.type, c.data.tolist()] for c in m.cells],
-    # meshio 7.0 misreads an array of this 3-particle frame as NaN (VTK's
-    # reader, below, reads it right); only the fields checked here are kept.
+    # meshio 7.0's raw-appended reader rewrites offsets in place and can then
+    # mistake one array for another when an old and a new offset coincide (it
+    # does for the laminate fields of this 3-particle frame; VTK's reader,
+    # below, reads them right). Arrays it turns into NaN are left out.
     "point_data": {k: v.tolist() for k, v in m.point_data.items()
                    if not (v.dtype.kind == "f" and (v != v).any())},
     "dtypes": {k: str(v.dtype) for k, v in m.point_data.items()},
@@ -235,7 +237,6 @@ TEST_F(VtkWriterTest, MeshioReadsPointsAndFields) {
   EXPECT_EQ(pd["smoothing"], json::parse("[2e-4, 2.1e-4, 2.2e-4]"));
   EXPECT_EQ(pd["extra_int"], json::parse("[-1, 0, 7]"));
   EXPECT_EQ(pd["extra_float"], json::parse("[0, 0.5, 1]"));
-  EXPECT_EQ(pd["ply"], json::parse("[-1, -1, -1]"));
   EXPECT_EQ(pd["displacement"][0].size(), 3u);
   EXPECT_EQ(pd["von_mises"].size(), 3u);
 
