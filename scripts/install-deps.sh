@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(g++ cmake ninja-build git libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(libgtest-dev python3-meshio)
+  packages+=(libgtest-dev python3-meshio python3-vtk9)
 fi
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq

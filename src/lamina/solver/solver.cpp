@@ -8,6 +8,7 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
+#include "lamina/materials/orthotropic_update.hpp"
 #include "lamina/sph/kernel.hpp"
 
 namespace lamina {
@@ -223,18 +224,13 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
     const Mat3& l = store_.velocity_gradient[i];
     const double rho_old = store_.density[i];
     const double rho = next_density(store_, i, dt, continuity);
-    // physics.md 4.1: the material axes turn with the spin (dQ/dt = W Q,
-    // Hughes-Winget, exactly orthogonal); the rate of deformation is taken
-    // into the axes at mid-step and the stress integrated there.
-    const Mat3 w = spin(l);
-    const Mat3 q_old = store_.material_axes[i];
-    const Mat3 q_mid = incremental_rotation(w, 0.5 * dt) * q_old;
-    const Mat3 q_new = incremental_rotation(w, dt) * q_old;
-    const Sym3 d = rotate_back(q_mid, symmetric_part(l));
     std::uint8_t flags = store_.damage[i];
     const Stiffness& c = solid.stiffness[flags];
-    const Sym3 s_old = store_.material_stress[i];
-    Sym3 s_new = s_old + dt * stress_rate(c, d);
+    const OrthotropicStep step =
+        orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
+    const Mat3& q_new = step.axes;
+    const Sym3& d = step.strain_rate;
+    Sym3 s_new = step.stress;
     if (nonlinear) {
       // Yashiro et al., Appendix (Eq. 7): the in-plane shears 12 and 31 follow
       // the tangent of Eq. 7 while |gamma| exceeds its largest value so far,
