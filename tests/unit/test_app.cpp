@@ -130,3 +130,34 @@ TEST(AppTest, RunWritesEveryOutput) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(AppTest, OffAxisLayupWithQuarterSymmetryIsRefused) {
+  const fs::path d = temp_dir("offaxis");
+  std::ifstream in(std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml");
+  std::string text{std::istreambuf_iterator<char>(in), {}};
+  text = replaced(text, "layup = \"[0_4/90_4]s\"", "layup = \"[45/-45]s\"");
+  text = replaced(text, "ply_thickness = \"0.1 mm\"", "ply_thickness = \"0.2 mm\"");
+  text = replaced(text, "[\"18 mm\", \"18 mm\", \"1.6 mm\"]", "[\"4 mm\", \"4 mm\", \"0.8 mm\"]");
+  const fs::path f = write(d, "offaxis.toml", text);
+  const Result r = run("check " + f.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("model.symmetry"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("full"), std::string::npos) << r.output;
+  // The full model of the same lay-up is accepted.
+  const Result full = run("check " + f.string() + " --set model.symmetry=full --set model.spacing=0.1e-3");
+  EXPECT_EQ(full.code, 0) << full.output;
+}
+
+TEST(AppTest, LaminateThicknessMismatchNamesTheKey) {
+  const fs::path d = temp_dir("thick");
+  std::ifstream in(std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml");
+  std::string text{std::istreambuf_iterator<char>(in), {}};
+  const fs::path f = write(d, "thick.toml", replaced(text, "\"1.6 mm\"]", "\"2 mm\"]"));
+  const Result r = run("check " + f.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("target.size[2]"), std::string::npos) << r.output;
+}
+
+}  // namespace

@@ -234,7 +234,9 @@ TEST(LaminateImpactTest, CoarseReferenceAt600ReachesEveryDamageMode) {
     for (int mode = 0; mode < damage_mode_count; ++mode)
       if (p.damage[i] & damage_mode_flag(mode)) ++counts[static_cast<std::size_t>(mode)];
     if ((p.damage[i] & DamageMode::delamination) && p.interface[i] < 0) ++delamination_outside_interlayers;
-    if (p.damage[i] & DamageMode::delamination) EXPECT_GT(p.damage_time[i][4], 0.0f);
+    if (p.damage[i] & DamageMode::delamination) {
+      EXPECT_GT(p.damage_time[i][4], 0.0f);
+    }
   }
   const double error = std::abs(solver.diagnostics().total() - e0) / e0;
   std::printf("coarse 600 m/s to 2 us: %ld steps; fibre tension %zu, fibre compression %zu, matrix "

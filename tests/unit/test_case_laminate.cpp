@@ -1,0 +1,88 @@
+// [laminate] and orthotropic materials in case files: defaults, overrides,
+// errors that name the key, and the resolved case reading back the same.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "lamina/core/error.hpp"
+#include "lamina/io/case_reader.hpp"
+#include "lamina/io/case_writer.hpp"
+
+namespace lamina {
+namespace {
+
+std::string reference_text() {
+  std::ifstream in(std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse_case(text, "case.toml", sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(CaseLaminateTest, ReferenceCaseResolvesThePaperMaterials) {
+  const Case c = parse_case(reference_text(), "case.toml");
+  ASSERT_TRUE(c.laminate.present());
+  EXPECT_EQ(c.laminate.layup, "[0_4/90_4]s");
+  EXPECT_DOUBLE_EQ(c.laminate.ply_thickness, 0.1e-3);
+  EXPECT_EQ(c.laminate.interlayers, InterlayerPlacement::between_angles);
+  EXPECT_EQ(c.laminate.delamination_strengths, DelaminationStrengths::interlayer);
+  EXPECT_TRUE(c.laminate.damage);
+  EXPECT_FALSE(c.laminate.nonlinear_shear);
+  const MaterialSpec& ply = c.materials.at("t700s_2521r");
+  EXPECT_EQ(ply.model, MaterialModel::orthotropic);
+  EXPECT_EQ(ply.damage, DamageRole::ply);
+  EXPECT_DOUBLE_EQ(ply.elastic.e1, 139e9);        // Table 1
+  EXPECT_DOUBLE_EQ(ply.ply_strengths.transverse_tension, 84e6);  // Table 3a
+  EXPECT_DOUBLE_EQ(ply.degradation.matrix_cracking, 0.2);        // Table 4
+  const MaterialSpec& epoxy = c.materials.at("epoxy");
+  EXPECT_EQ(epoxy.damage, DamageRole::interlayer);
+  EXPECT_DOUBLE_EQ(epoxy.interlayer_strengths.shear, 50e6);      // Table 3b
+  EXPECT_DOUBLE_EQ(epoxy.density, 1600.0);  // docs/laminate.md: the ply's, keeps the areal mass
+}
+
+TEST(CaseLaminateTest, ResolvedCaseReadsBackTheSame) {
+  std::string text = reference_text() +
+                     "\n[materials.soft_ply]\nbase = \"t700s_2521r\"\ne1 = \"120 GPa\"\n"
+                     "matrix_cracking_degradation = 0.3\n";
+  text.replace(text.find("ply_material = \"t700s_2521r\""), 28, "ply_material = \"soft_ply\"");
+  const Case c = parse_case(text, "case.toml", {"laminate.nonlinear_shear=true"});
+  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic.e1, 120e9);
+  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic.e2, 9.85e9);  // from the base
+  const Case again = parse_case(write_case_toml(c, "test"), "resolved.toml");
+  EXPECT_EQ(again.laminate, c.laminate);
+  EXPECT_EQ(again.materials, c.materials);
+}
+
+TEST(CaseLaminateTest, ErrorsNameTheKey) {
+  const std::string text = reference_text();
+  EXPECT_NE(error_of(text, {"laminate.interlayers=everywhere"}).find("laminate.interlayers"),
+            std::string::npos);
+  EXPECT_NE(error_of(text, {"target.material=steel"}).find("target.material"), std::string::npos);
+  EXPECT_NE(error_of(text, {"laminate.ply_thickness=-1"}).find("laminate.ply_thickness"),
+            std::string::npos);
+  EXPECT_NE(error_of(text, {"laminate.layp=x"}).find("did you mean \"laminate.layup\""),
+            std::string::npos);
+  // An orthotropic key on an isotropic material, and an isotropic one on a ply.
+  EXPECT_NE(error_of(text + "\n[materials.x]\nbase = \"steel\"\ne1 = \"1 GPa\"\n").find("materials.x.e1"),
+            std::string::npos);
+  EXPECT_NE(error_of(text + "\n[materials.y]\nbase = \"t700s_2521r\"\nshear_modulus = \"1 GPa\"\n")
+                .find("materials.y.shear_modulus"),
+            std::string::npos);
+  // A damage role without its strengths.
+  EXPECT_NE(error_of(text + "\n[materials.z]\nmodel = \"orthotropic\"\ndensity = 1500\n"
+                            "youngs_modulus = \"3 GPa\"\npoisson_ratio = 0.3\ndamage = \"ply\"\n")
+                .find("materials.z.damage"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace lamina
