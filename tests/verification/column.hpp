@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "lamina/materials/library.hpp"
+#include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/solver/solver.hpp"
 
 namespace lamina::testing {
@@ -36,5 +37,43 @@ inline SolverSetup default_setup(std::vector<Material> materials, std::vector<Mi
 }
 
 inline Material library(const char* name) { return make_material(*library_material(name)); }
+
+/// When a sampled signal first reaches a threshold, interpolated linearly
+/// between the samples on either side (a wave front's arrival at a station).
+class Arrival {
+ public:
+  explicit Arrival(double threshold) : threshold_(threshold) {}
+  void sample(double t, double value) {
+    if (time_ < 0.0 && value >= threshold_)
+      time_ = previous_time_ + (t - previous_time_) * (threshold_ - previous_) / (value - previous_);
+    previous_ = value;
+    previous_time_ = t;
+  }
+  bool seen() const { return time_ >= 0.0; }
+  double time() const { return time_; }
+
+ private:
+  double threshold_;
+  double time_ = -1.0, previous_ = 0.0, previous_time_ = 0.0;
+};
+
+/// Drive `s` in a rigid rotation about `centre` for `steps` steps of dt: before
+/// each, positions and velocities are set to the mid-step rigid motion and the
+/// neighbour lists rebuilt; then `update(lists, dt)` runs.
+template <class Update>
+void drive_rigid_rotation(ParticleStore& s, const Vec3& centre, const Vec3& axis, double omega,
+                          int steps, double dt, Update&& update) {
+  const std::vector<Vec3> x0(s.position.begin(), s.position.end());
+  NeighbourLists lists;
+  for (int k = 0; k < steps; ++k) {
+    const Mat3 r = rotation(axis, omega * (k + 0.5) * dt);
+    for (std::size_t i = 0; i < s.owned(); ++i) {
+      s.position[i] = centre + r * (x0[i] - centre);
+      s.velocity[i] = omega * cross(axis, s.position[i] - centre);
+    }
+    build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0}, lists);
+    update(lists, dt);
+  }
+}
 
 }  // namespace lamina::testing

@@ -44,27 +44,24 @@ TEST(HugoniotTest, SymmetricSteelImpactAt600) {
     return sum / count;
   };
   const double threshold = 0.5 * p_exact;
-  double t1 = -1.0, t2 = -1.0, prev1 = 0.0, prev2 = 0.0, tprev = 0.0;
+  Arrival a1(threshold), a2(threshold);
   double plateau = 0.0;
   int plateau_samples = 0;
-  while (t2 < 0.0 && solver.time() < 3.0e-6) {
+  while (!a2.seen() && solver.time() < 3.0e-6) {
     solver.step();
-    const double p1 = station_pressure(z1), p2 = station_pressure(z2), t = solver.time();
-    if (t1 < 0.0 && p1 >= threshold) t1 = tprev + (t - tprev) * (threshold - prev1) / (p1 - prev1);
-    if (t2 < 0.0 && p2 >= threshold) t2 = tprev + (t - tprev) * (threshold - prev2) / (p2 - prev2);
+    const double p1 = station_pressure(z1), t = solver.time();
+    a1.sample(t, p1);
+    a2.sample(t, station_pressure(z2));
     // Plateau behind the shock at the first station, once it has settled.
-    if (t1 > 0.0 && t > t1 + 0.2e-6) {
+    if (a1.seen() && t > a1.time() + 0.2e-6) {
       plateau += p1;
       ++plateau_samples;
     }
-    prev1 = p1;
-    prev2 = p2;
-    tprev = t;
   }
-  ASSERT_GT(t1, 0.0);
-  ASSERT_GT(t2, t1);
+  ASSERT_TRUE(a1.seen());
+  ASSERT_GT(a2.time(), a1.time());
   ASSERT_GT(plateau_samples, 10);
-  const double shock_speed = (z1 - z2) / (t2 - t1);
+  const double shock_speed = (z1 - z2) / (a2.time() - a1.time());
   const double pressure = plateau / plateau_samples;
   std::printf("shock speed %.1f m/s (exact %.1f), pressure %.3f GPa (exact %.3f)\n", shock_speed, us,
               pressure / 1e9, p_exact / 1e9);

@@ -54,18 +54,14 @@ double pulse_speed(double angle, Vec3 p, int nx, int ny, int nz, double dp,
     return sum / count;
   };
   const double threshold = 0.25 * v0;  // half of the forward half-pulse
-  double t1 = -1.0, t2 = -1.0, prev1 = 0.0, prev2 = 0.0, tprev = 0.0;
-  while (t2 < 0.0 && solver.time() < 3.0e-6) {
+  Arrival a1(threshold), a2(threshold);
+  while (!a2.seen() && solver.time() < 3.0e-6) {
     solver.step();
-    const double u1 = station(x1), u2 = station(x2), t = solver.time();
-    if (t1 < 0.0 && u1 >= threshold) t1 = tprev + (t - tprev) * (threshold - prev1) / (u1 - prev1);
-    if (t2 < 0.0 && u2 >= threshold) t2 = tprev + (t - tprev) * (threshold - prev2) / (u2 - prev2);
-    prev1 = u1;
-    prev2 = u2;
-    tprev = t;
+    a1.sample(solver.time(), station(x1));
+    a2.sample(solver.time(), station(x2));
   }
-  EXPECT_GT(t2, t1);
-  return (x2 - x1) / (t2 - t1);
+  EXPECT_GT(a2.time(), a1.time());
+  return (x2 - x1) / (a2.time() - a1.time());
 }
 
 TEST(LaminateWaveTest, ZeroDegreeBlockCarriesC11AlongAndC22Across) {
@@ -127,27 +123,19 @@ TEST(LaminateRotationTest, RigidSpinKeepsTheMaterialFrameStress) {
   const double omega = 2.0e5;
   const Sym3 s0{300e6, -40e6, 25e6, 10e6, -15e6, 60e6};  // material frame
   const Mat3 q0 = ply_axes(30.0);
-  std::vector<Vec3> x0(s.position.begin(), s.position.end());
   std::vector<Mat3> q(s.owned(), q0);
   std::vector<Sym3> stress(s.owned(), s0);
   const int steps = 400;
   const double dt = 0.5 * std::numbers::pi / omega / steps;
-  NeighbourLists lists;
   SphSettings settings;
-  for (int k = 0; k < steps; ++k) {
-    const Mat3 r = rotation(axis, omega * (k + 0.5) * dt);
-    for (std::size_t i = 0; i < s.owned(); ++i) {
-      s.position[i] = centre + r * (x0[i] - centre);
-      s.velocity[i] = omega * cross(axis, s.position[i] - centre);
-    }
-    build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0}, lists);
+  drive_rigid_rotation(s, centre, axis, omega, steps, dt, [&](const NeighbourLists& lists, double h) {
     compute_velocity_gradient<CubicSplineKernel>(s, lists.body, settings);
     for (std::size_t i = 0; i < s.owned(); ++i) {
-      const OrthotropicStep step = orthotropic_step(c, q[i], stress[i], s.velocity_gradient[i], dt);
+      const OrthotropicStep step = orthotropic_step(c, q[i], stress[i], s.velocity_gradient[i], h);
       q[i] = step.axes;
       stress[i] = step.stress;
     }
-  }
+  });
   const Mat3 r = rotation(axis, omega * steps * dt);
   const Sym3 expected_global = rotate(r * q0, s0);
   double worst_material = 0.0, worst_global = 0.0, worst_axes = 0.0;

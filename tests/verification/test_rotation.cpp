@@ -29,7 +29,6 @@ TEST(RotationTest, PrestressedBodyKeepsInvariantsUnderRigidSpin) {
   }();
   const double omega = 2.0e5;  // rad/s: a quarter turn in 7.9 us
   const Sym3 s0{120e6, -40e6, -80e6, 30e6, -25e6, 50e6};  // deviatoric, Pa
-  std::vector<Vec3> x0(s.position.begin(), s.position.end());
   std::vector<Sym3> dev(s.owned(), s0);
 
   const IsotropicElastic strength{.shear_modulus = steel.spec.shear_modulus};
@@ -37,18 +36,10 @@ TEST(RotationTest, PrestressedBodyKeepsInvariantsUnderRigidSpin) {
   const double quarter_turn = 0.5 * std::numbers::pi / omega;
   const int steps = 400;
   const double dt = quarter_turn / steps;
-  NeighbourLists lists;
-  for (int k = 0; k < steps; ++k) {
-    // Mid-step configuration and rigid velocity v = omega axis x (x - centre).
-    const Mat3 r = rotation(axis, omega * (k + 0.5) * dt);
-    for (std::size_t i = 0; i < s.owned(); ++i) {
-      s.position[i] = centre + r * (x0[i] - centre);
-      s.velocity[i] = omega * cross(axis, s.position[i] - centre);
-    }
-    build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0}, lists);
+  drive_rigid_rotation(s, centre, axis, omega, steps, dt, [&](const NeighbourLists& lists, double h) {
     compute_velocity_gradient<CubicSplineKernel>(s, lists.body, settings);
-    for (std::size_t i = 0; i < s.owned(); ++i) dev[i] = strength.update(dev[i], s.velocity_gradient[i], dt);
-  }
+    for (std::size_t i = 0; i < s.owned(); ++i) dev[i] = strength.update(dev[i], s.velocity_gradient[i], h);
+  });
   const Mat3 r = rotation(axis, omega * steps * dt);
   const Sym3 expected = rotate(r, s0);
   double worst_j2 = 0.0, worst_det = 0.0, worst_component = 0.0;

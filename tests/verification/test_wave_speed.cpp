@@ -34,19 +34,15 @@ double measured_wave_speed(double dp) {
       }
     return sum / count;
   };
-  double t1 = -1.0, t2 = -1.0, prev1 = 0.0, prev2 = 0.0, tprev = 0.0;
-  while (t2 < 0.0 && solver.time() < 3.0e-6) {
+  Arrival a1(threshold), a2(threshold);
+  while (!a2.seen() && solver.time() < 3.0e-6) {
     solver.step();
-    const double u1 = station_velocity(z1), u2 = station_velocity(z2), t = solver.time();
-    if (t1 < 0.0 && u1 >= threshold) t1 = tprev + (t - tprev) * (threshold - prev1) / (u1 - prev1);
-    if (t2 < 0.0 && u2 >= threshold) t2 = tprev + (t - tprev) * (threshold - prev2) / (u2 - prev2);
-    prev1 = u1;
-    prev2 = u2;
-    tprev = t;
+    a1.sample(solver.time(), station_velocity(z1));
+    a2.sample(solver.time(), station_velocity(z2));
   }
-  EXPECT_GT(t1, 0.0);
-  EXPECT_GT(t2, t1);
-  return (z1 - z2) / (t2 - t1);
+  EXPECT_TRUE(a1.seen());
+  EXPECT_GT(a2.time(), a1.time());
+  return (z1 - z2) / (a2.time() - a1.time());
 }
 
 // The long-wave speed of the discrete operators on a cubic lattice is

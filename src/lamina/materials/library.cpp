@@ -9,61 +9,85 @@
 namespace lamina {
 namespace {
 
+// An isotropic EOS material.
+MaterialSpec isotropic(std::string name, std::string description, double density, double shear,
+                       EosSpec eos) {
+  MaterialSpec m;
+  m.name = std::move(name);
+  m.description = std::move(description);
+  m.density = density;
+  m.shear_modulus = shear;
+  m.eos = eos;
+  return m;
+}
+
+// An orthotropic (transversely isotropic) material with a damage role.
+MaterialSpec orthotropic(std::string name, std::string description, double density,
+                         const OrthotropicSpec& elastic, DamageRole role) {
+  MaterialSpec m;
+  m.name = std::move(name);
+  m.description = std::move(description);
+  m.density = density;
+  m.model = MaterialModel::orthotropic;
+  m.elastic = elastic;
+  m.damage = role;
+  return m;
+}
+
 std::vector<MaterialSpec> entries() {
-  return {
-      // Yashiro et al., Table 2, as printed. Note (physics.md 4.3): c0, Gamma0
-      // and s are the aluminium 2024 Hugoniot fit to the digit; the reference
-      // case keeps them because that is what reproduces the paper.
-      {.name = "steel",
-       .description = "steel ball, Yashiro et al. Table 2 as printed (Mie-Gruneisen c0 5.33 km/s, "
-                      "Gamma0 2.0, s 1.338)",
-       .density = 7810.0,
-       .shear_modulus = 81.0e9,
-       .eos = MieGruneisenEos{.sound_speed = 5330.0, .gruneisen = 2.0, .hugoniot_slope = 1.338}},
-      // Steinberg's 4340 steel fit (physics.md 4.3): a better steel Hugoniot.
-      {.name = "steel_4340",
-       .description = "4340 steel, Steinberg's Mie-Gruneisen fit (c0 4.578 km/s, Gamma0 1.67, s 1.33)",
-       .density = 7810.0,
-       .shear_modulus = 81.0e9,
-       .eos = MieGruneisenEos{.sound_speed = 4578.0, .gruneisen = 1.67, .hugoniot_slope = 1.33}},
-      // The CFRP lamina T700S/#2521R: Yashiro et al., Table 1 (elastic constants,
-      // density), Table 3a (strengths), Table 4 (degradation factors).
-      {.name = "t700s_2521r",
-       .description = "CFRP lamina T700S/#2521R, Yashiro et al. Tables 1, 3a and 4",
-       .density = 1600.0,
-       .model = MaterialModel::orthotropic,
-       .elastic = {.e1 = 139.0e9, .e2 = 9.85e9, .g12 = 5.25e9, .g23 = 3.8e9, .nu12 = 0.25,
-                   .nu23 = 0.38},
-       .damage = DamageRole::ply,
-       .ply_strengths = {.fiber_tension = 2100e6,
-                         .fiber_compression = 1500e6,
-                         .transverse_tension = 84e6,
-                         .transverse_compression = 248e6,
-                         .fiber_shear = 450e6,
-                         .longitudinal_shear = 400e6,
-                         .transverse_shear = 400e6}},
-      // The virtual interlaminar layer (Yashiro et al., section 3.1): epoxy,
-      // E 2.65 GPa, nu 0.36, stresses computed like the plies' (so the
-      // orthotropic model with equal constants, G = E / (2 (1 + nu))).
-      // Strengths: Table 3b. Density (physics.md 4.2, choice): the ply's
-      // 1600 kg/m3, because the layer takes the place of a ply layer and so
-      // keeps the laminate's areal mass (docs/laminate.md).
-      {.name = "epoxy",
-       .description = "epoxy interlayer, Yashiro et al. section 3.1 and Table 3b (density of the ply)",
-       .density = 1600.0,
-       .model = MaterialModel::orthotropic,
-       .elastic = {.e1 = 2.65e9, .e2 = 2.65e9, .g12 = 2.65e9 / (2.0 * 1.36),
-                   .g23 = 2.65e9 / (2.0 * 1.36), .nu12 = 0.36, .nu23 = 0.36},
-       .damage = DamageRole::interlayer,
-       .interlayer_strengths = {.tension = 90e6, .compression = 150e6, .shear = 50e6}},
-      // Issue 5's comparison plate: rho 1600, E 30 GPa, nu 0.3 with a linear EOS:
-      // G = E / (2 (1 + nu)), K = E / (3 (1 - 2 nu)).
-      {.name = "iso_plate",
-       .description = "isotropic elastic plate for code comparison (rho 1600, E 30 GPa, nu 0.3)",
-       .density = 1600.0,
-       .shear_modulus = 30.0e9 / (2.0 * 1.3),
-       .eos = LinearEos{.bulk_modulus = 30.0e9 / (3.0 * 0.4)}},
-  };
+  std::vector<MaterialSpec> out;
+  // Yashiro et al., Table 2, as printed. Note (physics.md 4.3): c0, Gamma0
+  // and s are the aluminium 2024 Hugoniot fit to the digit; the reference
+  // case keeps them because that is what reproduces the paper.
+  out.push_back(isotropic("steel",
+                          "steel ball, Yashiro et al. Table 2 as printed (Mie-Gruneisen c0 5.33 "
+                          "km/s, Gamma0 2.0, s 1.338)",
+                          7810.0, 81.0e9,
+                          MieGruneisenEos{.sound_speed = 5330.0, .gruneisen = 2.0,
+                                          .hugoniot_slope = 1.338}));
+  // Steinberg's 4340 steel fit (physics.md 4.3): a better steel Hugoniot.
+  out.push_back(isotropic("steel_4340",
+                          "4340 steel, Steinberg's Mie-Gruneisen fit (c0 4.578 km/s, Gamma0 1.67, "
+                          "s 1.33)",
+                          7810.0, 81.0e9,
+                          MieGruneisenEos{.sound_speed = 4578.0, .gruneisen = 1.67,
+                                          .hugoniot_slope = 1.33}));
+  // The CFRP lamina T700S/#2521R: Yashiro et al., Table 1 (elastic constants,
+  // density), Table 3a (strengths); the degradation factors of Table 4 are
+  // DegradationSpec's defaults.
+  MaterialSpec ply = orthotropic(
+      "t700s_2521r", "CFRP lamina T700S/#2521R, Yashiro et al. Tables 1, 3a and 4", 1600.0,
+      {.e1 = 139.0e9, .e2 = 9.85e9, .g12 = 5.25e9, .g23 = 3.8e9, .nu12 = 0.25, .nu23 = 0.38},
+      DamageRole::ply);
+  ply.ply_strengths = {.fiber_tension = 2100e6,
+                       .fiber_compression = 1500e6,
+                       .transverse_tension = 84e6,
+                       .transverse_compression = 248e6,
+                       .fiber_shear = 450e6,
+                       .longitudinal_shear = 400e6,
+                       .transverse_shear = 400e6};
+  out.push_back(ply);
+  // The virtual interlaminar layer (Yashiro et al., section 3.1): epoxy,
+  // E 2.65 GPa, nu 0.36, stresses computed like the plies' (so the
+  // orthotropic model with equal constants, G = E / (2 (1 + nu))).
+  // Strengths: Table 3b. Density (physics.md 4.2, choice): the ply's
+  // 1600 kg/m3, because the layer takes the place of a ply layer and so
+  // keeps the laminate's areal mass (docs/laminate.md).
+  const double e = 2.65e9, nu = 0.36, g = e / (2.0 * (1.0 + nu));
+  MaterialSpec epoxy = orthotropic(
+      "epoxy", "epoxy interlayer, Yashiro et al. section 3.1 and Table 3b (density of the ply)",
+      1600.0, {.e1 = e, .e2 = e, .g12 = g, .g23 = g, .nu12 = nu, .nu23 = nu},
+      DamageRole::interlayer);
+  epoxy.interlayer_strengths = {.tension = 90e6, .compression = 150e6, .shear = 50e6};
+  out.push_back(epoxy);
+  // Issue 5's comparison plate: rho 1600, E 30 GPa, nu 0.3 with a linear EOS:
+  // G = E / (2 (1 + nu)), K = E / (3 (1 - 2 nu)).
+  out.push_back(isotropic("iso_plate",
+                          "isotropic elastic plate for code comparison (rho 1600, E 30 GPa, "
+                          "nu 0.3)",
+                          1600.0, 30.0e9 / (2.0 * 1.3),
+                          LinearEos{.bulk_modulus = 30.0e9 / (3.0 * 0.4)}));
+  return out;
 }
 
 }  // namespace
