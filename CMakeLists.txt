@@ -22,6 +22,8 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 execute_process(COMMAND git describe --always --dirty --tags
                 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -38,7 +40,7 @@ list(FILTER LAMINA_SOURCES EXCLUDE REGEX ".*/app/main\\.cpp$")
 add_library(lamina_core STATIC ${LAMINA_SOURCES})
 target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lamina_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 target_compile_definitions(lamina_core PUBLIC LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(lamina src/lamina/app/main.cpp)

@@ -2,7 +2,7 @@
 # Install lamina's build dependencies from Debian 12 packages (run as root).
 # With --test, also what the test suite needs.
 set -euo pipefail
-packages=(g++ cmake ninja-build git libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev)
+packages=(g++ cmake ninja-build git pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev)
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(libgtest-dev python3-meshio python3-vtk9)
 fi

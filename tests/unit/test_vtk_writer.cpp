@@ -171,7 +171,7 @@ TEST(VtkParticleFields, OwnedParticlesOnlyInVtkTensorOrder) {
   std::vector<std::string> expected_names{"id", "body", "material", "velocity",
                                           "displacement", "density", "pressure", "stress",
                                           "von_mises", "mass", "internal_energy",
-                                          "smoothing", "held", "ply", "interface", "damage"};
+                                          "smoothing", "held", "ply", "ply_angle", "interface", "damage"};
   for (const char* mode : {"fiber_tension", "fiber_compression", "matrix_cracking",
                            "matrix_crushing", "delamination"})
     for (const char* prefix : {"damage_", "onset_", "shear_share_"})

@@ -62,6 +62,31 @@ TEST(ImpactTest, QuarterModelMatchesFullModel) {
   EXPECT_GT(b.back().d.projectile_velocity.z, -0.98 * 300.0);
 }
 
+TEST(ImpactTest, HeldEdgesStayPut) {
+  Case c = small_impact_case(300.0, Symmetry::quarter);
+  c.target.fixed_edge_width = 0.3e-3;
+  Model m = build_model(c);
+  std::size_t held = 0;
+  for (std::size_t i = 0; i < m.store.owned(); ++i) held += m.store.held[i];
+  // Two layers of particles along each of the two free lateral edges of the quarter.
+  const std::size_t per_side = 14, layers = 8;  // 4.2 mm / 0.15 mm / 2, 1.2 mm / 0.15 mm
+  EXPECT_EQ(held, (2 * 2 * per_side - 4) * layers);
+  Solver solver(m.setup, m.store);
+  run_samples(solver, 0.6e-6, 10);
+  const auto& p = solver.particles();
+  double moved = 0.0, free_moved = 0.0;
+  for (std::size_t i = 0; i < p.owned(); ++i) {
+    const double d = norm(p.position[i] - p.initial_position[i]);
+    if (p.held[i]) {
+      moved = std::max(moved, d + norm(p.velocity[i]));
+    } else if (p.body[i] == 1) {
+      free_moved = std::max(free_moved, d);
+    }
+  }
+  EXPECT_EQ(moved, 0.0);
+  EXPECT_GT(free_moved, 1e-6);  // the rest of the plate did move
+}
+
 TEST(ImpactTest, SlowSphereSeparatesWithoutSticking) {
   Case c = small_impact_case(20.0, Symmetry::quarter);
   c.target.material = "steel";

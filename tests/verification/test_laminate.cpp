@@ -178,6 +178,12 @@ TEST(LaminateModelTest, PaperLatticeAt0089And016) {
       if (m.store.interface[i] >= 0) ++interlayer;
     }
     for (auto count : per_layer) EXPECT_EQ(count, 101u * 101u);
+    // Every particle knows its ply and angle: 0 in the outer blocks, 90 in the middle.
+    for (std::size_t i = 0; i < m.store.owned(); ++i) {
+      if (m.store.body[i] != 1 || m.store.interface[i] >= 0) continue;
+      const int ply = m.store.ply[i];
+      EXPECT_EQ(m.store.ply_angle[i], (ply >= 4 && ply < 12) ? 90.0f : 0.0f) << ply;
+    }
     EXPECT_EQ(plate, 183618u);
     EXPECT_EQ(interlayer, 2u * 101u * 101u);
     EXPECT_TRUE(m.laminate->layers[4].interlayer);

@@ -326,6 +326,7 @@ std::vector<PointField> particle_fields(const ParticleStore& store) {
   // a flag per mode, the time each mode was reached (-1: not) and the shear
   // share of its criterion at that moment (the paper's Fig. 7).
   fields.push_back({.name = "ply", .unit = "", .values = owned_copy(store.ply, n)});
+  fields.push_back({.name = "ply_angle", .unit = "deg", .values = owned_copy(store.ply_angle, n)});
   fields.push_back({.name = "interface", .unit = "", .values = owned_copy(store.interface, n)});
   fields.push_back({.name = "damage", .unit = "", .values = owned_copy(store.damage, n)});
   for (int mode = 0; mode < damage_mode_count; ++mode) {

@@ -15,7 +15,7 @@ template <class Store, class F>
 void for_each_owned_only(Store& s, F&& f) {
   f(s.acceleration); f(s.internal_energy); f(s.energy_rate); f(s.density_rate);
   f(s.velocity_gradient); f(s.material_stress); f(s.material_axes); f(s.held); f(s.id);
-  f(s.initial_position); f(s.ply); f(s.interface); f(s.damage); f(s.damage_time);
+  f(s.initial_position); f(s.ply); f(s.interface); f(s.ply_angle); f(s.damage); f(s.damage_time);
   f(s.shear_share); f(s.shear_strain);
 }
 
@@ -54,6 +54,7 @@ std::size_t ParticleStore::add(const Vec3& x, const Vec3& v, double m, double rh
   material_axes.push_back(Mat3::identity());
   ply.push_back(-1);
   interface.push_back(-1);
+  ply_angle.push_back(0.0f);
   damage.push_back(0);
   damage_time.push_back({-1.0f, -1.0f, -1.0f, -1.0f, -1.0f});
   shear_share.push_back({0.0f, 0.0f, 0.0f, 0.0f, 0.0f});

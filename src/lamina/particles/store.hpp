@@ -67,6 +67,7 @@ class ParticleStore {
   // --- laminate and damage history (cold), owned entries ---
   std::vector<std::int32_t> ply;         ///< ply index from the top (0), -1 outside a laminate
   std::vector<std::int32_t> interface;   ///< interface index of an interlayer particle, else -1
+  std::vector<float> ply_angle;          ///< degrees, the fibre angle of the particle's ply (0 outside)
   std::vector<std::uint8_t> damage;      ///< damage mode flags (damage/chang_chang.hpp), permanent
   std::vector<std::array<float, 5>> damage_time;  ///< s, when each mode was reached; -1: not
   std::vector<std::array<float, 5>> shear_share;  ///< shear part of the criterion at onset (Fig. 7)

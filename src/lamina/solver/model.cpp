@@ -67,6 +67,7 @@ void build_laminate(const Case& c, Model& model, const std::vector<Vec3>& plate,
     s.ply[i] = layer.ply;
     s.interface[i] = layer.interlayer ? layer.interface : -1;
     s.material_axes[i] = ply_axes(layer.angle);
+    s.ply_angle[i] = static_cast<float>(layer.angle);
   }
   model.laminate = std::move(plan);
   model.layup = layup;
