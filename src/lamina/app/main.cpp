@@ -10,6 +10,7 @@
 #include <exception>
 
 #include "lamina/app/simulation.hpp"
+#include "lamina/app/study.hpp"
 #include "lamina/core/error.hpp"
 #include "lamina/io/case_reader.hpp"
 
@@ -42,6 +43,24 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   run->add_flag("--quiet", quiet, "no progress lines");
 
+  std::string velocities, resolution = "coarse", cases_dir = std::string(LAMINA_SOURCE_DIR) + "/cases";
+  auto* sweep = app.add_subcommand("sweep", "run a case at several impact velocities");
+  sweep->add_option("case", case_path, "the case file (TOML)")->required();
+  sweep->add_option("--velocities", velocities, "impact speeds in m/s, e.g. 217,344,485,600,885")
+      ->required();
+  sweep->add_option("--out", out_dir, "output folder (default: out/<run.name>-sweep)");
+  sweep->add_option("--set", sets, "override a case key for every member");
+  sweep->add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 4096));
+  sweep->add_flag("--quiet", quiet, "no progress lines");
+
+  auto* validate = app.add_subcommand("validate", "run the paper's series and judge its findings");
+  validate->add_option("--resolution", resolution, "coarse (0.16 mm) or paper (0.089 mm)")
+      ->check(CLI::IsMember({"coarse", "paper"}));
+  validate->add_option("--out", out_dir, "output folder (default: out/validate-<resolution>)");
+  validate->add_option("--cases", cases_dir, "folder of the paper's cases");
+  validate->add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 4096));
+  validate->add_flag("--quiet", quiet, "no progress lines");
+
   auto* check = app.add_subcommand("check", "validate a case and print the resolved model");
   check->add_option("case", case_path, "the case file (TOML)")->required();
   check->add_option("--set", sets, "override a case key");
@@ -59,6 +78,36 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*sweep || *validate) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      RunOptions run_options;
+      run_options.threads = threads;
+      run_options.quiet = quiet;
+      run_options.stop_requested = &stop_requested;
+      bool ok = false;
+      if (*sweep) {
+        SweepOptions options;
+        options.velocities = parse_velocities(velocities);
+        options.sets = sets;
+        options.run = run_options;
+        options.out = out_dir.empty()
+                          ? std::filesystem::path("out") / (read_case(case_path, sets).run.name + "-sweep")
+                          : std::filesystem::path(out_dir);
+        ok = run_sweep(case_path, options);
+        std::fprintf(stderr, "sweep: table in %s\n", (options.out / "sweep.csv").c_str());
+      } else {
+        ValidateOptions options;
+        options.resolution = resolution;
+        options.cases = cases_dir;
+        options.run = run_options;
+        options.out = out_dir.empty() ? std::filesystem::path("out") / ("validate-" + resolution)
+                                      : std::filesystem::path(out_dir);
+        ok = run_validate(options);
+      }
+      if (stop_requested.load()) return 130;
+      return ok ? code(ExitCode::success) : code(ExitCode::failure);
+    }
     const Case c = read_case(case_path, sets);
     if (*check) {
       std::fputs(describe_model(c, threads).c_str(), stdout);

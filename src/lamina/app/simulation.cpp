@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,8 @@
 #include "lamina/io/atomic_file.hpp"
 #include "lamina/io/case_writer.hpp"
 #include "lamina/io/csv_writer.hpp"
+#include "lamina/io/damage_maps.hpp"
+#include "lamina/io/damage_metrics.hpp"
 #include "lamina/io/units.hpp"
 #include "lamina/io/vtk_writer.hpp"
 
@@ -51,7 +54,59 @@ const std::vector<std::string> history_columns = {
     "time_s",           "dt_s",           "step",          "kinetic_energy_J",
     "internal_energy_J", "contact_energy_J", "total_energy_J", "momentum_x_kg_m_s",
     "momentum_y_kg_m_s", "momentum_z_kg_m_s", "projectile_z_m", "projectile_velocity_z_m_s",
-    "contact_force_z_N"};
+    "contact_force_z_N", "penetration_depth_m", "damage_released_J", "fiber_tension",
+    "fiber_compression", "matrix_cracking", "matrix_crushing", "delamination",
+    "delaminated_area_mm2"};
+
+// "; delaminated_area_0_mm2 is the 0/90 interface, ..." for the history header.
+std::string interface_names(const Model& model) {
+  std::string out;
+  if (!model.laminate) return out;
+  for (const auto& i : model.laminate->interfaces)
+    out += fmt::format("{} delaminated_area_{}_mm2 is the {} interface at z = {:g} mm",
+                       out.empty() ? ";" : ",", i.index, i.name, i.z_nominal * 1e3);
+  return out;
+}
+
+// Delamination seen in the paper's sections (physics.md 1): the P-section
+// y = 0 and the N-section x = 0. For each interface, the whole-plate extent
+// along x of the delaminated interlayer particles next to y = 0 (|y0| < dp),
+// and along y of those next to x = 0; summed over interfaces, in mm.
+nlohmann::ordered_json section_delamination(const ParticleStore& p, const Model& model) {
+  nlohmann::ordered_json out;
+  if (!model.laminate) return out;
+  const double dp = model.setup.model.spacing;
+  const bool mirror_x = std::any_of(model.setup.planes.begin(), model.setup.planes.end(),
+                                    [](const MirrorPlane& m) { return m.axis == 0; });
+  const bool mirror_y = std::any_of(model.setup.planes.begin(), model.setup.planes.end(),
+                                    [](const MirrorPlane& m) { return m.axis == 1; });
+  double p_total = 0.0, n_total = 0.0;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const auto& i : model.laminate->interfaces) {
+    double pmin = 1e30, pmax = -1e30, nmin = 1e30, nmax = -1e30;
+    for (std::size_t k = 0; k < p.owned(); ++k) {
+      if (p.interface[k] != i.index || !(p.damage[k] & DamageMode::delamination)) continue;
+      const Vec3& x = p.initial_position[k];
+      if (std::abs(x.y) < dp) {
+        pmin = std::min(pmin, mirror_x ? -std::abs(x.x) : x.x);
+        pmax = std::max(pmax, mirror_x ? std::abs(x.x) : x.x);
+      }
+      if (std::abs(x.x) < dp) {
+        nmin = std::min(nmin, mirror_y ? -std::abs(x.y) : x.y);
+        nmax = std::max(nmax, mirror_y ? std::abs(x.y) : x.y);
+      }
+    }
+    const double p_len = pmax >= pmin ? (pmax - pmin + dp) * 1e3 : 0.0;
+    const double n_len = nmax >= nmin ? (nmax - nmin + dp) * 1e3 : 0.0;
+    p_total += p_len;
+    n_total += n_len;
+    list.push_back({{"name", i.name}, {"p_delamination_mm", p_len}, {"n_delamination_mm", n_len}});
+  }
+  out["p_delamination_mm"] = p_total;
+  out["n_delamination_mm"] = n_total;
+  out["interfaces"] = list;
+  return out;
+}
 
 }  // namespace
 
@@ -114,10 +169,16 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   Solver solver(model.setup, model.store);
 
   PvdWriter pvd(options.out / "particles.pvd");
-  CsvWriter history(options.out / "history.csv", history_columns,
+  std::vector<std::string> columns = history_columns;
+  if (model.laminate)
+    for (const auto& i : model.laminate->interfaces)
+      columns.push_back(fmt::format("delaminated_area_{}_mm2", i.index));
+  CsvWriter history(options.out / "history.csv", columns,
                     fmt::format("lamina history of case \"{}\"; {}; SI units; energies and momentum "
-                                "of the whole system (the modelled part x {})",
-                                c.run.name, version_string(), model.symmetry_factor));
+                                "of the whole system (the modelled part x {}); damage counts and "
+                                "areas of the whole plate{}",
+                                c.run.name, version_string(), model.symmetry_factor,
+                                interface_names(model)));
 
   const Diagnostics d0 = solver.diagnostics();
   const SystemState s0 = system_state(d0, model);
@@ -128,10 +189,19 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   auto record = [&]() {
     const Diagnostics d = solver.diagnostics();
     const SystemState s = system_state(d, model);
-    history.add_row({solver.time(), last_dt, static_cast<double>(solver.steps()), s.kinetic, s.internal,
-                     s.contact, s.total, s.momentum.x, s.momentum.y, s.momentum.z,
-                     d.projectile_position.z, d.projectile_velocity.z,
-                     model.symmetry_factor * d.contact_force.z});
+    const DamageMetrics m = measure_damage(solver.particles(), model);
+    double area = 0.0;
+    for (const auto& i : m.interfaces) area += i.area * 1e6;
+    std::vector<double> row = {solver.time(), last_dt, static_cast<double>(solver.steps()),
+                               s.kinetic, s.internal, s.contact, s.total, s.momentum.x,
+                               s.momentum.y, s.momentum.z, d.projectile_position.z,
+                               d.projectile_velocity.z, model.symmetry_factor * d.contact_force.z,
+                               m.projectile.penetration_depth,
+                               model.symmetry_factor * d.damage_released};
+    for (auto count : m.counts) row.push_back(static_cast<double>(count));
+    row.push_back(area);
+    for (const auto& i : m.interfaces) row.push_back(i.area * 1e6);
+    history.add_row(row);
     history.flush();
     if (c.output.vtk) {
       pvd.write_frame(frame, solver.time(), owned_positions(solver.particles()),
@@ -140,6 +210,25 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
     ++frame;
   };
   record();
+
+  // Damage maps at the requested times after first contact (at gap / speed).
+  const double contact_time = c.projectile.gap / c.projectile.velocity;
+  std::vector<double> map_times;
+  if (c.output.maps)
+    for (double t : c.output.map_times)
+      if (contact_time + t <= c.run.end_time * (1.0 + 1e-12)) map_times.push_back(contact_time + t);
+  std::sort(map_times.begin(), map_times.end());
+  std::size_t next_map = 0;
+  std::vector<std::string> map_files;
+  auto draw_maps = [&](double after_contact) {
+    MapOptions map_options;
+    map_options.title = fmt::format("{}: {:g} m/s, {:.2f} us after contact", c.run.name,
+                                    c.projectile.velocity, after_contact * 1e6);
+    map_options.deformed = c.output.deformed_maps;
+    const auto files = write_damage_maps(solver.particles(), model, options.out / "maps",
+                                         fmt::format("t{:.2f}us", after_contact * 1e6), map_options);
+    for (const auto& f : files) map_files.push_back(std::filesystem::relative(f, options.out).string());
+  };
 
   RunResult result;
   double next_output = c.run.output_interval;
@@ -155,7 +244,8 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
         break;
       }
       // Land exactly on output times and on the end time.
-      const double target = std::min(next_output, c.run.end_time);
+      double target = std::min(next_output, c.run.end_time);
+      if (next_map < map_times.size()) target = std::min(target, map_times[next_map]);
       const double stable = solver.stable_time_step();
       double max_dt = target - solver.time();
       // Avoid a sliver of a step just before the target: split the rest evenly.
@@ -171,6 +261,10 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
       if (solver.time() >= next_output * (1.0 - 1e-12)) {
         record();
         while (next_output <= solver.time() * (1.0 + 1e-12)) next_output += c.run.output_interval;
+      }
+      while (next_map < map_times.size() && solver.time() >= map_times[next_map] * (1.0 - 1e-12)) {
+        draw_maps(map_times[next_map] - contact_time);
+        ++next_map;
       }
       const double wall = seconds_since(wall0);
       if (!options.quiet && wall >= next_progress) {
@@ -235,21 +329,21 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   j["projectile"]["final_velocity"] = d.projectile_velocity.z;
   j["projectile"]["final_z"] = d.projectile_position.z;
   j["energy"]["damage_released_J"] = model.symmetry_factor * d.damage_released;
-  if (model.laminate) {
-    // Particles in each damage mode, whole plate (no particle lies on a mirror plane).
-    const auto& p = solver.particles();
-    std::array<std::size_t, damage_mode_count> counts{};
-    for (std::size_t i = 0; i < p.owned(); ++i)
-      for (int mode = 0; mode < damage_mode_count; ++mode)
-        if (p.damage[i] & damage_mode_flag(mode)) ++counts[static_cast<std::size_t>(mode)];
-    for (int mode = 0; mode < damage_mode_count; ++mode)
-      j["damage"]["counts"][std::string(damage_mode_name(mode))] =
-          static_cast<double>(counts[static_cast<std::size_t>(mode)]) * model.symmetry_factor;
-  }
+  const DamageMetrics metrics = measure_damage(solver.particles(), model);
+  auto measured = to_json(metrics);
+  for (auto& [key, value] : measured["projectile_extra"].items()) j["projectile"][key] = value;
+  j["damage"] = measured["damage"];
+  j["damage"]["sections"] = section_delamination(solver.particles(), model);
   j["outputs"]["frames"] = frame;
   j["outputs"]["vtk"] = c.output.vtk ? "particles.pvd" : "";
   j["outputs"]["history"] = "history.csv";
   j["outputs"]["case"] = "case.resolved.toml";
+  j["outputs"]["maps"] = map_files;
+  if (c.output.maps && c.output.history) {
+    write_history_plot(options.out / "history.csv", options.out / "history.png",
+                       fmt::format("{}: {:g} m/s", c.run.name, c.projectile.velocity));
+    j["outputs"]["history_plot"] = "history.png";
+  }
   write_file_atomically(options.out / "summary.json", j.dump(2) + "\n");
   return result;
 }

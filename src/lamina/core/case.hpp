@@ -204,6 +204,10 @@ struct TargetSpec {
 struct OutputSettings {
   bool vtk = true;     ///< particles.pvd and one .vtu per output time
   bool history = true; ///< history.csv
+  bool maps = true;    ///< damage maps (PNG) at map_times, and the history plot
+  /// s after first contact: the paper's 0.4, 0.8, 2.0 and 4.0 us (physics.md 1).
+  std::vector<double> map_times = {0.4e-6, 0.8e-6, 2.0e-6, 4.0e-6};
+  bool deformed_maps = false;  ///< draw particles where they are, not on the initial lattice
 
   bool operator==(const OutputSettings&) const = default;
 };

@@ -61,7 +61,7 @@ const std::vector<SectionSchema>& schema() {
        {"layup", "ply_thickness", "ply_material", "interlayer_material", "interlayers", "damage",
         "nonlinear_shear", "delamination_strengths", "delamination_compression"},
        {"layup", "ply_thickness"}},
-      {"output", false, {"vtk", "history"}, {}},
+      {"output", false, {"vtk", "history", "maps", "map_times", "deformed_maps"}, {}},
       {"materials", false, {}, {}},
   };
   return sections;
@@ -517,9 +517,23 @@ void read_laminate(const Section& s, LaminateSpec& l) {
   assign(l.delamination_compression, s.boolean("delamination_compression"));
 }
 
-void read_output(const Section& s, OutputSettings& output) {
+void read_output(const Context& ctx, const Section& s, OutputSettings& output) {
   assign(output.vtk, s.boolean("vtk"));
   assign(output.history, s.boolean("history"));
+  assign(output.maps, s.boolean("maps"));
+  assign(output.deformed_maps, s.boolean("deformed_maps"));
+  if (auto* n = s.node("map_times")) {
+    auto* array = n->as_array();
+    if (!array)
+      ctx.fail_at(s.key("map_times"),
+                  fmt::format("expected an array of times after contact such as [\"0.4 us\", "
+                              "\"0.8 us\"], got {}", describe_value(*n)));
+    output.map_times.clear();
+    for (std::size_t i = 0; i < array->size(); ++i)
+      output.map_times.push_back(s.quantity(*array->get(i), fmt::format("{}[{}]", s.key("map_times"), i),
+                                            fmt::format("map_times[{}]", i), Dimension::time,
+                                            non_negative));
+  }
 }
 
 // ---------------------------------------------------------------------------
@@ -818,7 +832,7 @@ Case parse_case(std::string_view toml_text, std::string source_name,
   read_contact(section("contact"), c.contact);
   read_projectile(section("projectile"), c.projectile);
   read_target(ctx, section("target"), c.target);
-  read_output(section("output"), c.output);
+  read_output(ctx, section("output"), c.output);
   if (root.get("laminate")) read_laminate(section("laminate"), c.laminate);
   // A laminated target takes its materials from [laminate]; a plain one needs target.material.
   if (c.laminate.present() && !c.target.material.empty())

@@ -214,6 +214,13 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
   w.section("output");
   w.flag("vtk", c.output.vtk);
   w.flag("history", c.output.history);
+  w.flag("maps", c.output.maps);
+  {
+    std::string times;
+    for (double t : c.output.map_times) times += (times.empty() ? "" : ", ") + toml_float(t);
+    w.entry("map_times", "[" + times + "]", "s after first contact");
+  }
+  w.flag("deformed_maps", c.output.deformed_maps);
 
   // The case's own materials and the library ones it uses, so that the file
   // does not depend on the library of the version that reads it.

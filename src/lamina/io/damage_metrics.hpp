@@ -1,0 +1,149 @@
+#pragma once
+/// The damage numbers of a run at one moment (physics.md 7; issue 4, item 3):
+/// particles per damage mode and per ply, the delaminated area and extents of
+/// each interface, front- and back-face damage, the crater and the projectile's
+/// state. Everything is reported for the whole plate: counts are the modelled
+/// count times Model::symmetry_factor (no particle lies on a mirror plane),
+/// extents and crack counts are taken on the modelled particles together with
+/// their mirror images across Model::setup.planes.
+///
+/// Conventions used throughout:
+///  - dp is the lattice spacing (ModelSettings::spacing).
+///  - "Target particles" are the owned particles of every body but 0 (the
+///    projectile); only they count as damage.
+///  - An extent along an axis is measured on initial (lattice) positions:
+///    (max - min) + dp over the particles concerned, i.e. the length the
+///    particles' cells cover (one particle: dp); 0 when there is none.
+///  - The front face layer is the target's particle layer with the largest
+///    initial z (the impacted face, z0 = -dp/2), the back face layer the one
+///    with the smallest initial z; particles within dp/4 of that z belong to it.
+///  - Lengths are in m, areas in m2 and velocities in m/s here; to_json()
+///    writes lengths in mm and areas in mm2 (keys ending in _mm, _mm2).
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lamina/damage/chang_chang.hpp"
+#include "lamina/particles/store.hpp"
+#include "lamina/solver/model.hpp"
+
+namespace lamina {
+
+/// Particles per damage mode, indexed like damage_mode_name() (0 fiber_tension,
+/// 1 fiber_compression, 2 matrix_cracking, 3 matrix_crushing, 4 delamination).
+/// A particle that reached several modes counts once in each.
+using ModeCounts = std::array<std::size_t, damage_mode_count>;
+
+/// The damage of one ply.
+struct PlyDamage {
+  int ply = 0;         ///< 0-based ply index from the top (impacted) face
+  double angle = 0.0;  ///< degrees, the ply's fibre angle from x
+  /// Whole plate: ply particles (interlayers excluded) of this ply per mode.
+  ModeCounts counts{};
+};
+
+/// The delamination of one interface that has an interlayer.
+struct InterfaceDamage {
+  std::string name;      ///< "angle above/angle below", e.g. "0/90" (LaminateInterface::name)
+  /// m, the nominal interface plane (LaminateInterface::z_nominal; negative,
+  /// e.g. -0.4 mm for the upper interface of the reference case).
+  double z = 0.0;
+  /// Whole plate: interlayer particles of this interface with the delamination flag.
+  std::size_t particles = 0;
+  /// m2, whole plate: particles x dp^2 (each interlayer particle stands for a
+  /// dp x dp patch of the interface).
+  double area = 0.0;
+  double extent_x = 0.0;  ///< m, whole plate: extent along x of those particles
+  double extent_y = 0.0;  ///< m, whole plate: extent along y of those particles
+};
+
+/// The damage in one face layer of the target.
+struct FaceDamage {
+  /// m, whole plate: extent along x of the face layer's particles with matrix
+  /// cracking or matrix crushing.
+  double matrix_extent_x = 0.0;
+  double matrix_extent_y = 0.0;  ///< m, whole plate: the same along y
+  /// Whole plate: face-layer particles with fibre tension or fibre compression.
+  std::size_t fiber_broken = 0;
+  /// Whole plate: the number of separate matrix cracks, i.e. connected
+  /// components of the face layer's matrix-damaged particles (cracking or
+  /// crushing) on the face lattice, with 8-connectivity (cells that share an
+  /// edge or a corner are connected), counted after mirroring to the whole
+  /// plate, so a crack that crosses a mirror plane counts once.
+  std::size_t matrix_cracks = 0;
+};
+
+/// The crater in the front face.
+struct CraterMetrics {
+  /// m: the largest downward displacement z0 - z of a front-face particle
+  /// (initial minus current z), 0 when none moved down. The same in the
+  /// modelled part and the whole plate.
+  double depth = 0.0;
+  /// m, whole plate: extent along x of the front-face particles whose downward
+  /// displacement exceeds depth / 2; 0 when depth < dp / 10 (no crater).
+  double width_x = 0.0;
+  double width_y = 0.0;  ///< m, whole plate: the same along y
+};
+
+/// The projectile (body 0) at that moment.
+struct ProjectileMetrics {
+  /// m/s: minus the mass-weighted mean z velocity of the projectile's
+  /// particles; positive while it still moves into or through the plate
+  /// (along -z), negative when it rebounds. The mirror images share it, so
+  /// modelled part and whole projectile agree. 0 without projectile particles.
+  double residual_velocity = 0.0;
+  /// m: max(0, -z_min + dp/2), z_min the current z of the lowest projectile
+  /// particle's centre: the depth of that centre below the original top face
+  /// z = 0 plus the half spacing its cell reaches beyond it, so 0 while the
+  /// projectile has not passed z = 0 (it starts with its lowest centre at
+  /// dp/2 + gap above the face).
+  double penetration_depth = 0.0;
+  /// True when the projectile's mass centroid lies below the plate's bottom
+  /// face, z < -Model::plate_size[2].
+  bool perforated = false;
+};
+
+/// Everything measure_damage() reports.
+struct DamageMetrics {
+  /// Whole plate: target particles per damage mode (modelled count x
+  /// symmetry_factor); JSON damage.counts.<mode name>.
+  ModeCounts counts{};
+  /// One entry per ply of the lay-up, top ply first (plies without a particle
+  /// layer included, all zero); empty for a target that is not a laminate.
+  /// JSON damage.counts_per_ply.
+  std::vector<PlyDamage> per_ply;
+  /// One entry per interface that has an interlayer, top down; empty for a
+  /// target that is not a laminate. JSON damage.interfaces.
+  std::vector<InterfaceDamage> interfaces;
+  FaceDamage front_face;  ///< the impacted face layer (top); JSON damage.front_face
+  FaceDamage back_face;   ///< the bottom face layer; JSON damage.back_face
+  CraterMetrics crater;   ///< JSON damage.crater
+  /// JSON projectile_extra, which the caller merges into summary.json's "projectile".
+  ProjectileMetrics projectile;
+};
+
+/// Measure the damage in `store` (the solver's current particles: owned ones
+/// [0, owned()) are read, ghosts ignored) of the run that `model` built
+/// (its spacing, mirror planes, symmetry factor, plate size and laminate plan;
+/// model.store is not read). Cost O(owned particles x mirror images), plus a
+/// grid over each face's bounding box of matrix damage for the crack count.
+DamageMetrics measure_damage(const ParticleStore& store, const Model& model);
+
+/// The metrics as JSON, lengths in mm and areas in mm2:
+/// {"damage": {"counts": {"fiber_tension", "fiber_compression",
+///   "matrix_cracking", "matrix_crushing", "delamination"},
+///   "counts_per_ply": [{"ply", "angle", <the five modes>}, ...],
+///   "interfaces": [{"name", "z_mm", "area_mm2", "extent_x_mm", "extent_y_mm",
+///   "particles"}, ...],
+///   "front_face" and "back_face": {"matrix_extent_x_mm", "matrix_extent_y_mm",
+///   "fiber_broken", "matrix_cracks"},
+///   "crater": {"depth_mm", "width_mm", "width_y_mm"}},
+///  "projectile_extra": {"residual_velocity", "penetration_depth_mm", "perforated"}}
+/// ("width_mm" is the crater's width along x). The caller moves the keys of
+/// "projectile_extra" into summary.json's "projectile".
+nlohmann::ordered_json to_json(const DamageMetrics& metrics);
+
+}  // namespace lamina
