@@ -161,3 +161,70 @@ TEST(AppTest, LaminateThicknessMismatchNamesTheKey) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(AppTest, LaminateRunWritesMapsAndDamageNumbers) {
+  const fs::path d = temp_dir("laminate_run");
+  const Result r = run("run " + std::string(LAMINA_SOURCE_DIR) +
+                       "/cases/paper-coarse-600.toml --quiet --out " + (d / "out").string() +
+                       " --set 'target.size=[0.004, 0.004, 0.0016]' --set 'run.end_time=0.45e-6'"
+                       " --set 'output.map_times=[0.2e-6, 0.4e-6, 1e-6]'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"maps/front_t0.20us.png", "maps/back_t0.40us.png", "maps/n_section_t0.40us.png",
+                        "maps/p_section_t0.40us.png", "maps/projected_t0.40us.png",
+                        "maps/delamination_0_t0.40us.png", "maps/delamination_1_t0.40us.png",
+                        "maps/shear_n_section_t0.40us.png", "maps/shear_p_section_t0.40us.png",
+                        "history.png"})
+    EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
+  EXPECT_FALSE(fs::exists(d / "out" / "maps/front_t1.00us.png"));  // past the end time
+  std::ifstream in(d / "out" / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  for (const char* key : {"residual_velocity", "perforated", "penetration_depth_mm"})
+    EXPECT_TRUE(j["projectile"].contains(key)) << key;
+  for (const char* mode : {"fiber_tension", "fiber_compression", "matrix_cracking",
+                           "matrix_crushing", "delamination"})
+    EXPECT_TRUE(j["damage"]["counts"].contains(mode)) << mode;
+  ASSERT_EQ(j["damage"]["interfaces"].size(), 2u);
+  EXPECT_EQ(j["damage"]["interfaces"][0]["name"], "0/90");
+  EXPECT_EQ(j["damage"]["interfaces"][1]["name"], "90/0");
+  for (const char* key : {"z_mm", "area_mm2", "extent_x_mm", "extent_y_mm"})
+    EXPECT_TRUE(j["damage"]["interfaces"][0].contains(key)) << key;
+  for (const char* face : {"front_face", "back_face"})
+    for (const char* key : {"matrix_extent_x_mm", "matrix_extent_y_mm", "fiber_broken", "matrix_cracks"})
+      EXPECT_TRUE(j["damage"][face].contains(key)) << face << "." << key;
+  EXPECT_GT(j["damage"]["counts"]["fiber_tension"].get<double>() +
+                j["damage"]["counts"]["matrix_crushing"].get<double>(),
+            0.0);  // 0.45 us into a 600 m/s impact the crater has begun
+}
+
+TEST(AppTest, SweepWritesTheTableAndResumes) {
+  const fs::path d = temp_dir("sweep");
+  const std::string args = "sweep " + std::string(LAMINA_TEST_DATA) +
+                           "/cases/minimal.toml --quiet --velocities 50,100 --out " +
+                           (d / "sweep").string() + " --set 'run.end_time=0.2e-6'";
+  const Result r = run(args);
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"sweep.csv", "delamination_area.png", "residual_velocity.png",
+                        "v50/summary.json", "v100/summary.json"})
+    EXPECT_TRUE(fs::exists(d / "sweep" / f)) << f;
+  std::ifstream csv(d / "sweep" / "sweep.csv");
+  std::string header, row1, row2;
+  std::getline(csv, header);
+  std::getline(csv, row1);
+  std::getline(csv, row2);
+  EXPECT_EQ(header.rfind("velocity_m_s,status,residual_velocity_m_s", 0), 0u) << header;
+  EXPECT_EQ(row1.rfind("50,completed", 0), 0u) << row1;
+  EXPECT_EQ(row2.rfind("100,completed", 0), 0u) << row2;
+  // A second sweep finds both members done and does not run them again.
+  const auto before = fs::last_write_time(d / "sweep" / "v50" / "summary.json");
+  const Result again = run(args);
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_EQ(fs::last_write_time(d / "sweep" / "v50" / "summary.json"), before);
+  // A changed case runs again.
+  const Result changed = run(args + " --set 'run.cfl=0.25'");
+  ASSERT_EQ(changed.code, 0) << changed.output;
+  EXPECT_NE(fs::last_write_time(d / "sweep" / "v50" / "summary.json"), before);
+}
+
+}  // namespace

@@ -45,7 +45,8 @@ bool member_done(const std::filesystem::path& dir, const Case& c) {
   if (!in) return false;
   std::stringstream text;
   text << in.rdbuf();
-  return case_body(text.str()) == case_body(write_case_toml(c, ""));
+  // Both with a one-line header, which case_body drops.
+  return case_body(text.str()) == case_body(write_case_toml(c, "resolved"));
 }
 
 double number(const json& j, std::initializer_list<const char*> path, double fallback = NAN) {
