@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One executable per tier; each tier carries its CTest label (style.md: tiers).
-foreach(tier unit verification)
+foreach(tier unit verification validation)
   file(GLOB_RECURSE tier_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/*.cpp)
   if(tier_sources)
     add_executable(lamina_${tier}_tests ${tier_sources})
