@@ -228,3 +228,21 @@ TEST(AppTest, SweepWritesTheTableAndResumes) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(AppTest, CheckShowsLayerAdjustmentsWithTheirSize) {
+  const Result r = run("check " + std::string(LAMINA_SOURCE_DIR) +
+                       "/cases/paper-coarse-600.toml --set model.spacing=0.12e-3");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning         the 90-degree block of plies 5-12 (0.8 mm) is built 0.72 mm "
+                          "thick (-10.0 %)"),
+            std::string::npos)
+      << r.output;
+  // At the paper's spacing nothing needs adjusting.
+  const Result paper = run("check " + std::string(LAMINA_SOURCE_DIR) + "/cases/paper-600.toml");
+  EXPECT_EQ(paper.code, 0) << paper.output;
+  EXPECT_EQ(paper.output.find("warning"), std::string::npos) << paper.output;
+}
+
+}  // namespace

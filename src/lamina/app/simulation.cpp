@@ -154,6 +154,12 @@ std::string describe_model(const Case& c, int threads) {
                      static_cast<long>(std::floor(c.run.end_time / c.run.output_interval + 1e-9)) + 1);
   out += fmt::format("memory          {:.1f} MB ({:.0f} bytes per particle)\n", bytes / 1e6,
                      bytes / static_cast<double>(p.owned()));
+  if (model.laminate) {
+    out += fmt::format("laminate        {} plies, {} particle layers, {} interlayers ({})\n",
+                       model.layup->angles.size(), model.laminate->layers.size(),
+                       model.laminate->interfaces.size(), c.laminate.layup);
+    for (const auto& w : model.laminate->warnings) out += fmt::format("warning         {}\n", w);
+  }
   return out;
 }
 
@@ -166,6 +172,8 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
                         write_case_toml(c, fmt::format("resolved by {}", version_string())));
 
   Model model = build_model(c);
+  if (model.laminate && !options.quiet)
+    for (const auto& w : model.laminate->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   Solver solver(model.setup, model.store);
 
   PvdWriter pvd(options.out / "particles.pvd");
@@ -300,6 +308,7 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
                 : result.status == RunStatus::unstable    ? "unstable"
                                                           : "interrupted";
   if (!result.message.empty()) j["message"] = result.message;
+  j["warnings"] = model.laminate ? model.laminate->warnings : std::vector<std::string>{};
   j["particles"] = solver.particles().owned();
   j["ghosts"] = solver.particles().ghosts();
   for (const auto& b : model.bodies) j["particles_per_body"][b.name] = b.particles;
