@@ -2,6 +2,10 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One executable per tier; each tier carries its CTest label (style.md: tiers).
+# The slow tiers get a higher COST so that ctest -j starts them first.
+set(cost_unit 1)
+set(cost_verification 20)
+set(cost_validation 200)
 foreach(tier unit verification validation)
   file(GLOB_RECURSE tier_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/*.cpp)
   if(tier_sources)
@@ -11,6 +15,7 @@ foreach(tier unit verification validation)
       LAMINA_BINARY="$<TARGET_FILE:lamina>"
       LAMINA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
     add_dependencies(lamina_${tier}_tests lamina)
-    gtest_discover_tests(lamina_${tier}_tests PROPERTIES LABELS ${tier} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(lamina_${tier}_tests PROPERTIES LABELS ${tier} COST ${cost_${tier}}
+                         DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
