@@ -85,6 +85,7 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
   const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;
   const bool use_r = settings.artificial_stress && settings.artificial_stress_epsilon != 0.0;
   const double exponent = settings.artificial_stress_exponent;
+  const bool fourth_power = exponent == 4.0;  // the default n = 4: no pow() per pair
   const bool pair_energy = settings.energy == EnergyForm::pair;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -108,7 +109,8 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       if (use_r) {
         // Gray, Monaghan & Swift 2001, Eq. 23: f_ij = W(r)/W(dp), to the power n.
         const double dp = 0.5 * (dpi + s.spacing[j]);
-        const double f = std::pow(Kernel::value(r, h) / Kernel::value(dp, h), exponent);
+        const double w = Kernel::value(r, h) / Kernel::value(dp, h);
+        const double f = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);
         a += f * (ri + s.artificial_stress[j]);
       }
       const Vec3 dv = vi - s.velocity[j];
