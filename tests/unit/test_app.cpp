@@ -246,3 +246,27 @@ TEST(AppTest, CheckShowsLayerAdjustmentsWithTheirSize) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(AppTest, UnstableRunExitsThreeWithADiagnosis) {
+  // 5000 m/s without artificial viscosity at the largest allowed step: the
+  // contact shock has nothing to damp it and blows up within tens of steps.
+  const fs::path d = temp_dir("unstable");
+  const Result r = run("run " + std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml --quiet --out " +
+                       (d / "out").string() +
+                       " --set projectile.velocity=5000 --set run.cfl=1 --set sph.viscosity_alpha=0"
+                       " --set sph.viscosity_beta=0 --set 'run.end_time=2e-6'");
+  EXPECT_EQ(r.code, 3) << r.output;
+  for (const char* what : {"unstable", "particle ", "body ", "material \"", "at t = ", "step "})
+    EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
+  std::ifstream in(d / "out" / "summary.json");
+  ASSERT_TRUE(in);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["status"], "unstable");
+  EXPECT_NE(j["message"].get<std::string>().find("particle"), std::string::npos);
+  EXPECT_LT(j["steps"].get<long>(), 200);  // stopped near the blow-up, not at the end time
+  EXPECT_TRUE(fs::exists(d / "out" / "particles_000000.vtu"));  // what was written stays
+}
+
+}  // namespace

@@ -362,11 +362,12 @@ void Solver::check_finite() const {
                      : !std::isfinite(norm(s.velocity[i])) ? "velocity"
                      : !std::isfinite(s.internal_energy[i]) ? "internal energy"
                                                             : "stress";
+  const bool density = !(s.density[i] > 0.0);
   throw InstabilityError(fmt::format(
-      "particle {} (body {}, material \"{}\") has a non-finite or non-positive {} at t = {:.6g} s "
-      "(step {}); density {:.6g} kg/m3, pressure {:.6g} Pa",
-      s.id[i], s.body[i], setup_.materials[static_cast<std::size_t>(s.material[i])].spec.name, what,
-      time_, steps_, s.density[i], s.pressure[i]));
+      "particle {} (body {}, material \"{}\") has a {} {} at t = {:.6g} s (step {}); density "
+      "{:.6g} kg/m3, pressure {:.6g} Pa",
+      s.id[i], s.body[i], setup_.materials[static_cast<std::size_t>(s.material[i])].spec.name,
+      density ? "non-positive" : "non-finite", what, time_, steps_, s.density[i], s.pressure[i]));
 }
 
 Diagnostics Solver::diagnostics() const {
