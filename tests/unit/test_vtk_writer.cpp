@@ -156,7 +156,7 @@ ParticleStore sample_store() {
     s.id[i] = static_cast<std::uint32_t>(100 + i);
   }
   s.held[1] = 1;
-  s.add_ghost({.source = 0, .planes = 1}, {MirrorPlane{.axis = 0, .offset = -1.0, .side = 1}});
+  s.add_ghost({.source = 0, .planes = 1}, {MirrorPlane{.axis = 0, .offset = -1.0}});
   return s;
 }
 

@@ -26,7 +26,7 @@ inline void add_column(ParticleStore& s, int nx, int ny, int nz, double dp, doub
 
 /// Mirror planes that close the column laterally.
 inline std::vector<MirrorPlane> column_planes(int nx, int ny, double dp) {
-  return {{0, 0.0, +1}, {0, nx * dp, -1}, {1, 0.0, +1}, {1, ny * dp, -1}};
+  return {{0, 0.0}, {0, nx * dp}, {1, 0.0}, {1, ny * dp}};
 }
 
 inline SolverSetup default_setup(std::vector<Material> materials, std::vector<MirrorPlane> planes) {

@@ -74,8 +74,7 @@ TEST(LaminateWaveTest, ZeroDegreeBlockCarriesC11AlongAndC22Across) {
   const int n = 4, length = 100;
   // Uniaxial strain along x: mirror planes on the y and z faces (a 0-degree
   // ply maps onto itself under both).
-  const std::vector<MirrorPlane> planes = {{1, 0.0, +1}, {1, n * dp, -1}, {2, 0.0, -1},
-                                           {2, -n * dp, +1}};
+  const std::vector<MirrorPlane> planes = {{1, 0.0}, {1, n * dp}, {2, 0.0}, {2, -n * dp}};
   const double fibre = pulse_speed(0.0, {1, 0, 0}, length, n, n, dp, planes, 3.05e-3, 8.05e-3);
   // Across the fibres: the same block turned by 90 degrees, pulse along x.
   const double transverse = pulse_speed(90.0, {1, 0, 0}, length, n, n, dp, planes, 3.05e-3, 8.05e-3);
@@ -102,7 +101,7 @@ TEST(LaminateWaveTest, ThirtyDegreeBlockGivesTheRotatedStiffnessSpeed) {
   // the part of the front fed from the y = 0 edge is weaker.
   const double dp = 0.15e-3;
   const int nx = 56, ny = 80, nz = 4;
-  const std::vector<MirrorPlane> planes = {{2, 0.0, -1}, {2, -nz * dp, +1}};
+  const std::vector<MirrorPlane> planes = {{2, 0.0}, {2, -nz * dp}};
   const double measured = pulse_speed(30.0, p, nx, ny, nz, dp, planes, 2.475e-3, 6.075e-3, 0.45, 0.75);
   std::printf("30-degree block along x: %.0f m/s (Christoffel %.0f, polarisation %.3f %.3f)\n",
               measured, expected, p.x, p.y);

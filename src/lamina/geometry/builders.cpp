@@ -70,8 +70,8 @@ std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Sy
 
 std::vector<MirrorPlane> symmetry_planes(Symmetry symmetry) {
   switch (symmetry) {
-    case Symmetry::quarter: return {{0, 0.0, +1}, {1, 0.0, +1}};
-    case Symmetry::half: return {{1, 0.0, +1}};
+    case Symmetry::quarter: return {{0, 0.0}, {1, 0.0}};
+    case Symmetry::half: return {{1, 0.0}};
     case Symmetry::full: return {};
   }
   return {};

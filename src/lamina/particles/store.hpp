@@ -24,7 +24,6 @@ namespace lamina {
 struct MirrorPlane {
   int axis = 0;         ///< 0: x, 1: y, 2: z
   double offset = 0.0;  ///< position of the plane along that axis, m
-  int side = +1;        ///< +1: the body lies at axis >= offset, -1: at axis <= offset
 };
 
 /// Where a ghost's values come from: an owned particle, mirrored across the
