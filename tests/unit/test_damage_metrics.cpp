@@ -189,6 +189,14 @@ TEST(DamageMetricsTest, ExtentsAreWholePlateMaxMinusMinPlusSpacing) {
   EXPECT_NEAR(q.interfaces[1].extent_x, 12 * dp, 1e-12);
   EXPECT_NEAR(q.interfaces[1].extent_y, 2 * dp, 1e-12);
   EXPECT_EQ(q.interfaces[0].extent_x, 0.0);
+  // The row lies next to y = 0: all of it is in the P-section; only its
+  // x = dp/2 particle (and image) is next to x = 0, in the N-section.
+  EXPECT_NEAR(q.interfaces[1].p_section, 12 * dp, 1e-12);
+  EXPECT_NEAR(q.interfaces[1].n_section, 2 * dp, 1e-12);
+  EXPECT_EQ(q.interfaces[0].p_section, 0.0);
+  const auto sections = to_json(q)["damage"]["sections"];
+  EXPECT_NEAR(sections["p_delamination_mm"].get<double>(), 12 * dp * 1e3, 1e-9);
+  EXPECT_NEAR(sections["n_delamination_mm"].get<double>(), 2 * dp * 1e3, 1e-9);
 
   // The same row in a full model has no images: 5 dp + dp by dp.
   Model full = small_model("full");
@@ -383,7 +391,8 @@ TEST(DamageMetricsTest, JsonKeysAreTheDocumentedOnes) {
   EXPECT_EQ(keys(j), (Keys{"damage", "projectile_extra"}));
   const auto& d = j["damage"];
   EXPECT_EQ(keys(d),
-            (Keys{"counts", "counts_per_ply", "interfaces", "front_face", "back_face", "crater"}));
+            (Keys{"counts", "counts_per_ply", "interfaces", "front_face", "back_face", "crater",
+                  "sections"}));
   EXPECT_EQ(keys(d["counts"]), modes);
   Keys ply{"ply", "angle"};
   ply.insert(ply.end(), modes.begin(), modes.end());

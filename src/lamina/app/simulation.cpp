@@ -68,46 +68,6 @@ std::string interface_names(const Model& model) {
   return out;
 }
 
-// Delamination seen in the paper's sections (physics.md 1): the P-section
-// y = 0 and the N-section x = 0. For each interface, the whole-plate extent
-// along x of the delaminated interlayer particles next to y = 0 (|y0| < dp),
-// and along y of those next to x = 0; summed over interfaces, in mm.
-nlohmann::ordered_json section_delamination(const ParticleStore& p, const Model& model) {
-  nlohmann::ordered_json out;
-  if (!model.laminate) return out;
-  const double dp = model.setup.model.spacing;
-  const bool mirror_x = std::any_of(model.setup.planes.begin(), model.setup.planes.end(),
-                                    [](const MirrorPlane& m) { return m.axis == 0; });
-  const bool mirror_y = std::any_of(model.setup.planes.begin(), model.setup.planes.end(),
-                                    [](const MirrorPlane& m) { return m.axis == 1; });
-  double p_total = 0.0, n_total = 0.0;
-  nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (const auto& i : model.laminate->interfaces) {
-    double pmin = 1e30, pmax = -1e30, nmin = 1e30, nmax = -1e30;
-    for (std::size_t k = 0; k < p.owned(); ++k) {
-      if (p.interface[k] != i.index || !(p.damage[k] & DamageMode::delamination)) continue;
-      const Vec3& x = p.initial_position[k];
-      if (std::abs(x.y) < dp) {
-        pmin = std::min(pmin, mirror_x ? -std::abs(x.x) : x.x);
-        pmax = std::max(pmax, mirror_x ? std::abs(x.x) : x.x);
-      }
-      if (std::abs(x.x) < dp) {
-        nmin = std::min(nmin, mirror_y ? -std::abs(x.y) : x.y);
-        nmax = std::max(nmax, mirror_y ? std::abs(x.y) : x.y);
-      }
-    }
-    const double p_len = pmax >= pmin ? (pmax - pmin + dp) * 1e3 : 0.0;
-    const double n_len = nmax >= nmin ? (nmax - nmin + dp) * 1e3 : 0.0;
-    p_total += p_len;
-    n_total += n_len;
-    list.push_back({{"name", i.name}, {"p_delamination_mm", p_len}, {"n_delamination_mm", n_len}});
-  }
-  out["p_delamination_mm"] = p_total;
-  out["n_delamination_mm"] = n_total;
-  out["interfaces"] = list;
-  return out;
-}
-
 }  // namespace
 
 std::string version_string() {
@@ -342,7 +302,6 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   auto measured = to_json(metrics);
   for (auto& [key, value] : measured["projectile_extra"].items()) j["projectile"][key] = value;
   j["damage"] = measured["damage"];
-  j["damage"]["sections"] = section_delamination(solver.particles(), model);
   j["outputs"]["frames"] = frame;
   j["outputs"]["vtk"] = c.output.vtk ? "particles.pvd" : "";
   j["outputs"]["history"] = "history.csv";

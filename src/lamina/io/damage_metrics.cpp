@@ -199,6 +199,14 @@ DamageMetrics measure_damage(const ParticleStore& s, const Model& model) {
     const Box box = whole_plate_box(s, delaminated[k], planes);
     d.extent_x = box.extent_x(dp);
     d.extent_y = box.extent_y(dp);
+    // The paper's sections (physics.md 1): the particles next to y = 0 and x = 0.
+    std::vector<std::size_t> near_p, near_n;
+    for (std::size_t i : delaminated[k]) {
+      if (std::abs(s.initial_position[i].y) < dp) near_p.push_back(i);
+      if (std::abs(s.initial_position[i].x) < dp) near_n.push_back(i);
+    }
+    d.p_section = whole_plate_box(s, near_p, planes).extent_x(dp);
+    d.n_section = whole_plate_box(s, near_n, planes).extent_y(dp);
   }
 
   // The face layers: target particles within dp/4 of the top and bottom layer.
@@ -268,6 +276,22 @@ nlohmann::ordered_json to_json(const DamageMetrics& metrics) {
   }
   damage["interfaces"] = std::move(interfaces);
 
+  // Delaminated length in the P- and N-sections, summed over the interfaces.
+  nlohmann::ordered_json sections, per_interface = nlohmann::ordered_json::array();
+  double p_total = 0.0, n_total = 0.0;
+  for (const InterfaceDamage& d : metrics.interfaces) {
+    p_total += d.p_section * mm;
+    n_total += d.n_section * mm;
+    nlohmann::ordered_json j;
+    j["name"] = d.name;
+    j["p_delamination_mm"] = d.p_section * mm;
+    j["n_delamination_mm"] = d.n_section * mm;
+    per_interface.push_back(std::move(j));
+  }
+  sections["p_delamination_mm"] = p_total;
+  sections["n_delamination_mm"] = n_total;
+  sections["interfaces"] = std::move(per_interface);
+
   damage["front_face"] = face_json(metrics.front_face);
   damage["back_face"] = face_json(metrics.back_face);
 
@@ -276,6 +300,7 @@ nlohmann::ordered_json to_json(const DamageMetrics& metrics) {
   crater["width_mm"] = metrics.crater.width_x * mm;
   crater["width_y_mm"] = metrics.crater.width_y * mm;
   damage["crater"] = std::move(crater);
+  damage["sections"] = std::move(sections);
 
   nlohmann::ordered_json projectile;
   projectile["residual_velocity"] = metrics.projectile.residual_velocity;

@@ -58,6 +58,11 @@ struct InterfaceDamage {
   double area = 0.0;
   double extent_x = 0.0;  ///< m, whole plate: extent along x of those particles
   double extent_y = 0.0;  ///< m, whole plate: extent along y of those particles
+  /// m, whole plate: the delaminated length seen in the P-section (the plane
+  /// y = 0): extent along x of those particles next to it (|y0| < dp).
+  double p_section = 0.0;
+  /// m, whole plate: the same in the N-section (x = 0), along y (|x0| < dp).
+  double n_section = 0.0;
 };
 
 /// The damage in one face layer of the target.
@@ -140,7 +145,9 @@ DamageMetrics measure_damage(const ParticleStore& store, const Model& model);
 ///   "particles"}, ...],
 ///   "front_face" and "back_face": {"matrix_extent_x_mm", "matrix_extent_y_mm",
 ///   "fiber_broken", "matrix_cracks"},
-///   "crater": {"depth_mm", "width_mm", "width_y_mm"}},
+///   "crater": {"depth_mm", "width_mm", "width_y_mm"},
+///   "sections": {"p_delamination_mm", "n_delamination_mm", "interfaces": [{"name",
+///   "p_delamination_mm", "n_delamination_mm"}, ...]}},
 ///  "projectile_extra": {"residual_velocity", "penetration_depth_mm", "perforated"}}
 /// ("width_mm" is the crater's width along x). The caller moves the keys of
 /// "projectile_extra" into summary.json's "projectile".
