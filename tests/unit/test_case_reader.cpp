@@ -243,10 +243,13 @@ TEST(CaseReaderTest, WrongUnitAndRange) {
   EXPECT_EQ(error_of(replaced(minimal, "\"100 m/s\"", "\"600 mm\"")),
             "case.toml: projectile.velocity: \"600 mm\" is a length; expected a velocity such as "
             "\"600 m/s\" or a number in m/s");
-  EXPECT_CONTAINS(error_of(minimal, {"run.cfl=1.5"}),
-                  "run.cfl: 1.5 is out of range; expected 0 < cfl <= 1");
-  EXPECT_CONTAINS(error_of(minimal, {"run.cfl=0"}), "0 < cfl <= 1");
-  EXPECT_TRUE(error_of(minimal, {"run.cfl=1"}).empty());
+  EXPECT_CONTAINS(error_of(minimal, {"run.cfl=10.5"}),
+                  "run.cfl: 10.5 is out of range; expected 0 < cfl <= 10");
+  EXPECT_CONTAINS(error_of(minimal, {"run.cfl=0"}), "0 < cfl <= 10");
+  EXPECT_TRUE(error_of(minimal, {"run.cfl=5"}).empty());
+  EXPECT_CONTAINS(error_of(minimal, {"checkpoint.keep=0"}), "checkpoint.keep");
+  EXPECT_CONTAINS(error_of(minimal, {"checkpoint.interval_steps=-1"}), "checkpoint.interval_steps");
+  EXPECT_CONTAINS(error_of(minimal, {"checkpoint.every=3"}), "checkpoint.every");
   EXPECT_CONTAINS(error_of(minimal, {"model.spacing=-0.1 mm"}),
                   "model.spacing: \"-0.1 mm\" is out of range; expected spacing > 0");
   EXPECT_CONTAINS(error_of(minimal, {"model.smoothing_ratio=2.5"}), "1 <= smoothing_ratio <= 2");

@@ -32,6 +32,14 @@ struct RunSettings {
   double acceleration_cfl = 0.0;  ///< 0: off; else dt <= C_a sqrt(h/|a|)
   long max_steps = 0;             ///< 0: unlimited; else stop after this many steps
   double progress_interval = 1.0; ///< s of wall time between progress lines
+  /// Stop as unstable when |E - E0| / E0 exceeds this (0: never). 10 %: far
+  /// above the 0.3-0.5 % of the reference runs (docs/numerics.md), so only a
+  /// run that is going wrong trips it.
+  double energy_error_limit = 0.1;
+  /// m; a particle farther than this outside the initial bounding box of the
+  /// model stops the run as unstable. 0: automatic, the box's largest side
+  /// plus the largest initial speed x end_time.
+  double bounds_margin = 0.0;
 
   bool operator==(const RunSettings&) const = default;
 };
@@ -212,6 +220,19 @@ struct OutputSettings {
   bool operator==(const OutputSettings&) const = default;
 };
 
+/// Checkpoints (docs/outputs.md): the whole state needed to go on, in HDF5,
+/// under <out>/checkpoints/, written after every interval_steps steps or
+/// interval_wall seconds of wall time, whichever comes first, and when the
+/// run is interrupted or goes unstable.
+struct CheckpointSettings {
+  long interval_steps = 0;       ///< 0: not by step count
+  double interval_wall = 1800.0; ///< s of wall-clock time; 0: not by wall time
+  long keep = 2;                 ///< how many of the newest checkpoints to keep (>= 1)
+  bool on_interrupt = true;      ///< write one when SIGINT / SIGTERM stops the run
+
+  bool operator==(const CheckpointSettings&) const = default;
+};
+
 struct Case {
   std::string source;  ///< the file it came from ("" when built in code)
   RunSettings run;
@@ -222,6 +243,7 @@ struct Case {
   TargetSpec target;
   LaminateSpec laminate;
   OutputSettings output;
+  CheckpointSettings checkpoint;
   /// Materials defined or overridden in the case file, by name; the library
   /// supplies the rest (materials/library.hpp). io/case_reader also copies in
   /// the library materials that the projectile and target use.

@@ -38,7 +38,7 @@ const std::vector<SectionSchema>& schema() {
       {"run",
        true,
        {"name", "end_time", "output_interval", "cfl", "acceleration_cfl", "max_steps",
-        "progress_interval"},
+        "progress_interval", "energy_error_limit", "bounds_margin"},
        {"end_time", "output_interval"}},
       {"model",
        true,
@@ -62,6 +62,7 @@ const std::vector<SectionSchema>& schema() {
         "nonlinear_shear", "delamination_strengths", "delamination_compression"},
        {"layup", "ply_thickness"}},
       {"output", false, {"vtk", "history", "maps", "map_times", "deformed_maps"}, {}},
+      {"checkpoint", false, {"interval_steps", "interval_wall", "keep", "on_interrupt"}, {}},
       {"materials", false, {}, {}},
   };
   return sections;
@@ -429,12 +430,24 @@ void read_run(const Section& s, RunSettings& run) {
   assign(run.name, s.string("name"));
   run.end_time = s.required_number("end_time", Dimension::time, positive);
   run.output_interval = s.required_number("output_interval", Dimension::time, positive);
+  // Above 1 the explicit step is unstable; allowed up to 10 so that the
+  // instability diagnosis can be exercised on purpose (docs/case-format.md).
   assign(run.cfl,
-         s.number("cfl", Dimension::dimensionless, {.low = 0.0, .high = 1.0, .low_open = true}));
+         s.number("cfl", Dimension::dimensionless, {.low = 0.0, .high = 10.0, .low_open = true}));
   assign(run.acceleration_cfl,
          s.number("acceleration_cfl", Dimension::dimensionless, non_negative));
   assign(run.max_steps, s.integer("max_steps", non_negative));
   assign(run.progress_interval, s.number("progress_interval", Dimension::time, non_negative));
+  assign(run.energy_error_limit,
+         s.number("energy_error_limit", Dimension::dimensionless, non_negative));
+  assign(run.bounds_margin, s.number("bounds_margin", Dimension::length, non_negative));
+}
+
+void read_checkpoint(const Section& s, CheckpointSettings& checkpoint) {
+  assign(checkpoint.interval_steps, s.integer("interval_steps", non_negative));
+  assign(checkpoint.interval_wall, s.number("interval_wall", Dimension::time, non_negative));
+  assign(checkpoint.keep, s.integer("keep", {.low = 1.0}));
+  assign(checkpoint.on_interrupt, s.boolean("on_interrupt"));
 }
 
 void read_model(const Section& s, ModelSettings& model) {
@@ -833,6 +846,7 @@ Case parse_case(std::string_view toml_text, std::string source_name,
   read_projectile(section("projectile"), c.projectile);
   read_target(ctx, section("target"), c.target);
   read_output(ctx, section("output"), c.output);
+  read_checkpoint(section("checkpoint"), c.checkpoint);
   if (root.get("laminate")) read_laminate(section("laminate"), c.laminate);
   // A laminated target takes its materials from [laminate]; a plain one needs target.material.
   if (c.laminate.present() && !c.target.material.empty())

@@ -154,6 +154,8 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
   w.number("acceleration_cfl", c.run.acceleration_cfl, "0: off");
   w.entry("max_steps", fmt::format("{}", c.run.max_steps), "0: unlimited");
   w.quantity("progress_interval", c.run.progress_interval, Dimension::time, "wall-clock time");
+  w.number("energy_error_limit", c.run.energy_error_limit, "0: off");
+  w.quantity("bounds_margin", c.run.bounds_margin, Dimension::length, "0: automatic");
 
   w.section("model");
   w.quantity("spacing", c.model.spacing, Dimension::length);
@@ -221,6 +223,13 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
     w.entry("map_times", "[" + times + "]", "s after first contact");
   }
   w.flag("deformed_maps", c.output.deformed_maps);
+
+  w.section("checkpoint");
+  w.entry("interval_steps", fmt::format("{}", c.checkpoint.interval_steps), "0: not by steps");
+  w.quantity("interval_wall", c.checkpoint.interval_wall, Dimension::time,
+             "wall-clock time; 0: not by wall time");
+  w.entry("keep", fmt::format("{}", c.checkpoint.keep));
+  w.flag("on_interrupt", c.checkpoint.on_interrupt);
 
   // The case's own materials and the library ones it uses, so that the file
   // does not depend on the library of the version that reads it.
