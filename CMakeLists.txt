@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(lamina VERSION 0.1.0 LANGUAGES CXX)
+project(lamina VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compiler
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -11,6 +11,8 @@ endif()
 
 option(LAMINA_WERROR "Treat warnings as errors" OFF)
 option(LAMINA_TESTS "Build the test suite" ON)
+option(LAMINA_BENCH "Build the Google Benchmark micro-benchmarks (bench/)" ON)
+option(LAMINA_FUZZ "Build the libFuzzer targets (fuzz/; needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(LAMINA_WERROR)
@@ -24,6 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 execute_process(COMMAND git describe --always --dirty --tags
                 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -40,7 +43,7 @@ list(FILTER LAMINA_SOURCES EXCLUDE REGEX ".*/app/main\\.cpp$")
 add_library(lamina_core STATIC ${LAMINA_SOURCES})
 target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lamina_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus
-                      nlohmann_json::nlohmann_json PkgConfig::CAIRO)
+                      nlohmann_json::nlohmann_json PkgConfig::CAIRO HDF5::HDF5)
 target_compile_definitions(lamina_core PUBLIC LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(lamina src/lamina/app/main.cpp)
@@ -50,4 +53,10 @@ set_target_properties(lamina PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 if(LAMINA_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(LAMINA_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(LAMINA_FUZZ AND EXISTS ${CMAKE_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
 endif()

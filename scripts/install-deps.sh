@@ -2,9 +2,9 @@
 # Install lamina's build dependencies from Debian 12 packages (run as root).
 # With --test, also what the test suite needs.
 set -euo pipefail
-packages=(g++ cmake ninja-build git pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev)
+packages=(g++ cmake ninja-build git pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev libhdf5-dev)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(libgtest-dev python3-meshio python3-vtk9)
+  packages+=(libgtest-dev libbenchmark-dev python3-meshio python3-vtk9 python3-h5py clang)
 fi
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
