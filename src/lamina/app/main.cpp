@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "lamina/app/bench.hpp"
 #include "lamina/app/simulation.hpp"
 #include "lamina/app/study.hpp"
 #include "lamina/core/error.hpp"
@@ -66,6 +67,15 @@ int main(int argc, char** argv) {
   check->add_option("--set", sets, "override a case key");
   check->add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 4096));
 
+  BenchOptions bench_options;
+  auto* bench = app.add_subcommand("bench", "time fixed cases and print speed, phase split and memory");
+  bench->add_option("--case", bench_options.cases, "paper, paper-coarse or iso-plate (repeatable)")
+      ->check(CLI::IsMember(bench_case_names()));
+  bench->add_option("--steps", bench_options.steps, "steps from first contact (default: per case)")
+      ->check(CLI::Range(1L, 100000000L));
+  bench->add_option("--threads", bench_options.threads, "OpenMP threads")->check(CLI::Range(1, 4096));
+  bench->add_flag("--json", bench_options.json, "one JSON object per line");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -78,6 +88,10 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*bench) {
+      run_bench(bench_options);
+      return code(ExitCode::success);
+    }
     if (*sweep || *validate) {
       std::signal(SIGINT, on_signal);
       std::signal(SIGTERM, on_signal);

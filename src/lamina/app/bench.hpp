@@ -1,0 +1,23 @@
+#pragma once
+/// `lamina bench`: fixed cases run for a fixed number of steps from first
+/// contact, with the figures of docs/performance.md (particle-steps per
+/// second, the phase split, memory).
+#include <string>
+#include <vector>
+
+namespace lamina {
+
+struct BenchOptions {
+  std::vector<std::string> cases;  ///< names: paper, paper-coarse, iso-plate (empty: all but paper)
+  long steps = 0;                  ///< 0: each case's default
+  int threads = 0;                 ///< 0: OpenMP's default
+  bool json = false;               ///< one JSON object per line instead of a table row
+};
+
+/// The names `lamina bench --case` accepts.
+const std::vector<std::string>& bench_case_names();
+
+/// Run the benchmark; prints to stdout. Throws InputError for an unknown case.
+void run_bench(const BenchOptions& options);
+
+}  // namespace lamina
