@@ -133,7 +133,7 @@ history = false
                  {"run.name=full test", "run.cfl=0.25", "run.acceleration_cfl=0.1",
                   "run.max_steps=1000", "run.progress_interval=5", "model.symmetry=half",
                   "model.smoothing_ratio=1.5", "model.kernel=wendland_c2", "model.skin_ratio=0",
-                  "projectile.gap=0.1 mm", "target.fixed_edge_width=0.5 mm"});
+                  "projectile.gap=0.01 mm", "target.fixed_edge_width=0.5 mm"});
   EXPECT_EQ(c.run.name, "full test");
   EXPECT_EQ(c.run.cfl, 0.25);
   EXPECT_EQ(c.run.acceleration_cfl, 0.1);
@@ -154,7 +154,7 @@ history = false
   EXPECT_EQ(c.sph.energy, EnergyForm::strain_rate);
   EXPECT_EQ(c.contact.stiffness, 2.0);
   EXPECT_EQ(c.contact.distance_ratio, 0.8);
-  EXPECT_EQ(c.projectile.gap, 1e-4);
+  EXPECT_EQ(c.projectile.gap, 1e-5);
   EXPECT_EQ(c.target.fixed_edge_width, 5e-4);
   EXPECT_FALSE(c.output.vtk);
   EXPECT_FALSE(c.output.history);

@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/io/case_checks.hpp"
 #include "lamina/io/units.hpp"
 #include "lamina/materials/library.hpp"
 
@@ -150,12 +151,21 @@ std::string quoted_list(const Strings& names, std::string_view last_joint = " or
   return out;
 }
 
+bool equal_ignoring_case(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
 /// Keys of other sections whose name is `leaf`: a key put in the wrong table.
+/// (Compared directly, not by edit distance: that table would be quadratic in
+/// the length of an arbitrarily long unknown key.)
 std::vector<std::string> misplaced(std::string_view leaf) {
   std::vector<std::string> found;
   for (const auto& s : schema())
     for (auto k : s.keys)
-      if (edit_distance(leaf, k) == 0) found.push_back(fmt::format("{}.{}", s.name, k));
+      if (equal_ignoring_case(leaf, k)) found.push_back(fmt::format("{}.{}", s.name, k));
   return found;
 }
 
@@ -491,7 +501,9 @@ void read_projectile(const Section& s, ProjectileSpec& p) {
   p.diameter = s.required_number("diameter", Dimension::length, positive);
   p.velocity = s.required_number("velocity", Dimension::velocity, positive);
   p.material = s.required_string("material", material_note);
-  assign(p.gap, s.number("gap", Dimension::length, non_negative));
+  // Any finite length: a negative one is refused by check_case, whose message
+  // says why (the ball would start inside the plate).
+  assign(p.gap, s.number("gap", Dimension::length, Range{}));
 }
 
 void read_target(const Context& ctx, const Section& s, TargetSpec& t) {
@@ -881,6 +893,10 @@ Case parse_case(std::string_view toml_text, std::string source_name,
           "{}{}{}", e.what(), near ? " (did you mean \"" + *near + "\"?)" : "", ctx.origin(key)));
     }
   }
+  // The checks of the whole case (io/case_checks): here, so that every command
+  // refuses the same cases before it allocates or writes anything.
+  check_case(c, {.memory = std::nullopt,
+                 .origin = [&ctx](std::string_view key) { return ctx.origin(key); }});
   return c;
 }
 

@@ -7,6 +7,7 @@
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
 #include "lamina/geometry/laminate.hpp"
+#include "lamina/io/case_checks.hpp"
 #include "lamina/materials/library.hpp"
 
 namespace lamina {
@@ -26,39 +27,21 @@ namespace {
 
 // The laminate's plies and interlayers on the plate lattice (physics.md 1, 4.2):
 // each particle layer gets the ply or interlayer of geometry/laminate's plan,
-// its material axes from the ply angle.
+// its material axes from the ply angle. check_case has refused what does not
+// fit (symmetry, thickness, isotropic ply materials, a spacing too coarse).
 template <class AddParticle>
 void build_laminate(const Case& c, Model& model, const std::vector<Vec3>& plate,
                     AddParticle&& add_particle) {
   const std::string where = c.source.empty() ? "" : c.source + ": ";
   const Layup layup = parse_layup(c.laminate.layup, where + "laminate.layup");
-  if (c.model.symmetry != Symmetry::full && !maps_onto_itself_under_mirrors(layup))
-    throw InputError(fmt::format(
-        "{}model.symmetry: \"{}\" needs every ply at 0 or 90 degrees, so that the mirror planes "
-        "map each ply onto itself, but laminate.layup \"{}\" has {}; set model.symmetry = "
-        "\"full\"",
-        where, to_string(c.model.symmetry), c.laminate.layup, to_string(layup)));
   const double dp = c.model.spacing;
   LaminatePlan plan = plan_laminate(layup, c.laminate.ply_thickness, dp, c.laminate.interlayers,
                                     where + "laminate");
-  const double nominal = plan.nominal_thickness;
-  if (std::abs(c.target.size[2] - nominal) > 1e-6 * nominal)
-    throw InputError(fmt::format(
-        "{}target.size[2]: {} m is not the laminate's thickness: {} plies of laminate.ply_thickness "
-        "{} m make {} m; set target.size[2] to \"{} mm\"",
-        where, c.target.size[2], layup.angles.size(), c.laminate.ply_thickness, nominal,
-        nominal * 1e3));
   auto& materials = model.setup.materials;
   const std::int32_t ply_material =
       material_index(materials, c, c.laminate.ply_material, "laminate.ply_material");
   const std::int32_t interlayer_material =
       material_index(materials, c, c.laminate.interlayer_material, "laminate.interlayer_material");
-  for (auto [index, key] : {std::pair{ply_material, "laminate.ply_material"},
-                            std::pair{interlayer_material, "laminate.interlayer_material"}})
-    if (materials[static_cast<std::size_t>(index)].spec.model != MaterialModel::orthotropic)
-      throw InputError(fmt::format("{}{}: \"{}\" is an isotropic EOS material; a laminate needs an "
-                                   "orthotropic one (model = \"orthotropic\")",
-                                   where, key, materials[static_cast<std::size_t>(index)].spec.name));
   for (const auto& x : plate) {
     const long k = std::lround(-x.z / dp - 0.5);
     const LaminateLayer& layer = plan.layers.at(static_cast<std::size_t>(k));
@@ -76,6 +59,9 @@ void build_laminate(const Case& c, Model& model, const std::vector<Vec3>& plate,
 }  // namespace
 
 Model build_model(const Case& c) {
+  // The case reader has run these for a case file; a case built in code gets
+  // the same refusals, before anything is allocated.
+  check_case(c);
   Model model;
   SolverSetup& setup = model.setup;
   setup.run = c.run;
@@ -88,17 +74,12 @@ Model build_model(const Case& c) {
                                                                 : 1.0;
   const double dp = c.model.spacing;
   const double h = c.model.smoothing_ratio * dp;
-  const std::string where = c.source.empty() ? "" : c.source + ": ";
 
   const std::int32_t pm = material_index(setup.materials, c, c.projectile.material, "projectile.material");
   setup.damage = {.enabled = c.laminate.damage, .nonlinear_shear = c.laminate.nonlinear_shear};
 
   // Body 0: the projectile, moving along -z (physics.md 1).
   const auto ball = sphere_lattice(c.projectile.diameter, dp, c.projectile.gap, c.model.symmetry);
-  if (ball.empty())
-    throw InputError(fmt::format("{}projectile.diameter: {} m holds no particle at model.spacing {} m; "
-                                 "make the spacing smaller than the diameter",
-                                 where, c.projectile.diameter, dp));
   {
     const double rho = setup.materials[static_cast<std::size_t>(pm)].spec.density;
     BodyInfo info{"projectile", c.projectile.material, ball.size(), 0, 0.0};

@@ -1,0 +1,65 @@
+#pragma once
+/// Checks of a whole case, beyond the type and range of each key that the
+/// reader checks (docs/case-format.md, "Checks of the whole case"): the
+/// projectile's start against the contact distance, the laminate against the
+/// symmetry and the spacing, and the model's size against the neighbour
+/// lists' 32-bit indices and the machine's memory.
+///
+/// io/case_reader runs them at the end of every parse, so `lamina check`,
+/// `run`, `sweep` and `validate` refuse the same cases before anything is
+/// allocated or written; solver/model runs them again for cases built in code.
+/// None of them builds a lattice: sizes come from the lattice rules of
+/// geometry/builders, counted arithmetically.
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "lamina/core/case.hpp"
+
+namespace lamina {
+
+/// The model a case describes, counted without building it.
+struct ModelSizeEstimate {
+  double projectile = 0.0;  ///< owned particles of the ball (exact up to 2048 layers across)
+  double target = 0.0;      ///< owned particles of the plate (exact)
+  /// Neighbour-list entries per particle inside a body: the lattice points
+  /// within the listing distance 2h (1 + skin_ratio) of a particle.
+  double neighbours = 0.0;
+  double bytes_per_particle = 0.0;  ///< peak memory of a run per owned particle
+  double total() const { return projectile + target; }
+  double bytes() const { return total() * bytes_per_particle; }
+};
+
+/// Peak memory of a run per owned particle, bytes: a fixed part for the
+/// particle store (about 700 bytes), the solver's per-particle arrays, the
+/// lattices and vector growth, plus 4 bytes per neighbour-list entry.
+/// Measured as peak RSS over owned particles: cases/paper-600.toml (184,246
+/// particles, 75 neighbours) 1.77 KB; paper-coarse-600 1.78 KB, and 2.67 KB
+/// with model.smoothing_ratio = 2 (295 neighbours); this gives 1.82 and 2.93 KB.
+double bytes_per_particle(double neighbours);
+
+ModelSizeEstimate estimate_model_size(const Case& c);
+
+/// Memory this process may still use, bytes, and where that figure comes
+/// from: MemAvailable of /proc/meminfo, or less when a cgroup (v2) limit
+/// leaves less. Nothing where neither can be read (then memory is not checked).
+struct AvailableMemory {
+  double bytes = 0.0;
+  std::string source;  ///< "MemAvailable in /proc/meminfo" or the cgroup file
+};
+std::optional<AvailableMemory> available_memory();
+
+struct CaseCheckOptions {
+  /// Memory to compare the model with; nothing: available_memory().
+  std::optional<AvailableMemory> memory;
+  /// " (from --set ...)" for a key that came from the command line; the reader
+  /// passes its own so that messages point there.
+  std::function<std::string(std::string_view key)> origin;
+};
+
+/// Throws InputError, starting with c.source and naming the key to change,
+/// for the first problem found.
+void check_case(const Case& c, const CaseCheckOptions& options = {});
+
+}  // namespace lamina
