@@ -11,12 +11,13 @@
 namespace lamina {
 namespace {
 
-ParticleStore random_store(std::size_t n, unsigned seed) {
+// Two spacings unless `uniform` (the cell list then takes its constant-cutoff path).
+ParticleStore random_store(std::size_t n, unsigned seed, bool uniform = false) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0e-3);
   ParticleStore s;
   for (std::size_t i = 0; i < n; ++i) {
-    const double dp = i % 3 ? 0.05e-3 : 0.07e-3;
+    const double dp = i % 3 || uniform ? 0.05e-3 : 0.07e-3;
     s.add({u(rng), u(rng), u(rng)}, {u(rng), -u(rng), u(rng)}, 1.0, 1000.0, 1.2 * dp, dp, 0,
           static_cast<std::int32_t>(i % 2));
   }
@@ -24,11 +25,11 @@ ParticleStore random_store(std::size_t n, unsigned seed) {
 }
 
 TEST(NeighbourTest, CellListEqualsBruteForceWithGhostsAndTwoBodies) {
-  for (unsigned seed : {1u, 2u, 3u}) {
-    ParticleStore s = random_store(1500, seed);
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
+    ParticleStore s = random_store(1500, seed, seed == 4u);
     make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.2e-3);
     ASSERT_GT(s.ghosts(), 0u);
-    const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3};
+    const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3, .contact_skin = 0.02e-3};
     NeighbourLists cell, brute;
     build_neighbour_lists(s, c, cell);
     build_neighbour_lists_brute_force(s, c, brute);

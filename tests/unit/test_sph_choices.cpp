@@ -73,7 +73,7 @@ struct ExpandingBlock {
           const Vec3 x{i * dp, j * dp, k * dp};
           store.add(x, rate * x, 1600.0 * dp * dp * dp, 1600.0, 1.2 * dp, dp, 0, 0);
         }
-    build_neighbour_lists(store, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0}, lists);
+    build_neighbour_lists(store, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
   }
 };
 
@@ -128,7 +128,7 @@ TEST(SphChoicesTest, IsolatedPairForcesAreEqualAndOpposite) {
   s.stress[1] = {4e8, -1e8, 2e8, -3e7, 1e7, 2e7};
   s.sound_speed[0] = s.sound_speed[1] = steel.wave_speed;
   NeighbourLists lists;
-  build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0}, lists);
+  build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
   ASSERT_EQ(lists.body.pairs(), 2u);
   SphSettings settings;
   compute_artificial_stress(s, settings);

@@ -71,7 +71,7 @@ void drive_rigid_rotation(ParticleStore& s, const Vec3& centre, const Vec3& axis
       s.position[i] = centre + r * (x0[i] - centre);
       s.velocity[i] = omega * cross(axis, s.position[i] - centre);
     }
-    build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0}, lists);
+    build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
     update(lists, dt);
   }
 }

@@ -101,7 +101,10 @@ TEST(ImpactTest, SlowSphereSeparatesWithoutSticking) {
     const Diagnostics d = solver.diagnostics();
     min_force = std::min(min_force, d.contact_force.z);
     max_force = std::max(max_force, d.contact_force.z);
-    if (max_force > 0.0 && d.projectile_velocity.z > 0.0 && solver.neighbours().contact.pairs() == 0) {
+    // Separated: moving away with no pair in contact (no force, no spring
+    // energy). Listed contact pairs are not the test: the list carries a skin.
+    if (max_force > 0.0 && d.projectile_velocity.z > 0.0 && d.contact_force.z == 0.0 &&
+        d.contact == 0.0) {
       separated = true;
       separation_time = solver.time();
       break;

@@ -1,14 +1,166 @@
 #include "lamina/app/bench.hpp"
 
+#include <fmt/format.h>
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
 #include "lamina/core/error.hpp"
+#include "lamina/io/case_reader.hpp"
+#include "lamina/io/vtk_writer.hpp"
+#include "lamina/solver/model.hpp"
 
 namespace lamina {
+namespace {
+
+/// A benchmark case: a case file of cases/ with the overrides that make it
+/// the fixed problem docs/performance.md describes.
+struct BenchCase {
+  std::string name;
+  std::string file;                    ///< under LAMINA_SOURCE_DIR/cases
+  std::vector<std::string> overrides;  ///< --set style
+  long default_steps;
+};
+
+const std::vector<BenchCase>& bench_cases() {
+  // All start at first contact (gap 0, the cases' default) and write no files;
+  // the output phase is the per-step diagnostics plus one VTK frame per
+  // output interval into a scratch folder, as a run does.
+  static const std::vector<BenchCase> cases = {
+      // The paper's reference case (physics.md 1): 0.089 mm, 184,246 particles.
+      {"paper", "paper-600.toml", {}, 100},
+      {"paper-coarse", "paper-coarse-600.toml", {}, 300},
+      // The comparison case for other codes (issue 5): the whole 9 x 9 x 1.6 mm
+      // isotropic plate at 0.178 mm, about 22,800 particles.
+      {"iso-plate", "iso-plate-600.toml", {"model.spacing=\"0.178 mm\"", "model.symmetry=\"full\""}, 600},
+  };
+  return cases;
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+nlohmann::ordered_json run_case(const BenchCase& bc, long steps_wanted, int threads) {
+  const std::filesystem::path file = std::filesystem::path(LAMINA_SOURCE_DIR) / "cases" / bc.file;
+  const Case c = read_case(file, bc.overrides);
+  const long steps = steps_wanted > 0 ? steps_wanted : bc.default_steps;
+
+  const auto setup0 = std::chrono::steady_clock::now();
+  Model model = build_model(c);
+  Solver solver(std::move(model.setup), std::move(model.store));
+  model.store = ParticleStore{};  // the solver holds its own copy
+  const double setup_seconds = seconds_since(setup0);
+
+  const std::filesystem::path scratch = std::filesystem::temp_directory_path() /
+                                        fmt::format("lamina-bench-{}-{}", ::getpid(), bc.name);
+  std::filesystem::create_directories(scratch);
+  double output = 0.0, dt_sum = 0.0;
+  double next_output = c.run.output_interval;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k < steps; ++k) {
+    dt_sum += solver.step();
+    const double o0 = omp_get_wtime();
+    const Diagnostics d = solver.diagnostics();  // the run's per-step energy check
+    (void)d;
+    if (solver.time() >= next_output) {
+      write_vtu(scratch / "frame.vtu", owned_positions(solver.particles()),
+                particle_fields(solver.particles()), solver.time());
+      next_output += c.run.output_interval;
+    }
+    output += omp_get_wtime() - o0;
+  }
+  const double wall = seconds_since(t0);
+  std::filesystem::remove_all(scratch);
+
+  const auto& p = solver.particles();
+  const auto& lists = solver.neighbours();
+  const std::size_t list_bytes = (lists.body.index.capacity() + lists.contact.index.capacity() +
+                                  lists.body.offset.capacity() + lists.contact.offset.capacity()) *
+                                 sizeof(std::uint32_t);
+  const double n = static_cast<double>(p.owned());
+  const double per_step = wall / static_cast<double>(steps);
+  const double mean_dt = dt_sum / static_cast<double>(steps);
+  const PhaseTimes& ph = solver.phase_times();
+  const double s = static_cast<double>(steps);
+
+  nlohmann::ordered_json j;
+  j["case"] = bc.name;
+  j["particles"] = p.owned();
+  j["neighbours"] = lists.body.mean_neighbours();
+  j["steps"] = steps;
+  j["wall_seconds"] = wall;
+  j["particle_steps_per_second"] = n * s / wall;
+  j["pairs_per_second"] = n * lists.body.mean_neighbours() * s / wall;
+  j["threads"] = threads;
+  j["peak_rss_mb"] = peak_rss_mb();
+  j["bytes_per_particle"] = static_cast<double>(p.bytes() + list_bytes) / n;
+  j["phases"] = {{"neighbours", ph.neighbours / s},   {"gradient", ph.gradient / s},
+                 {"material", ph.material / s},       {"forces", ph.forces / s},
+                 {"integration", ph.integration / s}, {"output", output / s}};
+  j["neighbour_rebuilds"] = solver.neighbour_rebuilds() - 1;  // not counting the first
+  j["setup_seconds"] = setup_seconds;
+  j["mean_dt"] = mean_dt;
+  j["projected_wall_seconds"] = setup_seconds + per_step * std::ceil(c.run.end_time / mean_dt);
+  return j;
+}
+
+}  // namespace
 
 const std::vector<std::string>& bench_case_names() {
-  static const std::vector<std::string> names = {"paper", "paper-coarse", "iso-plate"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& c : bench_cases()) out.push_back(c.name);
+    return out;
+  }();
   return names;
 }
 
-void run_bench(const BenchOptions&) { throw InputError("lamina bench: not built yet"); }
+void run_bench(const BenchOptions& options) {
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  const int threads = omp_get_max_threads();
+  std::vector<std::string> names = options.cases;
+  if (names.empty()) names = {"iso-plate", "paper-coarse"};
+  if (!options.json)
+    std::printf("%-13s %9s %6s %6s %9s %11s %9s %6s %8s %7s  %s\n", "case", "particles", "neigh",
+                "steps", "wall_s", "p-steps/s", "pairs/s", "thr", "rss_MB", "B/part",
+                "s/step: neigh grad mat force integ out | projected s");
+  for (const auto& name : names) {
+    const auto it = std::find_if(bench_cases().begin(), bench_cases().end(),
+                                 [&](const BenchCase& c) { return c.name == name; });
+    if (it == bench_cases().end())
+      throw InputError(fmt::format("lamina bench: unknown case \"{}\"", name));
+    const auto j = run_case(*it, options.steps, threads);
+    if (options.json) {
+      std::printf("%s\n", j.dump().c_str());
+    } else {
+      const auto& ph = j["phases"];
+      std::printf(
+          "%-13s %9zu %6.1f %6ld %9.2f %11.3g %9.3g %6d %8.0f %7.0f  %.2e %.2e %.2e %.2e %.2e "
+          "%.2e | %.0f\n",
+          name.c_str(), j["particles"].get<std::size_t>(), j["neighbours"].get<double>(),
+          j["steps"].get<long>(), j["wall_seconds"].get<double>(),
+          j["particle_steps_per_second"].get<double>(), j["pairs_per_second"].get<double>(), threads,
+          j["peak_rss_mb"].get<double>(), j["bytes_per_particle"].get<double>(),
+          ph["neighbours"].get<double>(), ph["gradient"].get<double>(), ph["material"].get<double>(),
+          ph["forces"].get<double>(), ph["integration"].get<double>(), ph["output"].get<double>(),
+          j["projected_wall_seconds"].get<double>());
+    }
+    std::fflush(stdout);
+  }
+}
 
 }  // namespace lamina

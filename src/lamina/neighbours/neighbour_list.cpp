@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 namespace lamina {
 namespace {
 
@@ -19,7 +21,7 @@ struct PairTest {
       const double cut = c.support * 0.5 * (s.smoothing[i] + s.smoothing[j]) + c.skin;
       return r2 < cut * cut ? 1 : 0;
     }
-    const double cut = c.contact_ratio * 0.5 * (s.spacing[i] + s.spacing[j]) + c.skin;
+    const double cut = c.contact_ratio * 0.5 * (s.spacing[i] + s.spacing[j]) + c.contact_skin;
     return r2 < cut * cut ? 2 : 0;
   }
 };
@@ -37,20 +39,28 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
     return;
   }
 
-  // Cell size: the largest cutoff of any pair.
-  double hmax = 0.0, dpmax = 0.0;
+  double hmin = std::numeric_limits<double>::max(), hmax = 0.0;
+  double dpmin = std::numeric_limits<double>::max(), dpmax = 0.0;
   Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
           std::numeric_limits<double>::max()};
   Vec3 hi = -lo;
   for (std::size_t i = 0; i < n; ++i) {
+    hmin = std::min(hmin, store.smoothing[i]);
     hmax = std::max(hmax, store.smoothing[i]);
+    dpmin = std::min(dpmin, store.spacing[i]);
     dpmax = std::max(dpmax, store.spacing[i]);
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], store.position[i][a]);
       hi[a] = std::max(hi[a], store.position[i][a]);
     }
   }
-  double cell = std::max(criteria.support * hmax, criteria.contact_ratio * dpmax) + criteria.skin;
+  // Cells of half the largest cutoff, searched two cells each way: the 5^3
+  // block holds about 40 % fewer candidates than the 3^3 block of full-size
+  // cells, and each of its 25 rows along x is one contiguous run of the
+  // cell-sorted particles.
+  const double cutoff = std::max(criteria.support * hmax + criteria.skin,
+                                 criteria.contact_ratio * dpmax + criteria.contact_skin);
+  double cell = 0.5 * cutoff;
   // Keep the grid at most a few cells per particle even when particles fly apart.
   std::array<long, 3> dims{};
   for (;;) {
@@ -63,79 +73,103 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
     cell *= 1.5;
   }
   const long ncell = dims[0] * dims[1] * dims[2];
-  auto cell_of = [&](const Vec3& x) {
-    long c[3];
+  auto coords = [&](const Vec3& x, long c[3]) {
     for (int a = 0; a < 3; ++a)
       c[a] = std::clamp(static_cast<long>((x[a] - lo[a]) / cell), 0L, dims[a] - 1);
-    return (c[2] * dims[1] + c[1]) * dims[0] + c[0];
   };
 
-  // Counting sort of particles by cell (stable: deterministic order).
+  // Counting sort of particles by cell (stable: deterministic order), with
+  // the positions copied in that order so the candidate scan reads memory
+  // front to back.
   std::vector<std::uint32_t> cell_start(ncell + 1, 0), sorted(n);
-  std::vector<long> cell_index(n);
+  std::vector<std::uint32_t> cell_index(n);
   for (std::size_t i = 0; i < n; ++i) {
-    cell_index[i] = cell_of(store.position[i]);
+    long c[3];
+    coords(store.position[i], c);
+    cell_index[i] = static_cast<std::uint32_t>((c[2] * dims[1] + c[1]) * dims[0] + c[0]);
     ++cell_start[cell_index[i] + 1];
   }
   for (long c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
+  std::vector<Vec3> sorted_position(n);
   {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) sorted[fill[cell_index[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t p = fill[cell_index[i]]++;
+      sorted[p] = static_cast<std::uint32_t>(i);
+      sorted_position[p] = store.position[i];
+    }
   }
 
+  // One h and one dp (the usual single lattice): the two cutoffs are constants.
+  const bool uniform = hmin == hmax && dpmin == dpmax;
+  const double body_cut = criteria.support * hmax + criteria.skin;
+  const double contact_cut = criteria.contact_ratio * dpmax + criteria.contact_skin;
+  const double body_cut2 = body_cut * body_cut, contact_cut2 = contact_cut * contact_cut;
   const PairTest test{store, criteria};
-  // Visit the neighbours of owned particle i in a fixed order; f(j, kind).
-  auto visit = [&](std::size_t i, auto&& f) {
-    const Vec3& x = store.position[i];
-    long c[3];
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::clamp(static_cast<long>((x[a] - lo[a]) / cell), 0L, dims[a] - 1);
-    for (long dz = -1; dz <= 1; ++dz) {
-      const long cz = c[2] + dz;
-      if (cz < 0 || cz >= dims[2]) continue;
-      for (long dy = -1; dy <= 1; ++dy) {
-        const long cy = c[1] + dy;
-        if (cy < 0 || cy >= dims[1]) continue;
-        for (long dx = -1; dx <= 1; ++dx) {
-          const long cx = c[0] + dx;
-          if (cx < 0 || cx >= dims[0]) continue;
-          const long k = (cz * dims[1] + cy) * dims[0] + cx;
-          for (std::uint32_t p = cell_start[k]; p < cell_start[k + 1]; ++p) {
+
+  // Each thread lists a contiguous range of particles into its own buffers;
+  // the rows are then copied into place, so the result does not depend on
+  // the thread count.
+  const int max_threads = omp_get_max_threads();
+  std::vector<std::vector<std::uint32_t>> body_rows(max_threads), contact_rows(max_threads);
+  std::vector<std::size_t> first(max_threads + 1, owned);
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::size_t begin = owned * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+    const std::size_t end = owned * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+    first[t] = begin;
+    auto& brow = body_rows[t];
+    auto& crow = contact_rows[t];
+    brow.clear();
+    crow.clear();
+    brow.reserve((end - begin) * 80);
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3 x = store.position[i];
+      const int bi = store.body[i];
+      long c[3];
+      coords(x, c);
+      const std::size_t b0 = brow.size(), c0 = crow.size();
+      const long x0 = std::max(c[0] - 2, 0L), x1 = std::min(c[0] + 2, dims[0] - 1);
+      for (long cz = std::max(c[2] - 2, 0L); cz <= std::min(c[2] + 2, dims[2] - 1); ++cz) {
+        for (long cy = std::max(c[1] - 2, 0L); cy <= std::min(c[1] + 2, dims[1] - 1); ++cy) {
+          const long row = (cz * dims[1] + cy) * dims[0];
+          const std::uint32_t p0 = cell_start[row + x0], p1 = cell_start[row + x1 + 1];
+          for (std::uint32_t p = p0; p < p1; ++p) {
+            const Vec3 d = x - sorted_position[p];
+            const double r2 = dot(d, d);
+            if (r2 >= body_cut2 && r2 >= contact_cut2) continue;  // the common case
             const std::uint32_t j = sorted[p];
             if (j == i) continue;
-            const int kind = test.classify(i, j);
-            if (kind) f(j, kind);
+            int kind;
+            if (uniform) {
+              kind = store.body[j] == bi ? (r2 < body_cut2 ? 1 : 0) : (r2 < contact_cut2 ? 2 : 0);
+            } else {
+              kind = test.classify(i, j);
+            }
+            if (kind == 1) brow.push_back(j);
+            else if (kind == 2) crow.push_back(j);
           }
         }
       }
+      // Sorted rows make the result independent of the cell layout (and equal
+      // to the brute-force list, entry by entry).
+      std::sort(brow.begin() + static_cast<long>(b0), brow.end());
+      std::sort(crow.begin() + static_cast<long>(c0), crow.end());
+      lists.body.offset[i + 1] = static_cast<std::uint32_t>(brow.size() - b0);
+      lists.contact.offset[i + 1] = static_cast<std::uint32_t>(crow.size() - c0);
     }
-  };
-
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < owned; ++i) {
-    std::uint32_t nb = 0, nc = 0;
-    visit(i, [&](std::uint32_t, int kind) { kind == 1 ? ++nb : ++nc; });
-    lists.body.offset[i + 1] = nb;
-    lists.contact.offset[i + 1] = nc;
-  }
-  // offsets[i+1] hold counts; shift into prefix sums.
-  for (auto* list : {&lists.body, &lists.contact}) {
-    auto& o = list->offset;
-    for (std::size_t i = 0; i < owned; ++i) o[i + 1] += o[i];
-    list->index.resize(o[owned]);
-  }
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < owned; ++i) {
-    std::uint32_t pb = lists.body.offset[i], pc = lists.contact.offset[i];
-    visit(i, [&](std::uint32_t j, int kind) {
-      if (kind == 1) lists.body.index[pb++] = j;
-      else lists.contact.index[pc++] = j;
-    });
-    // Sorted rows make the result independent of the cell layout (and equal
-    // to the brute-force list, entry by entry).
-    std::sort(lists.body.index.begin() + lists.body.offset[i], lists.body.index.begin() + pb);
-    std::sort(lists.contact.index.begin() + lists.contact.offset[i],
-              lists.contact.index.begin() + pc);
+#pragma omp barrier
+#pragma omp single
+    {
+      for (auto* list : {&lists.body, &lists.contact}) {
+        auto& o = list->offset;
+        for (std::size_t i = 0; i < owned; ++i) o[i + 1] += o[i];
+        list->index.resize(o[owned]);
+      }
+    }
+    std::copy(brow.begin(), brow.end(), lists.body.index.begin() + lists.body.offset[begin]);
+    std::copy(crow.begin(), crow.end(), lists.contact.index.begin() + lists.contact.offset[begin]);
   }
 }
 

@@ -29,7 +29,11 @@ struct NeighbourList {
 struct NeighbourCriteria {
   double support = 2.0;        ///< kernel support in units of h
   double contact_ratio = 1.0;  ///< contact distance d0 = ratio x mean spacing
-  double skin = 0.0;           ///< m, extra distance so the list survives a few steps
+  double skin = 0.0;           ///< m, extra distance so the body list survives a few steps
+  /// m, the same for the contact list. Contact pairs close at the impact
+  /// speed, so they use up a skin much faster than pairs within a body; the
+  /// contact list is short, so a wider skin costs little.
+  double contact_skin = 0.0;
 };
 
 struct NeighbourLists {

@@ -1,6 +1,7 @@
 #include "lamina/solver/solver.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include "lamina/geometry/builders.hpp"
 #include "lamina/materials/orthotropic_update.hpp"
 #include "lamina/sph/kernel.hpp"
+#include "lamina/sph/pair_loops.hpp"
 
 namespace lamina {
 
@@ -30,10 +32,21 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   double hmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) hmax = std::max(hmax, store_.smoothing[i]);
   const double support = 2.0;  // both kernels have support 2h
+  double dpmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i) dpmax = std::max(dpmax, store_.spacing[i]);
+  const double skin = setup_.model.skin_ratio * support * hmax;
+  // Contact pairs close at the impact speed: give them a skin of half a
+  // spacing (or the body skin if that is wider), so that the approach of the
+  // bodies does not force a rebuild every few steps (maybe_rebuild).
   criteria_ = {.support = support,
                .contact_ratio = setup_.contact.distance_ratio,
-               .skin = setup_.model.skin_ratio * support * hmax};
-  ghost_range_ = support * hmax + criteria_.skin;
+               .skin = skin,
+               .contact_skin = std::max(skin, 0.5 * dpmax)};
+  ghost_range_ = std::max(support * hmax + criteria_.skin,
+                          setup_.contact.distance_ratio * dpmax + criteria_.contact_skin);
+  for (std::size_t i = 0; i < n; ++i) body_count_ = std::max(body_count_, store_.body[i] + 1);
+  uniform_ = uniform_resolution(store_);  // no ghosts yet; they copy their sources' h and dp
+  for (const auto& plane : setup_.planes) mirrored_axis_[static_cast<std::size_t>(plane.axis)] = true;
   half_velocity_.resize(n);
   previous_energy_rate_.resize(n);
   strain_power_.assign(n, 0.0);
@@ -70,16 +83,63 @@ void Solver::rebuild_neighbours() {
 }
 
 void Solver::maybe_rebuild() {
+  // The lists stay valid while no pair left out at the last rebuild can have
+  // come within its cutoff. For i, j of one body with displacements d_i, d_j
+  // since then, |d_i - d_j| <= |d_i - u| + |d_j - u| for any vector u. Taking
+  // u_b at the centre of body b's displacements (with its components normal
+  // to the mirror planes zeroed, so that a ghost's mirrored displacement obeys
+  // the same bound), the body list holds while 2 max_b r_b < skin, with
+  // r_b = max_{i in b} |d_i - u_b|, and the contact list while
+  // r_a + r_b + |u_a - u_b| < contact skin for every pair of bodies. A ball
+  // flying at 600 m/s then no longer forces a rebuild every few steps: only
+  // its deformation and its approach to the plate use up the skins.
   const std::size_t n = store_.owned();
-  double max2 = 0.0;
+  constexpr int max_bodies = 8;
+  const int nb = body_count_;
+  bool rebuild = false;
+  if (nb > max_bodies) {
+    double max2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max2)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 d = store_.position[i] - reference_position_[i];
-    max2 = std::max(max2, dot(d, d));
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 d = store_.position[i] - reference_position_[i];
+      max2 = std::max(max2, dot(d, d));
+    }
+    const double limit = 0.5 * std::min(criteria_.skin, criteria_.contact_skin);
+    rebuild = max2 >= limit * limit;
+  } else {
+    double lo[3 * max_bodies], hi[3 * max_bodies], r2[max_bodies];
+    std::fill(lo, lo + 3 * max_bodies, std::numeric_limits<double>::max());
+    std::fill(hi, hi + 3 * max_bodies, std::numeric_limits<double>::lowest());
+    std::fill(r2, r2 + max_bodies, 0.0);
+#pragma omp parallel for schedule(static) reduction(min : lo[:3 * max_bodies]) \
+    reduction(max : hi[:3 * max_bodies])
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 d = store_.position[i] - reference_position_[i];
+      const int b = 3 * store_.body[i];
+      for (int a = 0; a < 3; ++a) {
+        lo[b + a] = std::min(lo[b + a], d[a]);
+        hi[b + a] = std::max(hi[b + a], d[a]);
+      }
+    }
+    Vec3 u[max_bodies];
+    for (int b = 0; b < nb; ++b) {
+      if (lo[3 * b] > hi[3 * b]) continue;  // no particles in this body
+      for (int a = 0; a < 3; ++a) u[b][a] = mirrored_axis_[a] ? 0.0 : 0.5 * (lo[3 * b + a] + hi[3 * b + a]);
+    }
+#pragma omp parallel for schedule(static) reduction(max : r2[:max_bodies])
+    for (std::size_t i = 0; i < n; ++i) {
+      const int b = store_.body[i];
+      const Vec3 d = store_.position[i] - reference_position_[i] - u[b];
+      r2[b] = std::max(r2[b], dot(d, d));
+    }
+    double spread = 0.0;
+    for (int b = 0; b < nb; ++b) spread = std::max(spread, std::sqrt(r2[b]));
+    rebuild = 2.0 * spread >= criteria_.skin;
+    for (int a = 0; a < nb && !rebuild; ++a)
+      for (int b = a + 1; b < nb && !rebuild; ++b)
+        rebuild = std::sqrt(r2[a]) + std::sqrt(r2[b]) + norm(u[a] - u[b]) >= criteria_.contact_skin;
   }
-  // Two particles each moving skin/2 towards each other use up the skin.
-  const double half_skin = 0.5 * criteria_.skin;
-  if (max2 >= half_skin * half_skin) {
+  if (rebuild) {
     rebuild_neighbours();
   } else {
     store_.refresh_ghosts(setup_.planes);
@@ -134,7 +194,7 @@ template <class Kernel>
 void Solver::evaluate_forces() {
   compute_artificial_stress(store_, setup_.sph);
   store_.refresh_ghosts(setup_.planes);
-  compute_forces<Kernel>(store_, lists_.body, setup_.sph);
+  force_loop<Kernel>(store_, lists_.body, setup_.sph, uniform_, scratch_);
   contact_ = compute_contact_forces(store_, lists_.contact, setup_.contact, plane_wave_modulus_);
   const std::size_t n = store_.owned();
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
@@ -297,7 +357,9 @@ double Solver::stable_time_step() const {
 }
 
 double Solver::step(double max_dt) {
+  const double t0 = omp_get_wtime();
   const double dt = std::min(stable_time_step(), max_dt);
+  phases_.integration += omp_get_wtime() - t0;
   switch (setup_.model.kernel) {
     case KernelKind::cubic_spline: step_impl<CubicSplineKernel>(dt); break;
     case KernelKind::wendland_c2: step_impl<WendlandC2Kernel>(dt); break;
@@ -310,6 +372,12 @@ void Solver::step_impl(double dt) {
   ParticleStore& s = store_;
   const std::size_t n = s.owned();
   const double half = 0.5 * dt;
+  double clock = omp_get_wtime();
+  auto lap = [&clock](double& phase) {
+    const double now = omp_get_wtime();
+    phase += now - clock;
+    clock = now;
+  };
   // Kick and drift.
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -318,11 +386,15 @@ void Solver::step_impl(double dt) {
     half_velocity_[i] = s.velocity[i];
     s.position[i] += dt * s.velocity[i];
   }
+  lap(phases_.integration);
   maybe_rebuild();
+  lap(phases_.neighbours);
 
   // Rates at mid-step velocity, state to n+1.
-  fallbacks_ = compute_velocity_gradient<Kernel>(s, lists_.body, setup_.sph);
+  fallbacks_ = velocity_gradient_loop<Kernel>(s, lists_.body, setup_.sph, uniform_, scratch_);
+  lap(phases_.gradient);
   update_materials(dt);
+  lap(phases_.material);
 
   // Forces at n+1, with the velocity predicted to n+1 for viscosity and energy.
 #pragma omp parallel for schedule(static)
@@ -330,7 +402,9 @@ void Solver::step_impl(double dt) {
     previous_energy_rate_[i] = s.energy_rate[i];
     if (!s.held[i]) s.velocity[i] = half_velocity_[i] + half * s.acceleration[i];
   }
+  lap(phases_.integration);
   evaluate_forces<Kernel>();
+  lap(phases_.forces);
 
   // Second kick and the trapezoidal energy update.
 #pragma omp parallel for schedule(static)
@@ -341,6 +415,7 @@ void Solver::step_impl(double dt) {
   time_ += dt;
   ++steps_;
   check_finite();
+  lap(phases_.integration);
 }
 
 void Solver::check_finite() const {

@@ -11,8 +11,11 @@
 /// The trapezoidal energy update matches the kinetic-energy change of the two
 /// half kicks, so kinetic + internal + contact energy is conserved to O(dt^2)
 /// with the pair form of the energy equation.
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "lamina/core/case.hpp"
@@ -20,6 +23,7 @@
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/particles/store.hpp"
 #include "lamina/sph/operators.hpp"
+#include "lamina/sph/pair_loops.hpp"
 
 namespace lamina {
 
@@ -56,6 +60,47 @@ struct Diagnostics {
   double damage_released = 0.0;
 };
 
+/// Wall seconds spent in each phase of the steps so far (docs/performance.md).
+struct PhaseTimes {
+  double neighbours = 0.0;   ///< rebuild test, ghosts and neighbour lists
+  double gradient = 0.0;     ///< corrected velocity gradient (and density rate)
+  double material = 0.0;     ///< stress update and damage, per material group
+  double forces = 0.0;       ///< artificial stress, ghost refresh, SPH and contact forces
+  double integration = 0.0;  ///< kicks, drift, energy update, finiteness check, time step
+  double total() const { return neighbours + gradient + material + forces + integration; }
+};
+
+// --- checkpoint state (solver_state.cpp) ---
+/// Element type of a StateArray.
+enum class StateScalar : std::uint8_t { float64, float32, int32, uint32, uint8 };
+
+/// One per-particle array of a SolverState: `components` values of `scalar`
+/// per owned particle, particle after particle, as raw bytes (so that a
+/// checkpoint writes every array the same way, whatever its C++ type).
+struct StateArray {
+  std::string name;  ///< "particles/<ParticleStore field>" or "solver/<solver array>"
+  StateScalar scalar = StateScalar::float64;
+  std::size_t components = 1;  ///< values per particle: Vec3 3, Sym3 6, Mat3 9, ...
+  std::vector<std::byte> bytes;
+};
+
+/// Everything Solver::step reads that it does not recompute first: every
+/// owned-particle field of the store, the positions of the last neighbour
+/// rebuild and the solver's counters. Ghosts and neighbour lists are not in
+/// it; restore_state rebuilds them.
+struct SolverState {
+  std::size_t particles = 0;      ///< owned particles
+  std::vector<StateArray> arrays;
+  double time = 0.0;              ///< s
+  long steps = 0;
+  double first_dt = 0.0;          ///< s, for the time-step collapse check
+  double damage_released = 0.0;   ///< J
+  std::size_t rebuilds = 0;
+  std::size_t fallbacks = 0;
+  ContactResult contact;          ///< of the last force evaluation (diagnostics read it)
+};
+// --- end of checkpoint state ---
+
 class Solver {
  public:
   Solver(SolverSetup setup, ParticleStore store);
@@ -78,12 +123,28 @@ class Solver {
   std::size_t neighbour_rebuilds() const { return rebuilds_; }
   /// The first step size, for the time-step collapse check.
   double first_time_step() const { return first_dt_; }
+  /// Time spent per phase in step() since construction.
+  const PhaseTimes& phase_times() const { return phases_; }
 
   /// Rebuild ghosts and neighbour lists now (after particles were moved by hand).
   void rebuild_neighbours();
   /// Recompute pressure, stress and forces from the current state (after the
   /// state was set by hand, e.g. an initial stress in a test).
   void refresh_state();
+
+  // --- checkpoint state (solver_state.cpp) ---
+  /// The state to go on from (checkpoints, the last-good snapshot of a run).
+  SolverState save_state() const;
+  /// As save_state(), into `state`, reusing its buffers: once `state` has
+  /// held a state of this solver, saving allocates nothing.
+  void save_state(SolverState& state) const;
+  /// Continue from `state`, saved by a solver of the same model (built from
+  /// the same case); InputError when it does not fit. Ghosts and neighbour
+  /// lists are rebuilt from the positions of the last rebuild, and stress,
+  /// pressure and rates are taken as saved (not recomputed), so that the
+  /// following steps are bit for bit those the saving solver would take.
+  void restore_state(const SolverState& state);
+  // --- end of checkpoint state ---
 
  private:
   template <class Kernel> void step_impl(double dt);
@@ -109,6 +170,10 @@ class Solver {
   std::vector<double> previous_energy_rate_;
   std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
   double ghost_range_ = 0.0;
+  int body_count_ = 0;
+  bool uniform_ = false;  ///< one h and one dp for all particles (sph/pair_loops)
+  PairScratch scratch_;
+  std::array<bool, 3> mirrored_axis_{};  ///< axes normal to a mirror plane
   double time_ = 0.0;
   long steps_ = 0;
   double first_dt_ = 0.0;
@@ -117,6 +182,7 @@ class Solver {
   std::size_t rebuilds_ = 0;
   ContactResult contact_;
   double damage_released_ = 0.0;  ///< J, complementary energy removed by stress zeroing
+  PhaseTimes phases_;
 };
 
 }  // namespace lamina

@@ -1,0 +1,88 @@
+// Micro-benchmarks of the neighbour search and the pair loops on a plate
+// lattice like the iso-plate case (0.178 mm, h = 1.2 dp), with a smooth
+// velocity and stress field so that every branch of the loops is taken.
+// Each reports pairs/s over the listed pairs; the reference operators
+// (sph/operators) run beside the optimised ones (sph/pair_loops).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "lamina/geometry/builders.hpp"
+#include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/sph/kernel.hpp"
+#include "lamina/sph/operators.hpp"
+#include "lamina/sph/pair_loops.hpp"
+
+namespace {
+
+using namespace lamina;
+
+struct Fixture {
+  ParticleStore store;
+  NeighbourLists lists;
+  NeighbourCriteria criteria;
+  SphSettings settings;
+  PairScratch scratch;
+
+  explicit Fixture(double size) {
+    const double dp = 0.178e-3;
+    for (const Vec3& x : plate_lattice({size, size, 1.6e-3}, dp, Symmetry::full)) {
+      const std::size_t i = store.add(x, {0.0, 0.0, 0.0}, 1600.0 * dp * dp * dp, 1600.0, 1.2 * dp, dp, 0, 1);
+      store.velocity[i] = {30.0 * std::sin(x.x * 2e3), -20.0 * std::cos(x.y * 3e3), 50.0 * std::sin(x.z * 4e3)};
+      store.stress[i] = {1e8 * std::sin(x.x * 1e3), -5e7, 2e7 * std::cos(x.y * 2e3), 1e7, -3e6, 4e6};
+      store.sound_speed[i] = 4800.0;
+      store.density[i] = 1600.0 * (1.0 + 1e-3 * std::sin(x.z * 5e3));
+    }
+    criteria = {.support = 2.0, .contact_ratio = 1.0, .skin = 0.1 * 2.0 * 1.2 * dp, .contact_skin = 0.5 * dp};
+    build_neighbour_lists(store, criteria, lists);
+    compute_artificial_stress(store, settings);
+  }
+  double pairs() const { return static_cast<double>(lists.body.pairs()); }
+};
+
+Fixture& fixture() {
+  static Fixture f(9e-3);
+  return f;
+}
+
+void BM_NeighbourBuild(benchmark::State& state) {
+  Fixture& f = fixture();
+  NeighbourLists lists;
+  for (auto _ : state) build_neighbour_lists(f.store, f.criteria, lists);
+  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(f.store.owned()) * state.iterations(),
+                                                     benchmark::Counter::kIsRate);
+}
+
+void BM_GradientReference(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) compute_velocity_gradient<CubicSplineKernel>(f.store, f.lists.body, f.settings);
+  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_GradientOptimised(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state)
+    velocity_gradient_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, true, f.scratch);
+  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_ForcesReference(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) compute_forces<CubicSplineKernel>(f.store, f.lists.body, f.settings);
+  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_ForcesOptimised(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, true, f.scratch);
+  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GradientReference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GradientOptimised)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ForcesReference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ForcesOptimised)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
