@@ -76,7 +76,8 @@ double Solver::contact_time_step() const {
 
 void Solver::rebuild_neighbours() {
   make_mirror_ghosts(store_, setup_.planes, ghost_range_);
-  build_neighbour_lists(store_, criteria_, lists_);
+  if (setup_.reference_path) build_neighbour_lists_brute_force(store_, criteria_, lists_);
+  else build_neighbour_lists(store_, criteria_, lists_);
   reference_position_.assign(store_.position.begin(),
                              store_.position.begin() + static_cast<long>(store_.owned()));
   ++rebuilds_;
@@ -194,7 +195,8 @@ template <class Kernel>
 void Solver::evaluate_forces() {
   compute_artificial_stress(store_, setup_.sph);
   store_.refresh_ghosts(setup_.planes);
-  force_loop<Kernel>(store_, lists_.body, setup_.sph, uniform_, scratch_);
+  if (setup_.reference_path) compute_forces<Kernel>(store_, lists_.body, setup_.sph);
+  else force_loop<Kernel>(store_, lists_.body, setup_.sph, uniform_, scratch_);
   contact_ = compute_contact_forces(store_, lists_.contact, setup_.contact, plane_wave_modulus_);
   const std::size_t n = store_.owned();
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
@@ -391,7 +393,9 @@ void Solver::step_impl(double dt) {
   lap(phases_.neighbours);
 
   // Rates at mid-step velocity, state to n+1.
-  fallbacks_ = velocity_gradient_loop<Kernel>(s, lists_.body, setup_.sph, uniform_, scratch_);
+  fallbacks_ = setup_.reference_path
+                   ? compute_velocity_gradient<Kernel>(s, lists_.body, setup_.sph)
+                   : velocity_gradient_loop<Kernel>(s, lists_.body, setup_.sph, uniform_, scratch_);
   lap(phases_.gradient);
   update_materials(dt);
   lap(phases_.material);

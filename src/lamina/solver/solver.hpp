@@ -42,6 +42,10 @@ struct SolverSetup {
   std::vector<Material> materials;
   std::vector<MirrorPlane> planes;
   DamageSettings damage;
+  /// Run the reference path instead of the optimised one: all-pairs
+  /// neighbour lists and the operators of sph/operators.hpp. For the tests
+  /// that check both give the same answer (docs/performance.md); O(N^2).
+  bool reference_path = false;
 };
 
 /// Global quantities of the owned particles.

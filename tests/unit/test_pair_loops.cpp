@@ -1,0 +1,148 @@
+// The optimised path (cell-list neighbours, sph/pair_loops) gives the answer
+// of the reference path (all-pairs neighbours, sph/operators) to round-off:
+// the loops on a lattice with two spacings (the general path) and with one
+// (the constant-h path), and whole solver steps of a laminate impact with
+// damage (docs/performance.md).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <omp.h>
+
+#include "lamina/geometry/builders.hpp"
+#include "lamina/io/case_reader.hpp"
+#include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/solver/model.hpp"
+#include "lamina/sph/kernel.hpp"
+#include "lamina/sph/operators.hpp"
+#include "lamina/sph/pair_loops.hpp"
+
+namespace lamina {
+namespace {
+
+// A jittered lattice with smooth velocity and stress fields, so that pairs
+// approach and recede and some particles are in tension (artificial stress on).
+ParticleStore lattice(bool two_spacings) {
+  ParticleStore s;
+  const double dp = 0.1e-3;
+  int k = 0;
+  for (const Vec3& x0 : plate_lattice({1.6e-3, 1.6e-3, 0.8e-3}, dp, Symmetry::full)) {
+    const double jitter = 0.05 * dp * std::sin(1.0 + 7.0 * k++);
+    const Vec3 x = x0 + Vec3{jitter, -0.5 * jitter, 0.3 * jitter};
+    const double h = two_spacings && x.x > 0.0 ? 1.3 * dp : 1.2 * dp;
+    const double sp = two_spacings && x.x > 0.0 ? 1.1 * dp : dp;
+    const std::size_t i = s.add(x, {}, 1600.0 * dp * dp * dp, 1600.0, h, sp, 0, 1);
+    s.velocity[i] = {40.0 * std::sin(x.x * 3e3), -25.0 * std::cos(x.y * 4e3), 60.0 * std::sin(x.z * 5e3)};
+    s.stress[i] = {1e8 * std::sin(x.x * 2e3), -5e7 * std::cos(x.z * 3e3), 3e7, 1e7, -3e6 * x.y * 1e3,
+                   4e6};
+    s.density[i] = 1600.0 * (1.0 + 1e-3 * std::sin(x.z * 6e3));
+    s.sound_speed[i] = 4800.0 + 100.0 * std::cos(x.x * 2e3);
+  }
+  return s;
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+void expect_loops_agree(bool two_spacings) {
+  ParticleStore ref = lattice(two_spacings);
+  ASSERT_EQ(uniform_resolution(ref), !two_spacings);
+  SphSettings settings;
+  settings.density = DensityForm::continuity;  // also exercise the continuity sum
+  compute_artificial_stress(ref, settings);
+  ParticleStore opt = ref;
+  const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3, .contact_skin = 0.05e-3};
+  NeighbourLists brute, cells;
+  build_neighbour_lists_brute_force(ref, c, brute);
+  build_neighbour_lists(opt, c, cells);
+  ASSERT_EQ(brute.body.index, cells.body.index);
+
+  compute_velocity_gradient<CubicSplineKernel>(ref, brute.body, settings);
+  compute_forces<CubicSplineKernel>(ref, brute.body, settings);
+  PairScratch scratch;
+  velocity_gradient_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
+  force_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
+
+  std::vector<double> l, rho, acc, de;
+  for (std::size_t i = 0; i < ref.owned(); ++i) {
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) l.push_back(ref.velocity_gradient[i](a, b));
+    rho.push_back(ref.density_rate[i]);
+    for (int a = 0; a < 3; ++a) acc.push_back(ref.acceleration[i][a]);
+    de.push_back(ref.energy_rate[i]);
+  }
+  const double sl = max_abs(l), srho = max_abs(rho), sacc = max_abs(acc), sde = max_abs(de);
+  ASSERT_GT(sl, 0.0);
+  ASSERT_GT(sacc, 0.0);
+  for (std::size_t i = 0; i < ref.owned(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b)
+        ASSERT_NEAR(opt.velocity_gradient[i](a, b), ref.velocity_gradient[i](a, b), 1e-12 * sl) << i;
+      ASSERT_NEAR(opt.acceleration[i][a], ref.acceleration[i][a], 1e-12 * sacc) << i;
+    }
+    ASSERT_NEAR(opt.density_rate[i], ref.density_rate[i], 1e-12 * srho) << i;
+    ASSERT_NEAR(opt.energy_rate[i], ref.energy_rate[i], 1e-12 * sde) << i;
+  }
+}
+
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOneSpacing) { expect_loops_agree(false); }
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTwoSpacings) { expect_loops_agree(true); }
+
+// Whole steps of a small quarter-model laminate impact at 600 m/s, with
+// mirror ghosts, contact, orthotropic plies and damage: the optimised solver
+// and the reference solver (all-pairs lists, reference operators) agree.
+TEST(PairLoopsTest, OptimisedStepsEqualTheReferenceOnALaminateImpact) {
+  const Case c = parse_case(R"(
+[run]
+end_time = "1 us"
+output_interval = "0.1 us"
+[model]
+spacing = "0.2 mm"
+[projectile]
+diameter = "1.5 mm"
+velocity = "600 m/s"
+material = "steel"
+[target]
+size = ["3.2 mm", "3.2 mm", "1.6 mm"]
+[laminate]
+layup = "[0_4/90_4]s"
+ply_thickness = "0.1 mm"
+)",
+                            "pair-loops-test.toml");
+  // One thread: this small model would spend its time in OpenMP barriers.
+  omp_set_num_threads(1);
+  Model m = build_model(c);
+  SolverSetup reference_setup = m.setup;
+  reference_setup.reference_path = true;
+  Solver opt(m.setup, m.store), ref(reference_setup, m.store);
+  for (int k = 0; k < 40; ++k) {
+    const double dt = ref.step();
+    ASSERT_EQ(opt.step(dt), dt);
+  }
+  const ParticleStore &a = opt.particles(), &b = ref.particles();
+  ASSERT_EQ(a.owned(), b.owned());
+  double vmax = 0.0, smax = 0.0;
+  for (std::size_t i = 0; i < b.owned(); ++i) {
+    vmax = std::max(vmax, norm(b.velocity[i]));
+    for (int k = 0; k < 6; ++k) smax = std::max(smax, std::abs(b.stress[i].voigt(k)));
+  }
+  std::size_t damaged = 0;
+  for (std::size_t i = 0; i < b.owned(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_NEAR(a.position[i][k], b.position[i][k], 1e-12 * 1.6e-3) << i;
+      ASSERT_NEAR(a.velocity[i][k], b.velocity[i][k], 1e-9 * vmax) << i;
+    }
+    for (int k = 0; k < 6; ++k) ASSERT_NEAR(a.stress[i].voigt(k), b.stress[i].voigt(k), 1e-9 * smax) << i;
+    ASSERT_EQ(a.damage[i], b.damage[i]) << i;
+    damaged += b.damage[i] != 0;
+  }
+  EXPECT_GT(damaged, 0u);  // the comparison covers the damage update too
+  std::printf("%zu particles, %zu damaged, after 40 steps\n", b.owned(), damaged);
+}
+
+}  // namespace
+}  // namespace lamina
