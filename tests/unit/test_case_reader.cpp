@@ -269,6 +269,66 @@ TEST(CaseReaderTest, SyntaxErrorGivesLineAndColumn) {
   EXPECT_CONTAINS(error_of("[run]\n[run]\n"), "line 2");
 }
 
+TEST(CaseReaderTest, CharactersBeyondAsciiReadInStringsAndCommentsOnly) {
+  // toml++ 3.3 reaches __builtin_unreachable on most of these outside strings
+  // (found by fuzz/), so the reader makes the text ASCII before toml++ reads
+  // it; what the strings hold must come through unchanged.
+  const std::string text = replaced(
+      replaced(minimal, "end_time = \"0.5 us\"", "end_time = \"0.5 µs\"  # µ, ±, ° in a comment"),
+      "[model]", "name = 'µ \\ \"q\" ±'\n\n[model]");
+  const Case c = parse(text);
+  EXPECT_EQ(c.run.end_time, 5e-7);
+  EXPECT_EQ(c.run.name, "µ \\ \"q\" ±");
+  // Multi-line strings, basic and literal, with the quotes that may end them.
+  const Case multi = parse(replaced(minimal, "[model]", "name = '''\nµ'\n±'''''\n\n[model]"));
+  EXPECT_EQ(multi.run.name, "µ'\n±''");
+  EXPECT_EQ(parse(replaced(minimal, "[model]", "name = \"\"\"μ\\\n  x\"\"\"\n[model]")).run.name, "μx");
+  // A quoted key with such a character is a key like any other (and unknown here).
+  EXPECT_CONTAINS(error_of(minimal + "\"µ\" = 1\n"), "unknown key \"target.µ\"");
+  // Outside strings: refused with line and column, before toml++ sees it.
+  EXPECT_CONTAINS(error_of(replaced(minimal, "end_time = \"0.5 us\"", "end_time = 0.5 µs")),
+                  "case.toml: TOML syntax error at line 2, column 16: 'µ' outside a quoted string");
+  EXPECT_CONTAINS(error_of("[run]\nnamé = 1\n"), "line 2, column 4: 'é' outside a quoted string");
+  EXPECT_CONTAINS(error_of("[run]\nname = \"\\µ\"\n"), "after a backslash");
+  EXPECT_CONTAINS(error_of("[run]\nname = \"\xff\"\n"), "line 2, column 9: the byte 0xFF is not UTF-8");
+  EXPECT_CONTAINS(error_of("[run]\nname = \"\xed\xa0\x80\"\n"), "is not UTF-8");  // a surrogate
+  // A --set value with such a character outside quotes is a bare string.
+  EXPECT_EQ(parse(minimal, {"run.end_time=4 µs"}).run.end_time, 4e-6);
+}
+
+TEST(CaseReaderTest, DeepNestingIsRefusedWithItsLine) {
+  // toml++ walks the tree recursively; 100,000 nested tables overflowed the
+  // stack (found by fuzz/). 64 levels are read, 65 are refused.
+  auto dotted = [](int parts) {
+    std::string key = "a";
+    for (int i = 1; i < parts; ++i) key += ".a";
+    return key;
+  };
+  EXPECT_CONTAINS(error_of(minimal + "[" + dotted(64) + "]\n"), "unknown section [a]");
+  EXPECT_CONTAINS(error_of(minimal + "[" + dotted(65) + "]\n"),
+                  "case.toml: line 16: nested 65 levels deep");
+  EXPECT_CONTAINS(error_of(minimal + dotted(65) + " = 1\n"), "line 16: nested 66 levels deep");
+  EXPECT_CONTAINS(error_of("[run]\nx = " + std::string(70, '[') + std::string(70, ']') + "\n"),
+                  "line 2: nested 65 levels deep");
+  EXPECT_CONTAINS(error_of("[run]\nx = {a.a = {b = [{c = " + std::string(61, '[') + "]}]}}\n"),
+                  "line 2: nested 65 levels deep");
+  // Brackets, dots and braces inside strings and comments do not count.
+  EXPECT_EQ(error_of(replaced(minimal, "[model]",
+                              "name = \"" + std::string(100, '[') + dotted(100) + "{\" # [[[[\n"
+                              "[model]")),
+            "");
+  EXPECT_CONTAINS(error_of(minimal, {dotted(65) + "=1"}), "a key of 65 parts");
+  EXPECT_CONTAINS(error_of(minimal, {"run.name=" + std::string(70, '[') + std::string(70, ']')}),
+                  "--set run.name: line 1: nested 65 levels deep");
+}
+
+TEST(CaseReaderTest, LongUnknownKeysAreRefusedQuickly) {
+  // The suggestions compare names by edit distance, quadratic in their length:
+  // only names of similar length are compared.
+  const std::string key(200000, 'k');
+  EXPECT_CONTAINS(error_of(minimal + key + " = 1\n"), "unknown key \"target." + key.substr(0, 10));
+}
+
 TEST(CaseReaderTest, NegativeDensityNamesMaterialKey) {
   auto message = error_of(minimal + R"(
 [materials.X]

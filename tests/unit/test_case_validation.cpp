@@ -161,6 +161,20 @@ TEST(CaseValidationTest, PliesTooThinForTheSpacingAreRefusedWithTheSpacingNeeded
   EXPECT_EQ(error_of(laminate), "(no error)");
 }
 
+TEST(CaseValidationTest, DeeplyNestedLayupIsRefused) {
+  // The lay-up parser recurses per group; 100,000 nested groups overflowed
+  // the stack (found by fuzz/). 16 levels are read, 17 refused.
+  const auto nested = [](int levels) {
+    return std::string(static_cast<std::size_t>(levels), '(') + "0" +
+           std::string(static_cast<std::size_t>(levels), ')') + "_16";
+  };
+  EXPECT_EQ(error_of(laminate, {"laminate.layup=" + nested(16)}), "(no error)");  // 16 plies at 0
+  const std::string e = error_of(laminate, {"laminate.layup=" + nested(17)});
+  EXPECT_CONTAINS(e, "case.toml: laminate.layup: ");
+  EXPECT_CONTAINS(e, "groups nested more than 16 deep");
+  EXPECT_CONTAINS(error_of(laminate, {"laminate.layup=" + nested(100000)}), "nested more than 16");
+}
+
 TEST(CaseValidationTest, LaminateThicknessMustMatchThePlies) {
   const std::string e = error_of(laminate, {"target.size=[\"18 mm\", \"18 mm\", \"2 mm\"]"});
   EXPECT_CONTAINS(e, "case.toml: target.size[2]: 2 mm is not the laminate's thickness");

@@ -27,6 +27,9 @@ constexpr std::string_view expected_forms =
 
 // More plies than any laminate has; it keeps a mistyped count from exhausting memory.
 constexpr std::size_t max_plies = 10000;
+// Deeper than any lay-up is written; the parser recurses once per level, and
+// 100,000 nested "(" overflowed the stack (found by fuzz/).
+constexpr int max_group_depth = 16;
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 
@@ -204,7 +207,10 @@ class LayupParser {
   std::vector<double> parse_element() {
     for (const auto& [open, close] : {std::pair{"(", ")"}, std::pair{"[", "]"}}) {
       if (!consume(open)) continue;
+      if (++depth_ > max_group_depth)
+        fail(fmt::format("groups nested more than {} deep", max_group_depth));
       const auto inner = parse_sequence();
+      --depth_;
       skip_space();
       if (!consume(close)) fail(fmt::format("expected \"/\" or \"{}\" {}", close, where()));
       const auto [count, symmetric] = parse_group_suffix();
@@ -274,6 +280,7 @@ class LayupParser {
   std::string_view text_;
   std::string_view key_;
   std::size_t pos_ = 0;
+  int depth_ = 0;  ///< groups open around pos_
 };
 
 // Plies p..q (0-based) as messages name them, from 1.
