@@ -9,6 +9,7 @@
 
 #include "lamina/geometry/builders.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/particles/ordering.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
 #include "lamina/sph/pair_loops.hpp"
@@ -24,7 +25,7 @@ struct Fixture {
   SphSettings settings;
   PairScratch scratch;
 
-  explicit Fixture(double size) {
+  Fixture(double size, bool curve) {
     const double dp = 0.178e-3;
     for (const Vec3& x : plate_lattice({size, size, 1.6e-3}, dp, Symmetry::full)) {
       const std::size_t i = store.add(x, {0.0, 0.0, 0.0}, 1600.0 * dp * dp * dp, 1600.0, 1.2 * dp, dp, 0, 1);
@@ -33,6 +34,7 @@ struct Fixture {
       store.sound_speed[i] = 4800.0;
       store.density[i] = 1600.0 * (1.0 + 1e-3 * std::sin(x.z * 5e3));
     }
+    if (curve) sort_along_curve(store, dp);
     criteria = {.support = 2.0, .contact_ratio = 1.0, .skin = 0.1 * 2.0 * 1.2 * dp, .contact_skin = 0.5 * dp};
     build_neighbour_lists(store, criteria, lists);
     compute_artificial_stress(store, settings);
@@ -41,7 +43,13 @@ struct Fixture {
 };
 
 Fixture& fixture() {
-  static Fixture f(9e-3);
+  static Fixture f(9e-3, false);
+  return f;
+}
+
+// The same plate with the particles sorted along the Morton curve.
+Fixture& curve_fixture() {
+  static Fixture f(9e-3, true);
   return f;
 }
 
@@ -78,6 +86,19 @@ void BM_ForcesOptimised(benchmark::State& state) {
   state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
+void BM_GradientOptimisedCurve(benchmark::State& state) {
+  Fixture& f = curve_fixture();
+  for (auto _ : state)
+    velocity_gradient_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, true, f.scratch);
+  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_ForcesOptimisedCurve(benchmark::State& state) {
+  Fixture& f = curve_fixture();
+  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, true, f.scratch);
+  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMillisecond);
@@ -85,4 +106,6 @@ BENCHMARK(BM_GradientReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GradientOptimised)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ForcesReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ForcesOptimised)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GradientOptimisedCurve)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ForcesOptimisedCurve)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -120,7 +120,9 @@ ply_thickness = "0.1 mm"
   reference_setup.reference_path = true;
   Solver opt(m.setup, m.store), ref(reference_setup, m.store);
   for (int k = 0; k < 40; ++k) {
-    const double dt = ref.step();
+    // The stable steps of the two differ in the last bits: take the smaller.
+    const double dt = std::min(ref.stable_time_step(), opt.stable_time_step());
+    ASSERT_EQ(ref.step(dt), dt);
     ASSERT_EQ(opt.step(dt), dt);
   }
   const ParticleStore &a = opt.particles(), &b = ref.particles();

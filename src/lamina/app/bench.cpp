@@ -88,9 +88,6 @@ nlohmann::ordered_json run_case(const BenchCase& bc, long steps_wanted, int thre
 
   const auto& p = solver.particles();
   const auto& lists = solver.neighbours();
-  const std::size_t list_bytes = (lists.body.index.capacity() + lists.contact.index.capacity() +
-                                  lists.body.offset.capacity() + lists.contact.offset.capacity()) *
-                                 sizeof(std::uint32_t);
   const double n = static_cast<double>(p.owned());
   const double per_step = wall / static_cast<double>(steps);
   const double mean_dt = dt_sum / static_cast<double>(steps);
@@ -107,7 +104,7 @@ nlohmann::ordered_json run_case(const BenchCase& bc, long steps_wanted, int thre
   j["pairs_per_second"] = n * lists.body.mean_neighbours() * s / wall;
   j["threads"] = threads;
   j["peak_rss_mb"] = peak_rss_mb();
-  j["bytes_per_particle"] = static_cast<double>(p.bytes() + list_bytes) / n;
+  j["bytes_per_particle"] = static_cast<double>(solver.bytes()) / n;
   j["phases"] = {{"neighbours", ph.neighbours / s},   {"gradient", ph.gradient / s},
                  {"material", ph.material / s},       {"forces", ph.forces / s},
                  {"integration", ph.integration / s}, {"output", output / s}};

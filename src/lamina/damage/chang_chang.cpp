@@ -179,6 +179,9 @@ EngineeringConstants degraded(const EngineeringConstants& intact, std::uint8_t f
 
 Stiffness degraded_stiffness(const EngineeringConstants& intact, std::uint8_t flags,
                              const Degradation& degradation) {
+  // Undamaged: exactly the intact stiffness, whatever the compiler contracts
+  // into fused multiply-adds in the general path below.
+  if (flags == 0) return stiffness_matrix(intact);
   const Factors f = factors(flags, degradation);
   Stiffness k{};
   if (f.uniform == 0.0) return k;  // delamination, Table 4: E x 0

@@ -1,5 +1,7 @@
 #include "lamina/geometry/builders.hpp"
 
+#include <cassert>
+
 #include <cmath>
 
 namespace lamina {
@@ -79,6 +81,19 @@ std::vector<MirrorPlane> symmetry_planes(Symmetry symmetry) {
 
 void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& planes, double range) {
   store.clear_ghosts();
+  // Count first, so that the arrays grow once, to the size they need. An image
+  // is made for each increasing sequence of planes whose every plane lies
+  // within range of the point as mirrored so far (the loop below).
+  auto images = [&](auto&& self, const Vec3& x, std::size_t first) -> std::size_t {
+    std::size_t count = 0;
+    for (std::size_t k = first; k < planes.size(); ++k)
+      if (std::abs(x[planes[k].axis] - planes[k].offset) < range)
+        count += 1 + self(self, mirror(x, planes[k]), k + 1);
+    return count;
+  };
+  std::size_t count = 0;
+  for (std::size_t p = 0; p < store.owned(); ++p) count += images(images, store.position[p], 0);
+  store.reserve_ghosts(count);
   for (std::size_t k = 0; k < planes.size(); ++k) {
     const MirrorPlane& plane = planes[k];
     const std::size_t existing = store.size();
@@ -93,6 +108,7 @@ void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& pl
       store.add_ghost(link, planes);
     }
   }
+  assert(store.ghosts() == count);
 }
 
 }  // namespace lamina

@@ -165,6 +165,9 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
       for (auto* list : {&lists.body, &lists.contact}) {
         auto& o = list->offset;
         for (std::size_t i = 0; i < owned; ++i) o[i + 1] += o[i];
+        // Grow by 5 % when the list outgrows its room, not by the doubling
+        // of resize(): the body list is a third of the memory per particle.
+        if (o[owned] > list->index.capacity()) list->index.reserve(o[owned] + o[owned] / 20);
         list->index.resize(o[owned]);
       }
     }

@@ -120,6 +120,18 @@ void ParticleStore::permute(const std::vector<std::size_t>& order) {
   for_each_owned_only(*this, apply);
 }
 
+void ParticleStore::shrink_to_fit() {
+  auto shrink = [](auto& v) { v.shrink_to_fit(); };
+  for_each_hot(*this, shrink);
+  for_each_owned_only(*this, shrink);
+  ghost_link.shrink_to_fit();
+}
+
+void ParticleStore::reserve_ghosts(std::size_t count) {
+  for_each_hot(*this, [&](auto& v) { v.reserve(owned_ + count); });
+  ghost_link.reserve(count);
+}
+
 std::size_t ParticleStore::bytes() const {
   std::size_t b = 0;
   auto add_bytes = [&](const auto& v) { b += v.capacity() * sizeof(v[0]); };

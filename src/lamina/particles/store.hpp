@@ -100,6 +100,12 @@ class ParticleStore {
   /// Ghosts must have been dropped.
   void permute(const std::vector<std::size_t>& order);
 
+  /// Release spare capacity left by add(), so that a built model holds only
+  /// what it uses.
+  void shrink_to_fit();
+  /// Make room for `count` ghosts, so that adding them allocates each array once.
+  void reserve_ghosts(std::size_t count);
+
   /// Bytes held by all arrays (capacity), for memory reports.
   std::size_t bytes() const;
 

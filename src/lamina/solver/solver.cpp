@@ -18,6 +18,7 @@ namespace lamina {
 Solver::Solver(SolverSetup setup, ParticleStore store)
     : setup_(std::move(setup)), store_(std::move(store)) {
   store_.clear_ghosts();
+  store_.shrink_to_fit();
   const std::size_t n = store_.owned();
   groups_.assign(setup_.materials.size(), {});
   for (std::size_t i = 0; i < n; ++i) {
@@ -48,13 +49,21 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   uniform_ = uniform_resolution(store_);  // no ghosts yet; they copy their sources' h and dp
   for (const auto& plane : setup_.planes) mirrored_axis_[static_cast<std::size_t>(plane.axis)] = true;
   half_velocity_.resize(n);
-  previous_energy_rate_.resize(n);
-  strain_power_.assign(n, 0.0);
+  if (setup_.sph.energy == EnergyForm::strain_rate) strain_power_.assign(n, 0.0);
   contact_dt_ = contact_time_step();
 
   rebuild_neighbours();
   refresh_state();
   first_dt_ = stable_time_step();
+}
+
+std::size_t Solver::bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::size_t total = store_.bytes() + scratch_.bytes();
+  for (const NeighbourList* l : {&lists_.body, &lists_.contact}) total += b(l->offset) + b(l->index);
+  total += b(reference_position_) + b(half_velocity_) + b(strain_power_);
+  for (const auto& g : groups_) total += b(g);
+  return total;
 }
 
 double Solver::contact_time_step() const {
@@ -400,20 +409,22 @@ void Solver::step_impl(double dt) {
   update_materials(dt);
   lap(phases_.material);
 
-  // Forces at n+1, with the velocity predicted to n+1 for viscosity and energy.
+  // Forces at n+1, with the velocity predicted to n+1 for viscosity and
+  // energy. The first half of the trapezoidal energy update goes in now,
+  // while energy_rate still holds de_n (the material update has used e_n).
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    previous_energy_rate_[i] = s.energy_rate[i];
+    s.internal_energy[i] += half * s.energy_rate[i];
     if (!s.held[i]) s.velocity[i] = half_velocity_[i] + half * s.acceleration[i];
   }
   lap(phases_.integration);
   evaluate_forces<Kernel>();
   lap(phases_.forces);
 
-  // Second kick and the trapezoidal energy update.
+  // Second kick and the second half of the energy update.
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    s.internal_energy[i] += half * (previous_energy_rate_[i] + s.energy_rate[i]);
+    s.internal_energy[i] += half * s.energy_rate[i];
     s.velocity[i] = s.held[i] ? Vec3{} : half_velocity_[i] + half * s.acceleration[i];
   }
   time_ += dt;

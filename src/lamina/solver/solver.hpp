@@ -127,6 +127,9 @@ class Solver {
   std::size_t neighbour_rebuilds() const { return rebuilds_; }
   /// The first step size, for the time-step collapse check.
   double first_time_step() const { return first_dt_; }
+  /// Bytes the solver holds: particles, ghosts, neighbour lists and its own
+  /// per-particle arrays (capacity), for the memory figures of lamina bench.
+  std::size_t bytes() const;
   /// Time spent per phase in step() since construction.
   const PhaseTimes& phase_times() const { return phases_; }
 
@@ -171,7 +174,6 @@ class Solver {
   std::vector<double> plane_wave_modulus_;           ///< per material, for contact
   std::vector<Vec3> reference_position_;             ///< positions at the last rebuild
   std::vector<Vec3> half_velocity_;
-  std::vector<double> previous_energy_rate_;
   std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
   double ghost_range_ = 0.0;
   int body_count_ = 0;
