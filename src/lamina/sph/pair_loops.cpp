@@ -99,11 +99,15 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const std::size_t n = s.owned(), total = s.size();
   if (n == 0) return;
   auto& a = scratch.stress_over_rho2;
+  auto& tensile = scratch.tensile;
   a.resize(total);
+  tensile.resize(total);
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) {
     const double inv_rho = 1.0 / s.density[j];
     a[j] = (inv_rho * inv_rho) * s.stress[j];
+    const Sym3& r = s.artificial_stress[j];
+    tensile[j] = r.xx != 0.0 || r.yy != 0.0 || r.zz != 0.0 || r.yz != 0.0 || r.xz != 0.0 || r.xy != 0.0;
   }
 
   const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;
@@ -124,12 +128,14 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const double* cs = s.sound_speed.data();
   const Sym3* as = a.data();
   const Sym3* rs = s.artificial_stress.data();
+  const std::uint8_t* ts = tensile.data();
   const std::uint32_t* index = body.index.data();
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 xi = pos[i], vi = vel[i];
     const double rhoi = rho[i], hi = hs[i], ci = cs[i], dpi = dps[i];
     const Sym3 ai = as[i], ri = rs[i];
+    const bool ti = ts[i];
     double ax = 0, ay = 0, az = 0, de = 0;
     for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
       const std::uint32_t j = index[p];
@@ -143,7 +149,8 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
       const Sym3& aj = as[j];
       double sxx = ai.xx + aj.xx, syy = ai.yy + aj.yy, szz = ai.zz + aj.zz;
       double syz = ai.yz + aj.yz, sxz = ai.xz + aj.xz, sxy = ai.xy + aj.xy;
-      if (use_r) {
+      // R_i + R_j is zero for most pairs (both in compression): skip f_ij^n.
+      if (use_r && (ti || ts[j])) {
         const double inv_wdp =
             Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) * k.inv_h);
         const double w = Kernel::shape(q) * inv_wdp;

@@ -12,6 +12,7 @@
 /// The reference operators stay as the readable statement of the equations;
 /// tests/unit/test_pair_loops.cpp checks both agree to round-off.
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "lamina/core/case.hpp"
@@ -26,8 +27,10 @@ namespace lamina {
 struct PairScratch {
   std::vector<double> volume;         ///< m_j / rho_j
   std::vector<Sym3> stress_over_rho2; ///< sigma_j / rho_j^2
+  std::vector<std::uint8_t> tensile;  ///< 1 where R_j != 0 (some principal stress > 0)
   std::size_t bytes() const {
-    return volume.capacity() * sizeof(double) + stress_over_rho2.capacity() * sizeof(Sym3);
+    return volume.capacity() * sizeof(double) + stress_over_rho2.capacity() * sizeof(Sym3) +
+           tensile.capacity();
   }
 };
 
