@@ -54,9 +54,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-nlohmann::ordered_json run_case(const BenchCase& bc, long steps_wanted, int threads) {
+nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options, int threads) {
   const std::filesystem::path file = std::filesystem::path(LAMINA_SOURCE_DIR) / "cases" / bc.file;
-  const Case c = read_case(file, bc.overrides);
+  std::vector<std::string> overrides = bc.overrides;
+  overrides.insert(overrides.end(), options.sets.begin(), options.sets.end());
+  const Case c = read_case(file, overrides);
+  const long steps_wanted = options.steps;
   const long steps = steps_wanted > 0 ? steps_wanted : bc.default_steps;
 
   const auto setup0 = std::chrono::steady_clock::now();
@@ -96,6 +99,8 @@ nlohmann::ordered_json run_case(const BenchCase& bc, long steps_wanted, int thre
 
   nlohmann::ordered_json j;
   j["case"] = bc.name;
+  if (!options.sets.empty()) j["overrides"] = options.sets;
+  j["spacing_m"] = c.model.spacing;
   j["particles"] = p.owned();
   j["neighbours"] = lists.body.mean_neighbours();
   j["steps"] = steps;
@@ -140,7 +145,7 @@ void run_bench(const BenchOptions& options) {
                                  [&](const BenchCase& c) { return c.name == name; });
     if (it == bench_cases().end())
       throw InputError(fmt::format("lamina bench: unknown case \"{}\"", name));
-    const auto j = run_case(*it, options.steps, threads);
+    const auto j = run_case(*it, options, threads);
     if (options.json) {
       std::printf("%s\n", j.dump().c_str());
     } else {

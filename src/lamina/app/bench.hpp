@@ -12,6 +12,7 @@ struct BenchOptions {
   long steps = 0;                  ///< 0: each case's default
   int threads = 0;                 ///< 0: OpenMP's default
   bool json = false;               ///< one JSON object per line instead of a table row
+  std::vector<std::string> sets;   ///< case overrides after the bench case's own (--set)
 };
 
 /// The names `lamina bench --case` accepts.
