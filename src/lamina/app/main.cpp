@@ -23,6 +23,24 @@ extern "C" void on_signal(int) { stop_requested.store(true); }
 
 int code(lamina::ExitCode c) { return static_cast<int>(c); }
 
+// Report how a run (fresh or resumed) ended and give its exit code.
+int finish_run(const lamina::RunResult& r, const lamina::RunOptions& options) {
+  using lamina::RunStatus;
+  switch (r.status) {
+    case RunStatus::completed:
+      if (!options.quiet) std::fprintf(stderr, "done: results in %s\n", options.out.c_str());
+      return code(lamina::ExitCode::success);
+    case RunStatus::unstable:
+      std::fprintf(stderr, "error: the run went unstable: %s\n", r.message.c_str());
+      return code(lamina::ExitCode::unstable);
+    case RunStatus::interrupted:
+      std::fprintf(stderr, "stopped: %s; results so far in %s\n", r.message.c_str(),
+                   options.out.c_str());
+      return 130;
+  }
+  return code(lamina::ExitCode::failure);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -36,9 +54,14 @@ int main(int argc, char** argv) {
   int threads = 0;
   bool quiet = false;
 
+  std::string resume_dir;
   auto* run = app.add_subcommand("run", "run a case and write its results");
-  run->add_option("case", case_path, "the case file (TOML)")->required();
-  run->add_option("--out", out_dir, "output folder (default: out/<run.name>)");
+  auto* run_case = run->add_option("case", case_path, "the case file (TOML); or --resume DIR");
+  auto* run_out = run->add_option("--out", out_dir, "output folder (default: out/<run.name>)");
+  run->add_option("--resume", resume_dir,
+                  "go on with the run in DIR from its newest checkpoint (DIR/checkpoints)")
+      ->excludes(run_case)
+      ->excludes(run_out);
   run->add_option("--set", sets, "override a case key: --set model.spacing=\"0.16 mm\"");
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")
       ->check(CLI::Range(1, 4096));
@@ -75,6 +98,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1L, 100000000L));
   bench->add_option("--threads", bench_options.threads, "OpenMP threads")->check(CLI::Range(1, 4096));
   bench->add_flag("--json", bench_options.json, "one JSON object per line");
+  bench->add_option("--set", bench_options.sets,
+                    "override a key of the bench case, e.g. --set model.spacing=\"0.12 mm\"");
 
   try {
     app.parse(argc, argv);
@@ -122,6 +147,20 @@ int main(int argc, char** argv) {
       if (stop_requested.load()) return 130;
       return ok ? code(ExitCode::success) : code(ExitCode::failure);
     }
+    if (*run && case_path.empty() && resume_dir.empty()) {
+      std::fprintf(stderr, "error: run needs a case file or --resume DIR\n");
+      return code(ExitCode::bad_input);
+    }
+    if (*run && !resume_dir.empty()) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      RunOptions options;
+      options.out = resume_dir;
+      options.threads = threads;
+      options.quiet = quiet;
+      options.stop_requested = &stop_requested;
+      return finish_run(resume_simulation(sets, options), options);
+    }
     const Case c = read_case(case_path, sets);
     if (*check) {
       std::fputs(describe_model(c, threads).c_str(), stdout);
@@ -138,19 +177,7 @@ int main(int argc, char** argv) {
     options.stop_requested = &stop_requested;
     if (!quiet) std::fprintf(stderr, "%s: running case \"%s\" into %s\n", version_string().c_str(),
                              c.run.name.c_str(), options.out.c_str());
-    const RunResult r = run_simulation(c, options);
-    switch (r.status) {
-      case RunStatus::completed:
-        if (!quiet) std::fprintf(stderr, "done: results in %s\n", options.out.c_str());
-        return code(ExitCode::success);
-      case RunStatus::unstable:
-        std::fprintf(stderr, "error: the run went unstable: %s\n", r.message.c_str());
-        return code(ExitCode::unstable);
-      case RunStatus::interrupted:
-        std::fprintf(stderr, "stopped: %s; results so far in %s\n", r.message.c_str(),
-                     options.out.c_str());
-        return 130;
-    }
+    return finish_run(run_simulation(c, options), options);
   } catch (const InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return code(ExitCode::bad_input);

@@ -1,18 +1,24 @@
 #include "lamina/app/simulation.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "lamina/core/error.hpp"
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/core/version.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/io/case_reader.hpp"
+#include "lamina/io/checkpoint.hpp"
 #include "lamina/io/case_writer.hpp"
 #include "lamina/io/csv_writer.hpp"
 #include "lamina/io/damage_maps.hpp"
@@ -123,38 +129,140 @@ std::string describe_model(const Case& c, int threads) {
   return out;
 }
 
-RunResult run_simulation(const Case& c, const RunOptions& options) {
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-  const int threads = omp_get_max_threads();
-  const auto wall0 = Clock::now();
-  ensure_directory(options.out);
-  write_file_atomically(options.out / "case.resolved.toml",
-                        write_case_toml(c, fmt::format("resolved by {}", version_string())));
+namespace {
 
-  Model model = build_model(c);
-  if (model.laminate && !options.quiet)
-    for (const auto& w : model.laminate->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  Solver solver(model.setup, model.store);
+namespace fs = std::filesystem;
 
-  PvdWriter pvd(options.out / "particles.pvd");
+// Steps between the in-memory snapshots of the last good state: a blow-up
+// is then diagnosed with a state at most this many steps old, for a copy of
+// the particle arrays every this many steps (docs/outputs.md measures it).
+constexpr long snapshot_interval = 10;
+
+std::vector<std::string> history_columns_of(const Model& model) {
   std::vector<std::string> columns = history_columns;
   if (model.laminate)
     for (const auto& i : model.laminate->interfaces)
       columns.push_back(fmt::format("delaminated_area_{}_mm2", i.index));
-  CsvWriter history(options.out / "history.csv", columns,
-                    fmt::format("lamina history of case \"{}\"; {}; SI units; energies and momentum "
-                                "of the whole system (the modelled part x {}); damage counts and "
-                                "areas of the whole plate{}",
-                                c.run.name, version_string(), model.symmetry_factor,
-                                interface_names(model)));
+  return columns;
+}
 
-  const Diagnostics d0 = solver.diagnostics();
-  const SystemState s0 = system_state(d0, model);
-  double worst_energy_error = 0.0;
-  std::size_t frame = 0;
+std::string history_comment(const Case& c, const Model& model) {
+  return fmt::format("lamina history of case \"{}\"; {}; SI units; energies and momentum of the "
+                     "whole system (the modelled part x {}); damage counts and areas of the whole "
+                     "plate{}",
+                     c.run.name, version_string(), model.symmetry_factor, interface_names(model));
+}
+
+std::string material_name(const Solver& solver, std::size_t i) {
+  const auto m = static_cast<std::size_t>(solver.particles().material[i]);
+  return solver.setup().materials[m].spec.name;
+}
+
+std::string time_and_step(const Solver& solver) {
+  return fmt::format("at t = {} (step {})", format_quantity(solver.time(), Dimension::time),
+                     solver.steps());
+}
+
+/// The region particles must stay in: the initial bounding box of every
+/// owned particle, grown by run.bounds_margin (automatic when 0).
+struct Bounds {
+  Vec3 lo, hi;
+  double margin = 0.0;
+};
+
+Bounds bounding_region(const ParticleStore& initial, const RunSettings& run) {
+  Bounds b;
+  const double big = std::numeric_limits<double>::max();
+  b.lo = {big, big, big};
+  b.hi = -b.lo;
+  double speed = 0.0;
+  for (std::size_t i = 0; i < initial.owned(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = std::min(b.lo[a], initial.position[i][a]);
+      b.hi[a] = std::max(b.hi[a], initial.position[i][a]);
+    }
+    speed = std::max(speed, norm(initial.velocity[i]));
+  }
+  // Automatic: a particle may go as far as the largest initial speed takes it
+  // in the whole run, and the model's own size beyond that; anything farther
+  // has been flung off by an instability.
+  const double side = std::max({b.hi.x - b.lo.x, b.hi.y - b.lo.y, b.hi.z - b.lo.z});
+  b.margin = run.bounds_margin > 0.0 ? run.bounds_margin : side + speed * run.end_time;
+  return b;
+}
+
+void check_bounds(const Solver& solver, const Bounds& b) {
+  const ParticleStore& s = solver.particles();
+  const std::size_t n = s.owned();
+  const Vec3 lo = b.lo - Vec3{b.margin, b.margin, b.margin};
+  const Vec3 hi = b.hi + Vec3{b.margin, b.margin, b.margin};
+  std::size_t bad = n;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = s.position[i];
+    // Written so that a NaN position passes: check_finite reports those.
+    if (x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z)
+      bad = std::min(bad, i);
+  }
+  if (bad == n) return;
+  const Vec3& x = s.position[bad];
+  double outside = 0.0;
+  for (int a = 0; a < 3; ++a) outside = std::max({outside, lo[a] - x[a], x[a] - hi[a]});
+  throw InstabilityError(fmt::format(
+      "particle {} (body {}, material \"{}\") left the bounding region {}: its position ({:.6g}, "
+      "{:.6g}, {:.6g}) mm lies {:.6g} mm outside the initial bounding box of the model grown by "
+      "{:.6g} mm (run.bounds_margin); speed {:.6g} m/s, density {:.6g} kg/m3",
+      s.id[bad], s.body[bad], material_name(solver, bad), time_and_step(solver), x.x * 1e3,
+      x.y * 1e3, x.z * 1e3, outside * 1e3, b.margin * 1e3, norm(s.velocity[bad]), s.density[bad]));
+}
+
+[[noreturn]] void throw_energy_error(const Solver& solver, double error, double limit, double e,
+                                     double e0) {
+  // Name the particle that holds the most energy per mass: where the energy
+  // that should not be there has gone.
+  const ParticleStore& s = solver.particles();
+  std::size_t worst = 0;
+  double most = -1.0;
+  for (std::size_t i = 0; i < s.owned(); ++i) {
+    const double specific = 0.5 * dot(s.velocity[i], s.velocity[i]) + std::abs(s.internal_energy[i]);
+    if (specific > most) most = specific, worst = i;
+  }
+  throw InstabilityError(fmt::format(
+      "the energy balance error |E - E0| / E0 = {:.3g} % exceeds run.energy_error_limit = {:.3g} % "
+      "{} (E = {:.6g} J, E0 = {:.6g} J); the particle of the largest specific energy is particle "
+      "{} (body {}, material \"{}\"): speed {:.6g} m/s, internal energy {:.6g} J/kg, density "
+      "{:.6g} kg/m3",
+      100.0 * error, 100.0 * limit, time_and_step(solver), e, e0, s.id[worst], s.body[worst],
+      material_name(solver, worst), norm(s.velocity[worst]), s.internal_energy[worst],
+      s.density[worst]));
+}
+
+std::vector<std::string> checkpoint_names(const fs::path& out) {
+  std::vector<std::string> names;
+  for (const auto& f : list_checkpoints(out / "checkpoints"))
+    names.push_back(fs::relative(f.path, out).string());
+  std::reverse(names.begin(), names.end());  // oldest first
+  return names;
+}
+
+/// One session of a run, fresh or resumed: the loop to the end, the outputs
+/// and the summary.
+RunResult drive(const Case& c, const RunOptions& options, const Model& model, Solver& solver,
+                PvdWriter& pvd, CsvWriter& history, RunProgress progress,
+                const std::optional<fs::path>& resumed_from) {
+  const int threads = omp_get_max_threads();
+  const auto wall0 = Clock::now();
+  const double wall_before = progress.wall_seconds;
+  const long steps_before = solver.steps();
+  const fs::path checkpoint_dir = options.out / "checkpoints";
+  ensure_directory(checkpoint_dir);
+  const std::string case_toml = write_case_toml(c, fmt::format("resolved by {}", version_string()));
+  const SystemState s0{progress.initial_kinetic, progress.initial_internal,
+                       progress.initial_contact, progress.initial_total, progress.initial_momentum};
+  const Bounds bounds = bounding_region(model.store, c.run);
   double last_dt = 0.0;
 
-  auto record = [&]() {
+  auto record = [&](bool scheduled) {
     const Diagnostics d = solver.diagnostics();
     const SystemState s = system_state(d, model);
     const DamageMetrics m = measure_damage(solver.particles(), model);
@@ -172,12 +280,15 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
     history.add_row(row);
     history.flush();
     if (c.output.vtk) {
-      pvd.write_frame(frame, solver.time(), owned_positions(solver.particles()),
+      pvd.write_frame(progress.frames, solver.time(), owned_positions(solver.particles()),
                       particle_fields(solver.particles()));
     }
-    ++frame;
+    ++progress.frames;
+    // A resumed run drops what came after the last scheduled record, so that
+    // its rows are those of a run that was never stopped.
+    if (scheduled) progress.last_record_time = solver.time();
   };
-  record();
+  if (!resumed_from) record(true);
 
   // Damage maps at the requested times after first contact (at gap / speed).
   const double contact_time = c.projectile.gap / c.projectile.velocity;
@@ -186,8 +297,6 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
     for (double t : c.output.map_times)
       if (contact_time + t <= c.run.end_time * (1.0 + 1e-12)) map_times.push_back(contact_time + t);
   std::sort(map_times.begin(), map_times.end());
-  std::size_t next_map = 0;
-  std::vector<std::string> map_files;
   auto draw_maps = [&](double after_contact) {
     MapOptions map_options;
     map_options.title = fmt::format("{}: {:g} m/s, {:.2f} us after contact", c.run.name,
@@ -195,65 +304,153 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
     map_options.deformed = c.output.deformed_maps;
     const auto files = write_damage_maps(solver.particles(), model, options.out / "maps",
                                          fmt::format("t{:.2f}us", after_contact * 1e6), map_options);
-    for (const auto& f : files) map_files.push_back(std::filesystem::relative(f, options.out).string());
+    for (const auto& f : files)
+      progress.map_files.push_back(fs::relative(f, options.out).string());
   };
 
+  // Checkpoints, and their cost.
+  long last_checkpoint_step = resumed_from ? solver.steps() : -1;
+  double last_checkpoint_wall = 0.0;
+  std::size_t checkpoints_written = 0;
+  double checkpoint_seconds = 0.0;
+  std::uintmax_t checkpoint_bytes = 0;
+  SolverState checkpoint_state;  // reused, so that a checkpoint allocates once
+  auto write_state = [&](const fs::path& path, const SolverState& state, RunProgress p) {
+    const auto t0 = Clock::now();
+    p.wall_seconds = wall_before + seconds_since(wall0);
+    write_checkpoint(path, state, p, case_toml, version_string());
+    checkpoint_seconds += seconds_since(t0);
+    ++checkpoints_written;
+    std::error_code ec;
+    checkpoint_bytes = fs::file_size(path, ec);
+  };
+  auto checkpoint = [&]() -> fs::path {
+    const fs::path path = checkpoint_path(checkpoint_dir, solver.steps());
+    if (last_checkpoint_step == solver.steps()) return path;
+    const auto t0 = Clock::now();
+    solver.save_state(checkpoint_state);
+    checkpoint_seconds += seconds_since(t0);
+    write_state(path, checkpoint_state, progress);
+    prune_checkpoints(checkpoint_dir, c.checkpoint.keep);
+    last_checkpoint_step = solver.steps();
+    last_checkpoint_wall = seconds_since(wall0);
+    return path;
+  };
+
+  // The last state that passed every check, for the diagnosis of a blow-up.
+  SolverState good;
+  RunProgress good_progress;
+  std::size_t snapshots = 0;
+  double snapshot_seconds = 0.0;
+  auto snapshot = [&] {
+    const auto t0 = Clock::now();
+    solver.save_state(good);
+    good_progress = progress;
+    snapshot_seconds += seconds_since(t0);
+    ++snapshots;
+  };
+  snapshot();
+
   RunResult result;
-  double next_output = c.run.output_interval;
+  std::size_t next_map = progress.next_map;
   double next_progress = c.run.progress_interval;
-  const double dt0 = solver.stable_time_step();
+  const double dt0 = solver.first_time_step();
   try {
     while (c.run.end_time - solver.time() > 1e-12 * c.run.end_time) {
       if (c.run.max_steps > 0 && solver.steps() >= c.run.max_steps) break;
       if (options.stop_requested && options.stop_requested->load()) {
         result.status = RunStatus::interrupted;
-        result.message = fmt::format("interrupted at t = {} (step {})",
-                                     format_quantity(solver.time(), Dimension::time), solver.steps());
+        result.message = fmt::format("interrupted {}", time_and_step(solver));
+        if (c.checkpoint.on_interrupt)
+          result.message += fmt::format("; checkpoint {} written (go on with lamina run --resume {})",
+                                        fs::relative(checkpoint(), options.out).string(),
+                                        options.out.string());
         break;
       }
       // Land exactly on output times and on the end time.
-      double target = std::min(next_output, c.run.end_time);
+      double target = std::min(progress.next_output, c.run.end_time);
       if (next_map < map_times.size()) target = std::min(target, map_times[next_map]);
       const double stable = solver.stable_time_step();
       double max_dt = target - solver.time();
       // Avoid a sliver of a step just before the target: split the rest evenly.
       if (max_dt > stable && max_dt < 2.0 * stable) max_dt = 0.5 * max_dt;
-      last_dt = solver.step(max_dt);
+      last_dt = solver.step(max_dt);  // checks finiteness and density itself
       if (last_dt < 1e-6 * dt0)
         throw InstabilityError(fmt::format(
-            "the time step collapsed to {} (from {} at the start) at t = {} (step {})",
+            "the time step collapsed to {} (from {} at the start) {}",
             format_quantity(last_dt, Dimension::time), format_quantity(dt0, Dimension::time),
-            format_quantity(solver.time(), Dimension::time), solver.steps()));
+            time_and_step(solver)));
+      check_bounds(solver, bounds);
       const SystemState s = system_state(solver.diagnostics(), model);
-      worst_energy_error = std::max(worst_energy_error, std::abs(s.total - s0.total) / s0.total);
-      if (solver.time() >= next_output * (1.0 - 1e-12)) {
-        record();
-        while (next_output <= solver.time() * (1.0 + 1e-12)) next_output += c.run.output_interval;
+      const double error = s0.total > 0.0 ? std::abs(s.total - s0.total) / s0.total : 0.0;
+      progress.worst_energy_error = std::max(progress.worst_energy_error, error);
+      if (c.run.energy_error_limit > 0.0 && error > c.run.energy_error_limit)
+        throw_energy_error(solver, error, c.run.energy_error_limit, s.total, s0.total);
+
+      if (solver.time() >= progress.next_output * (1.0 - 1e-12)) {
+        record(true);
+        while (progress.next_output <= solver.time() * (1.0 + 1e-12))
+          progress.next_output += c.run.output_interval;
       }
       while (next_map < map_times.size() && solver.time() >= map_times[next_map] * (1.0 - 1e-12)) {
         draw_maps(map_times[next_map] - contact_time);
         ++next_map;
       }
+      progress.next_map = next_map;
       const double wall = seconds_since(wall0);
       if (!options.quiet && wall >= next_progress) {
+        // Elapsed and left over the whole run, resumed sessions included.
         const double fraction = solver.time() / c.run.end_time;
+        const double elapsed = wall_before + wall;
         std::fprintf(stderr, "t = %s / %s  step %ld  dt %s  elapsed %s  left ~%s\n",
                      format_quantity(solver.time(), Dimension::time).c_str(),
                      format_quantity(c.run.end_time, Dimension::time).c_str(), solver.steps(),
-                     format_quantity(last_dt, Dimension::time).c_str(), duration_text(wall).c_str(),
-                     duration_text(wall * (1.0 - fraction) / std::max(fraction, 1e-9)).c_str());
+                     format_quantity(last_dt, Dimension::time).c_str(),
+                     duration_text(elapsed).c_str(),
+                     duration_text(elapsed * (1.0 - fraction) / std::max(fraction, 1e-9)).c_str());
         next_progress = wall + c.run.progress_interval;
       }
+      if (solver.steps() % snapshot_interval == 0) snapshot();
+      const bool by_steps =
+          c.checkpoint.interval_steps > 0 && solver.steps() % c.checkpoint.interval_steps == 0;
+      const bool by_wall = c.checkpoint.interval_wall > 0.0 &&
+                           wall - last_checkpoint_wall >= c.checkpoint.interval_wall;
+      if (by_steps || by_wall) checkpoint();
     }
   } catch (const InstabilityError& e) {
     result.status = RunStatus::unstable;
     result.message = e.what();
   }
-  // The last state, unless the last step was already written.
-  if (result.status != RunStatus::unstable &&
-      history.rows() > 0 && history.value(history.rows() - 1, 0) != solver.time())
-    record();
 
+  nlohmann::ordered_json unstable_files;
+  const long end_step = solver.steps();
+  const double end_time_reached = solver.time();
+  if (result.status == RunStatus::completed) checkpoint();  // so that the run can be extended
+  if (result.status != RunStatus::unstable && history.rows() > 0 &&
+      history.value(history.rows() - 1, 0) != solver.time())
+    record(false);
+  if (result.status == RunStatus::unstable) {
+    // The failing state as it is, then the last good one as a checkpoint and
+    // a frame; the solver goes back to it, so that the summary's numbers are
+    // of a state that means something.
+    const std::string failing = fmt::format("unstable-failing-{:09d}.vtu", solver.steps());
+    write_vtu(options.out / failing, owned_positions(solver.particles()),
+              particle_fields(solver.particles()), solver.time());
+    const fs::path good_checkpoint =
+        checkpoint_dir / fmt::format("unstable-last-good-{:09d}.h5", good.steps);
+    write_state(good_checkpoint, good, good_progress);
+    solver.restore_state(good);
+    const std::string good_frame = fmt::format("unstable-last-good-{:09d}.vtu", good.steps);
+    write_vtu(options.out / good_frame, owned_positions(solver.particles()),
+              particle_fields(solver.particles()), solver.time());
+    unstable_files["failing_frame"] = failing;
+    unstable_files["last_good_checkpoint"] = fs::relative(good_checkpoint, options.out).string();
+    unstable_files["last_good_frame"] = good_frame;
+    unstable_files["last_good_step"] = good.steps;
+    unstable_files["last_good_time"] = good.time;
+  }
+
+  const double session_wall = seconds_since(wall0);
   const Diagnostics d = solver.diagnostics();
   const SystemState s = system_state(d, model);
   double conserved0 = 0.0, drift = 0.0;
@@ -274,14 +471,16 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   for (const auto& b : model.bodies) j["particles_per_body"][b.name] = b.particles;
   j["symmetry"] = to_string(c.model.symmetry);
   j["symmetry_factor"] = model.symmetry_factor;
-  j["steps"] = solver.steps();
-  j["time"] = solver.time();
+  j["steps"] = end_step;
+  j["time"] = end_time_reached;
   j["end_time"] = c.run.end_time;
-  j["wall_seconds"] = seconds_since(wall0);
+  j["wall_seconds"] = wall_before + session_wall;
   j["threads"] = threads;
-  j["particle_steps_per_second"] =
-      static_cast<double>(solver.particles().owned()) * static_cast<double>(solver.steps()) /
-      std::max(seconds_since(wall0), 1e-9);
+  j["particle_steps_per_second"] = static_cast<double>(solver.particles().owned()) *
+                                   static_cast<double>(end_step - steps_before) /
+                                   std::max(session_wall, 1e-9);
+  j["resumes"] = progress.resumes;
+  if (resumed_from) j["resumed_from"] = fs::relative(*resumed_from, options.out).string();
   j["mean_neighbours"] = solver.neighbours().body.mean_neighbours();
   j["neighbour_rebuilds"] = solver.neighbour_rebuilds();
   j["correction_fallbacks"] = solver.correction_fallbacks();
@@ -290,11 +489,11 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   j["energy"]["kinetic_J"] = s.kinetic;
   j["energy"]["internal_J"] = s.internal;
   j["energy"]["contact_J"] = s.contact;
-  j["energy_balance_error"] = std::abs(s.total - s0.total) / s0.total;
-  j["energy_balance_error_max"] = worst_energy_error;
+  j["energy_balance_error"] = s0.total > 0.0 ? std::abs(s.total - s0.total) / s0.total : 0.0;
+  j["energy_balance_error_max"] = progress.worst_energy_error;
   j["momentum_drift"] = conserved0 > 0.0 ? std::sqrt(drift / conserved0) : 0.0;
   j["projectile"]["mass_kg"] = model.symmetry_factor * d.projectile_mass;
-  j["projectile"]["initial_velocity"] = d0.projectile_velocity.z;
+  j["projectile"]["initial_velocity"] = progress.initial_projectile_velocity;
   j["projectile"]["final_velocity"] = d.projectile_velocity.z;
   j["projectile"]["final_z"] = d.projectile_position.z;
   j["energy"]["damage_released_J"] = model.symmetry_factor * d.damage_released;
@@ -302,11 +501,18 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   auto measured = to_json(metrics);
   for (auto& [key, value] : measured["projectile_extra"].items()) j["projectile"][key] = value;
   j["damage"] = measured["damage"];
-  j["outputs"]["frames"] = frame;
+  j["checkpoints"]["written"] = checkpoints_written;
+  j["checkpoints"]["write_seconds"] = checkpoint_seconds;
+  j["checkpoints"]["last_bytes"] = checkpoint_bytes;
+  j["checkpoints"]["snapshots"] = snapshots;
+  j["checkpoints"]["snapshot_seconds"] = snapshot_seconds;
+  j["outputs"]["frames"] = progress.frames;
   j["outputs"]["vtk"] = c.output.vtk ? "particles.pvd" : "";
   j["outputs"]["history"] = "history.csv";
   j["outputs"]["case"] = "case.resolved.toml";
-  j["outputs"]["maps"] = map_files;
+  j["outputs"]["maps"] = progress.map_files;
+  j["outputs"]["checkpoints"] = checkpoint_names(options.out);
+  if (!unstable_files.empty()) j["outputs"]["unstable"] = unstable_files;
   if (c.output.maps && c.output.history) {
     write_history_plot(options.out / "history.csv", options.out / "history.png",
                        fmt::format("{}: {:g} m/s", c.run.name, c.projectile.velocity));
@@ -314,6 +520,177 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   }
   write_file_atomically(options.out / "summary.json", j.dump(2) + "\n");
   return result;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+}  // namespace
+
+bool resume_settable_key(std::string_view key) {
+  for (std::string_view k : {"run.end_time", "run.max_steps", "run.output_interval",
+                             "run.progress_interval", "run.energy_error_limit", "run.bounds_margin"})
+    if (key == k) return true;
+  return (key.starts_with("output.") && key.size() > 7) ||
+         (key.starts_with("checkpoint.") && key.size() > 11);
+}
+
+RunResult run_simulation(const Case& c, const RunOptions& options) {
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  ensure_directory(options.out);
+  write_file_atomically(options.out / "case.resolved.toml",
+                        write_case_toml(c, fmt::format("resolved by {}", version_string())));
+  // Checkpoints of an earlier run in this folder belong to outputs this run
+  // replaces; left there, --resume would go on from them.
+  {
+    std::error_code ec;
+    for (const auto& f : list_checkpoints(options.out / "checkpoints")) fs::remove(f.path, ec);
+    for (fs::directory_iterator it(options.out / "checkpoints", ec), end; !ec && it != end;
+         it.increment(ec))
+      if (it->path().filename().string().starts_with("unstable-last-good-")) {
+        std::error_code ignored;
+        fs::remove(it->path(), ignored);
+      }
+  }
+
+  Model model = build_model(c);
+  if (model.laminate && !options.quiet)
+    for (const auto& w : model.laminate->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  Solver solver(model.setup, model.store);
+
+  PvdWriter pvd(options.out / "particles.pvd");
+  CsvWriter history(options.out / "history.csv", history_columns_of(model),
+                    history_comment(c, model));
+
+  const Diagnostics d0 = solver.diagnostics();
+  const SystemState s0 = system_state(d0, model);
+  RunProgress progress;
+  progress.next_output = c.run.output_interval;
+  progress.initial_kinetic = s0.kinetic;
+  progress.initial_internal = s0.internal;
+  progress.initial_contact = s0.contact;
+  progress.initial_total = s0.total;
+  progress.initial_momentum = s0.momentum;
+  progress.initial_projectile_velocity = d0.projectile_velocity.z;
+  return drive(c, options, model, solver, pvd, history, progress, std::nullopt);
+}
+
+RunResult resume_simulation(const std::vector<std::string>& overrides, const RunOptions& options) {
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  const fs::path& dir = options.out;
+  std::error_code ec;
+  if (!fs::exists(dir, ec))
+    throw InputError(fmt::format("--resume '{}': no such folder", dir.string()));
+  if (!fs::is_directory(dir, ec))
+    throw InputError(fmt::format("--resume '{}': not a folder", dir.string()));
+  for (const std::string& o : overrides) {
+    const std::string_view key = trim(std::string_view(o).substr(0, o.find('=')));
+    if (!resume_settable_key(key))
+      throw InputError(fmt::format(
+          "--set {}: cannot be changed on --resume, it would change the model the checkpoint "
+          "holds; only run.end_time, run.max_steps, run.output_interval, run.progress_interval, "
+          "run.energy_error_limit, run.bounds_margin, output.* and checkpoint.* can",
+          key));
+  }
+
+  // The newest checkpoint that loads; newer damaged ones are set aside.
+  const fs::path checkpoint_dir = dir / "checkpoints";
+  const auto files = list_checkpoints(checkpoint_dir);
+  if (files.empty())
+    throw InputError(fmt::format("--resume '{}': no checkpoint (checkpoint-<step>.h5) in '{}'",
+                                 dir.string(), checkpoint_dir.string()));
+  std::optional<Checkpoint> loaded;
+  fs::path from;
+  std::vector<std::string> problems;
+  for (const auto& f : files) {
+    try {
+      loaded = read_checkpoint(f.path);
+      from = f.path;
+      break;
+    } catch (const InputError& e) {
+      problems.push_back(e.what());
+      std::fprintf(stderr, "warning: %s\n", e.what());
+    }
+  }
+  if (!loaded)
+    throw InputError(fmt::format("--resume '{}': no checkpoint in '{}' could be read:\n  {}",
+                                 dir.string(), checkpoint_dir.string(), fmt::join(problems, "\n  ")));
+  for (const auto& f : files) {
+    if (f.path == from) break;
+    fs::path aside = f.path;
+    aside += ".damaged";
+    fs::rename(f.path, aside, ec);
+    std::fprintf(stderr, "warning: set the damaged %s aside as %s; going on from %s\n",
+                 f.path.filename().c_str(), aside.filename().c_str(), from.filename().c_str());
+  }
+  const Checkpoint& ck = *loaded;
+
+  const Case base = parse_case(ck.case_toml, from.string());
+  const Case c = parse_case(ck.case_toml, from.string(), overrides);
+  Model model = build_model(c);
+  Solver solver(model.setup, model.store);
+  try {
+    solver.restore_state(ck.solver);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("checkpoint '{}': {}", from.string(), e.what()));
+  }
+
+  // The outputs go on from the checkpoint's last scheduled row and frame.
+  const fs::path history_path = dir / "history.csv";
+  std::optional<CsvWriter> history;
+  try {
+    history = CsvWriter::resume(history_path, history_columns_of(model));
+  } catch (const IoError& e) {
+    throw InputError(fmt::format("--resume '{}': cannot continue the history: {}", dir.string(),
+                                 e.what()));
+  }
+  history->drop_after(ck.run.last_record_time);
+  history->flush();
+  const fs::path pvd_path = dir / "particles.pvd";
+  std::optional<PvdWriter> pvd;
+  if (c.output.vtk && fs::exists(pvd_path, ec)) {
+    try {
+      pvd = PvdWriter::resume(pvd_path);
+    } catch (const IoError& e) {
+      throw InputError(fmt::format("--resume '{}': cannot continue the frames: {}", dir.string(),
+                                   e.what()));
+    }
+    pvd->drop_after(ck.run.last_record_time);
+  } else {
+    pvd.emplace(pvd_path);
+  }
+  write_file_atomically(dir / "case.resolved.toml",
+                        write_case_toml(c, fmt::format("resolved by {}", version_string())));
+
+  RunProgress progress = ck.run;
+  ++progress.resumes;
+  if (c.run.output_interval != base.run.output_interval) {
+    // A new interval counts from the last row.
+    progress.next_output = progress.last_record_time + c.run.output_interval;
+    while (progress.next_output <= solver.time() * (1.0 + 1e-12))
+      progress.next_output += c.run.output_interval;
+  }
+  if (c.output.map_times != base.output.map_times || c.output.maps != base.output.maps ||
+      c.run.end_time != base.run.end_time) {
+    // The maps due by now were drawn (or, newly asked for, are past).
+    const double contact_time = c.projectile.gap / c.projectile.velocity;
+    progress.next_map = 0;
+    for (double t : c.output.map_times)
+      if (c.output.maps && contact_time + t <= c.run.end_time * (1.0 + 1e-12) &&
+          solver.time() >= (contact_time + t) * (1.0 - 1e-12))
+        ++progress.next_map;
+  }
+  if (ck.version != version_string())
+    std::fprintf(stderr, "warning: %s was written by %s; this is %s\n", from.c_str(),
+                 ck.version.c_str(), version_string().c_str());
+  if (!options.quiet)
+    std::fprintf(stderr, "resuming case \"%s\" from %s (t = %s, step %ld)\n", c.run.name.c_str(),
+                 from.c_str(), format_quantity(solver.time(), Dimension::time).c_str(),
+                 solver.steps());
+  return drive(c, options, model, solver, *pvd, *history, progress, from);
 }
 
 }  // namespace lamina

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lamina/core/case.hpp"
@@ -28,9 +29,26 @@ struct RunResult {
   std::string message;  ///< the diagnosis for unstable runs
 };
 
-/// Run the case and write particles.pvd, history.csv, summary.json and
-/// case.resolved.toml into options.out. Throws InputError / IoError.
+/// Run the case and write particles.pvd, history.csv, summary.json,
+/// case.resolved.toml and checkpoints/ into options.out (checkpoints left
+/// there by an earlier run are removed first). Throws InputError / IoError.
 RunResult run_simulation(const Case& c, const RunOptions& options);
+
+/// Go on with the run in the folder options.out from its newest checkpoint
+/// that loads (checkpoints/checkpoint-<step>.h5; a damaged newer one is
+/// reported and renamed to <name>.damaged), with the case the checkpoint
+/// holds. `overrides` are --set strings; only keys for which
+/// resume_settable_key holds are allowed. history.csv and particles.pvd are
+/// continued from the checkpoint's last row and frame, and summary.json
+/// describes the whole run. InputError (exit 2) when the folder is missing,
+/// holds no checkpoint that loads, or a key may not be changed.
+RunResult resume_simulation(const std::vector<std::string>& overrides, const RunOptions& options);
+
+/// Whether --set may change `key` (a dotted key) on a resumed run: only keys
+/// that leave the model and its evolution as they are (run.end_time,
+/// run.max_steps, run.output_interval, run.progress_interval,
+/// run.energy_error_limit, run.bounds_margin, output.*, checkpoint.*).
+bool resume_settable_key(std::string_view key);
 
 /// What `lamina check` prints: the resolved model without running it.
 std::string describe_model(const Case& c, int threads);
