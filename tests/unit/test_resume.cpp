@@ -348,6 +348,29 @@ TEST(ResumeTest, AParticleLeavingTheBoundsStopsTheRun) {
     EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
 }
 
+TEST(ResumeTest, WallClockIntervalAndKeepDecideTheCheckpoints) {
+  // A wall-clock interval of 1 ns is due after every step; keep 3 of them.
+  const fs::path d = temp_dir("wall");
+  auto args = minimal_run(d / "out", 8, 0, false);
+  args.insert(args.end(), {"--set", "checkpoint.interval_wall=1e-9", "--set", "checkpoint.keep=3"});
+  const Result r = run(args, d);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto files = list_checkpoints(d / "out" / "checkpoints");
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(files[0].step, 8);
+  EXPECT_EQ(files[2].step, 6);
+  const auto j = nlohmann::json::parse(read_text(d / "out" / "summary.json"));
+  EXPECT_EQ(j["checkpoints"]["written"], 8);
+  EXPECT_EQ(j["outputs"]["checkpoints"].size(), 3u);
+  EXPECT_GT(j["checkpoints"]["last_bytes"].get<double>(), 0.0);
+  // Neither by steps nor by wall time: only the one at the end.
+  args = minimal_run(d / "end", 8, 0, false);
+  args.insert(args.end(), {"--set", "checkpoint.interval_wall=0"});
+  ASSERT_EQ(run(args, d).code, 0);
+  ASSERT_EQ(list_checkpoints(d / "end" / "checkpoints").size(), 1u);
+  EXPECT_EQ(list_checkpoints(d / "end" / "checkpoints")[0].step, 8);
+}
+
 TEST(ResumeTest, BadResumeInputsExitTwoNamingThePathOrKey) {
   const fs::path d = temp_dir("bad");
   // A missing folder.

@@ -138,8 +138,11 @@ struct Writer {
     if (!space.ok() || !create.ok() || !links.ok()) fail(name);
     check(H5Pset_create_intermediate_group(links, 1), name);
     if (rows > 0) {
-      const std::size_t row_bytes = components * H5Tget_size(type);
-      const hsize_t chunk[2] = {std::clamp<hsize_t>(chunk_bytes / row_bytes, 1, rows), components};
+      // Equal chunks: HDF5 stores the last chunk whole, so a chunk of a fixed
+      // size would waste up to a chunk per dataset.
+      const std::size_t bytes = rows * components * H5Tget_size(type);
+      const std::size_t chunks = std::max<std::size_t>(1, (bytes + chunk_bytes - 1) / chunk_bytes);
+      const hsize_t chunk[2] = {(rows + chunks - 1) / chunks, components};
       check(H5Pset_chunk(create, rank, chunk), name);
       check(H5Pset_fletcher32(create), name);
     }
