@@ -135,6 +135,20 @@ std::vector<std::string> minimal_run(const fs::path& out, long steps, long check
           std::string("output.vtk=") + (vtk ? "true" : "false")};
 }
 
+// The paper's laminate on a 4 x 4 mm quarter plate (about 1500 particles):
+// plies, interlayers, damage, and with the small skin neighbour rebuilds
+// every few steps, so that a resume has to rebuild the lists as they were.
+std::vector<std::string> laminate_run(const fs::path& out, long steps, long checkpoint_every) {
+  return {"run", std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml", "--quiet",
+          "--threads", "2", "--out", out.string(),
+          "--set", "target.size=[0.004, 0.004, 0.0016]",
+          "--set", "model.skin_ratio=0.02",
+          "--set", "run.output_interval=5e-8",
+          "--set", "run.max_steps=" + std::to_string(steps),
+          "--set", "checkpoint.interval_steps=" + std::to_string(checkpoint_every),
+          "--set", "output.maps=false"};
+}
+
 std::vector<std::string> resume_args(const fs::path& out, int threads = 2) {
   return {"run", "--resume", out.string(), "--quiet", "--threads", std::to_string(threads)};
 }
@@ -195,11 +209,12 @@ void expect_no_duplicate_times(const std::vector<std::string>& rows) {
 constexpr long steps = 60;
 
 TEST(ResumeTest, ResumeAfterSigintEqualsTheUninterruptedRun) {
+  constexpr long steps = 100;
   const fs::path d = temp_dir("sigint");
-  const Result a = run(minimal_run(d / "a", steps, 0, true), d);
+  const Result a = run(laminate_run(d / "a", steps, 0), d);
   ASSERT_EQ(a.code, 0) << a.output;
 
-  const pid_t b = spawn(minimal_run(d / "b", steps, 10, true), d / "b.log");
+  const pid_t b = spawn(laminate_run(d / "b", steps, 10), d / "b.log");
   const long seen = wait_for_checkpoint_after(d / "b" / "checkpoints", 0, b);
   ::kill(b, SIGINT);
   const int code = wait_for(b);
@@ -215,6 +230,8 @@ TEST(ResumeTest, ResumeAfterSigintEqualsTheUninterruptedRun) {
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   expect_same_final_state(checkpoint_path(d / "a" / "checkpoints", steps),
                           checkpoint_path(d / "b" / "checkpoints", steps));
+  const Checkpoint final_b = read_checkpoint(checkpoint_path(d / "b" / "checkpoints", steps));
+  EXPECT_GT(final_b.solver.rebuilds, 5u);  // the lists were rebuilt after the resume too
   const auto rows_a = data_rows(d / "a" / "history.csv"), rows_b = data_rows(d / "b" / "history.csv");
   expect_no_duplicate_times(rows_b);
   EXPECT_EQ(rows_a, rows_b);
