@@ -67,6 +67,26 @@ std::string hdf5_error() {
 // ourselves, with the file's name.
 void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
+// File access without HDF5's file locks: a checkpoint is written under a
+// temporary name by one process and read only once renamed, so the locks
+// protect nothing, and they fail on file systems without flock (NFS, Lustre).
+hid_t file_access(bool latest_format) {
+  const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
+  if (access < 0) return access;
+  // The newest file format: its metadata carry checksums, so damage shows.
+  if (latest_format && H5Pset_libver_bounds(access, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST) < 0) {
+    H5Pclose(access);
+    return H5I_INVALID_HID;
+  }
+#if H5_VERSION_GE(1, 10, 7)
+  if (H5Pset_file_locking(access, false, true) < 0) {
+    H5Pclose(access);
+    return H5I_INVALID_HID;
+  }
+#endif
+  return access;
+}
+
 hid_t native_type(StateScalar s) {
   switch (s) {
     case StateScalar::float64: return H5T_NATIVE_DOUBLE;
@@ -375,10 +395,8 @@ void write_checkpoint(const fs::path& path, const SolverState& solver, const Run
   const fs::path temporary = path.string() + ".tmp." + std::to_string(::getpid());
   const Writer w{path};
   try {
-    Hid access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    // The newest file format: its metadata carry checksums, so damage shows.
-    if (!access.ok() || H5Pset_libver_bounds(access, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST) < 0)
-      w.fail("file access properties");
+    Hid access(file_access(true), H5Pclose);
+    if (!access.ok()) w.fail("file access properties");
     Hid file(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access), H5Fclose);
     if (!file.ok())
       throw IoError(fmt::format("cannot write checkpoint '{}' (temporary file '{}'): {}",
@@ -415,7 +433,9 @@ Checkpoint read_checkpoint(const fs::path& path) {
     H5Eclear2(H5E_DEFAULT);
     r.fail("not an HDF5 file (damaged, truncated, or not a lamina checkpoint)");
   }
-  Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  Hid access(file_access(false), H5Pclose);
+  if (!access.ok()) r.damaged("the file access properties");
+  Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, access), H5Fclose);
   if (!file.ok()) r.damaged("the file");
 
   if (r.string_attribute(file, "format") != format_name) r.fail("not a lamina checkpoint");
