@@ -622,9 +622,14 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
     if (f.path == from) break;
     fs::path aside = f.path;
     aside += ".damaged";
+    // Left under its name it would be kept by the pruning instead of a good one.
     fs::rename(f.path, aside, ec);
-    std::fprintf(stderr, "warning: set the damaged %s aside as %s; going on from %s\n",
-                 f.path.filename().c_str(), aside.filename().c_str(), from.filename().c_str());
+    if (ec)
+      std::fprintf(stderr, "warning: cannot set the damaged %s aside (%s); going on from %s\n",
+                   f.path.c_str(), ec.message().c_str(), from.filename().c_str());
+    else
+      std::fprintf(stderr, "warning: set the damaged %s aside as %s; going on from %s\n",
+                   f.path.filename().c_str(), aside.filename().c_str(), from.filename().c_str());
   }
   const Checkpoint& ck = *loaded;
 
