@@ -127,6 +127,12 @@ void ParticleStore::shrink_to_fit() {
   ghost_link.shrink_to_fit();
 }
 
+void ParticleStore::reserve(std::size_t count) {
+  auto room = [&](auto& v) { v.reserve(count); };
+  for_each_hot(*this, room);
+  for_each_owned_only(*this, room);
+}
+
 void ParticleStore::reserve_ghosts(std::size_t count) {
   for_each_hot(*this, [&](auto& v) { v.reserve(owned_ + count); });
   ghost_link.reserve(count);

@@ -103,6 +103,9 @@ class ParticleStore {
   /// Release spare capacity left by add(), so that a built model holds only
   /// what it uses.
   void shrink_to_fit();
+  /// Make room for `count` owned particles, so that add() does not grow the
+  /// arrays by doubling (which would double the peak memory of a build).
+  void reserve(std::size_t count);
   /// Make room for `count` ghosts, so that adding them allocates each array once.
   void reserve_ghosts(std::size_t count);
 

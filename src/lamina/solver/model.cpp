@@ -92,6 +92,7 @@ Model build_model(const Case& c) {
 
   // Body 1: the plate, top face at z = 0.
   const auto plate = plate_lattice(c.target.size, dp, c.model.symmetry);
+  model.store.reserve(ball.size() + plate.size());
   model.plate_size = built_plate_size(c.target.size, dp);
   const double hx = 0.5 * model.plate_size[0], hy = 0.5 * model.plate_size[1];
   const double w = c.target.fixed_edge_width;
