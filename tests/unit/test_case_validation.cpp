@@ -231,33 +231,33 @@ TEST(CaseValidationTest, BytesPerParticleCoverWhatTheStoreAndListsHold) {
     const ModelSizeEstimate e = estimate_model_size(c);
     EXPECT_GE(e.neighbours, lists.body.mean_neighbours()) << ratio;
     EXPECT_GE(e.bytes_per_particle, counted) << ratio;
-    EXPECT_LT(e.bytes_per_particle, 3.0 * counted) << ratio;  // and not absurdly above it
+    EXPECT_LT(e.bytes_per_particle, 5.0 * counted) << ratio;  // and not absurdly above it
   }
 }
 
 TEST(CaseValidationTest, ModelBeyondTheMemoryIsRefusedWithWhatIsNeededAndWhatThereIs) {
   const Case c = parse_case(minimal, "case.toml", {"model.spacing=0.02 mm"});
   const ModelSizeEstimate e = estimate_model_size(c);
-  ASSERT_GT(e.bytes(), 1.5e9);
-  ASSERT_LT(e.bytes(), 3e9);
-  const AvailableMemory one_gb{1e9, "a test's figure"};
+  ASSERT_GT(e.bytes(), 2e9);
+  ASSERT_LT(e.bytes(), 5e9);
+  const AvailableMemory budget{1.5e9, "a test's figure"};
   std::string advised;
   try {
-    check_case(c, {.memory = one_gb, .origin = {}});
+    check_case(c, {.memory = budget, .origin = {}});
     FAIL() << "no error";
   } catch (const InputError& error) {
     const std::string m = error.what();
     EXPECT_CONTAINS(m, "case.toml: model.spacing: the model needs ");
     EXPECT_CONTAINS(m, fmt::format("{:.0f} particles", e.total()));
     EXPECT_CONTAINS(m, fmt::format("about {:.4g} GB of memory", e.bytes() / 1e9));
-    EXPECT_CONTAINS(m, "but this machine has 1 GB available (a test's figure)");
+    EXPECT_CONTAINS(m, "but this machine has 1.5 GB available (a test's figure)");
     const auto at = m.find("at least ") + 9;
     advised = m.substr(at, m.find(',', at) - at);
   }
   // The advised spacing fits.
   const Case coarser = parse_case(minimal, "case.toml", {"model.spacing=" + advised});
-  EXPECT_LE(estimate_model_size(coarser).bytes(), 1e9);
-  EXPECT_NO_THROW(check_case(coarser, {.memory = one_gb, .origin = {}}));
+  EXPECT_LE(estimate_model_size(coarser).bytes(), 1.5e9);
+  EXPECT_NO_THROW(check_case(coarser, {.memory = budget, .origin = {}}));
 }
 
 TEST(CaseValidationTest, HugeModelIsRefusedBeforeAnythingIsAllocated) {

@@ -28,15 +28,20 @@ struct ModelSizeEstimate {
   double neighbours = 0.0;
   double bytes_per_particle = 0.0;  ///< peak memory of a run per owned particle
   double total() const { return projectile + target; }
-  double bytes() const { return total() * bytes_per_particle; }
+  /// Peak memory of a run: the program's own (fixed_run_bytes) plus the particles'.
+  double bytes() const;
 };
 
-/// Peak memory of a run per owned particle, bytes: a fixed part for the
-/// particle store (about 700 bytes), the solver's per-particle arrays, the
-/// lattices and vector growth, plus 4 bytes per neighbour-list entry.
-/// Measured as peak RSS over owned particles: cases/paper-600.toml (184,246
-/// particles, 75 neighbours) 1.77 KB; paper-coarse-600 1.78 KB, and 2.67 KB
-/// with model.smoothing_ratio = 2 (295 neighbours); this gives 1.82 and 2.93 KB.
+/// Peak memory of a run, bytes, in two parts measured as peak RSS of `lamina
+/// run` (3 steps, with its VTK frames and end checkpoint): a fixed part for
+/// the program, its libraries and buffers, and per owned particle the store,
+/// the solver's arrays and scratch, the lattices, the checkpoint's copy of the
+/// state, and 4 bytes per neighbour-list entry. cases/paper-600.toml (184,246
+/// particles, 75 neighbours) peaked at 552 MB; paper-coarse-600 (31,468) at
+/// 110 MB, and 138 MB with model.smoothing_ratio = 2 (295 neighbours); the
+/// formula gives 570, 124 and 156 MB. `lamina check` reports less (about
+/// 900 bytes per particle): it counts the store and the lists only.
+inline constexpr double fixed_run_bytes = 32e6;
 double bytes_per_particle(double neighbours);
 
 ModelSizeEstimate estimate_model_size(const Case& c);
