@@ -322,6 +322,16 @@ TEST(CaseReaderTest, DeepNestingIsRefusedWithItsLine) {
                   "--set run.name: line 1: nested 65 levels deep");
 }
 
+TEST(CaseReaderTest, TableHeaderWithoutANameIsRefused) {
+  // toml++ 3.3 assumes a header's name starts with a key character or a quote
+  // (__builtin_assume in a release build; found by fuzz/).
+  for (const char* header : {"[#x]", "[ =]", "[[.a]]", "[,"})
+    EXPECT_CONTAINS(error_of(minimal + header + "\n"),
+                    "case.toml: TOML syntax error at line 16: a table header needs a name");
+  EXPECT_CONTAINS(error_of(minimal + "[]\n"), "line 16");  // toml++'s own message
+  EXPECT_CONTAINS(error_of(minimal + "[ \"quoted\" ]\n"), "unknown section [quoted]");
+}
+
 TEST(CaseReaderTest, LongUnknownKeysAreRefusedQuickly) {
   // The suggestions compare names by edit distance, quadratic in their length:
   // only names of similar length are compared.

@@ -768,21 +768,32 @@ MaterialSpec read_material(const Context& ctx, const std::string& name, const to
 }
 
 // ---------------------------------------------------------------------------
-// Nesting depth, before toml++ sees the text.
+// Structure, before toml++ sees the text (both found by fuzz/).
 //
 // toml++ limits nested arrays and inline tables (256) but not tables nested by
 // dotted keys, and it walks the finished tree recursively (update_region_ends,
 // the destructors): a header such as [a.a.a....] with some 100,000 parts
-// overflowed the stack (found by fuzz/). A case file nests 4 levels at most
+// overflowed the stack. A case file nests 4 levels at most
 // (materials.NAME.key, an array in it), so text nested deeper than this is
 // refused with its line before it is parsed.
+//
+// toml++ 3.3 also assumes (TOML_ASSERT_ASSUME, __builtin_assume in a release
+// build) that a table header's name starts with a key character or a quote;
+// "[#", "[=" or "[." break that assumption, so such headers are refused here.
 constexpr std::size_t max_nesting = 64;
 
-/// The line of the first place where `text` nests keys, tables, arrays or
-/// inline tables more than max_nesting deep, and that depth. A small TOML
-/// scanner: it tracks strings, comments, headers, keys and value brackets, and
-/// stops quietly at anything malformed, which toml++ then reports.
-std::optional<std::pair<std::size_t, std::size_t>> too_deep(std::string_view text) {
+struct StructureProblem {
+  std::size_t line;
+  std::size_t depth;         ///< nesting depth reached; 0 for a header without a name
+  bool bad_header = false;
+};
+
+/// The first place where `text` nests keys, tables, arrays or inline tables
+/// more than max_nesting deep, or has a table header that does not start with
+/// a name. A small TOML scanner: it tracks strings, comments, headers, keys
+/// and value brackets, and stops quietly at anything malformed that toml++
+/// reports safely.
+std::optional<StructureProblem> structure_problem(std::string_view text) {
   std::size_t i = 0, line = 1;
   std::size_t table_depth = 0;  // of the table that the last header opened
   struct Open {
@@ -864,10 +875,13 @@ std::optional<std::pair<std::size_t, std::size_t>> too_deep(std::string_view tex
       ++i;
       const bool array_of_tables = i < text.size() && text[i] == '[';
       if (array_of_tables) ++i;
+      skip_blank();
+      if (i < text.size() && !bare(text[i]) && text[i] != '"' && text[i] != '\'' && text[i] != ']')
+        return StructureProblem{line, 0, true};
       const std::size_t parts = key_parts();
       if (parts == 0) return std::nullopt;
       table_depth = parts + (array_of_tables ? 1 : 0);
-      if (table_depth > max_nesting) return std::pair{line, table_depth};
+      if (table_depth > max_nesting) return StructureProblem{line, table_depth};
       while (i < text.size() && text[i] == ']') ++i;
     } else if (expect_key && (open.empty() || open.back().kind == '{')) {
       if (open.size() && c == '}') {  // an empty inline table
@@ -879,7 +893,7 @@ std::optional<std::pair<std::size_t, std::size_t>> too_deep(std::string_view tex
       const std::size_t parts = key_parts();
       if (parts == 0) return std::nullopt;
       value_depth = container_depth() + parts;
-      if (value_depth > max_nesting) return std::pair{line, value_depth};
+      if (value_depth > max_nesting) return StructureProblem{line, value_depth};
       skip_blank();
       if (i >= text.size() || text[i] != '=') return std::nullopt;
       ++i;
@@ -890,7 +904,7 @@ std::optional<std::pair<std::size_t, std::size_t>> too_deep(std::string_view tex
       after_equals = false;
     } else if (c == '[' || c == '{') {
       const std::size_t depth = after_equals ? value_depth : container_depth() + 1;
-      if (depth > max_nesting) return std::pair{line, depth};
+      if (depth > max_nesting) return StructureProblem{line, depth};
       open.push_back({c, depth});
       ++i;
       after_equals = false;
@@ -1063,11 +1077,16 @@ std::string checked_ascii(const Context& ctx, std::string_view text) {
   return std::move(a.text);
 }
 
-void check_nesting(const Context& ctx, std::string_view text, std::string_view what) {
-  if (auto deep = too_deep(text))
-    ctx.fail(fmt::format("{}line {}: nested {} levels deep (keys, tables, arrays and inline tables "
-                         "together); a case file needs at most 4 and lamina reads at most {}",
-                         what, deep->first, deep->second, max_nesting));
+void check_text_structure(const Context& ctx, std::string_view text, std::string_view what) {
+  const auto problem = structure_problem(text);
+  if (!problem) return;
+  if (problem->bad_header)
+    ctx.fail(fmt::format("{}TOML syntax error at line {}: a table header needs a name after \"[\", "
+                         "such as [run] or [materials.ball]",
+                         what, problem->line));
+  ctx.fail(fmt::format("{}line {}: nested {} levels deep (keys, tables, arrays and inline tables "
+                       "together); a case file needs at most 4 and lamina reads at most {}",
+                       what, problem->line, problem->depth, max_nesting));
 }
 
 // ---------------------------------------------------------------------------
@@ -1112,7 +1131,7 @@ void apply_override(Context& ctx, toml::table& root, const std::string& text) {
 
   // The value as TOML if it is one (2e-6, "2 us", true, [1, 2]), else a bare string.
   const std::string value_toml = fmt::format("value = {}", value_text);
-  check_nesting(ctx, value_toml, fmt::format("--set {}: ", key));
+  check_text_structure(ctx, value_toml, fmt::format("--set {}: ", key));
   toml::table parsed;
   // Text with characters beyond ASCII outside quotes is not TOML (and would
   // reach toml++'s bug, see above): a bare string such as 4 µs.
@@ -1147,7 +1166,7 @@ Case parse_case(std::string_view toml_text, std::string source_name,
                 const std::vector<std::string>& overrides) {
   Context ctx(source_name);
   const std::string ascii = checked_ascii(ctx, toml_text);
-  check_nesting(ctx, ascii, "");
+  check_text_structure(ctx, ascii, "");
   toml::table root;
   try {
     root = toml::parse(ascii, source_name);
