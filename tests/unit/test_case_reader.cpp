@@ -332,6 +332,17 @@ TEST(CaseReaderTest, TableHeaderWithoutANameIsRefused) {
   EXPECT_CONTAINS(error_of(minimal + "[ \"quoted\" ]\n"), "unknown section [quoted]");
 }
 
+TEST(CaseReaderTest, MismatchedBracketsAreRefused) {
+  // toml++ 3.3 assumes no "}" stands where an array expects a value (found by fuzz/).
+  for (const char* value : {"[1, }]", "[[}]]"})
+    EXPECT_CONTAINS(error_of(minimal + "x = " + value + "\n"),
+                    "case.toml: TOML syntax error at line 16: \"}\" inside an array");
+  EXPECT_CONTAINS(error_of(minimal + "x = [ # c\n }]\n"), "line 17: \"}\" inside an array");
+  EXPECT_CONTAINS(error_of(minimal + "x = {a = [1]]\n"), "\"]\" inside an inline table");
+  // Brackets that match are read as before.
+  EXPECT_CONTAINS(error_of(minimal + "x = [{a = [1]}, {}]\n"), "unknown key \"target.x\"");
+}
+
 TEST(CaseReaderTest, LongUnknownKeysAreRefusedQuickly) {
   // The suggestions compare names by edit distance, quadratic in their length:
   // only names of similar length are compared.

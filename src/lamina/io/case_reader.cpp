@@ -778,19 +778,20 @@ MaterialSpec read_material(const Context& ctx, const std::string& name, const to
 // refused with its line before it is parsed.
 //
 // toml++ 3.3 also assumes (TOML_ASSERT_ASSUME, __builtin_assume in a release
-// build) that a table header's name starts with a key character or a quote;
-// "[#", "[=" or "[." break that assumption, so such headers are refused here.
+// build) that a table header's name starts with a key character or a quote,
+// and that no "}" stands where an array expects a value; "[#", "[=", "[1, }]"
+// break those assumptions, so such text is refused here.
 constexpr std::size_t max_nesting = 64;
 
 struct StructureProblem {
   std::size_t line;
-  std::size_t depth;         ///< nesting depth reached; 0 for a header without a name
-  bool bad_header = false;
+  std::size_t depth;  ///< nesting depth reached, when that is the problem
+  std::string_view syntax;  ///< else the syntax error, for the message
 };
 
 /// The first place where `text` nests keys, tables, arrays or inline tables
-/// more than max_nesting deep, or has a table header that does not start with
-/// a name. A small TOML scanner: it tracks strings, comments, headers, keys
+/// more than max_nesting deep, has a table header that does not start with a
+/// name, or closes an array with "}" or an inline table with "]". A small TOML scanner: it tracks strings, comments, headers, keys
 /// and value brackets, and stops quietly at anything malformed that toml++
 /// reports safely.
 std::optional<StructureProblem> structure_problem(std::string_view text) {
@@ -877,11 +878,13 @@ std::optional<StructureProblem> structure_problem(std::string_view text) {
       if (array_of_tables) ++i;
       skip_blank();
       if (i < text.size() && !bare(text[i]) && text[i] != '"' && text[i] != '\'' && text[i] != ']')
-        return StructureProblem{line, 0, true};
+        return StructureProblem{line, 0,
+                                "a table header needs a name after \"[\", such as [run] or "
+                                "[materials.ball]"};
       const std::size_t parts = key_parts();
       if (parts == 0) return std::nullopt;
       table_depth = parts + (array_of_tables ? 1 : 0);
-      if (table_depth > max_nesting) return StructureProblem{line, table_depth};
+      if (table_depth > max_nesting) return StructureProblem{line, table_depth, {}};
       while (i < text.size() && text[i] == ']') ++i;
     } else if (expect_key && (open.empty() || open.back().kind == '{')) {
       if (open.size() && c == '}') {  // an empty inline table
@@ -893,7 +896,7 @@ std::optional<StructureProblem> structure_problem(std::string_view text) {
       const std::size_t parts = key_parts();
       if (parts == 0) return std::nullopt;
       value_depth = container_depth() + parts;
-      if (value_depth > max_nesting) return StructureProblem{line, value_depth};
+      if (value_depth > max_nesting) return StructureProblem{line, value_depth, {}};
       skip_blank();
       if (i >= text.size() || text[i] != '=') return std::nullopt;
       ++i;
@@ -904,13 +907,17 @@ std::optional<StructureProblem> structure_problem(std::string_view text) {
       after_equals = false;
     } else if (c == '[' || c == '{') {
       const std::size_t depth = after_equals ? value_depth : container_depth() + 1;
-      if (depth > max_nesting) return StructureProblem{line, depth};
+      if (depth > max_nesting) return StructureProblem{line, depth, {}};
       open.push_back({c, depth});
       ++i;
       after_equals = false;
       expect_key = c == '{';
     } else if (c == ']' || c == '}') {
       if (open.empty()) return std::nullopt;
+      if ((c == '}') != (open.back().kind == '{'))
+        return StructureProblem{line, 0,
+                                c == '}' ? "\"}\" inside an array, which \"]\" closes"
+                                         : "\"]\" inside an inline table, which \"}\" closes"};
       open.pop_back();
       ++i;
     } else if (c == ',') {
@@ -1080,10 +1087,8 @@ std::string checked_ascii(const Context& ctx, std::string_view text) {
 void check_text_structure(const Context& ctx, std::string_view text, std::string_view what) {
   const auto problem = structure_problem(text);
   if (!problem) return;
-  if (problem->bad_header)
-    ctx.fail(fmt::format("{}TOML syntax error at line {}: a table header needs a name after \"[\", "
-                         "such as [run] or [materials.ball]",
-                         what, problem->line));
+  if (!problem->syntax.empty())
+    ctx.fail(fmt::format("{}TOML syntax error at line {}: {}", what, problem->line, problem->syntax));
   ctx.fail(fmt::format("{}line {}: nested {} levels deep (keys, tables, arrays and inline tables "
                        "together); a case file needs at most 4 and lamina reads at most {}",
                        what, problem->line, problem->depth, max_nesting));
