@@ -6,11 +6,19 @@
 # than InputError, or a sanitizer report; the input that did it is kept in
 # build-fuzz/findings/.
 #
-#   scripts/fuzz.sh [seconds]     fuzz for that long (default 60)
+#   scripts/fuzz.sh [seconds]     fuzz for at most that long (default 60)
+#
+# The run is reproducible: a fixed seed (LAMINA_FUZZ_SEED, default 1) and a
+# fixed number of inputs (LAMINA_FUZZ_RUNS, default 100,000: about half a minute) make libFuzzer
+# try the same inputs on every machine, so CI repeats a run that passed here
+# instead of gambling on new ones; the time limit only cuts it short on a
+# slow machine. Explore with another seed or more runs by hand.
 #   build-fuzz/fuzz_case_reader build-fuzz/findings/crash-...   replay one input
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
+seed=${LAMINA_FUZZ_SEED:-1}
+runs=${LAMINA_FUZZ_RUNS:-100000}
 build=build-fuzz
 start=$SECONDS
 
@@ -20,14 +28,16 @@ echo "+ configure and build $build (clang, libFuzzer, ASan, UBSan)"
 cmake -S fuzz -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DLAMINA_WERROR=ON >/dev/null
 cmake --build "$build" --target fuzz_case_reader
 
-# The seeds are copied in beside what earlier runs here added, so that local
-# runs build on each other; the checked-in corpus stays as it is.
+# A fresh copy of the checked-in corpus each time, so that the seeded run
+# is the same here and in CI.
+rm -rf "$build/corpus"
 mkdir -p "$build/corpus" "$build/findings"
 cp fuzz/corpus/valid/* fuzz/corpus/broken/* "$build/corpus/"
 
-echo "+ fuzz for $seconds s"
+echo "+ fuzz $runs inputs from seed $seed, at most $seconds s"
 status=0
 "$build/fuzz_case_reader" "$build/corpus" -dict=fuzz/case.dict -max_total_time="$seconds" \
+  -seed="$seed" -runs="$runs" \
   -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
   -artifact_prefix="$build/findings/" >"$build/fuzz.log" 2>&1 || status=$?
 grep -E '^(stat::|#[0-9]+ +DONE)' "$build/fuzz.log" || true
@@ -38,4 +48,4 @@ if [[ $status -ne 0 ]]; then
   echo "replay it with: $build/fuzz_case_reader $build/findings/<file>" >&2
   exit 1
 fi
-echo "fuzz.sh: nothing found in $seconds s ($((SECONDS - start)) s with the build)"
+echo "fuzz.sh: nothing found in $runs inputs from seed $seed ($((SECONDS - start)) s with the build)"

@@ -343,6 +343,18 @@ TEST(CaseReaderTest, MismatchedBracketsAreRefused) {
   EXPECT_CONTAINS(error_of(minimal + "x = [{a = [1]}, {}]\n"), "unknown key \"target.x\"");
 }
 
+TEST(CaseReaderTest, DatesAndTimesAreRefusedBeforeTomlReadsThem) {
+  // No key takes one, and toml++ 3.3 asserts on "1979-05-27T" without a time
+  // (found by fuzz/).
+  for (const char* value : {"1979-05-27T:07", "1979-05-27t:00", "[1979-05-27T:0]", "1979-05-27",
+                            "07:32:00"})
+    EXPECT_CONTAINS(error_of(minimal + "x = " + value + "\n"),
+                    "case.toml: TOML syntax error at line 16: a date or time");
+  // Numbers with exponents and times in strings are no dates.
+  EXPECT_EQ(parse(minimal, {"run.end_time=5e-07"}).run.end_time, 5e-7);
+  EXPECT_CONTAINS(error_of(minimal + "x = \"07:32\"\n"), "unknown key \"target.x\"");
+}
+
 TEST(CaseReaderTest, LongUnknownKeysAreRefusedQuickly) {
   // The suggestions compare names by edit distance, quadratic in their length:
   // only names of similar length are compared.

@@ -924,7 +924,23 @@ std::optional<StructureProblem> structure_problem(std::string_view text) {
       ++i;
       expect_key = !open.empty() && open.back().kind == '{';
     } else {
-      ++i;  // part of a number, boolean, date or something toml++ will refuse
+      // No case value is a date or a time, and toml++ 3.3 asserts on some
+      // malformed ones (a "T" not followed by a digit; found by fuzzing):
+      // refuse 1979-05-27 and 07:32 before toml++ sees them.
+      const auto digits = [&](std::size_t at, std::size_t count) {
+        if (at + count > text.size()) return false;
+        for (std::size_t k = 0; k < count; ++k)
+          if (!std::isdigit(static_cast<unsigned char>(text[at + k]))) return false;
+        return true;
+      };
+      const bool starts = i == 0 || !bare(text[i - 1]);
+      if (starts && std::isdigit(static_cast<unsigned char>(c)) &&
+          ((digits(i, 4) && i + 4 < text.size() && text[i + 4] == '-' && digits(i + 5, 2)) ||
+           (digits(i, 2) && i + 2 < text.size() && text[i + 2] == ':')))
+        return StructureProblem{line, 0,
+                                "a date or time, which no case key takes (write numbers with "
+                                "their unit in quotes, such as \"4 us\")"};
+      ++i;  // part of a number, boolean or something toml++ will refuse
       after_equals = false;
     }
   }
