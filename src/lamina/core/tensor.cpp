@@ -1,5 +1,8 @@
 #include "lamina/core/tensor.hpp"
 
+#include <algorithm>
+#include <numbers>
+
 namespace lamina {
 
 // Cyclic Jacobi method (Golub & Van Loan, Matrix Computations, Alg. 8.5.3):
@@ -38,6 +41,63 @@ Eigen3 eigen(const Sym3& s) {
     }
   }
   return {{a.m[0][0], a.m[1][1], a.m[2][2]}, v};
+}
+
+namespace {
+
+Sym3 outer_scaled(const Vec3& v, double l) {
+  return {l * v.x * v.x, l * v.y * v.y, l * v.z * v.z, l * v.y * v.z, l * v.x * v.z, l * v.x * v.y};
+}
+
+// Unit eigenvector of s for the simple eigenvalue l: the rows of s - l I span
+// the plane normal to it, so the longest cross product of two rows is along
+// it. False where no pair of rows is clearly independent (a repeated l).
+bool eigenvector(const Sym3& s, double l, Vec3& v) {
+  const Vec3 r0{s.xx - l, s.xy, s.xz}, r1{s.xy, s.yy - l, s.yz}, r2{s.xz, s.yz, s.zz - l};
+  const Vec3 c[3] = {cross(r0, r1), cross(r0, r2), cross(r1, r2)};
+  int best = 0;
+  double n2 = dot(c[0], c[0]);
+  for (int k = 1; k < 3; ++k) {
+    const double m2 = dot(c[k], c[k]);
+    if (m2 > n2) { n2 = m2; best = k; }
+  }
+  const double a2 = dot(r0, r0) + dot(r1, r1) + dot(r2, r2);
+  // |r_a x r_b|^2 ~ a2^2 sin^2: below 1e-16 the rows are parallel to round-off.
+  if (!(n2 > 1e-16 * a2 * a2)) return false;
+  v = (1.0 / std::sqrt(n2)) * c[best];
+  return true;
+}
+
+Sym3 positive_part_by_jacobi(const Sym3& s) {
+  const Eigen3 e = eigen(s);
+  const Sym3 d{std::max(e.values.x, 0.0), std::max(e.values.y, 0.0), std::max(e.values.z, 0.0), 0, 0, 0};
+  return rotate(e.vectors, d);
+}
+
+}  // namespace
+
+Sym3 positive_part(const Sym3& s) {
+  // Eigenvalues m + 2 sqrt(p) cos(phi + 2 pi k / 3) of s = m I + K, with
+  // p = K:K / 6 and cos(3 phi) = det(K) / (2 p^1.5).
+  const double m = trace(s) / 3.0;
+  const Sym3 k{s.xx - m, s.yy - m, s.zz - m, s.yz, s.xz, s.xy};
+  const double p = contract(k, k) / 6.0;
+  if (p == 0.0) return m > 0.0 ? s : Sym3{};  // isotropic
+  const double sp = std::sqrt(p);
+  const double c3 = std::clamp(determinant(k) / (2.0 * p * sp), -1.0, 1.0);
+  const double phi = std::acos(c3) / 3.0;
+  const double l1 = m + 2.0 * sp * std::cos(phi);                                // largest
+  const double l3 = m + 2.0 * sp * std::cos(phi + 2.0 * std::numbers::pi / 3.0);  // smallest
+  const double l2 = 3.0 * m - l1 - l3;
+  if (l1 <= 0.0) return Sym3{};
+  if (l3 >= 0.0) return s;
+  Vec3 v;
+  if (l2 <= 0.0) {
+    if (!eigenvector(s, l1, v)) return positive_part_by_jacobi(s);
+    return outer_scaled(v, l1);
+  }
+  if (!eigenvector(s, l3, v)) return positive_part_by_jacobi(s);
+  return s - outer_scaled(v, l3);
 }
 
 }  // namespace lamina

@@ -69,13 +69,8 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
       s.artificial_stress[i] = Sym3{};
       continue;
     }
-    const Eigen3 e = eigen(sig);
-    const double rho2 = s.density[i] * s.density[i];
-    Sym3 diag;
-    diag.xx = e.values.x > 0.0 ? -eps * e.values.x / rho2 : 0.0;
-    diag.yy = e.values.y > 0.0 ? -eps * e.values.y / rho2 : 0.0;
-    diag.zz = e.values.z > 0.0 ? -eps * e.values.z / rho2 : 0.0;
-    s.artificial_stress[i] = rotate(e.vectors, diag);
+    // R = -eps sigma+ / rho^2 (Gray, Monaghan & Swift 2001, Eqs. 19-21).
+    s.artificial_stress[i] = (-eps / (s.density[i] * s.density[i])) * positive_part(sig);
   }
 }
 

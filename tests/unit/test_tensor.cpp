@@ -1,0 +1,76 @@
+// The closed-form positive part of a symmetric tensor (core/tensor.hpp), used
+// by the artificial stress, against the Jacobi eigen decomposition it
+// replaces: random tensors of every sign pattern, and the repeated and
+// nearly repeated eigenvalues where the closed form is least accurate.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "lamina/core/tensor.hpp"
+
+namespace lamina {
+namespace {
+
+Sym3 by_jacobi(const Sym3& s) {
+  const Eigen3 e = eigen(s);
+  return rotate(e.vectors,
+                Sym3{std::max(e.values.x, 0.0), std::max(e.values.y, 0.0), std::max(e.values.z, 0.0), 0, 0, 0});
+}
+
+double norm(const Sym3& s) { return std::sqrt(contract(s, s)); }
+
+// s = Q diag(l) Q^T with Q a rotation by `angle` about `axis`.
+Sym3 with_eigenvalues(double l1, double l2, double l3, Vec3 axis, double angle) {
+  axis = (1.0 / std::sqrt(dot(axis, axis))) * axis;
+  const double c = std::cos(angle), s = std::sin(angle), t = 1.0 - c;
+  Mat3 q;
+  q.m = {{{c + axis.x * axis.x * t, axis.x * axis.y * t - axis.z * s, axis.x * axis.z * t + axis.y * s},
+          {axis.y * axis.x * t + axis.z * s, c + axis.y * axis.y * t, axis.y * axis.z * t - axis.x * s},
+          {axis.z * axis.x * t - axis.y * s, axis.z * axis.y * t + axis.x * s, c + axis.z * axis.z * t}}};
+  return rotate(q, Sym3{l1, l2, l3, 0, 0, 0});
+}
+
+void expect_positive_part(const Sym3& s, double expected_trace) {
+  const Sym3 p = positive_part(s), j = by_jacobi(s);
+  const double scale = std::max(norm(s), 1e-300);
+  EXPECT_LE(norm(p - j), 1e-12 * scale) << s.xx << " " << s.yy << " " << s.zz << " " << s.yz << " "
+                                        << s.xz << " " << s.xy;
+  EXPECT_NEAR(trace(p), expected_trace, 1e-12 * scale);
+}
+
+TEST(TensorTest, PositivePartOfKnownEigenvaluesKeepsTheTensileOnes) {
+  const Vec3 axis{0.3, -0.5, 0.8};
+  // Every count of positive eigenvalues, with the stress magnitudes of an impact.
+  expect_positive_part(with_eigenvalues(3e8, 1e8, 2e7, axis, 0.7), 4.2e8);
+  expect_positive_part(with_eigenvalues(3e8, 1e8, -2e8, axis, 0.7), 4e8);
+  expect_positive_part(with_eigenvalues(3e8, -1e8, -2e8, axis, 0.7), 3e8);
+  expect_positive_part(with_eigenvalues(-3e8, -1e8, -2e8, axis, 0.7), 0.0);
+  // Repeated eigenvalues, where one eigenvector is not determined.
+  expect_positive_part(with_eigenvalues(2e8, 2e8, -1e8, axis, 1.1), 4e8);
+  expect_positive_part(with_eigenvalues(2e8, -1e8, -1e8, axis, 1.1), 2e8);
+  expect_positive_part(with_eigenvalues(5e7, 5e7, 5e7, axis, 1.1), 1.5e8);
+  expect_positive_part(Sym3{-4e7, -4e7, -4e7, 0, 0, 0}, 0.0);
+  expect_positive_part(Sym3{}, 0.0);
+  // Nearly repeated and nearly zero eigenvalues.
+  expect_positive_part(with_eigenvalues(2e8, 2e8 * (1 + 1e-9), -1e8, axis, 0.4), 4e8 * (1 + 0.5e-9));
+  expect_positive_part(with_eigenvalues(1e8, 1e4, -1e4, axis, 0.4), 1e8 + 1e4);
+  expect_positive_part(with_eigenvalues(3e4, -3e4, -3e8, axis, 0.4), 3e4);
+  // Axis-aligned (diagonal) tensors.
+  expect_positive_part(Sym3{1e8, -2e8, 3e7, 0, 0, 0}, 1.3e8);
+}
+
+TEST(TensorTest, PositivePartAgreesWithJacobiOnRandomTensors) {
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 20000; ++k) {
+    const double scale = std::pow(10.0, 4.0 + 6.0 * (0.5 + 0.5 * u(rng)));
+    const Sym3 s{scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng)};
+    const Sym3 p = positive_part(s), j = by_jacobi(s);
+    ASSERT_LE(norm(p - j), 1e-12 * norm(s)) << "tensor " << k;
+  }
+}
+
+}  // namespace
+}  // namespace lamina
