@@ -22,6 +22,10 @@ endif()
 if(LAMINA_NATIVE)
   add_compile_options(-march=native)
 endif()
+# No code reads errno after a math call: without this, GCC must keep every
+# sqrt a scalar call that may set errno, and the pair loops' square roots
+# cannot run as SIMD lanes (results are unchanged: IEEE sqrt either way).
+add_compile_options(-fno-math-errno)
 
 find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)

@@ -20,7 +20,8 @@ using namespace lamina;
 
 struct Fixture {
   ParticleStore store;
-  NeighbourLists lists;
+  NeighbourLists lists;       ///< full lists, for the reference operators
+  NeighbourLists half_lists;  ///< half lists, for the symmetric optimised loops
   NeighbourCriteria criteria;
   SphSettings settings;
   PairScratch scratch;
@@ -37,9 +38,13 @@ struct Fixture {
     if (curve) sort_along_curve(store, dp);
     criteria = {.support = 2.0, .contact_ratio = 1.0, .skin = 0.1 * 2.0 * 1.2 * dp, .contact_skin = 0.5 * dp};
     build_neighbour_lists(store, criteria, lists);
+    NeighbourCriteria half = criteria;
+    half.half_body = true;
+    build_neighbour_lists(store, half, half_lists);
     compute_artificial_stress(store, settings);
   }
-  double pairs() const { return static_cast<double>(lists.body.pairs()); }
+  /// Pairs as a full list counts them, so that the rates of both kinds of loop compare.
+  double pairs() const { return static_cast<double>(lists.body.full_entries); }
 };
 
 Fixture& fixture() {
@@ -61,6 +66,16 @@ void BM_NeighbourBuild(benchmark::State& state) {
                                                      benchmark::Counter::kIsRate);
 }
 
+void BM_NeighbourBuildHalf(benchmark::State& state) {
+  Fixture& f = fixture();
+  NeighbourCriteria half = f.criteria;
+  half.half_body = true;
+  NeighbourLists lists;
+  for (auto _ : state) build_neighbour_lists(f.store, half, lists);
+  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(f.store.owned()) * state.iterations(),
+                                                     benchmark::Counter::kIsRate);
+}
+
 void BM_GradientReference(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state) compute_velocity_gradient<CubicSplineKernel>(f.store, f.lists.body, f.settings);
@@ -70,7 +85,7 @@ void BM_GradientReference(benchmark::State& state) {
 void BM_GradientOptimised(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state)
-    velocity_gradient_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, true, f.scratch);
+    velocity_gradient_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
   state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
@@ -82,26 +97,27 @@ void BM_ForcesReference(benchmark::State& state) {
 
 void BM_ForcesOptimised(benchmark::State& state) {
   Fixture& f = fixture();
-  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, true, f.scratch);
+  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
   state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_GradientOptimisedCurve(benchmark::State& state) {
   Fixture& f = curve_fixture();
   for (auto _ : state)
-    velocity_gradient_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, true, f.scratch);
+    velocity_gradient_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
   state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_ForcesOptimisedCurve(benchmark::State& state) {
   Fixture& f = curve_fixture();
-  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, true, f.scratch);
+  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
   state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 }  // namespace
 
 BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NeighbourBuildHalf)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GradientReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GradientOptimised)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ForcesReference)->Unit(benchmark::kMillisecond);

@@ -15,7 +15,10 @@ foreach(tier unit verification validation)
       LAMINA_BINARY="$<TARGET_FILE:lamina>"
       LAMINA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
     add_dependencies(lamina_${tier}_tests lamina)
+    # Passive waiting: under ctest -j a spinning OpenMP barrier can wait for a
+    # descheduled thread for a whole time slice.
     gtest_discover_tests(lamina_${tier}_tests PROPERTIES LABELS ${tier} COST ${cost_${tier}}
+                         ENVIRONMENT OMP_WAIT_POLICY=passive
                          DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()

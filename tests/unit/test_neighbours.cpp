@@ -42,6 +42,44 @@ TEST(NeighbourTest, CellListEqualsBruteForceWithGhostsAndTwoBodies) {
   }
 }
 
+// A half list is the full list with each owned pair kept only in the row of
+// its smaller index (owned-ghost pairs stay), from both builders, and it
+// still reports the full list's neighbour count.
+TEST(NeighbourTest, HalfListIsTheFullListAboveTheDiagonal) {
+  ParticleStore s = random_store(1500, 7u);
+  make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.2e-3);
+  NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3, .contact_skin = 0.02e-3};
+  NeighbourLists full;
+  build_neighbour_lists(s, c, full);
+  c.half_body = true;
+  NeighbourLists cell, brute;
+  build_neighbour_lists(s, c, cell);
+  build_neighbour_lists_brute_force(s, c, brute);
+  EXPECT_TRUE(cell.body.half);
+  EXPECT_FALSE(full.body.half);
+  EXPECT_EQ(cell.body.offset, brute.body.offset);
+  EXPECT_EQ(cell.body.index, brute.body.index);
+  EXPECT_EQ(cell.contact.index, full.contact.index);  // the contact list stays full
+  NeighbourList expected;
+  expected.offset.push_back(0);
+  std::size_t ghost_pairs = 0;
+  for (std::size_t i = 0; i < s.owned(); ++i) {
+    for (std::uint32_t p = full.body.offset[i]; p < full.body.offset[i + 1]; ++p) {
+      const std::uint32_t j = full.body.index[p];
+      if (j > i) expected.index.push_back(j);
+      ghost_pairs += j >= s.owned();
+    }
+    expected.offset.push_back(static_cast<std::uint32_t>(expected.index.size()));
+  }
+  ASSERT_GT(ghost_pairs, 0u);
+  EXPECT_EQ(cell.body.offset, expected.offset);
+  EXPECT_EQ(cell.body.index, expected.index);
+  EXPECT_EQ(cell.body.full_entries, full.body.index.size());
+  EXPECT_EQ(brute.body.full_entries, full.body.index.size());
+  EXPECT_DOUBLE_EQ(cell.body.mean_neighbours(), full.body.mean_neighbours());
+  EXPECT_LT(cell.body.pairs(), 0.6 * full.body.pairs());
+}
+
 TEST(NeighbourTest, MirrorGhostsCarryMirroredFields) {
   ParticleStore s;
   s.add({0.1e-3, 0.2e-3, -0.3e-3}, {1.0, 2.0, 3.0}, 1.0, 1000.0, 1e-4, 1e-4, 0, 0);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <omp.h>
 
@@ -21,17 +22,18 @@
 namespace lamina {
 namespace {
 
-// A jittered lattice with smooth velocity and stress fields, so that pairs
-// approach and recede and some particles are in tension (artificial stress on).
+// A jittered quarter-plate lattice with its mirror ghosts and smooth velocity
+// and stress fields, so that pairs approach and recede, some particles are in
+// tension (artificial stress on) and pairs reach ghosts.
 ParticleStore lattice(bool two_spacings) {
   ParticleStore s;
   const double dp = 0.1e-3;
   int k = 0;
-  for (const Vec3& x0 : plate_lattice({1.6e-3, 1.6e-3, 0.8e-3}, dp, Symmetry::full)) {
+  for (const Vec3& x0 : plate_lattice({2.4e-3, 2.4e-3, 0.8e-3}, dp, Symmetry::quarter)) {
     const double jitter = 0.05 * dp * std::sin(1.0 + 7.0 * k++);
     const Vec3 x = x0 + Vec3{jitter, -0.5 * jitter, 0.3 * jitter};
-    const double h = two_spacings && x.x > 0.0 ? 1.3 * dp : 1.2 * dp;
-    const double sp = two_spacings && x.x > 0.0 ? 1.1 * dp : dp;
+    const double h = two_spacings && x.x > 0.6e-3 ? 1.3 * dp : 1.2 * dp;
+    const double sp = two_spacings && x.x > 0.6e-3 ? 1.1 * dp : dp;
     const std::size_t i = s.add(x, {}, 1600.0 * dp * dp * dp, 1600.0, h, sp, 0, 1);
     s.velocity[i] = {40.0 * std::sin(x.x * 3e3), -25.0 * std::cos(x.y * 4e3), 60.0 * std::sin(x.z * 5e3)};
     s.stress[i] = {1e8 * std::sin(x.x * 2e3), -5e7 * std::cos(x.z * 3e3), 3e7, 1e7, -3e6 * x.y * 1e3,
@@ -39,6 +41,7 @@ ParticleStore lattice(bool two_spacings) {
     s.density[i] = 1600.0 * (1.0 + 1e-3 * std::sin(x.z * 6e3));
     s.sound_speed[i] = 4800.0 + 100.0 * std::cos(x.x * 2e3);
   }
+  make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.4e-3);
   return s;
 }
 
@@ -48,24 +51,40 @@ double max_abs(const std::vector<double>& v) {
   return m;
 }
 
-void expect_loops_agree(bool two_spacings) {
+// The symmetric loops cut the rows into one range per thread, with halos
+// between them: 1 thread (one range), 2, and 5 (halos that span a range).
+void expect_loops_agree(bool two_spacings, int threads) {
+  SCOPED_TRACE(testing::Message() << threads << " threads");
   ParticleStore ref = lattice(two_spacings);
+  ASSERT_GT(ref.ghosts(), 0u);
   ASSERT_EQ(uniform_resolution(ref), !two_spacings);
   SphSettings settings;
   settings.density = DensityForm::continuity;  // also exercise the continuity sum
   compute_artificial_stress(ref, settings);
   ParticleStore opt = ref;
   const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3, .contact_skin = 0.05e-3};
-  NeighbourLists brute, cells;
+  NeighbourCriteria half = c;
+  half.half_body = true;
+  NeighbourLists brute, brute_half, cells;
   build_neighbour_lists_brute_force(ref, c, brute);
-  build_neighbour_lists(opt, c, cells);
-  ASSERT_EQ(brute.body.index, cells.body.index);
+  build_neighbour_lists_brute_force(ref, half, brute_half);
+  build_neighbour_lists(opt, half, cells);
+  ASSERT_EQ(brute_half.body.index, cells.body.index);
+  ASSERT_TRUE(cells.body.half);
 
   compute_velocity_gradient<CubicSplineKernel>(ref, brute.body, settings);
   compute_forces<CubicSplineKernel>(ref, brute.body, settings);
   PairScratch scratch;
+  const int saved_threads = omp_get_max_threads();
+  omp_set_num_threads(threads);
   velocity_gradient_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   force_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
+  omp_set_num_threads(saved_threads);
+  ASSERT_EQ(scratch.schedule.ranges(), static_cast<std::size_t>(threads));
+  if (threads == 5) {
+    EXPECT_GT(scratch.schedule.reach[0], scratch.schedule.begin[2] - scratch.schedule.begin[1])
+        << "the first range's halo should reach past the second range";
+  }
 
   std::vector<double> l, rho, acc, de;
   for (std::size_t i = 0; i < ref.owned(); ++i) {
@@ -89,8 +108,29 @@ void expect_loops_agree(bool two_spacings) {
   }
 }
 
-TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOneSpacing) { expect_loops_agree(false); }
-TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTwoSpacings) { expect_loops_agree(true); }
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOneSpacing) {
+  for (int threads : {1, 2, 5}) expect_loops_agree(false, threads);
+}
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTwoSpacings) {
+  for (int threads : {1, 2, 5}) expect_loops_agree(true, threads);
+}
+
+// Each loop insists on the list it was written for.
+TEST(PairLoopsTest, LoopsRefuseTheWrongKindOfList) {
+  ParticleStore s = lattice(false);
+  const NeighbourCriteria full{.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0};
+  NeighbourCriteria half = full;
+  half.half_body = true;
+  NeighbourLists f, h;
+  build_neighbour_lists(s, full, f);
+  build_neighbour_lists(s, half, h);
+  SphSettings settings;
+  PairScratch scratch;
+  EXPECT_THROW(velocity_gradient_loop<CubicSplineKernel>(s, f.body, settings, true, scratch), std::logic_error);
+  EXPECT_THROW(force_loop<CubicSplineKernel>(s, f.body, settings, true, scratch), std::logic_error);
+  EXPECT_THROW(compute_velocity_gradient<CubicSplineKernel>(s, h.body, settings), std::logic_error);
+  EXPECT_THROW(compute_forces<CubicSplineKernel>(s, h.body, settings), std::logic_error);
+}
 
 // Whole steps of a small quarter-model laminate impact at 600 m/s, with
 // mirror ghosts, contact, orthotropic plies and damage: the optimised solver
@@ -113,8 +153,10 @@ layup = "[0_4/90_4]s"
 ply_thickness = "0.1 mm"
 )",
                             "pair-loops-test.toml");
-  // One thread: this small model would spend its time in OpenMP barriers.
-  omp_set_num_threads(1);
+  // Two threads, so that the symmetric loops' halos carry sums between the
+  // ranges (the tests run with OMP_WAIT_POLICY=passive: tests/CMakeLists.txt).
+  const int saved_threads = omp_get_max_threads();
+  omp_set_num_threads(2);
   Model m = build_model(c);
   SolverSetup reference_setup = m.setup;
   reference_setup.reference_path = true;
@@ -125,6 +167,9 @@ ply_thickness = "0.1 mm"
     ASSERT_EQ(ref.step(dt), dt);
     ASSERT_EQ(opt.step(dt), dt);
   }
+  omp_set_num_threads(saved_threads);
+  ASSERT_EQ(opt.neighbours().body.half, true);
+  ASSERT_EQ(ref.neighbours().body.half, false);
   const ParticleStore &a = opt.particles(), &b = ref.particles();
   ASSERT_EQ(a.owned(), b.owned());
   double vmax = 0.0, smax = 0.0;

@@ -33,9 +33,14 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   const std::size_t n = store.size(), owned = store.owned();
   lists.body.offset.assign(owned + 1, 0);
   lists.contact.offset.assign(owned + 1, 0);
+  lists.body.half = criteria.half_body;
+  lists.contact.half = false;
+  ++lists.body.generation;
+  ++lists.contact.generation;
   if (n == 0) {
     lists.body.index.clear();
     lists.contact.index.clear();
+    lists.body.full_entries = lists.contact.full_entries = 0;
     return;
   }
 
@@ -106,6 +111,7 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   const double contact_cut = criteria.contact_ratio * dpmax + criteria.contact_skin;
   const double body_cut2 = body_cut * body_cut, contact_cut2 = contact_cut * contact_cut;
   const PairTest test{store, criteria};
+  const bool half = criteria.half_body;
 
   // Each thread lists a contiguous range of particles into its own buffers;
   // the rows are then copied into place, so the result does not depend on
@@ -113,7 +119,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   const int max_threads = omp_get_max_threads();
   std::vector<std::vector<std::uint32_t>> body_rows(max_threads), contact_rows(max_threads);
   std::vector<std::size_t> first(max_threads + 1, owned);
-#pragma omp parallel
+  std::size_t ghost_pairs = 0;  // owned-ghost body pairs: listed once in a half list too
+#pragma omp parallel reduction(+ : ghost_pairs)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     const std::size_t begin = owned * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
@@ -123,7 +130,7 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
     auto& crow = contact_rows[t];
     brow.clear();
     crow.clear();
-    brow.reserve((end - begin) * 80);
+    brow.reserve((end - begin) * (half ? 40 : 80));
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 x = store.position[i];
       const int bi = store.body[i];
@@ -147,8 +154,13 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
             } else {
               kind = test.classify(i, j);
             }
-            if (kind == 1) brow.push_back(j);
-            else if (kind == 2) crow.push_back(j);
+            if (kind == 1) {
+              if (half && j < i) continue;  // listed in j's row
+              brow.push_back(j);
+              ghost_pairs += j >= owned;
+            } else if (kind == 2) {
+              crow.push_back(j);
+            }
           }
         }
       }
@@ -174,6 +186,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
     std::copy(brow.begin(), brow.end(), lists.body.index.begin() + lists.body.offset[begin]);
     std::copy(crow.begin(), crow.end(), lists.contact.index.begin() + lists.contact.offset[begin]);
   }
+  lists.body.full_entries = half ? 2 * lists.body.index.size() - ghost_pairs : lists.body.index.size();
+  lists.contact.full_entries = lists.contact.index.size();
 }
 
 void build_neighbour_lists_brute_force(const ParticleStore& store,
@@ -183,17 +197,27 @@ void build_neighbour_lists_brute_force(const ParticleStore& store,
   for (auto* list : {&lists.body, &lists.contact}) {
     list->offset.assign(owned + 1, 0);
     list->index.clear();
+    ++list->generation;
   }
+  lists.body.half = criteria.half_body;
+  lists.contact.half = false;
+  std::size_t ghost_pairs = 0;
   for (std::size_t i = 0; i < owned; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
       if (j == i) continue;
       const int kind = test.classify(i, j);
-      if (kind == 1) lists.body.index.push_back(static_cast<std::uint32_t>(j));
+      if (kind == 1 && !(criteria.half_body && j < i)) {
+        lists.body.index.push_back(static_cast<std::uint32_t>(j));
+        ghost_pairs += j >= owned;
+      }
       if (kind == 2) lists.contact.index.push_back(static_cast<std::uint32_t>(j));
     }
     lists.body.offset[i + 1] = static_cast<std::uint32_t>(lists.body.index.size());
     lists.contact.offset[i + 1] = static_cast<std::uint32_t>(lists.contact.index.size());
   }
+  lists.body.full_entries =
+      criteria.half_body ? 2 * lists.body.index.size() - ghost_pairs : lists.body.index.size();
+  lists.contact.full_entries = lists.contact.index.size();
 }
 
 }  // namespace lamina

@@ -5,9 +5,13 @@
 /// each run without a per-pair branch on the body:
 ///   - `body`: pairs within one body, closer than 2 h_ij + skin;
 ///   - `contact`: pairs of different bodies, closer than d0_ij + skin.
-/// Lists are "full" (j in i's row and i in j's row), so that each particle's
-/// sums are written by one thread only and results do not depend on the
-/// thread count.
+/// The contact list is "full" (j in i's row and i in j's row). The body list
+/// is full too unless NeighbourCriteria::half_body asks for a half list, in
+/// which each pair of owned particles is listed once, in the row of the
+/// smaller index (j > i), and a pair of an owned particle and a ghost in the
+/// owned particle's row: the symmetric pair loops (sph/pair_loops.hpp)
+/// evaluate each pair once and add it to both particles. The reference
+/// operators (sph/operators.hpp) read full lists.
 #include <cstdint>
 #include <vector>
 
@@ -18,10 +22,19 @@ namespace lamina {
 struct NeighbourList {
   std::vector<std::uint32_t> offset;  ///< owned + 1 entries
   std::vector<std::uint32_t> index;   ///< neighbours of i: index[offset[i] .. offset[i+1])
+  bool half = false;                  ///< rows hold only j > i (see above)
+  /// Entries a full list would hold: index.size() for a full list; for a half
+  /// list twice its owned-owned pairs plus its owned-ghost pairs.
+  std::size_t full_entries = 0;
+  /// Counts the builds, so that a loop can tell when a schedule it derived
+  /// from the rows is out of date.
+  std::uint64_t generation = 0;
 
   std::size_t pairs() const { return index.size(); }
+  /// Mean neighbours per owned particle, as a full list counts them (the
+  /// figure other codes quote), half list or not.
   double mean_neighbours() const {
-    return offset.size() > 1 ? double(index.size()) / double(offset.size() - 1) : 0.0;
+    return offset.size() > 1 ? double(full_entries) / double(offset.size() - 1) : 0.0;
   }
 };
 
@@ -34,6 +47,8 @@ struct NeighbourCriteria {
   /// speed, so they use up a skin much faster than pairs within a body; the
   /// contact list is short, so a wider skin costs little.
   double contact_skin = 0.0;
+  /// List each body pair once (NeighbourList::half), for the symmetric loops.
+  bool half_body = false;
 };
 
 struct NeighbourLists {

@@ -42,7 +42,9 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   criteria_ = {.support = support,
                .contact_ratio = setup_.contact.distance_ratio,
                .skin = skin,
-               .contact_skin = std::max(skin, 0.5 * dpmax)};
+               .contact_skin = std::max(skin, 0.5 * dpmax),
+               // the optimised loops are symmetric; the reference operators read full lists
+               .half_body = !setup_.reference_path};
   ghost_range_ = std::max(support * hmax + criteria_.skin,
                           setup_.contact.distance_ratio * dpmax + criteria_.contact_skin);
   for (std::size_t i = 0; i < n; ++i) body_count_ = std::max(body_count_, store_.body[i] + 1);

@@ -2,19 +2,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "lamina/sph/kernel.hpp"
 
 namespace lamina {
+namespace {
+
+void require_full(const NeighbourList& body, const char* op) {
+  if (body.half) throw std::logic_error(std::string(op) + ": the reference operators need a full list");
+}
+
+}  // namespace
 
 template <class Kernel>
 std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& body,
                                       const SphSettings& settings) {
+  require_full(body, "compute_velocity_gradient");
   const std::size_t n = s.owned();
   std::size_t fallbacks = 0;
-  const bool correct = settings.gradient_correction;
-  const bool continuity = settings.density == DensityForm::continuity;
-  const double min_det = settings.correction_min_determinant;
 #pragma omp parallel for schedule(static) reduction(+ : fallbacks)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 xi = s.position[i], vi = s.velocity[i];
@@ -35,17 +42,7 @@ std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& bod
       m += outer(-vj * dx, grad);
       div_sum += s.mass[j] * dot(-1.0 * dv, grad);
     }
-    Mat3 l = g;
-    if (correct) {
-      const double det = determinant(m);
-      if (std::abs(det) >= min_det) {
-        l = g * inverse(m, det);
-      } else {
-        ++fallbacks;  // physics.md 3: ill-conditioned M_i, fall back to M = I
-      }
-    }
-    s.velocity_gradient[i] = l;
-    s.density_rate[i] = continuity ? div_sum : -s.density[i] * trace(l);
+    fallbacks += finish_velocity_gradient(s, i, g, m, div_sum, settings);
   }
   return fallbacks;
 }
@@ -76,6 +73,7 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
 
 template <class Kernel>
 void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings) {
+  require_full(body, "compute_forces");
   const std::size_t n = s.owned();
   const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;
   const bool use_r = settings.artificial_stress && settings.artificial_stress_epsilon != 0.0;

@@ -1,8 +1,14 @@
 #include "lamina/sph/pair_loops.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <omp.h>
 
 #include "lamina/sph/kernel.hpp"
+#include "lamina/sph/operators.hpp"
 
 namespace lamina {
 namespace {
@@ -26,19 +32,105 @@ struct PairKernel {
   }
 };
 
+void require_half(const NeighbourList& body, const char* loop) {
+  if (!body.half)
+    throw std::logic_error(std::string(loop) + ": the symmetric pair loop needs a half list "
+                           "(NeighbourCriteria::half_body)");
+}
+
+/// Where pair (i, j) puts particle j's share, for the range [b, e) that owns
+/// row i (j > i >= b): j's own sums when j < e, the range's halo when j is an
+/// owned particle past e, nowhere when j is a ghost (ghosts carry no sums).
+enum class Target { own, halo, ghost };
+inline Target target_of(std::uint32_t j, std::size_t e, std::size_t n) {
+  return j < e ? Target::own : (j < n ? Target::halo : Target::ghost);
+}
+
+/// The pairs of one row within the support, as arrays (structure of arrays
+/// over the row's pairs). Gathering them first, branch-free, lets the square
+/// root, the divisions and the kernel polynomial of every pair run as SIMD
+/// lanes instead of one long-latency chain per pair.
+struct RowPairs {
+  static constexpr std::size_t fields = 9;
+  std::uint32_t* j;
+  double *dx, *dy, *dz, *r2;
+  double* f;     ///< grad_i W_ij = f (x_i - x_j)
+  double* w;     ///< shape(r / h_ij): the artificial stress's W(r) (force loop)
+  double* h;     ///< h_ij
+  double* mu_factor;  ///< h_ij / (r^2 + 0.01 h_ij^2): the viscosity's mu_ij = mu_factor v_ij . x_ij
+  double* inv_rho;    ///< 1 / rho_ij, rho_ij = (rho_i + rho_j) / 2
+  std::size_t count = 0;
+
+  RowPairs(SymmetricSchedule& sched, std::size_t t) {
+    const std::size_t m = sched.longest_row;
+    double* b = sched.row[t].data();
+    j = sched.row_index[t].data();
+    dx = b;
+    dy = b + m;
+    dz = b + 2 * m;
+    r2 = b + 3 * m;
+    f = b + 4 * m;
+    w = b + 5 * m;
+    h = b + 6 * m;
+    mu_factor = b + 7 * m;
+    inv_rho = b + 8 * m;
+  }
+
+  /// Gather row i's pairs with 0 < r < 2 h_ij and compute their f (and, for
+  /// the force loop, w, mu_factor and inv_rho, which reads rho).
+  template <class Kernel, bool Uniform, bool ForForces>
+  void gather(std::size_t i, const std::uint32_t* offset, const std::uint32_t* index, const Vec3* pos,
+              const double* hs, const PairKernel& uniform, const double* rho = nullptr) {
+    const Vec3 xi = pos[i];
+    const double hi = hs[i];
+    std::size_t m = 0;
+    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
+      const std::uint32_t jj = index[p];
+      const double ddx = xi.x - pos[jj].x, ddy = xi.y - pos[jj].y, ddz = xi.z - pos[jj].z;
+      const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
+      const double hij = Uniform ? uniform.h : 0.5 * (hi + hs[jj]);
+      const double cut2 = Uniform ? uniform.cut2 : (Kernel::support * hij) * (Kernel::support * hij);
+      j[m] = jj;
+      dx[m] = ddx;
+      dy[m] = ddy;
+      dz[m] = ddz;
+      r2[m] = rr;
+      h[m] = hij;
+      m += (rr < cut2) & (rr != 0.0);  // keep the entry only if it is a pair
+    }
+    count = m;
+#pragma omp simd
+    for (std::size_t k = 0; k < m; ++k) {
+      const double r = std::sqrt(r2[k]);
+      const double inv_h = Uniform ? uniform.inv_h : 1.0 / h[k];
+      const double slope_factor = Uniform ? uniform.slope_factor : Kernel::norm * (inv_h * inv_h) * (inv_h * inv_h);
+      const double q = r * inv_h;
+      f[k] = slope_factor * Kernel::shape_slope(q) / r;
+      if constexpr (ForForces) {
+        const double hk = Uniform ? uniform.h : h[k];
+        w[k] = Kernel::shape(q);
+        mu_factor[k] = hk / (r2[k] + 0.01 * hk * hk);
+        inv_rho[k] = 2.0 / (rho[i] + rho[j[k]]);
+      }
+    }
+  }
+};
+
 template <class Kernel, bool Uniform>
 std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                           PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
   if (n == 0) return 0;
+  require_half(body, "velocity_gradient_loop");
   auto& volume = scratch.volume;
   volume.resize(total);
+  scratch.moment.resize(n);
+  auto& sched = scratch.schedule;
+  sched.prepare(body, n, omp_get_max_threads());
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) volume[j] = s.mass[j] / s.density[j];
 
-  const bool correct = settings.gradient_correction;
   const bool continuity = settings.density == DensityForm::continuity;
-  const double min_det = settings.correction_min_determinant;
   const PairKernel uniform_kernel = PairKernel::of<Kernel>(s.smoothing[0]);
   const Vec3* pos = s.position.data();
   const Vec3* vel = s.velocity.data();
@@ -46,49 +138,116 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   const double* mass = s.mass.data();
   const double* vol = volume.data();
   const std::uint32_t* index = body.index.data();
+  const std::uint32_t* offset = body.offset.data();
+  // The sums, written in place: G_i into velocity_gradient, M_i into the
+  // scratch, the continuity sum into density_rate; finished after the barrier.
+  Mat3* gs = s.velocity_gradient.data();
+  Sym3* ms = scratch.moment.data();
+  double* ds = s.density_rate.data();
+  const int ranges = static_cast<int>(sched.ranges());
   std::size_t fallbacks = 0;
-#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 xi = pos[i], vi = vel[i];
-    const double hi = hs[i];
-    // G_i (nine sums), the symmetric M_i (six) and the continuity sum.
-    double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
-    double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0, div = 0;
-    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
-      const std::uint32_t j = index[p];
-      const double dx = xi.x - pos[j].x, dy = xi.y - pos[j].y, dz = xi.z - pos[j].z;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const PairKernel k = Uniform ? uniform_kernel : PairKernel::of<Kernel>(0.5 * (hi + hs[j]));
-      if (!(r2 < k.cut2) || r2 == 0.0) continue;
-      const double r = std::sqrt(r2);
-      // grad_i W_ij = f (x_i - x_j)
-      const double f = k.slope_factor * Kernel::shape_slope(r * k.inv_h) / r;
-      const double w = vol[j] * f;
-      const double ux = vel[j].x - vi.x, uy = vel[j].y - vi.y, uz = vel[j].z - vi.z;
-      const double wx = w * dx, wy = w * dy, wz = w * dz;
-      g00 += ux * wx; g01 += ux * wy; g02 += ux * wz;
-      g10 += uy * wx; g11 += uy * wy; g12 += uy * wz;
-      g20 += uz * wx; g21 += uz * wy; g22 += uz * wz;
-      // M_i = sum V_j (x_j - x_i) (x) grad_i W_ij = -sum w dx (x) dx
-      m00 -= wx * dx; m01 -= wx * dy; m02 -= wx * dz;
-      m11 -= wy * dy; m12 -= wy * dz; m22 -= wz * dz;
-      if (continuity) div -= mass[j] * f * (ux * dx + uy * dy + uz * dz);
-    }
-    Mat3 g;
-    g.m = {{{g00, g01, g02}, {g10, g11, g12}, {g20, g21, g22}}};
-    Mat3 l = g;
-    if (correct) {
-      Mat3 m;
-      m.m = {{{m00, m01, m02}, {m01, m11, m12}, {m02, m12, m22}}};
-      const double det = determinant(m);
-      if (std::abs(det) >= min_det) {
-        l = g * inverse(m, det);
-      } else {
-        ++fallbacks;  // physics.md 3: ill-conditioned M_i, fall back to M = I
+#pragma omp parallel reduction(+ : fallbacks)
+  {
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < ranges; ++t) {
+      const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
+      constexpr std::size_t stride = SymmetricSchedule::halo_stride;
+      double* halo = sched.halo[t].data();
+      std::fill(halo, halo + sched.reach[t] * stride, 0.0);
+      RowPairs rp(sched, static_cast<std::size_t>(t));
+      for (std::size_t i = b; i < e; ++i) {
+        gs[i] = Mat3{};
+        ms[i] = Sym3{};
+        ds[i] = 0.0;
+      }
+      for (std::size_t i = b; i < e; ++i) {
+        const Vec3 vi = vel[i];
+        const double vol_i = vol[i], mass_i = mass[i];
+        // G_i (nine sums), the symmetric M_i (six) and the continuity sum.
+        double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
+        double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0, div = 0;
+        rp.template gather<Kernel, Uniform, false>(i, offset, index, pos, hs, uniform_kernel);
+        for (std::size_t k = 0; k < rp.count; ++k) {
+          const std::uint32_t j = rp.j[k];
+          const double dx = rp.dx[k], dy = rp.dy[k], dz = rp.dz[k];
+          // grad_i W_ij = f (x_i - x_j) = -grad_j W_ji
+          const double f = rp.f[k];
+          const double ux = vel[j].x - vi.x, uy = vel[j].y - vi.y, uz = vel[j].z - vi.z;
+          // The pair's products, shared by both particles: with u = v_j - v_i
+          // and d = x_i - x_j, G_i += V_j f u (x) d and G_j += V_i f u (x) d
+          // (both u and d change sign for j); M_i -= V_j f d (x) d, M_j the
+          // same with V_i; the continuity sums -m f u . d likewise.
+          const double fx = f * dx, fy = f * dy, fz = f * dz;
+          const double p00 = ux * fx, p01 = ux * fy, p02 = ux * fz;
+          const double p10 = uy * fx, p11 = uy * fy, p12 = uy * fz;
+          const double p20 = uz * fx, p21 = uz * fy, p22 = uz * fz;
+          const double q00 = fx * dx, q01 = fx * dy, q02 = fx * dz;
+          const double q11 = fy * dy, q12 = fy * dz, q22 = fz * dz;
+          const double c = p00 + p11 + p22;  // f u . d
+          const double wj = vol[j];
+          g00 += wj * p00; g01 += wj * p01; g02 += wj * p02;
+          g10 += wj * p10; g11 += wj * p11; g12 += wj * p12;
+          g20 += wj * p20; g21 += wj * p21; g22 += wj * p22;
+          m00 -= wj * q00; m01 -= wj * q01; m02 -= wj * q02;
+          m11 -= wj * q11; m12 -= wj * q12; m22 -= wj * q22;
+          if (continuity) div -= mass[j] * c;
+          const Target to = target_of(j, e, n);
+          if (to == Target::ghost) continue;
+          double* gj;
+          double* mj;
+          double* dj;
+          if (to == Target::own) {
+            gj = &gs[j].m[0][0];
+            mj = &ms[j].xx;
+            dj = &ds[j];
+          } else {
+            gj = halo + (j - e) * stride;
+            mj = gj + 9;
+            dj = gj + 15;
+          }
+          gj[0] += vol_i * p00; gj[1] += vol_i * p01; gj[2] += vol_i * p02;
+          gj[3] += vol_i * p10; gj[4] += vol_i * p11; gj[5] += vol_i * p12;
+          gj[6] += vol_i * p20; gj[7] += vol_i * p21; gj[8] += vol_i * p22;
+          // Sym3 order: xx, yy, zz, yz, xz, xy
+          mj[0] -= vol_i * q00; mj[1] -= vol_i * q11; mj[2] -= vol_i * q22;
+          mj[3] -= vol_i * q12; mj[4] -= vol_i * q02; mj[5] -= vol_i * q01;
+          if (continuity) *dj -= mass_i * c;
+        }
+        double* gi = &gs[i].m[0][0];
+        gi[0] += g00; gi[1] += g01; gi[2] += g02;
+        gi[3] += g10; gi[4] += g11; gi[5] += g12;
+        gi[6] += g20; gi[7] += g21; gi[8] += g22;
+        Sym3& mi = ms[i];
+        mi.xx += m00; mi.yy += m11; mi.zz += m22;
+        mi.yz += m12; mi.xz += m02; mi.xy += m01;
+        ds[i] += div;
       }
     }
-    s.velocity_gradient[i] = l;
-    s.density_rate[i] = continuity ? div : -s.density[i] * trace(l);
+    // (the implicit barrier: every range's own sums and halo are complete)
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < ranges; ++t) {
+      const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
+      constexpr std::size_t stride = SymmetricSchedule::halo_stride;
+      // The halos of the ranges before this one, in range order.
+      for (int u = 0; u < t; ++u) {
+        const std::size_t h0 = sched.begin[u + 1], h1 = h0 + sched.reach[u];
+        const double* halo = sched.halo[u].data();
+        for (std::size_t j = std::max(b, h0); j < std::min(e, h1); ++j) {
+          const double* h = halo + (j - h0) * stride;
+          double* gj = &gs[j].m[0][0];
+          for (int k = 0; k < 9; ++k) gj[k] += h[k];
+          double* mj = &ms[j].xx;
+          for (int k = 0; k < 6; ++k) mj[k] += h[9 + k];
+          ds[j] += h[15];
+        }
+      }
+      for (std::size_t i = b; i < e; ++i) {
+        const Sym3& m = ms[i];
+        Mat3 mm;
+        mm.m = {{{m.xx, m.xy, m.xz}, {m.xy, m.yy, m.yz}, {m.xz, m.yz, m.zz}}};
+        fallbacks += finish_velocity_gradient(s, i, gs[i], mm, ds[i], settings);
+      }
+    }
   }
   return fallbacks;
 }
@@ -98,10 +257,13 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
                 PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
   if (n == 0) return;
+  require_half(body, "force_loop");
   auto& a = scratch.stress_over_rho2;
   auto& tensile = scratch.tensile;
   a.resize(total);
   tensile.resize(total);
+  auto& sched = scratch.schedule;
+  sched.prepare(body, n, omp_get_max_threads());
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) {
     const double inv_rho = 1.0 / s.density[j];
@@ -130,70 +292,168 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const Sym3* rs = s.artificial_stress.data();
   const std::uint8_t* ts = tensile.data();
   const std::uint32_t* index = body.index.data();
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 xi = pos[i], vi = vel[i];
-    const double rhoi = rho[i], hi = hs[i], ci = cs[i], dpi = dps[i];
-    const Sym3 ai = as[i], ri = rs[i];
-    const bool ti = ts[i];
-    double ax = 0, ay = 0, az = 0, de = 0;
-    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
-      const std::uint32_t j = index[p];
-      const double dx = xi.x - pos[j].x, dy = xi.y - pos[j].y, dz = xi.z - pos[j].z;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const PairKernel k = Uniform ? uniform_kernel : PairKernel::of<Kernel>(0.5 * (hi + hs[j]));
-      if (!(r2 < k.cut2) || r2 == 0.0) continue;
-      const double r = std::sqrt(r2);
-      const double q = r * k.inv_h;
-      const double f = k.slope_factor * Kernel::shape_slope(q) / r;  // grad_i W = f dx
-      const Sym3& aj = as[j];
-      double sxx = ai.xx + aj.xx, syy = ai.yy + aj.yy, szz = ai.zz + aj.zz;
-      double syz = ai.yz + aj.yz, sxz = ai.xz + aj.xz, sxy = ai.xy + aj.xy;
-      // R_i + R_j is zero for most pairs (both in compression): skip f_ij^n.
-      if (use_r && (ti || ts[j])) {
-        const double inv_wdp =
-            Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) * k.inv_h);
-        const double w = Kernel::shape(q) * inv_wdp;
-        const double fr = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);
-        const Sym3& rj = rs[j];
-        sxx += fr * (ri.xx + rj.xx);
-        syy += fr * (ri.yy + rj.yy);
-        szz += fr * (ri.zz + rj.zz);
-        syz += fr * (ri.yz + rj.yz);
-        sxz += fr * (ri.xz + rj.xz);
-        sxy += fr * (ri.xy + rj.xy);
+  const std::uint32_t* offset = body.offset.data();
+  Vec3* acc = s.acceleration.data();
+  double* des = s.energy_rate.data();
+  const int ranges = static_cast<int>(sched.ranges());
+  constexpr std::size_t stride = 4;  // a halo particle's ax, ay, az, de
+#pragma omp parallel
+  {
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < ranges; ++t) {
+      const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
+      double* halo = sched.halo[t].data();
+      std::fill(halo, halo + sched.reach[t] * stride, 0.0);
+      RowPairs rp(sched, static_cast<std::size_t>(t));
+      for (std::size_t i = b; i < e; ++i) {
+        acc[i] = Vec3{};
+        des[i] = 0.0;
       }
-      const double ux = vi.x - vel[j].x, uy = vi.y - vel[j].y, uz = vi.z - vel[j].z;
-      const double vx = ux * dx + uy * dy + uz * dz;
-      double visc = 0.0;
-      if (vx < 0.0) {
-        // Monaghan & Gingold 1983 artificial viscosity (physics.md 3).
-        const double mu = k.h * vx / (r2 + 0.01 * k.h * k.h);
-        visc = (-alpha * 0.5 * (ci + cs[j]) * mu + beta * mu * mu) / (0.5 * (rhoi + rho[j]));
-        sxx -= visc;
-        syy -= visc;
-        szz -= visc;
-      }
-      const double mj = mass[j];
-      const double gx = f * dx, gy = f * dy, gz = f * dz;
-      const double tx = sxx * gx + sxy * gy + sxz * gz;
-      const double ty = sxy * gx + syy * gy + syz * gz;
-      const double tz = sxz * gx + syz * gy + szz * gz;
-      ax += mj * tx;
-      ay += mj * ty;
-      az += mj * tz;
-      if (pair_energy) {
-        de -= 0.5 * mj * (ux * tx + uy * ty + uz * tz);
-      } else {
-        de += 0.5 * mj * visc * (ux * gx + uy * gy + uz * gz);
+      for (std::size_t i = b; i < e; ++i) {
+        const Vec3 vi = vel[i];
+        const double ci = cs[i], dpi = dps[i], mass_i = mass[i];
+        const Sym3 ai = as[i], ri = rs[i];
+        const bool ti = ts[i];
+        double ax = 0, ay = 0, az = 0, de = 0;
+        rp.template gather<Kernel, Uniform, true>(i, offset, index, pos, hs, uniform_kernel, rho);
+        for (std::size_t k = 0; k < rp.count; ++k) {
+          const std::uint32_t j = rp.j[k];
+          const double dx = rp.dx[k], dy = rp.dy[k], dz = rp.dz[k], hij = rp.h[k];
+          const double f = rp.f[k];  // grad_i W = f dx
+          const Sym3& aj = as[j];
+          double sxx = ai.xx + aj.xx, syy = ai.yy + aj.yy, szz = ai.zz + aj.zz;
+          double syz = ai.yz + aj.yz, sxz = ai.xz + aj.xz, sxy = ai.xy + aj.xy;
+          // R_i + R_j is zero for most pairs (both in compression): skip f_ij^n.
+          if (use_r && (ti || ts[j])) {
+            const double inv_wdp = Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) / hij);
+            const double w = rp.w[k] * inv_wdp;
+            const double fr = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);
+            const Sym3& rj = rs[j];
+            sxx += fr * (ri.xx + rj.xx);
+            syy += fr * (ri.yy + rj.yy);
+            szz += fr * (ri.zz + rj.zz);
+            syz += fr * (ri.yz + rj.yz);
+            sxz += fr * (ri.xz + rj.xz);
+            sxy += fr * (ri.xy + rj.xy);
+          }
+          const double ux = vi.x - vel[j].x, uy = vi.y - vel[j].y, uz = vi.z - vel[j].z;
+          const double vx = ux * dx + uy * dy + uz * dz;
+          double visc = 0.0;
+          if (vx < 0.0) {
+            // Monaghan & Gingold 1983 artificial viscosity (physics.md 3).
+            const double mu = rp.mu_factor[k] * vx;
+            visc = (-alpha * 0.5 * (ci + cs[j]) * mu + beta * mu * mu) * rp.inv_rho[k];
+            sxx -= visc;
+            syy -= visc;
+            szz -= visc;
+          }
+          // T = [..] . grad_i W_ij: particle i gains m_j T, particle j loses
+          // m_i T (grad_j W_ji = -grad_i W_ij, and the bracket is symmetric).
+          const double gx = f * dx, gy = f * dy, gz = f * dz;
+          const double tx = sxx * gx + sxy * gy + sxz * gz;
+          const double ty = sxy * gx + syy * gy + syz * gz;
+          const double tz = sxz * gx + syz * gy + szz * gz;
+          // The energy rates of both are the same product (u and grad W both
+          // change sign for j), weighted by the other's mass.
+          const double c = pair_energy ? -0.5 * (ux * tx + uy * ty + uz * tz)
+                                       : 0.5 * visc * (ux * gx + uy * gy + uz * gz);
+          const double mj = mass[j];
+          ax += mj * tx;
+          ay += mj * ty;
+          az += mj * tz;
+          de += mj * c;
+          const Target to = target_of(j, e, n);
+          if (to == Target::ghost) continue;
+          double* hj = to == Target::own ? nullptr : halo + (j - e) * stride;
+          double& axj = hj ? hj[0] : acc[j].x;
+          double& ayj = hj ? hj[1] : acc[j].y;
+          double& azj = hj ? hj[2] : acc[j].z;
+          double& dej = hj ? hj[3] : des[j];
+          axj -= mass_i * tx;
+          ayj -= mass_i * ty;
+          azj -= mass_i * tz;
+          dej += mass_i * c;
+        }
+        acc[i].x += ax;
+        acc[i].y += ay;
+        acc[i].z += az;
+        des[i] += de;
       }
     }
-    s.acceleration[i] = {ax, ay, az};
-    s.energy_rate[i] = de;
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < ranges; ++t) {
+      const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
+      for (int u = 0; u < t; ++u) {
+        const std::size_t h0 = sched.begin[u + 1], h1 = h0 + sched.reach[u];
+        const double* halo = sched.halo[u].data();
+        for (std::size_t j = std::max(b, h0); j < std::min(e, h1); ++j) {
+          const double* h = halo + (j - h0) * stride;
+          acc[j].x += h[0];
+          acc[j].y += h[1];
+          acc[j].z += h[2];
+          des[j] += h[3];
+        }
+      }
+    }
   }
 }
 
 }  // namespace
+
+void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threads) {
+  const std::size_t count = static_cast<std::size_t>(std::max(threads, 1));
+  if (list == &l && generation == l.generation && owned == n && reach.size() == count) return;
+  list = &l;
+  generation = l.generation;
+  owned = n;
+  // Balance the ranges by pairs, with a few pairs' worth for each row's own
+  // work (its loads and, in the gradient, the inverse of M_i).
+  constexpr std::size_t row_cost = 8;
+  auto cost = [&](std::size_t i) { return std::size_t{l.offset[i]} + row_cost * i; };
+  begin.assign(count + 1, n);
+  begin[0] = 0;
+  for (std::size_t t = 1; t < count; ++t) {
+    const std::size_t goal = cost(n) * t / count;
+    std::size_t lo = begin[t - 1], hi = n;  // the first i with cost(i) >= goal
+    while (lo < hi) {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      if (cost(mid) < goal) lo = mid + 1;
+      else hi = mid;
+    }
+    begin[t] = lo;
+  }
+  longest_row = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    longest_row = std::max(longest_row, std::size_t{l.offset[i + 1] - l.offset[i]});
+  row.resize(count);
+  row_index.resize(count);
+  for (std::size_t t = 0; t < count; ++t) {
+    row[t].resize(RowPairs::fields * longest_row);
+    row_index[t].resize(longest_row);
+  }
+  reach.assign(count, 0);
+  halo.resize(count);
+  for (std::size_t t = 0; t < count; ++t) {
+    const std::size_t e = begin[t + 1];
+    std::size_t last = 0;  // one past the largest owned j in the range's rows
+    for (std::size_t i = begin[t]; i < e; ++i) {
+      const std::uint32_t* r0 = l.index.data() + l.offset[i];
+      const std::uint32_t* r1 = l.index.data() + l.offset[i + 1];
+      const std::uint32_t* owned_end = std::lower_bound(r0, r1, static_cast<std::uint32_t>(n));
+      if (owned_end != r0) last = std::max(last, std::size_t{owned_end[-1]} + 1);
+    }
+    reach[t] = last > e ? last - e : 0;
+    halo[t].resize(reach[t] * halo_stride);
+  }
+}
+
+std::size_t SymmetricSchedule::bytes() const {
+  std::size_t b = (begin.capacity() + reach.capacity()) * sizeof(std::size_t);
+  for (const auto& h : halo) b += h.capacity() * sizeof(double);
+  for (const auto& r : row) b += r.capacity() * sizeof(double);
+  for (const auto& r : row_index) b += r.capacity() * sizeof(std::uint32_t);
+  return b;
+}
 
 bool uniform_resolution(const ParticleStore& s) {
   for (std::size_t i = 1; i < s.size(); ++i)

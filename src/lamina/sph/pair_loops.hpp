@@ -2,6 +2,10 @@
 /// The optimised pair loops the solver runs: the same sums as the reference
 /// operators of sph/operators.hpp (physics.md 3), arranged for speed
 /// (docs/performance.md):
+///   - symmetric: they read a half list (NeighbourList::half), evaluate each
+///     pair once and add its share to both particles (for the gradient the
+///     same product scaled by V_j and by V_i, for the force equal and
+///     opposite), which halves the pair work;
 ///   - per-particle factors (V_j = m_j / rho_j, sigma_j / rho_j^2) computed once
 ///     per step for owned particles and ghosts, not once per pair;
 ///   - listed pairs beyond the support rejected on r^2, before the square root;
@@ -9,6 +13,14 @@
 ///     every particle has the same h and dp (one lattice spacing, the usual
 ///     case), h, 1 / h and W(dp) constant for the whole loop;
 ///   - the symmetric M_i accumulated as six sums, not nine.
+/// Threads: the owned particles are cut into one contiguous range of rows
+/// per thread, balanced by pairs (SymmetricSchedule). A thread adds directly
+/// to the particles of its own range and, for the particles past it that its
+/// pairs reach, into a halo buffer of its own; after a barrier each range
+/// adds the halos of the ranges before it, in order. No two threads write one
+/// value and the sums are taken in one fixed order, so results are
+/// deterministic for a fixed thread count (they differ in the last bits
+/// between thread counts).
 /// The reference operators stay as the readable statement of the equations;
 /// tests/unit/test_pair_loops.cpp checks both agree to round-off.
 #include <cstddef>
@@ -24,13 +36,42 @@ namespace lamina {
 
 /// Per-particle factors of the pair loops, owned particles and ghosts. Kept
 /// by the caller between steps so that a step allocates nothing.
+/// How the symmetric loops share the rows of a half list among threads:
+/// range t is rows [begin[t], begin[t+1]); its pairs reach `reach[t]` owned
+/// particles past its end, whose sums it gathers in `halo[t]`. Derived from
+/// the list and the thread count, and rederived when either changes.
+struct SymmetricSchedule {
+  static constexpr std::size_t halo_stride = 16;  ///< doubles per halo particle (G 9, M 6, div 1)
+  std::uint64_t generation = 0;
+  const NeighbourList* list = nullptr;
+  std::size_t owned = 0;
+  std::vector<std::size_t> begin;
+  std::vector<std::size_t> reach;
+  std::vector<std::vector<double>> halo;
+  std::size_t longest_row = 0;
+  /// Per range: the pairs of the row in hand that lie within the support,
+  /// gathered so that their square roots and divisions run as SIMD lanes.
+  std::vector<std::vector<double>> row;
+  std::vector<std::vector<std::uint32_t>> row_index;
+
+  std::size_t ranges() const { return reach.size(); }
+  /// Recompute for `list` (a half list over `owned` particles) and `ranges`
+  /// ranges, unless it is already for them.
+  void prepare(const NeighbourList& list, std::size_t owned, int ranges);
+  std::size_t bytes() const;
+};
+
+/// Per-particle factors and sums of the pair loops. Kept by the caller
+/// between steps so that a step allocates nothing.
 struct PairScratch {
-  std::vector<double> volume;         ///< m_j / rho_j
-  std::vector<Sym3> stress_over_rho2; ///< sigma_j / rho_j^2
+  std::vector<double> volume;         ///< m_j / rho_j, owned particles and ghosts
+  std::vector<Sym3> stress_over_rho2; ///< sigma_j / rho_j^2, owned particles and ghosts
   std::vector<std::uint8_t> tensile;  ///< 1 where R_j != 0 (some principal stress > 0)
+  std::vector<Sym3> moment;           ///< M_i as it is summed, owned particles
+  SymmetricSchedule schedule;
   std::size_t bytes() const {
     return volume.capacity() * sizeof(double) + stress_over_rho2.capacity() * sizeof(Sym3) +
-           tensile.capacity();
+           tensile.capacity() + moment.capacity() * sizeof(Sym3) + schedule.bytes();
   }
 };
 
@@ -38,13 +79,14 @@ struct PairScratch {
 /// and the same spacing, so that the loops may treat them as constants.
 bool uniform_resolution(const ParticleStore& s);
 
-/// As compute_velocity_gradient (sph/operators.hpp). `uniform` must be
-/// uniform_resolution(s).
+/// As compute_velocity_gradient (sph/operators.hpp), over a half list.
+/// `uniform` must be uniform_resolution(s).
 template <class Kernel>
 std::size_t velocity_gradient_loop(ParticleStore& s, const NeighbourList& body,
                                    const SphSettings& settings, bool uniform, PairScratch& scratch);
 
-/// As compute_forces (sph/operators.hpp). `uniform` must be uniform_resolution(s).
+/// As compute_forces (sph/operators.hpp), over a half list. `uniform` must be
+/// uniform_resolution(s).
 template <class Kernel>
 void force_loop(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                 bool uniform, PairScratch& scratch);
