@@ -104,6 +104,24 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
       sorted_position[p] = store.position[i];
     }
   }
+  // For a half list: the body of each cell's particles (-1 where they are of
+  // several bodies). A cell of i's body whose largest index is below i holds
+  // only pairs listed in the other particle's row, and no contact pairs, so
+  // the scan skips it: about half the block. (Indices increase within a cell:
+  // the counting sort is stable.)
+  const bool half = criteria.half_body;
+  std::vector<std::int32_t> cell_body;
+  if (half) {
+    cell_body.assign(static_cast<std::size_t>(ncell), -1);
+    for (long c = 0; c < ncell; ++c) {
+      const std::uint32_t q0 = cell_start[c], q1 = cell_start[c + 1];
+      if (q0 == q1) continue;
+      const std::int32_t b = store.body[sorted[q0]];
+      bool one = true;
+      for (std::uint32_t q = q0 + 1; q < q1 && one; ++q) one = store.body[sorted[q]] == b;
+      cell_body[static_cast<std::size_t>(c)] = one ? b : -1;
+    }
+  }
 
   // One h and one dp (the usual single lattice): the two cutoffs are constants.
   const bool uniform = hmin == hmax && dpmin == dpmax;
@@ -111,7 +129,6 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   const double contact_cut = criteria.contact_ratio * dpmax + criteria.contact_skin;
   const double body_cut2 = body_cut * body_cut, contact_cut2 = contact_cut * contact_cut;
   const PairTest test{store, criteria};
-  const bool half = criteria.half_body;
 
   // Each thread lists a contiguous range of particles into its own buffers;
   // the rows are then copied into place, so the result does not depend on
@@ -141,7 +158,21 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
       for (long cz = std::max(c[2] - 2, 0L); cz <= std::min(c[2] + 2, dims[2] - 1); ++cz) {
         for (long cy = std::max(c[1] - 2, 0L); cy <= std::min(c[1] + 2, dims[1] - 1); ++cy) {
           const long row = (cz * dims[1] + cy) * dims[0];
-          const std::uint32_t p0 = cell_start[row + x0], p1 = cell_start[row + x1 + 1];
+          std::uint32_t p0 = cell_start[row + x0], p1 = cell_start[row + x1 + 1];
+          if (half) {
+            // Trim the run's leading and trailing cells that hold only
+            // particles of i's body below i (the cells between are scanned).
+            long a = x0, z = x1;
+            auto skip = [&](long cx) {
+              const std::uint32_t q0 = cell_start[row + cx], q1 = cell_start[row + cx + 1];
+              return q0 == q1 || (sorted[q1 - 1] < i && cell_body[static_cast<std::size_t>(row + cx)] == bi);
+            };
+            while (a <= z && skip(a)) ++a;
+            while (z >= a && skip(z)) --z;
+            if (a > z) continue;
+            p0 = cell_start[row + a];
+            p1 = cell_start[row + z + 1];
+          }
           for (std::uint32_t p = p0; p < p1; ++p) {
             const Vec3 d = x - sorted_position[p];
             const double r2 = dot(d, d);
