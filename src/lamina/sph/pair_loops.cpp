@@ -124,7 +124,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   require_half(body, "velocity_gradient_loop");
   auto& volume = scratch.volume;
   volume.resize(total);
-  scratch.moment.resize(n);
+  auto& moment = scratch.stress_over_rho2;  // M_i, until the force loop needs the array
+  moment.resize(total);
   auto& sched = scratch.schedule;
   sched.prepare(body, n, omp_get_max_threads());
 #pragma omp parallel for schedule(static)
@@ -142,7 +143,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   // The sums, written in place: G_i into velocity_gradient, M_i into the
   // scratch, the continuity sum into density_rate; finished after the barrier.
   Mat3* gs = s.velocity_gradient.data();
-  Sym3* ms = scratch.moment.data();
+  Sym3* ms = moment.data();
   double* ds = s.density_rate.data();
   const int ranges = static_cast<int>(sched.ranges());
   std::size_t fallbacks = 0;

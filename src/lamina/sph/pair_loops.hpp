@@ -65,13 +65,15 @@ struct SymmetricSchedule {
 /// between steps so that a step allocates nothing.
 struct PairScratch {
   std::vector<double> volume;         ///< m_j / rho_j, owned particles and ghosts
-  std::vector<Sym3> stress_over_rho2; ///< sigma_j / rho_j^2, owned particles and ghosts
+  /// The force loop's sigma_j / rho_j^2 (owned particles and ghosts); before
+  /// it, the gradient loop's M_i as it is summed (owned particles): the force
+  /// loop fills it afresh, so one array serves both.
+  std::vector<Sym3> stress_over_rho2;
   std::vector<std::uint8_t> tensile;  ///< 1 where R_j != 0 (some principal stress > 0)
-  std::vector<Sym3> moment;           ///< M_i as it is summed, owned particles
   SymmetricSchedule schedule;
   std::size_t bytes() const {
     return volume.capacity() * sizeof(double) + stress_over_rho2.capacity() * sizeof(Sym3) +
-           tensile.capacity() + moment.capacity() * sizeof(Sym3) + schedule.bytes();
+           tensile.capacity() + schedule.bytes();
   }
 };
 
