@@ -120,6 +120,15 @@ TEST(AppTest, RunWritesEveryOutput) {
                           "energy_balance_error", "momentum_drift"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["threads"], 2);
+  // The phases and the rest account for the session's wall time.
+  double phases = 0.0;
+  for (const char* p : {"neighbours", "gradient", "material", "forces", "integration", "other"}) {
+    ASSERT_TRUE(j["phase_seconds"].contains(p)) << p;
+    EXPECT_GE(j["phase_seconds"][p].get<double>(), 0.0) << p;
+    phases += j["phase_seconds"][p].get<double>();
+  }
+  EXPECT_GT(j["phase_seconds"]["forces"].get<double>(), 0.0);
+  EXPECT_NEAR(phases, j["wall_seconds"].get<double>(), 0.01 * j["wall_seconds"].get<double>() + 1e-3);
   EXPECT_NEAR(j["projectile"]["initial_velocity"].get<double>(), -100.0, 1e-9);
   EXPECT_GT(j["projectile"]["final_velocity"].get<double>(), -100.0);  // the plate slowed it
   EXPECT_LT(j["energy_balance_error"].get<double>(), 0.01);

@@ -479,6 +479,15 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   j["particle_steps_per_second"] = static_cast<double>(solver.particles().owned()) *
                                    static_cast<double>(end_step - steps_before) /
                                    std::max(session_wall, 1e-9);
+  {
+    // Where this session's wall time went: the solver's phases, and the rest
+    // (output, diagnostics, snapshots, checkpoints, maps).
+    const PhaseTimes& ph = solver.phase_times();
+    j["phase_seconds"] = {{"neighbours", ph.neighbours}, {"gradient", ph.gradient},
+                          {"material", ph.material},     {"forces", ph.forces},
+                          {"integration", ph.integration},
+                          {"other", std::max(session_wall - ph.total(), 0.0)}};
+  }
   j["resumes"] = progress.resumes;
   if (resumed_from) j["resumed_from"] = fs::relative(*resumed_from, options.out).string();
   j["mean_neighbours"] = solver.neighbours().body.mean_neighbours();
