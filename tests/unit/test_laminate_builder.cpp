@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -253,9 +254,10 @@ TEST(LaminateBuilderTest, PaperPlanMatchesThePlateLatticeOfTheQuarterModel) {
       plate_lattice({18.0 * mm, 18.0 * mm, 1.6 * mm}, 0.089 * mm, Symmetry::quarter);
   EXPECT_EQ(points.size(), 101u * 101u * 18u);
   EXPECT_EQ(points.size(), 183618u);
-  std::vector<double> zs;
-  for (const auto& point : points)
-    if (zs.empty() || zs.back() != point.z) zs.push_back(point.z);
+  std::vector<double> zs;  // the lattice's layers from the top down
+  for (const auto& point : points) zs.push_back(point.z);
+  std::sort(zs.begin(), zs.end(), std::greater<>());
+  zs.erase(std::unique(zs.begin(), zs.end()), zs.end());
   ASSERT_EQ(zs.size(), p.layers.size());
   for (std::size_t k = 0; k < zs.size(); ++k) EXPECT_EQ(zs[k], p.layers[k].z) << k;
 }

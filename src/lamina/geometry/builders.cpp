@@ -43,9 +43,20 @@ std::vector<Vec3> plate_lattice(const std::array<double, 3>& size, double spacin
   const long nz = layers(size[2], spacing);
   std::vector<Vec3> out;
   out.reserve(xs.size() * ys.size() * static_cast<std::size_t>(nz));
-  for (long k = 0; k < nz; ++k)
+  auto point = [&](double x, double y, long k) { return Vec3{x, y, -(static_cast<double>(k) + 0.5) * spacing}; };
+  if (static_cast<long>(ys.size()) >= nz) {
+    // x fastest, then z, then y: a particle's neighbours lie within a few
+    // x-z slabs of it (nx * nz particles each), much closer in memory than a
+    // few x-y layers (nx * ny each) would be: the pair loops' working set of
+    // a thin plate fits in the cache, and the symmetric loops' halos are small.
     for (double y : ys)
-      for (double x : xs) out.push_back({x, y, -(static_cast<double>(k) + 0.5) * spacing});
+      for (long k = 0; k < nz; ++k)
+        for (double x : xs) out.push_back(point(x, y, k));
+  } else {
+    for (long k = 0; k < nz; ++k)
+      for (double y : ys)
+        for (double x : xs) out.push_back(point(x, y, k));
+  }
   return out;
 }
 

@@ -17,7 +17,9 @@ namespace lamina {
 /// Lattice points of a plate of the whole size (x, y, z) centred on x = y = 0,
 /// its top face at z = 0, restricted to the part the symmetry keeps
 /// (quarter: x, y > 0; half: y > 0). The plate has round(size/dp) layers in
-/// each direction (made even along x and y so the halves match).
+/// each direction (made even along x and y so the halves match). Ordered x
+/// fastest, then z, then y (z last when the plate is thicker than it is
+/// long in y), for memory locality (docs/performance.md).
 std::vector<Vec3> plate_lattice(const std::array<double, 3>& size, double spacing,
                                 Symmetry symmetry);
 
