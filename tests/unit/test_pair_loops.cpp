@@ -52,7 +52,8 @@ double max_abs(const std::vector<double>& v) {
 }
 
 // The symmetric loops cut the rows into one range per thread, with halos
-// between them: 1 thread (one range), 2, and 7 (halos that span a range).
+// between them: 1 thread (one range), 2 and 3 (8 and 12 ranges, with halos
+// that span a range).
 void expect_loops_agree(bool two_spacings, int threads) {
   SCOPED_TRACE(testing::Message() << threads << " threads");
   ParticleStore ref = lattice(two_spacings);
@@ -80,8 +81,8 @@ void expect_loops_agree(bool two_spacings, int threads) {
   velocity_gradient_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   force_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   omp_set_num_threads(saved_threads);
-  ASSERT_EQ(scratch.schedule.ranges(), static_cast<std::size_t>(threads));
-  if (threads == 7) {
+  ASSERT_EQ(scratch.schedule.ranges(), static_cast<std::size_t>(SymmetricSchedule::ranges_for(threads)));
+  if (threads == 3) {
     EXPECT_GT(scratch.schedule.reach[0], scratch.schedule.begin[2] - scratch.schedule.begin[1])
         << "the first range's halo should reach past the second range";
   }
@@ -109,10 +110,10 @@ void expect_loops_agree(bool two_spacings, int threads) {
 }
 
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOneSpacing) {
-  for (int threads : {1, 2, 7}) expect_loops_agree(false, threads);
+  for (int threads : {1, 2, 3}) expect_loops_agree(false, threads);
 }
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTwoSpacings) {
-  for (int threads : {1, 2, 7}) expect_loops_agree(true, threads);
+  for (int threads : {1, 2, 3}) expect_loops_agree(true, threads);
 }
 
 // Each loop insists on the list it was written for.

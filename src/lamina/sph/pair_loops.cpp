@@ -127,7 +127,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   auto& moment = scratch.stress_over_rho2;  // M_i, until the force loop needs the array
   moment.resize(total);
   auto& sched = scratch.schedule;
-  sched.prepare(body, n, omp_get_max_threads());
+  sched.prepare(body, n, SymmetricSchedule::ranges_for(omp_get_max_threads()));
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) volume[j] = s.mass[j] / s.density[j];
 
@@ -149,7 +149,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   std::size_t fallbacks = 0;
 #pragma omp parallel reduction(+ : fallbacks)
   {
-#pragma omp for schedule(static, 1)
+#pragma omp for schedule(dynamic, 1)
     for (int t = 0; t < ranges; ++t) {
       const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
       constexpr std::size_t stride = SymmetricSchedule::halo_stride;
@@ -264,7 +264,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   a.resize(total);
   tensile.resize(total);
   auto& sched = scratch.schedule;
-  sched.prepare(body, n, omp_get_max_threads());
+  sched.prepare(body, n, SymmetricSchedule::ranges_for(omp_get_max_threads()));
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) {
     const double inv_rho = 1.0 / s.density[j];
@@ -300,7 +300,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   constexpr std::size_t stride = 4;  // a halo particle's ax, ay, az, de
 #pragma omp parallel
   {
-#pragma omp for schedule(static, 1)
+#pragma omp for schedule(dynamic, 1)
     for (int t = 0; t < ranges; ++t) {
       const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
       double* halo = sched.halo[t].data();

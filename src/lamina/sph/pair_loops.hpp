@@ -13,11 +13,12 @@
 ///     every particle has the same h and dp (one lattice spacing, the usual
 ///     case), h, 1 / h and W(dp) constant for the whole loop;
 ///   - the symmetric M_i accumulated as six sums, not nine.
-/// Threads: the owned particles are cut into one contiguous range of rows
-/// per thread, balanced by pairs (SymmetricSchedule). A thread adds directly
-/// to the particles of its own range and, for the particles past it that its
-/// pairs reach, into a halo buffer of its own; after a barrier each range
-/// adds the halos of the ranges before it, in order. No two threads write one
+/// Threads: the owned particles are cut into contiguous ranges of rows, four
+/// per thread, balanced by pairs and taken by the threads as they come free
+/// (SymmetricSchedule). A range adds directly to its own particles and, for
+/// the particles past it that its pairs reach, into a halo buffer of its
+/// own; after a barrier each range adds the halos of the ranges before it,
+/// in order. No two threads write one
 /// value and the sums are taken in one fixed order, so results are
 /// deterministic for a fixed thread count (they differ in the last bits
 /// between thread counts).
@@ -55,6 +56,11 @@ struct SymmetricSchedule {
   std::vector<std::vector<std::uint32_t>> row_index;
 
   std::size_t ranges() const { return reach.size(); }
+  /// Ranges for a thread count: several per thread, taken dynamically, so
+  /// that a thread whose rows cost more (tension, contact) or whose core is
+  /// slower does not hold the others at the barrier. The ranges, and so the
+  /// order of every sum, depend on the thread count only.
+  static int ranges_for(int threads) { return threads > 1 ? 4 * threads : 1; }
   /// Recompute for `list` (a half list over `owned` particles) and `ranges`
   /// ranges, unless it is already for them.
   void prepare(const NeighbourList& list, std::size_t owned, int ranges);
