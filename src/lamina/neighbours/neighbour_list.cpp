@@ -135,14 +135,18 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   // the thread count.
   const int max_threads = omp_get_max_threads();
   std::vector<std::vector<std::uint32_t>> body_rows(max_threads), contact_rows(max_threads);
-  std::vector<std::size_t> first(max_threads + 1, owned);
+  // The first thread's rows open the list: it writes them into the old
+  // list's storage, which is free now, and the other threads' rows are
+  // appended to them. Only those need a buffer of their own, which keeps a
+  // rebuild's extra memory to (threads - 1) / threads of a list.
+  body_rows[0].swap(lists.body.index);
+  contact_rows[0].swap(lists.contact.index);
   std::size_t ghost_pairs = 0;  // owned-ghost body pairs: listed once in a half list too
 #pragma omp parallel reduction(+ : ghost_pairs)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     const std::size_t begin = owned * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
     const std::size_t end = owned * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-    first[t] = begin;
     auto& brow = body_rows[t];
     auto& crow = contact_rows[t];
     brow.clear();
@@ -208,14 +212,27 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
       for (auto* list : {&lists.body, &lists.contact}) {
         auto& o = list->offset;
         for (std::size_t i = 0; i < owned; ++i) o[i + 1] += o[i];
-        // Grow by 5 % when the list outgrows its room, not by the doubling
-        // of resize(): the body list is a third of the memory per particle.
-        if (o[owned] > list->index.capacity()) list->index.reserve(o[owned] + o[owned] / 20);
-        list->index.resize(o[owned]);
       }
     }
-    std::copy(brow.begin(), brow.end(), lists.body.index.begin() + lists.body.offset[begin]);
-    std::copy(crow.begin(), crow.end(), lists.contact.index.begin() + lists.contact.offset[begin]);
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    NeighbourList& list = pass == 0 ? lists.body : lists.contact;
+    auto& rows = pass == 0 ? body_rows : contact_rows;
+    const std::size_t total = list.offset[owned];
+    std::vector<std::uint32_t>& index = rows[0];
+    // Grow by 5 % when the list outgrows its room, not by the doubling of
+    // insert(): the body list is a sixth of the memory per particle.
+    if (total > index.capacity()) {
+      std::vector<std::uint32_t> grown;
+      grown.reserve(total + total / 20);
+      grown.assign(index.begin(), index.end());
+      index.swap(grown);
+    }
+    for (int t = 1; t < max_threads; ++t) {
+      index.insert(index.end(), rows[t].begin(), rows[t].end());
+      std::vector<std::uint32_t>().swap(rows[t]);
+    }
+    list.index.swap(index);
   }
   lists.body.full_entries = half ? 2 * lists.body.index.size() - ghost_pairs : lists.body.index.size();
   lists.contact.full_entries = lists.contact.index.size();
