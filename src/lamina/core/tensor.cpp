@@ -85,9 +85,13 @@ Sym3 positive_part(const Sym3& s) {
   if (p == 0.0) return m > 0.0 ? s : Sym3{};  // isotropic
   const double sp = std::sqrt(p);
   const double c3 = std::clamp(determinant(k) / (2.0 * p * sp), -1.0, 1.0);
-  const double phi = std::acos(c3) / 3.0;
-  const double l1 = m + 2.0 * sp * std::cos(phi);                                // largest
-  const double l3 = m + 2.0 * sp * std::cos(phi + 2.0 * std::numbers::pi / 3.0);  // smallest
+  const double phi = std::acos(c3) / 3.0;  // in [0, pi/3]
+  // cos(phi + 2 pi / 3) = -cos(phi) / 2 - sin(phi) sqrt(3) / 2: GCC makes
+  // the sine and cosine of one angle a single sincos call, in place of two
+  // cosines (this runs for every particle in tension, each step).
+  const double sin_phi = std::sin(phi), cos_phi = std::cos(phi);
+  const double l1 = m + 2.0 * sp * cos_phi;                                          // largest
+  const double l3 = m - sp * (cos_phi + std::numbers::sqrt3 * sin_phi);               // smallest
   const double l2 = 3.0 * m - l1 - l3;
   if (l1 <= 0.0) return Sym3{};
   if (l3 >= 0.0) return s;
