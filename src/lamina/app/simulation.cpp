@@ -83,7 +83,8 @@ std::string version_string() {
 std::string describe_model(const Case& c, int threads) {
   if (threads > 0) omp_set_num_threads(threads);
   Model model = build_model(c);
-  Solver solver(model.setup, model.store);
+  Solver solver(model.setup, std::move(model.store));
+  model.store = ParticleStore{};
   const auto& p = solver.particles();
   const double dt = solver.stable_time_step();
   const std::size_t list_bytes =
@@ -248,7 +249,7 @@ std::vector<std::string> checkpoint_names(const fs::path& out) {
 /// One session of a run, fresh or resumed: the loop to the end, the outputs
 /// and the summary.
 RunResult drive(const Case& c, const RunOptions& options, const Model& model, Solver& solver,
-                PvdWriter& pvd, CsvWriter& history, RunProgress progress,
+                const Bounds& bounds, PvdWriter& pvd, CsvWriter& history, RunProgress progress,
                 const std::optional<fs::path>& resumed_from) {
   const int threads = omp_get_max_threads();
   const auto wall0 = Clock::now();
@@ -259,7 +260,6 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   const std::string case_toml = write_case_toml(c, fmt::format("resolved by {}", version_string()));
   const SystemState s0{progress.initial_kinetic, progress.initial_internal,
                        progress.initial_contact, progress.initial_total, progress.initial_momentum};
-  const Bounds bounds = bounding_region(model.store, c.run);
   double last_dt = 0.0;
 
   auto record = [&](bool scheduled) {
@@ -568,7 +568,11 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   Model model = build_model(c);
   if (model.laminate && !options.quiet)
     for (const auto& w : model.laminate->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  Solver solver(model.setup, model.store);
+  const Bounds bounds = bounding_region(model.store, c.run);
+  // The solver takes the particles over: keeping the built copy beside it
+  // would add half as much again to a run's memory.
+  Solver solver(model.setup, std::move(model.store));
+  model.store = ParticleStore{};
 
   PvdWriter pvd(options.out / "particles.pvd");
   CsvWriter history(options.out / "history.csv", history_columns_of(model),
@@ -584,7 +588,7 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   progress.initial_total = s0.total;
   progress.initial_momentum = s0.momentum;
   progress.initial_projectile_velocity = d0.projectile_velocity.z;
-  return drive(c, options, model, solver, pvd, history, progress, std::nullopt);
+  return drive(c, options, model, solver, bounds, pvd, history, progress, std::nullopt);
 }
 
 RunResult resume_simulation(const std::vector<std::string>& overrides, const RunOptions& options) {
@@ -645,7 +649,9 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
   const Case base = parse_case(ck.case_toml, from.string());
   const Case c = parse_case(ck.case_toml, from.string(), overrides);
   Model model = build_model(c);
-  Solver solver(model.setup, model.store);
+  const Bounds bounds = bounding_region(model.store, c.run);  // of the initial state, as the run had
+  Solver solver(model.setup, std::move(model.store));
+  model.store = ParticleStore{};
   try {
     solver.restore_state(ck.solver);
   } catch (const InputError& e) {
@@ -704,7 +710,7 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
     std::fprintf(stderr, "resuming case \"%s\" from %s (t = %s, step %ld)\n", c.run.name.c_str(),
                  from.c_str(), format_quantity(solver.time(), Dimension::time).c_str(),
                  solver.steps());
-  return drive(c, options, model, solver, *pvd, *history, progress, from);
+  return drive(c, options, model, solver, bounds, *pvd, *history, progress, from);
 }
 
 }  // namespace lamina
