@@ -1,6 +1,7 @@
 #include "lamina/neighbours/neighbour_list.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -8,6 +9,13 @@
 
 namespace lamina {
 namespace {
+
+// Unique over the process, so that a schedule derived from one list is never
+// taken for another's, even one built later at the same address.
+std::uint64_t next_generation() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
+}
 
 struct PairTest {
   const ParticleStore& s;
@@ -35,8 +43,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   lists.contact.offset.assign(owned + 1, 0);
   lists.body.half = criteria.half_body;
   lists.contact.half = false;
-  ++lists.body.generation;
-  ++lists.contact.generation;
+  lists.body.generation = next_generation();
+  lists.contact.generation = next_generation();
   if (n == 0) {
     lists.body.index.clear();
     lists.contact.index.clear();
@@ -245,7 +253,7 @@ void build_neighbour_lists_brute_force(const ParticleStore& store,
   for (auto* list : {&lists.body, &lists.contact}) {
     list->offset.assign(owned + 1, 0);
     list->index.clear();
-    ++list->generation;
+    list->generation = next_generation();
   }
   lists.body.half = criteria.half_body;
   lists.contact.half = false;

@@ -26,8 +26,8 @@ struct NeighbourList {
   /// Entries a full list would hold: index.size() for a full list; for a half
   /// list twice its owned-owned pairs plus its owned-ghost pairs.
   std::size_t full_entries = 0;
-  /// Counts the builds, so that a loop can tell when a schedule it derived
-  /// from the rows is out of date.
+  /// Identifies the build (unique over the process), so that a loop can tell
+  /// when a schedule it derived from the rows is out of date.
   std::uint64_t generation = 0;
 
   std::size_t pairs() const { return index.size(); }
