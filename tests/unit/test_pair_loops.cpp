@@ -133,6 +133,43 @@ TEST(PairLoopsTest, LoopsRefuseTheWrongKindOfList) {
   EXPECT_THROW(compute_forces<CubicSplineKernel>(s, h.body, settings), std::logic_error);
 }
 
+// The loops' sums are taken in one fixed order for a given thread count
+// (docs/performance.md): the same thread count gives the same bits, run
+// after run; another thread count cuts the rows into other ranges and gives
+// the same answer to round-off, not the same bits.
+TEST(PairLoopsTest, ResultsAreBitIdenticalForAFixedThreadCount) {
+  const ParticleStore start = lattice(false);
+  SphSettings settings;
+  const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3,
+                            .contact_skin = 0.05e-3, .half_body = true};
+  auto evaluate = [&](int threads) {
+    ParticleStore s = start;
+    compute_artificial_stress(s, settings);
+    NeighbourLists lists;
+    build_neighbour_lists(s, c, lists);
+    PairScratch scratch;
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    velocity_gradient_loop<CubicSplineKernel>(s, lists.body, settings, true, scratch);
+    force_loop<CubicSplineKernel>(s, lists.body, settings, true, scratch);
+    omp_set_num_threads(saved);
+    return s;
+  };
+  const ParticleStore a = evaluate(2), b = evaluate(2), other = evaluate(3);
+  double amax = 0.0, largest_difference = 0.0;
+  for (std::size_t i = 0; i < a.owned(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(a.acceleration[i][k], b.acceleration[i][k]) << i;  // bit for bit
+      amax = std::max(amax, std::abs(a.acceleration[i][k]));
+      largest_difference = std::max(largest_difference, std::abs(a.acceleration[i][k] - other.acceleration[i][k]));
+      for (int l = 0; l < 3; ++l) ASSERT_EQ(a.velocity_gradient[i](k, l), b.velocity_gradient[i](k, l)) << i;
+    }
+    ASSERT_EQ(a.energy_rate[i], b.energy_rate[i]) << i;
+    ASSERT_EQ(a.density_rate[i], b.density_rate[i]) << i;
+  }
+  EXPECT_LE(largest_difference, 1e-12 * amax);
+}
+
 // Whole steps of a small quarter-model laminate impact at 600 m/s, with
 // mirror ghosts, contact, orthotropic plies and damage: the optimised solver
 // and the reference solver (all-pairs lists, reference operators) agree.
