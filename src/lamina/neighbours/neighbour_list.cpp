@@ -139,8 +139,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   const PairTest test{store, criteria};
 
   // Each thread lists a contiguous range of particles into its own buffers;
-  // the rows are then copied into place, so the result does not depend on
-  // the thread count.
+  // the rows are then joined in thread order, so the result does not depend
+  // on the thread count.
   const int max_threads = omp_get_max_threads();
   std::vector<std::vector<std::uint32_t>> body_rows(max_threads), contact_rows(max_threads);
   // The first thread's rows open the list: it writes them into the old
