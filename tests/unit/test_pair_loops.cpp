@@ -52,8 +52,8 @@ double max_abs(const std::vector<double>& v) {
 }
 
 // The symmetric loops cut the rows into one range per thread, with halos
-// between them: 1 thread (one range), 2 and 3 (8 and 12 ranges, with halos
-// that span a range).
+// between them: 1 thread (one range), 2 and 7 (7 ranges, with halos that
+// reach past the next range).
 void expect_loops_agree(bool two_spacings, int threads) {
   SCOPED_TRACE(testing::Message() << threads << " threads");
   ParticleStore ref = lattice(two_spacings);
@@ -81,8 +81,16 @@ void expect_loops_agree(bool two_spacings, int threads) {
   velocity_gradient_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   force_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   omp_set_num_threads(saved_threads);
-  ASSERT_EQ(scratch.schedule.ranges(), static_cast<std::size_t>(SymmetricSchedule::ranges_for(threads)));
-  if (threads == 3) {
+  const SymmetricSchedule& sched = scratch.schedule;
+  ASSERT_GE(sched.ranges(), static_cast<std::size_t>(threads));
+  ASSERT_LE(sched.ranges(), 4u * static_cast<std::size_t>(threads));
+  if (sched.ranges() > static_cast<std::size_t>(threads)) {
+    // More ranges than threads only while their halos stay small.
+    std::size_t halo_particles = 0;
+    for (std::size_t r : sched.reach) halo_particles += r;
+    EXPECT_LE(halo_particles, ref.owned() / 4);
+  }
+  if (threads == 7) {
     EXPECT_GT(scratch.schedule.reach[0], scratch.schedule.begin[2] - scratch.schedule.begin[1])
         << "the first range's halo should reach past the second range";
   }
@@ -110,10 +118,10 @@ void expect_loops_agree(bool two_spacings, int threads) {
 }
 
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOneSpacing) {
-  for (int threads : {1, 2, 3}) expect_loops_agree(false, threads);
+  for (int threads : {1, 2, 7}) expect_loops_agree(false, threads);
 }
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTwoSpacings) {
-  for (int threads : {1, 2, 3}) expect_loops_agree(true, threads);
+  for (int threads : {1, 2, 7}) expect_loops_agree(true, threads);
 }
 
 // Each loop insists on the list it was written for.

@@ -127,7 +127,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   auto& moment = scratch.stress_over_rho2;  // M_i, until the force loop needs the array
   moment.resize(total);
   auto& sched = scratch.schedule;
-  sched.prepare(body, n, SymmetricSchedule::ranges_for(omp_get_max_threads()));
+  sched.prepare(body, n, omp_get_max_threads());
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) volume[j] = s.mass[j] / s.density[j];
 
@@ -264,7 +264,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   a.resize(total);
   tensile.resize(total);
   auto& sched = scratch.schedule;
-  sched.prepare(body, n, SymmetricSchedule::ranges_for(omp_get_max_threads()));
+  sched.prepare(body, n, omp_get_max_threads());
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) {
     const double inv_rho = 1.0 / s.density[j];
@@ -401,12 +401,34 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
 
 }  // namespace
 
-void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threads) {
-  const std::size_t count = static_cast<std::size_t>(std::max(threads, 1));
-  if (list == &l && generation == l.generation && owned == n && reach.size() == count) return;
+void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int thread_count) {
+  const std::size_t threads = static_cast<std::size_t>(std::max(thread_count, 1));
+  if (list == &l && generation == l.generation && owned == n && prepared_threads == threads) return;
   list = &l;
   generation = l.generation;
   owned = n;
+  prepared_threads = threads;
+  // The largest owned j of row i, as an offset from i: one past it.
+  auto row_reach = [&](std::size_t i) -> std::size_t {
+    const std::uint32_t* r0 = l.index.data() + l.offset[i];
+    const std::uint32_t* r1 = l.index.data() + l.offset[i + 1];
+    const std::uint32_t* owned_end = std::lower_bound(r0, r1, static_cast<std::uint32_t>(n));
+    return owned_end != r0 ? std::size_t{owned_end[-1]} + 1 - i : 0;
+  };
+  std::size_t bandwidth = 0;
+  for (std::size_t i = 0; i < n; ++i) bandwidth = std::max(bandwidth, row_reach(i));
+  // Up to four ranges per thread, for the balance; fewer where their halos
+  // (each up to `bandwidth` particles) would hold the sums of more than a
+  // quarter of the particles, and never fewer than one per thread.
+  std::size_t count = threads;
+  if (threads > 1) {
+    for (std::size_t k : {std::size_t{4}, std::size_t{2}}) {
+      if (k * threads * bandwidth <= n / 4) {
+        count = k * threads;
+        break;
+      }
+    }
+  }
   // Balance the ranges by pairs, with a few pairs' worth for each row's own
   // work (its loads and, in the gradient, the inverse of M_i).
   constexpr std::size_t row_cost = 8;
@@ -438,10 +460,8 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
     const std::size_t e = begin[t + 1];
     std::size_t last = 0;  // one past the largest owned j in the range's rows
     for (std::size_t i = begin[t]; i < e; ++i) {
-      const std::uint32_t* r0 = l.index.data() + l.offset[i];
-      const std::uint32_t* r1 = l.index.data() + l.offset[i + 1];
-      const std::uint32_t* owned_end = std::lower_bound(r0, r1, static_cast<std::uint32_t>(n));
-      if (owned_end != r0) last = std::max(last, std::size_t{owned_end[-1]} + 1);
+      const std::size_t r = row_reach(i);
+      if (r > 0) last = std::max(last, i + r);
     }
     reach[t] = last > e ? last - e : 0;
     halo[t].resize(reach[t] * halo_stride);

@@ -13,9 +13,9 @@
 ///     every particle has the same h and dp (one lattice spacing, the usual
 ///     case), h, 1 / h and W(dp) constant for the whole loop;
 ///   - the symmetric M_i accumulated as six sums, not nine.
-/// Threads: the owned particles are cut into contiguous ranges of rows, four
-/// per thread, balanced by pairs and taken by the threads as they come free
-/// (SymmetricSchedule). A range adds directly to its own particles and, for
+/// Threads: the owned particles are cut into contiguous ranges of rows, up
+/// to four per thread, balanced by pairs and taken by the threads as they
+/// come free (SymmetricSchedule). A range adds directly to its own particles and, for
 /// the particles past it that its pairs reach, into a halo buffer of its
 /// own; after a barrier each range adds the halos of the ranges before it,
 /// in order. No two threads write one
@@ -55,15 +55,17 @@ struct SymmetricSchedule {
   std::vector<std::vector<double>> row;
   std::vector<std::vector<std::uint32_t>> row_index;
 
+  std::size_t prepared_threads = 0;
+
   std::size_t ranges() const { return reach.size(); }
-  /// Ranges for a thread count: several per thread, taken dynamically, so
-  /// that a thread whose rows cost more (tension, contact) or whose core is
-  /// slower does not hold the others at the barrier. The ranges, and so the
-  /// order of every sum, depend on the thread count only.
-  static int ranges_for(int threads) { return threads > 1 ? 4 * threads : 1; }
-  /// Recompute for `list` (a half list over `owned` particles) and `ranges`
-  /// ranges, unless it is already for them.
-  void prepare(const NeighbourList& list, std::size_t owned, int ranges);
+  /// Recompute for `list` (a half list over `owned` particles) and a thread
+  /// count, unless it is already for them. The ranges: up to four per thread,
+  /// taken dynamically, so that a thread whose rows cost more (tension,
+  /// contact) or whose core is slower does not hold the others at the
+  /// barrier; fewer (never fewer than one per thread) where the halos would
+  /// hold the sums of more than a quarter of the particles. They, and so the
+  /// order of every sum, depend on the list and the thread count only.
+  void prepare(const NeighbourList& list, std::size_t owned, int threads);
   std::size_t bytes() const;
 };
 
