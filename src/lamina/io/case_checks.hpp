@@ -36,10 +36,11 @@ struct ModelSizeEstimate {
 /// run` (3 steps, with its VTK frames and end checkpoint): a fixed part for
 /// the program, its libraries and buffers, and per owned particle the store,
 /// the solver's arrays and scratch, the lattices, the checkpoint's copy of the
-/// state, and 4 bytes per neighbour-list entry. cases/paper-600.toml (184,246
-/// particles, 75 neighbours) peaked at 552 MB; paper-coarse-600 (31,468) at
-/// 110 MB, and 138 MB with model.smoothing_ratio = 2 (295 neighbours); the
-/// formula gives 570, 124 and 156 MB. `lamina check` reports less (about
+/// state, and 4 bytes per neighbour (the half list holds 2, a rebuild's
+/// buffers up to 1 more). cases/paper-600.toml (184,246 particles, 75
+/// neighbours) peaked at 397 MB on 2 threads; paper-coarse-600 (31,468) at
+/// 90 MB, and 108 MB with model.smoothing_ratio = 2 (295 neighbours); the
+/// formula gives 419, 98 and 126 MB. `lamina check` reports less (about
 /// 900 bytes per particle): it counts the store and the lists only.
 inline constexpr double fixed_run_bytes = 32e6;
 double bytes_per_particle(double neighbours);
