@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "temp_dir.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -30,12 +32,7 @@ Result run(const std::string& args) {
   return r;
 }
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lamina_app_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return lamina::testing::temp_dir("app", name); }
 
 std::string minimal_case() {
   std::ifstream in(std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml");
@@ -120,7 +117,8 @@ TEST(AppTest, RunWritesEveryOutput) {
                           "energy_balance_error", "momentum_drift"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["threads"], 2);
-  // The phases and the rest account for the session's wall time.
+  // `other` is the remainder, so the sum fails only where the solver's
+  // phases count more than the session's wall time (a phase timed twice).
   double phases = 0.0;
   for (const char* p : {"neighbours", "gradient", "material", "forces", "integration", "other"}) {
     ASSERT_TRUE(j["phase_seconds"].contains(p)) << p;

@@ -19,18 +19,14 @@
 #include "lamina/solver/model.hpp"
 #include "lamina/solver/solver.hpp"
 
+#include "temp_dir.hpp"
+
 namespace lamina {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("lamina_checkpoint_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return lamina::testing::temp_dir("checkpoint", name); }
 
 // A 4 x 4 mm quarter of the paper's laminate at the coarse spacing (about
 // 1500 particles): contact, plies, interlayers and damage in a few steps. The

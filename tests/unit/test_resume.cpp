@@ -27,19 +27,15 @@
 
 extern char** environ;
 
+#include "temp_dir.hpp"
+
 namespace lamina {
 namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("lamina_resume_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return lamina::testing::temp_dir("resume", name); }
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
