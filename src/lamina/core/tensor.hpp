@@ -213,7 +213,7 @@ Eigen3 eigen(const Sym3& s);
 ///   three:                    s+ = s.
 /// Falls back to eigen() where the eigenvector is not determined (a repeated
 /// eigenvalue). The artificial stress needs it for every particle in tension
-/// each step (Gray, Monaghan & Swift 2001, Eqs. 19-21).
+/// each step (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3).
 Sym3 positive_part(const Sym3& s);
 
 }  // namespace lamina

@@ -66,7 +66,7 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
       s.artificial_stress[i] = Sym3{};
       continue;
     }
-    // R = -eps sigma+ / rho^2 (Gray, Monaghan & Swift 2001, Eqs. 19-21).
+    // R = -eps sigma+ / rho^2 (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3).
     s.artificial_stress[i] = (-eps / (s.density[i] * s.density[i])) * positive_part(sig);
   }
 }
