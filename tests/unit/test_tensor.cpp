@@ -57,6 +57,19 @@ TEST(TensorTest, PositivePartOfKnownEigenvaluesKeepsTheTensileOnes) {
   expect_positive_part(with_eigenvalues(2e8, 2e8 * (1 + 1e-9), -1e8, axis, 0.4), 4e8 * (1 + 0.5e-9));
   expect_positive_part(with_eigenvalues(1e8, 1e4, -1e4, axis, 0.4), 1e8 + 1e4);
   expect_positive_part(with_eigenvalues(3e4, -3e4, -3e8, axis, 0.4), 3e4);
+  // A double eigenvalue at or within round-off of zero, across which the
+  // tensile part changes form (uniaxial and plane states, common in a plate
+  // far from the impact): the eigenvector asked for is not determined there.
+  for (const double tiny : {0.0, 1e-30, 1e-17, 1e-14, 1e-11}) {
+    expect_positive_part(with_eigenvalues(3e8, tiny * 3e8, -tiny * 3e8, axis, 0.9), 3e8 * (1 + tiny));
+    expect_positive_part(with_eigenvalues(3e8, 2e8, tiny * 2e8, axis, 0.9), 5e8 * (1 + 0.4 * tiny));
+    expect_positive_part(with_eigenvalues(-3e8, tiny * 3e8, -tiny * 3e8, axis, 0.9), tiny * 3e8);
+    expect_positive_part(with_eigenvalues(3e8, -2e8, -tiny * 2e8, axis, 0.9), 3e8);
+  }
+  expect_positive_part(Sym3{3e8, 0, 0, 0, 0, 0}, 3e8);
+  expect_positive_part(Sym3{-3e8, 0, 0, 0, 0, 0}, 0.0);
+  expect_positive_part(Sym3{3e8, 2e8, 0, 0, 0, 0}, 5e8);
+  expect_positive_part(Sym3{0, 0, 0, 0, 0, 2e8}, 2e8);  // pure shear: +-2e8 and 0
   // Axis-aligned (diagonal) tensors.
   expect_positive_part(Sym3{1e8, -2e8, 3e7, 0, 0, 0}, 1.3e8);
 }
@@ -67,6 +80,23 @@ TEST(TensorTest, PositivePartAgreesWithJacobiOnRandomTensors) {
   for (int k = 0; k < 20000; ++k) {
     const double scale = std::pow(10.0, 4.0 + 6.0 * (0.5 + 0.5 * u(rng)));
     const Sym3 s{scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng)};
+    const Sym3 p = positive_part(s), j = by_jacobi(s);
+    ASSERT_LE(norm(p - j), 1e-12 * norm(s)) << "tensor " << k;
+  }
+}
+
+TEST(TensorTest, PositivePartIsExactNearADoubleEigenvalueAtZero) {
+  // Two eigenvalues within 1e-18 to 1e-4 of the third's size of zero, of
+  // either sign, in random orientations: the closed-form eigenvalues of such
+  // a pair are uncertain by sqrt(machine epsilon), which the positive part
+  // must not inherit.
+  std::mt19937_64 rng(777);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 20000; ++k) {
+    const double big = (u(rng) > 0.0 ? 1.0 : -1.0) * 1e8 * (1.5 + u(rng));
+    const double tiny = std::pow(10.0, -11.0 + 7.0 * u(rng)) * std::abs(big);
+    const Sym3 s = with_eigenvalues(big, tiny * u(rng), tiny * u(rng), Vec3{u(rng), u(rng), u(rng)},
+                                    3.2 * u(rng));
     const Sym3 p = positive_part(s), j = by_jacobi(s);
     ASSERT_LE(norm(p - j), 1e-12 * norm(s)) << "tensor " << k;
   }

@@ -204,16 +204,16 @@ struct Eigen3 {
 Eigen3 eigen(const Sym3& s);
 
 /// The positive part V max(Lambda, 0) V^T of a symmetric tensor (its tensile
-/// principal components), as eigen() would give it, in closed form: the
-/// eigenvalues by the trigonometric solution of the characteristic cubic
-/// (Smith 1961, Comm. ACM 4(4) 168), then at most one eigenvector, by the
-/// cross product of two rows of s - lambda I, since
-///   one positive eigenvalue:  s+ = l1 v1 v1^T,
-///   two positive eigenvalues: s+ = s - l3 v3 v3^T,
-///   three:                    s+ = s.
-/// Falls back to eigen() where the eigenvector is not determined (a repeated
-/// eigenvalue). The artificial stress needs it for every particle in tension
-/// each step (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3).
+/// principal components), as eigen() would give it, without iterations:
+/// definite tensors by Sylvester's criterion (with a margin for rounding);
+/// otherwise the eigenvalue farthest from the other two, as a root of the
+/// characteristic cubic in its trigonometric form (Smith 1961, Comm. ACM 4(4)
+/// 168) found by Newton's method, and its eigenvector, by the cross product
+/// of two rows of s - lambda I; the other two then follow from the deflated
+/// tensor in closed form, accurate to round-off even where they nearly
+/// coincide. Falls back to eigen() only where no eigenvector can be formed
+/// (NaN, underflow). The artificial stress needs it for every particle in
+/// tension each step (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3).
 Sym3 positive_part(const Sym3& s);
 
 }  // namespace lamina
