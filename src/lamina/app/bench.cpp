@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/io/background_writer.hpp"
 #include "lamina/io/case_reader.hpp"
 #include "lamina/io/vtk_writer.hpp"
 #include "lamina/solver/model.hpp"
@@ -72,6 +73,7 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
                                         fmt::format("lamina-bench-{}-{}", ::getpid(), bc.name);
   std::filesystem::create_directories(scratch);
   double output = 0.0, dt_sum = 0.0;
+  BackgroundWriter frames;
   double next_output = c.run.output_interval;
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) {
@@ -80,12 +82,21 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
     const Diagnostics d = solver.diagnostics();  // the run's per-step energy check
     (void)d;
     if (solver.time() >= next_output) {
-      write_vtu(scratch / "frame.vtu", owned_positions(solver.particles()),
-                particle_fields(solver.particles()), solver.time());
+      // As a run writes them: from a snapshot, on the writer's thread.
+      frames.wait();
+      const auto points = owned_positions(solver.particles());
+      frames.submit([path = scratch / "frame.vtu", time = solver.time(),
+                     points = std::vector<Vec3>(points.begin(), points.end()),
+                     fields = particle_fields(solver.particles())] {
+        write_vtu(path, points, fields, time);
+      });
       next_output += c.run.output_interval;
     }
     output += omp_get_wtime() - o0;
   }
+  const double o0 = omp_get_wtime();
+  frames.wait();
+  output += omp_get_wtime() - o0;
   const double wall = seconds_since(t0);
   std::filesystem::remove_all(scratch);
 

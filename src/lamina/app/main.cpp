@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <exception>
 
+#include <malloc.h>
+
 #include "lamina/app/bench.hpp"
 #include "lamina/app/simulation.hpp"
 #include "lamina/app/study.hpp"
@@ -22,6 +24,18 @@ std::atomic<bool> stop_requested{false};
 extern "C" void on_signal(int) { stop_requested.store(true); }
 
 int code(lamina::ExitCode c) { return static_cast<int>(c); }
+
+// Keep freed memory for reuse instead of handing it back to the system and
+// faulting it in again: a frame's snapshot of the fields, a neighbour
+// rebuild's buffers and a checkpoint's come and go every few steps, and a
+// page fault costs about 9 us on the 2-core VM of docs/performance.md (a
+// 24,640-particle snapshot took 14 ms, 0.4 ms with this). Blocks up to
+// 32 MB (glibc's largest threshold) come from the heap, and up to 1 GB of
+// free heap is kept; the peak resident memory does not change.
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
 
 // Report how a run (fresh or resumed) ended and give its exit code.
 int finish_run(const lamina::RunResult& r, const lamina::RunOptions& options) {
@@ -45,6 +59,7 @@ int finish_run(const lamina::RunResult& r, const lamina::RunOptions& options) {
 
 int main(int argc, char** argv) {
   using namespace lamina;
+  keep_freed_memory();
   CLI::App app{"lamina: SPH prediction of high-velocity impact damage in composite laminates"};
   app.set_version_flag("--version", version_string());
   app.require_subcommand(1);

@@ -18,6 +18,7 @@
 #include "lamina/core/version.hpp"
 #include "lamina/io/atomic_file.hpp"
 #include "lamina/io/case_reader.hpp"
+#include "lamina/io/background_writer.hpp"
 #include "lamina/io/checkpoint.hpp"
 #include "lamina/io/case_writer.hpp"
 #include "lamina/io/csv_writer.hpp"
@@ -261,6 +262,9 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   const SystemState s0{progress.initial_kinetic, progress.initial_internal,
                        progress.initial_contact, progress.initial_total, progress.initial_momentum};
   double last_dt = 0.0;
+  // Frames are written and fsynced on a thread of their own, from a snapshot
+  // of the fields, while the steps go on.
+  BackgroundWriter frames;
 
   auto record = [&](bool scheduled) {
     const Diagnostics d = solver.diagnostics();
@@ -280,8 +284,13 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
     history.add_row(row);
     history.flush();
     if (c.output.vtk) {
-      pvd.write_frame(progress.frames, solver.time(), owned_positions(solver.particles()),
-                      particle_fields(solver.particles()));
+      frames.wait();  // one snapshot at a time; the last frame's error surfaces here
+      const auto points = owned_positions(solver.particles());
+      frames.submit([&pvd, index = progress.frames, time = solver.time(),
+                     points = std::vector<Vec3>(points.begin(), points.end()),
+                     fields = particle_fields(solver.particles())] {
+        pvd.write_frame(index, time, points, fields);
+      });
     }
     ++progress.frames;
     // A resumed run drops what came after the last scheduled record, so that
@@ -327,6 +336,7 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   auto checkpoint = [&]() -> fs::path {
     const fs::path path = checkpoint_path(checkpoint_dir, solver.steps());
     if (last_checkpoint_step == solver.steps()) return path;
+    frames.wait();  // a checkpoint counts its frames as written: they must be on disk
     const auto t0 = Clock::now();
     solver.save_state(checkpoint_state);
     checkpoint_seconds += seconds_since(t0);
@@ -450,6 +460,7 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
     unstable_files["last_good_time"] = good.time;
   }
 
+  frames.wait();
   const double session_wall = seconds_since(wall0);
   const Diagnostics d = solver.diagnostics();
   const SystemState s = system_state(d, model);

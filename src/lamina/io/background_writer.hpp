@@ -1,0 +1,35 @@
+#pragma once
+/// Output written on a thread of its own, one job at a time, so that a
+/// frame's write and fsync overlap the steps that follow it instead of
+/// holding them up (docs/performance.md). The caller hands over a job that
+/// owns its data (a snapshot of the fields, not references into the
+/// particles); submit() first waits for the job before, so that at most one
+/// snapshot is held besides the particles, and rethrows the error that job
+/// raised, if any. wait() before anything that must see the files on disk
+/// (a checkpoint, the summary, the end of a run).
+#include <exception>
+#include <functional>
+#include <thread>
+
+namespace lamina {
+
+class BackgroundWriter {
+ public:
+  BackgroundWriter() = default;
+  BackgroundWriter(const BackgroundWriter&) = delete;
+  BackgroundWriter& operator=(const BackgroundWriter&) = delete;
+  /// Waits for the job in flight; an error it raised that no wait() collected
+  /// is dropped here (a destructor may not throw): call wait() first.
+  ~BackgroundWriter();
+
+  /// Wait for the previous job (rethrowing its error), then start `job`.
+  void submit(std::function<void()> job);
+  /// Wait for the job in flight, if any, and rethrow the error it raised.
+  void wait();
+
+ private:
+  std::thread thread_;
+  std::exception_ptr error_;
+};
+
+}  // namespace lamina
