@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -33,6 +34,39 @@ struct PairTest {
     return r2 < cut * cut ? 2 : 0;
   }
 };
+
+// Sort a row of distinct indices. A row's indices lie within a few slabs of
+// the lattice of each other, so a bitmap over [min, max] sorts it: set a bit
+// per value, then read the set bits back in order, clearing the words as it
+// goes. std::sort's comparisons mispredict once the lattice has been shaken
+// by the impact (its share of a rebuild grew from 3.4 to 10 ms over an
+// iso-plate run); it remains for rows spread wider than the bitmap.
+constexpr std::size_t row_bitmap_words = 512;  // 32,768 indices
+
+void sort_row(std::uint32_t* v, std::size_t n, std::vector<std::uint64_t>& bitmap) {
+  if (n < 2) return;
+  std::uint32_t lo = v[0], hi = v[0];
+  for (std::size_t k = 1; k < n; ++k) {
+    lo = std::min(lo, v[k]);
+    hi = std::max(hi, v[k]);
+  }
+  const std::size_t words = (hi - lo) / 64 + 1;
+  if (words > bitmap.size()) {
+    std::sort(v, v + n);
+    return;
+  }
+  std::uint64_t* bits = bitmap.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t d = v[k] - lo;
+    bits[d / 64] |= std::uint64_t{1} << (d % 64);
+  }
+  std::size_t out = 0;
+  for (std::size_t w = 0; w < words; ++w) {
+    for (std::uint64_t b = bits[w]; b != 0; b &= b - 1)
+      v[out++] = lo + static_cast<std::uint32_t>(64 * w + static_cast<std::size_t>(std::countr_zero(b)));
+    bits[w] = 0;
+  }
+}
 
 }  // namespace
 
@@ -104,12 +138,14 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   }
   for (long c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
   std::vector<Vec3> sorted_position(n);
+  std::vector<std::int32_t> sorted_body(n);
   {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t p = fill[cell_index[i]]++;
       sorted[p] = static_cast<std::uint32_t>(i);
       sorted_position[p] = store.position[i];
+      sorted_body[p] = store.body[i];
     }
   }
   // For a half list: the body of each cell's particles (-1 where they are of
@@ -136,6 +172,7 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   const double body_cut = criteria.support * hmax + criteria.skin;
   const double contact_cut = criteria.contact_ratio * dpmax + criteria.contact_skin;
   const double body_cut2 = body_cut * body_cut, contact_cut2 = contact_cut * contact_cut;
+  const double max_cut2 = std::max(body_cut2, contact_cut2);
   const PairTest test{store, criteria};
 
   // Each thread lists a contiguous range of particles into its own buffers;
@@ -155,10 +192,18 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     const std::size_t begin = owned * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
     const std::size_t end = owned * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-    auto& brow = body_rows[t];
-    auto& crow = contact_rows[t];
+    // The rows go into vectors of the thread's own (swapped in and out of
+    // the shared arrays): push_back on body_rows[t] itself would update the
+    // vector's end pointer in a cache line it shares with its neighbours',
+    // and the threads' scans would stall each other on it (two threads took
+    // 12 ms each for half the particles that one thread lists in 11 ms).
+    std::vector<std::uint32_t> brow, crow;
+    brow.swap(body_rows[t]);
+    crow.swap(contact_rows[t]);
     brow.clear();
     crow.clear();
+    std::vector<std::uint32_t> near(512);  // one row's candidates, as sorted positions
+    std::vector<std::uint64_t> row_bits(row_bitmap_words, 0);
     brow.reserve((end - begin) * (half ? 40 : 80));
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 x = store.position[i];
@@ -166,6 +211,7 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
       long c[3];
       coords(x, c);
       const std::size_t b0 = brow.size(), c0 = crow.size();
+      std::size_t m = 0;  // candidates gathered in `near`
       const long x0 = std::max(c[0] - 2, 0L), x1 = std::min(c[0] + 2, dims[0] - 1);
       for (long cz = std::max(c[2] - 2, 0L); cz <= std::min(c[2] + 2, dims[2] - 1); ++cz) {
         for (long cy = std::max(c[1] - 2, 0L); cy <= std::min(c[1] + 2, dims[1] - 1); ++cy) {
@@ -185,35 +231,50 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
             p0 = cell_start[row + a];
             p1 = cell_start[row + z + 1];
           }
+          // Gather the candidates within the larger cutoff branch-free (j
+          // itself and, for a half list, j of i's body below i left out):
+          // once the lattice has been shaken by the impact, which candidate
+          // falls inside is no pattern a branch predictor can learn, and
+          // the branching scan took twice as long late in a run as at its
+          // start (12 to 27 ms a rebuild on iso-plate, one thread).
+          if (near.size() < m + (p1 - p0)) near.resize(2 * (m + (p1 - p0)));
           for (std::uint32_t p = p0; p < p1; ++p) {
             const Vec3 d = x - sorted_position[p];
             const double r2 = dot(d, d);
-            if (r2 >= body_cut2 && r2 >= contact_cut2) continue;  // the common case
             const std::uint32_t j = sorted[p];
-            if (j == i) continue;
-            int kind;
-            if (uniform) {
-              kind = store.body[j] == bi ? (r2 < body_cut2 ? 1 : 0) : (r2 < contact_cut2 ? 2 : 0);
-            } else {
-              kind = test.classify(i, j);
-            }
-            if (kind == 1) {
-              if (half && j < i) continue;  // listed in j's row
-              brow.push_back(j);
-              ghost_pairs += j >= owned;
-            } else if (kind == 2) {
-              crow.push_back(j);
-            }
+            const bool other_row = half & (j < i) & (sorted_body[p] == bi);  // listed in j's row
+            near[m] = p;
+            m += (r2 < max_cut2) & (j != i) & !other_row;
           }
+        }
+      }
+      for (std::size_t q = 0; q < m; ++q) {
+        const std::uint32_t p = near[q];
+        const std::uint32_t j = sorted[p];
+        int kind;
+        if (uniform) {
+          const Vec3 d = x - sorted_position[p];
+          const double r2 = dot(d, d);
+          kind = sorted_body[p] == bi ? (r2 < body_cut2 ? 1 : 0) : (r2 < contact_cut2 ? 2 : 0);
+        } else {
+          kind = test.classify(i, j);
+        }
+        if (kind == 1) {
+          brow.push_back(j);
+          ghost_pairs += j >= owned;
+        } else if (kind == 2) {
+          crow.push_back(j);
         }
       }
       // Sorted rows make the result independent of the cell layout (and equal
       // to the brute-force list, entry by entry).
-      std::sort(brow.begin() + static_cast<long>(b0), brow.end());
-      std::sort(crow.begin() + static_cast<long>(c0), crow.end());
+      sort_row(brow.data() + b0, brow.size() - b0, row_bits);
+      sort_row(crow.data() + c0, crow.size() - c0, row_bits);
       lists.body.offset[i + 1] = static_cast<std::uint32_t>(brow.size() - b0);
       lists.contact.offset[i + 1] = static_cast<std::uint32_t>(crow.size() - c0);
     }
+    body_rows[t].swap(brow);
+    contact_rows[t].swap(crow);
 #pragma omp barrier
 #pragma omp single
     {
