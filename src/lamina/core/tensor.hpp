@@ -5,6 +5,7 @@
 /// velocity gradient, rotations), Sym3 a symmetric one (stress, rate of
 /// deformation) stored in Voigt order xx, yy, zz, yz, xz, xy.
 #include <array>
+#include <algorithm>
 #include <cmath>
 
 namespace lamina {
@@ -215,5 +216,98 @@ Eigen3 eigen(const Sym3& s);
 /// (NaN, underflow). The artificial stress needs it for every particle in
 /// tension each step (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3).
 Sym3 positive_part(const Sym3& s);
+
+/// Component-wise c ? a : b, which the compiler turns into blends in a SIMD
+/// loop (a ternary on the whole struct stays a branch).
+constexpr Vec3 select(bool c, const Vec3& a, const Vec3& b) {
+  return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z};
+}
+constexpr Sym3 select(bool c, const Sym3& a, const Sym3& b) {
+  return {c ? a.xx : b.xx, c ? a.yy : b.yy, c ? a.zz : b.zz,
+          c ? a.yz : b.yz, c ? a.xz : b.xz, c ? a.xy : b.xy};
+}
+
+/// positive_part without branches, so that a loop over particles runs as
+/// SIMD lanes (`#pragma omp simd`): every case is computed and the answer
+/// selected. `determined` is false where positive_part would need eigen()
+/// (then the result is meaningless); call positive_part for those.
+[[gnu::always_inline]] inline Sym3 positive_part_lanes(const Sym3& s, bool& determined) {
+  // Definite tensors need no eigenvalues (leading principal minors). The
+  // minors' rounding errors are below about 3 eps |s|^2 and 24 eps |s|^3
+  // (|s| the Frobenius norm); a minor is trusted only beyond 1e-13 times
+  // that power of |s|, so that a tensor with small eigenvalues of either
+  // sign (whose determinant rounding can flip) takes the general form.
+  const double n2 = contract(s, s);
+  const double d2 = s.xx * s.yy - s.xy * s.xy, d3 = determinant(s);
+  const bool definite = (d2 > 1e-13 * n2) & (d3 * d3 > 1e-26 * (n2 * n2 * n2));
+  const bool compressive = definite & (s.xx < 0.0) & (d3 < 0.0);
+  const bool tensile = definite & (s.xx > 0.0) & (d3 > 0.0);
+  // Eigenvalues of s = m I + K: m + 2 sqrt(p) t with t a root of the
+  // Chebyshev cubic 4 t^3 - 3 t = c3, where p = K:K / 6 and
+  // c3 = det(K) / (2 p^1.5) (the trigonometric solution's t = cos(phi + 2 pi k / 3)).
+  const double m = trace(s) / 3.0;
+  const Sym3 k{s.xx - m, s.yy - m, s.zz - m, s.yz, s.xz, s.xy};
+  const double p = contract(k, k) / 6.0;
+  const bool isotropic = p == 0.0;
+  const double ps = isotropic ? 1.0 : p;
+  const double sp = std::sqrt(ps);
+  const double c3 = std::min(std::max(determinant(k) / (2.0 * ps * sp), -1.0), 1.0);
+  // The eigenvalue farthest from the other two: the largest where c3 >= 0,
+  // the smallest otherwise; at least sqrt(3) sp from both. Its t is the
+  // root in [cos(pi / 6), 1] of 4 t^3 - 3 t = |c3| (with the sign of c3),
+  // where the cubic's slope is at least 6: Newton's method from the least-
+  // squares quadratic in |c3| (error below 5.4e-4) converges to round-off in
+  // three steps (5e-7, 4e-13, 1e-16), without the acos, sin and cos of the
+  // trigonometric solution.
+  const double u = std::abs(c3);
+  double t = 0.8665611728572028 + u * (0.15959016718090013 - 0.026568778219297002 * u);
+  t -= (t * (4.0 * t * t - 3.0) - u) / (12.0 * t * t - 3.0);
+  t -= (t * (4.0 * t * t - 3.0) - u) / (12.0 * t * t - 3.0);
+  t -= (t * (4.0 * t * t - 3.0) - u) / (12.0 * t * t - 3.0);
+  const double l = m + std::copysign(2.0 * sp * t, c3);
+  // Its unit eigenvector: the rows of s - l I span the plane normal to it
+  // (l is well separated), so the longest cross product of two rows is along it.
+  const Vec3 r0{s.xx - l, s.xy, s.xz}, r1{s.xy, s.yy - l, s.yz}, r2{s.xz, s.yz, s.zz - l};
+  const Vec3 c01 = cross(r0, r1), c02 = cross(r0, r2), c12 = cross(r1, r2);
+  const double q01 = dot(c01, c01), q02 = dot(c02, c02), q12 = dot(c12, c12);
+  const bool use02 = q02 > q01;
+  const Vec3 c0 = select(use02, c02, c01);
+  const double q0 = use02 ? q02 : q01;
+  const bool use12 = q12 > q0;
+  const Vec3 c = select(use12, c12, c0);
+  const double q = use12 ? q12 : q0;
+  const bool found = q > 0x1p-1000;  // keeps 1 / sqrt(q) finite; false for NaN
+  const Vec3 v = (1.0 / std::sqrt(found ? q : 1.0)) * c;
+  // Deflating l leaves the other two in the plane normal to v:
+  // P = s - l v v^T holds them, with their mean mu = (tr s - l) / 2 and
+  // half-difference r = |P - mu (I - v v^T)| / sqrt(2), both accurate to
+  // round-off however close the two are (where the cubic's roots are not:
+  // they are uncertain by sqrt(machine epsilon) near a double root). With
+  // the pair l+- = mu +- r and eigenvectors w+-, P - l- (I - v v^T) =
+  // 2 r w+ w+^T, so P's positive part, where the pair lies across zero, is
+  // l+ / (2 r) times that: the pair's own eigenvectors (undetermined as the
+  // two meet) are never needed.
+  const Sym3 vv{v.x * v.x, v.y * v.y, v.z * v.z, v.y * v.z, v.x * v.z, v.x * v.y};
+  const Sym3 plane = Sym3{1.0, 1.0, 1.0, 0.0, 0.0, 0.0} - vv;  // I - v v^T
+  const Sym3 pp = s - l * vv;
+  const double mu = 0.5 * (trace(s) - l);
+  const Sym3 d = pp - mu * plane;
+  const double r = std::sqrt(0.5 * contract(d, d));
+  const double hi = mu + r, lo = mu - r;
+  const Sym3 own = std::max(l, 0.0) * vv;
+  const Sym3 across = own + (hi / (2.0 * (r > 0.0 ? r : 1.0))) * (pp - lo * plane);
+  const Sym3 general = select(lo >= 0.0, own + pp, select(hi <= 0.0, own, across));
+  // Gershgorin's discs bound the eigenvalues exactly: where they all lie on
+  // one side of zero, the answer is exactly s or zero (the general form
+  // would leave round-off there, and a zero that is not exact makes the
+  // force loop take the artificial-stress term for nothing).
+  const double axy = std::abs(s.xy), axz = std::abs(s.xz), ayz = std::abs(s.yz);
+  const bool below = std::max(std::max(s.xx + axy + axz, s.yy + axy + ayz), s.zz + axz + ayz) <= 0.0;
+  const bool above = std::min(std::min(s.xx - axy - axz, s.yy - axy - ayz), s.zz - axz - ayz) >= 0.0;
+  determined = compressive | tensile | isotropic | below | above | found;
+  const bool all = tensile | above | (isotropic & (m > 0.0));
+  const bool none = compressive | below | (isotropic & !(m > 0.0));
+  return select(all, s, select(none, Sym3{}, general));
+}
 
 }  // namespace lamina

@@ -54,20 +54,36 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
     return;
   }
   const double eps = settings.artificial_stress_epsilon;
+  // R = -eps sigma+ / rho^2 (Monaghan 2000; Gray, Monaghan & Swift 2001;
+  // physics.md 3), as SIMD lanes over chunks of particles, then again by
+  // positive_part for the rare particle whose positive part the branch-free
+  // form could not determine.
+  constexpr std::size_t chunk = 64;
+  const Sym3* sig = s.stress.data();
+  const double* rho = s.density.data();
+  Sym3* r = s.artificial_stress.data();
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Sym3 sig = s.stress[i];
-    // Most particles are in compression or unstressed: skip the eigen solve
-    // when no principal stress can be tensile (Gershgorin bound).
-    const double bound = std::max({sig.xx + std::abs(sig.xy) + std::abs(sig.xz),
-                                   sig.yy + std::abs(sig.xy) + std::abs(sig.yz),
-                                   sig.zz + std::abs(sig.xz) + std::abs(sig.yz)});
-    if (bound <= 0.0) {
-      s.artificial_stress[i] = Sym3{};
-      continue;
+  for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
+    const std::size_t m = std::min(n - c0, chunk);
+    // The chunk's tensors as six arrays (a Sym3 is six doubles, a stride the
+    // vectoriser cannot load as lanes), the answers likewise.
+    double in[6][chunk], out[6][chunk];
+    bool determined[chunk];
+    for (std::size_t k = 0; k < m; ++k) {
+      const Sym3& t = sig[c0 + k];
+      in[0][k] = t.xx, in[1][k] = t.yy, in[2][k] = t.zz, in[3][k] = t.yz, in[4][k] = t.xz, in[5][k] = t.xy;
     }
-    // R = -eps sigma+ / rho^2 (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3).
-    s.artificial_stress[i] = (-eps / (s.density[i] * s.density[i])) * positive_part(sig);
+    for (std::size_t k = 0; k < m; ++k) {
+      const Sym3 p = positive_part_lanes({in[0][k], in[1][k], in[2][k], in[3][k], in[4][k], in[5][k]},
+                                         determined[k]);
+      out[0][k] = p.xx, out[1][k] = p.yy, out[2][k] = p.zz, out[3][k] = p.yz, out[4][k] = p.xz, out[5][k] = p.xy;
+    }
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t i = c0 + k;
+      const Sym3 p = determined[k] ? Sym3{out[0][k], out[1][k], out[2][k], out[3][k], out[4][k], out[5][k]}
+                                   : positive_part(sig[i]);
+      r[i] = (-eps / (rho[i] * rho[i])) * p;
+    }
   }
 }
 

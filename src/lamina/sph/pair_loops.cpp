@@ -339,15 +339,15 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
           }
           const double ux = vi.x - vel[j].x, uy = vi.y - vel[j].y, uz = vi.z - vel[j].z;
           const double vx = ux * dx + uy * dy + uz * dz;
-          double visc = 0.0;
-          if (vx < 0.0) {
-            // Monaghan & Gingold 1983 artificial viscosity (physics.md 3).
-            const double mu = rp.mu_factor[k] * vx;
-            visc = (-alpha * 0.5 * (ci + cs[j]) * mu + beta * mu * mu) * rp.inv_rho[k];
-            sxx -= visc;
-            syy -= visc;
-            szz -= visc;
-          }
+          // Monaghan & Gingold 1983 artificial viscosity (physics.md 3), for
+          // approaching pairs only: mu = 0, and so visc = 0, where vx >= 0,
+          // without a branch that mispredicts once the impact has shaken
+          // the lattice.
+          const double mu = rp.mu_factor[k] * std::min(vx, 0.0);
+          const double visc = (-alpha * 0.5 * (ci + cs[j]) * mu + beta * mu * mu) * rp.inv_rho[k];
+          sxx -= visc;
+          syy -= visc;
+          szz -= visc;
           // T = [..] . grad_i W_ij: particle i gains m_j T, particle j loses
           // m_i T (grad_j W_ji = -grad_i W_ij, and the bracket is symmetric).
           const double gx = f * dx, gy = f * dy, gz = f * dz;
