@@ -3,13 +3,25 @@
 // velocity and stress field so that every branch of the loops is taken.
 // Each reports pairs/s over the listed pairs; the reference operators
 // (sph/operators) run beside the optimised ones (sph/pair_loops).
+//
+// The *Shaken benchmarks time the same loops on the iso-plate case itself
+// after 300 solver steps of the impact: its lattice jittered, most of its
+// particles with principal stresses of both signs. Branches that a perfect
+// lattice and a smooth field make predictable are not there, and that
+// state, not the perfect one, is what a run spends its time in (the
+// neighbour rebuild and the viscosity branch were found this way).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
+#include <filesystem>
+
 #include "lamina/geometry/builders.hpp"
+#include "lamina/io/case_reader.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/particles/ordering.hpp"
+#include "lamina/solver/model.hpp"
+#include "lamina/solver/solver.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
 #include "lamina/sph/pair_loops.hpp"
@@ -114,6 +126,66 @@ void BM_ForcesOptimisedCurve(benchmark::State& state) {
   state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
+// The iso-plate benchmark case after 300 steps from contact.
+struct ShakenFixture {
+  ParticleStore store;
+  NeighbourLists lists;  ///< the solver's: a half body list
+  NeighbourCriteria criteria;
+  SphSettings settings;
+  PairScratch scratch;
+  bool uniform = true;
+
+  ShakenFixture() {
+    const Case c = read_case(std::filesystem::path(LAMINA_SOURCE_DIR) / "cases" / "iso-plate-600.toml",
+                             {"model.spacing=\"0.178 mm\"", "model.symmetry=\"full\""});
+    Model model = build_model(c);
+    settings = model.setup.sph;
+    Solver solver(std::move(model.setup), std::move(model.store));
+    for (int k = 0; k < 300; ++k) solver.step();
+    store = solver.particles();
+    lists = solver.neighbours();
+    const double dp = store.spacing[0];
+    criteria = {.support = 2.0, .contact_ratio = 1.0, .skin = 0.1 * 2.0 * store.smoothing[0],
+                .contact_skin = 0.5 * dp, .half_body = true};
+    uniform = uniform_resolution(store);
+  }
+  double pairs() const { return static_cast<double>(lists.body.full_entries); }
+};
+
+ShakenFixture& shaken() {
+  static ShakenFixture f;
+  return f;
+}
+
+void BM_NeighbourBuildShaken(benchmark::State& state) {
+  ShakenFixture& f = shaken();
+  NeighbourLists lists;
+  for (auto _ : state) build_neighbour_lists(f.store, f.criteria, lists);
+  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(f.store.owned()) * state.iterations(),
+                                                     benchmark::Counter::kIsRate);
+}
+
+void BM_GradientShaken(benchmark::State& state) {
+  ShakenFixture& f = shaken();
+  for (auto _ : state)
+    velocity_gradient_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, f.uniform, f.scratch);
+  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_ArtificialStressShaken(benchmark::State& state) {
+  ShakenFixture& f = shaken();
+  for (auto _ : state) compute_artificial_stress(f.store, f.settings);
+  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(f.store.owned()) * state.iterations(),
+                                                     benchmark::Counter::kIsRate);
+}
+
+void BM_ForcesShaken(benchmark::State& state) {
+  ShakenFixture& f = shaken();
+  compute_artificial_stress(f.store, f.settings);
+  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, f.uniform, f.scratch);
+  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMillisecond);
@@ -124,4 +196,8 @@ BENCHMARK(BM_ForcesReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ForcesOptimised)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GradientOptimisedCurve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ForcesOptimisedCurve)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NeighbourBuildShaken)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GradientShaken)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ArtificialStressShaken)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ForcesShaken)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
