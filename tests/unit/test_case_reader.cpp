@@ -84,7 +84,7 @@ TEST(CaseReaderTest, ResolvesEveryDefault) {
   EXPECT_EQ(c.model.symmetry, Symmetry::quarter);
   EXPECT_EQ(c.model.smoothing_ratio, 1.2);
   EXPECT_EQ(c.model.kernel, KernelKind::cubic_spline);
-  EXPECT_EQ(c.model.skin_ratio, 0.1);
+  EXPECT_EQ(c.model.skin_ratio, 0.15);
   EXPECT_EQ(c.sph.viscosity_alpha, 1.0);
   EXPECT_EQ(c.sph.viscosity_beta, 2.0);
   EXPECT_TRUE(c.sph.artificial_stress);

@@ -49,7 +49,13 @@ struct ModelSettings {
   Symmetry symmetry = Symmetry::quarter;
   double smoothing_ratio = 1.2;         ///< physics.md 2: h = 1.2 dp (pinned by tests)
   KernelKind kernel = KernelKind::cubic_spline;
-  double skin_ratio = 0.1;              ///< Verlet skin as a fraction of the support 2h
+  /// Verlet skin as a fraction of the support 2h. 0.15: with h = 1.2 dp the
+  /// listing distance 2h (1 + skin) = 2.76 dp stays below the cubic
+  /// lattice's next shell of neighbours at sqrt(8) dp = 2.83 dp, so the lists
+  /// hold no more entries than at 0.1 (none lie between 2.45 and 2.83 dp),
+  /// while the lists last longer between rebuilds (paper-coarse: 34 instead
+  /// of 51 rebuilds; docs/performance.md).
+  double skin_ratio = 0.15;
 
   bool operator==(const ModelSettings&) const = default;
 };
