@@ -123,6 +123,23 @@ const char* scalar_name(StateScalar s) {
 
 }  // namespace
 
+namespace {
+
+// memcpy in 1 MB pieces shared among the threads: the run keeps a last good
+// state every few steps (125 times in the paper case, 17 ms each on one
+// thread), and one core does not draw the memory bandwidth two can.
+void copy_in_parallel(void* to, const void* from, std::size_t bytes) {
+  constexpr std::size_t piece = std::size_t{1} << 20;
+  const std::size_t pieces = (bytes + piece - 1) / piece;
+  auto* d = static_cast<unsigned char*>(to);
+  const auto* s = static_cast<const unsigned char*>(from);
+#pragma omp parallel for schedule(static) if (pieces > 1)
+  for (std::size_t p = 0; p < pieces; ++p)
+    std::memcpy(d + p * piece, s + p * piece, std::min(piece, bytes - p * piece));
+}
+
+}  // namespace
+
 SolverState Solver::save_state() const {
   SolverState state;
   save_state(state);
@@ -141,7 +158,7 @@ void Solver::save_state(SolverState& state) const {
     a.scalar = Element<T>::scalar;
     a.components = Element<T>::components;
     a.bytes.resize(n * sizeof(T));  // the same size again: no allocation
-    std::memcpy(a.bytes.data(), values.data(), n * sizeof(T));
+    copy_in_parallel(a.bytes.data(), values.data(), n * sizeof(T));
   };
   for_each_field(store_, put);
   // The solver's other per-particle arrays (half-step velocity, previous
