@@ -228,9 +228,12 @@ constexpr Sym3 select(bool c, const Sym3& a, const Sym3& b) {
 }
 
 /// positive_part without branches, so that a loop over particles runs as
-/// SIMD lanes (`#pragma omp simd`): every case is computed and the answer
-/// selected. `determined` is false where positive_part would need eigen()
-/// (then the result is meaningless); call positive_part for those.
+/// SIMD lanes: every case is computed and the answer selected.
+/// compute_artificial_stress (sph/operators.cpp) calls it over a chunk of
+/// particles copied into six arrays, which GCC vectorises (under `#pragma
+/// omp simd` it does not: the returned struct becomes a per-lane array it
+/// cannot store). `determined` is false where positive_part would need
+/// eigen() (the result is then meaningless); call positive_part for those.
 [[gnu::always_inline]] inline Sym3 positive_part_lanes(const Sym3& s, bool& determined) {
   // Definite tensors need no eigenvalues (leading principal minors). The
   // minors' rounding errors are below about 3 eps |s|^2 and 24 eps |s|^3

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -66,6 +67,9 @@ void sort_row(std::uint32_t* v, std::size_t n, std::vector<std::uint64_t>& bitma
       v[out++] = lo + static_cast<std::uint32_t>(64 * w + static_cast<std::size_t>(std::countr_zero(b)));
     bits[w] = 0;
   }
+  // A row never lists a particle twice (each cell is scanned once per row),
+  // which is what lets the bitmap stand for the row.
+  assert(out == n);
 }
 
 }  // namespace
