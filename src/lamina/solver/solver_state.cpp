@@ -121,10 +121,6 @@ const char* scalar_name(StateScalar s) {
   return "?";
 }
 
-}  // namespace
-
-namespace {
-
 // memcpy in 1 MB pieces shared among the threads: the run keeps a last good
 // state every few steps (125 times in the paper case, 17 ms each on one
 // thread), and one core does not draw the memory bandwidth two can.
