@@ -84,11 +84,8 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
     if (solver.time() >= next_output) {
       // As a run writes them: from a snapshot, on the writer's thread.
       frames.wait();
-      const auto points = owned_positions(solver.particles());
-      frames.submit([path = scratch / "frame.vtu", time = solver.time(),
-                     points = std::vector<Vec3>(points.begin(), points.end()),
-                     fields = particle_fields(solver.particles())] {
-        write_vtu(path, points, fields, time);
+      frames.submit([path = scratch / "frame.vtu", f = snapshot_frame(solver.particles(), solver.time())] {
+        write_vtu(path, f.points, f.fields, f.time);
       });
       next_output += c.run.output_interval;
     }

@@ -285,11 +285,8 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
     history.flush();
     if (c.output.vtk) {
       frames.wait();  // one snapshot at a time; the last frame's error surfaces here
-      const auto points = owned_positions(solver.particles());
-      frames.submit([&pvd, index = progress.frames, time = solver.time(),
-                     points = std::vector<Vec3>(points.begin(), points.end()),
-                     fields = particle_fields(solver.particles())] {
-        pvd.write_frame(index, time, points, fields);
+      frames.submit([&pvd, index = progress.frames, f = snapshot_frame(solver.particles(), solver.time())] {
+        pvd.write_frame(index, f.time, f.points, f.fields);
       });
     }
     ++progress.frames;

@@ -3,10 +3,12 @@
 /// frame's write and fsync overlap the steps that follow it instead of
 /// holding them up (docs/performance.md). The caller hands over a job that
 /// owns its data (a snapshot of the fields, not references into the
-/// particles); submit() first waits for the job before, so that at most one
-/// snapshot is held besides the particles, and rethrows the error that job
-/// raised, if any. wait() before anything that must see the files on disk
-/// (a checkpoint, the summary, the end of a run).
+/// particles). Call wait() before taking the next snapshot, so that at most
+/// one is held besides the particles (submit() waits for the job before as
+/// well, but its argument, the snapshot, is built before it is called);
+/// wait() rethrows the error that job raised, if any. wait() also before
+/// anything that must see the files on disk (a checkpoint, the summary, the
+/// end of a run).
 #include <exception>
 #include <functional>
 #include <thread>

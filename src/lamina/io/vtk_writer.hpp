@@ -59,6 +59,16 @@ std::vector<PointField> particle_fields(const ParticleStore& store);
 /// The positions of the owned particles, the points that go with particle_fields.
 std::span<const Vec3> owned_positions(const ParticleStore& store);
 
+/// A frame's points and standard fields copied out of the store at `time`,
+/// so that the frame can be written while the particles move on
+/// (io/background_writer.hpp).
+struct FrameSnapshot {
+  double time = 0.0;
+  std::vector<Vec3> points;
+  std::vector<PointField> fields;
+};
+FrameSnapshot snapshot_frame(const ParticleStore& store, double time);
+
 /// One entry of a .pvd collection.
 struct PvdFrame {
   double time = 0.0;  ///< s
