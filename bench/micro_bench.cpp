@@ -70,22 +70,24 @@ Fixture& curve_fixture() {
   return f;
 }
 
+// Rebuild the lists of `store` for `criteria` each iteration; particles/s.
+void time_rebuilds(benchmark::State& state, const ParticleStore& store, const NeighbourCriteria& criteria) {
+  NeighbourLists lists;
+  for (auto _ : state) build_neighbour_lists(store, criteria, lists);
+  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(store.owned()) * state.iterations(),
+                                                     benchmark::Counter::kIsRate);
+}
+
 void BM_NeighbourBuild(benchmark::State& state) {
   Fixture& f = fixture();
-  NeighbourLists lists;
-  for (auto _ : state) build_neighbour_lists(f.store, f.criteria, lists);
-  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(f.store.owned()) * state.iterations(),
-                                                     benchmark::Counter::kIsRate);
+  time_rebuilds(state, f.store, f.criteria);
 }
 
 void BM_NeighbourBuildHalf(benchmark::State& state) {
   Fixture& f = fixture();
   NeighbourCriteria half = f.criteria;
   half.half_body = true;
-  NeighbourLists lists;
-  for (auto _ : state) build_neighbour_lists(f.store, half, lists);
-  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(f.store.owned()) * state.iterations(),
-                                                     benchmark::Counter::kIsRate);
+  time_rebuilds(state, f.store, half);
 }
 
 void BM_GradientReference(benchmark::State& state) {
@@ -144,9 +146,7 @@ struct ShakenFixture {
     for (int k = 0; k < 300; ++k) solver.step();
     store = solver.particles();
     lists = solver.neighbours();
-    const double dp = store.spacing[0];
-    criteria = {.support = 2.0, .contact_ratio = 1.0, .skin = 0.1 * 2.0 * store.smoothing[0],
-                .contact_skin = 0.5 * dp, .half_body = true};
+    criteria = solver.neighbour_criteria();
     uniform = uniform_resolution(store);
   }
   double pairs() const { return static_cast<double>(lists.body.full_entries); }
@@ -159,10 +159,7 @@ ShakenFixture& shaken() {
 
 void BM_NeighbourBuildShaken(benchmark::State& state) {
   ShakenFixture& f = shaken();
-  NeighbourLists lists;
-  for (auto _ : state) build_neighbour_lists(f.store, f.criteria, lists);
-  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(f.store.owned()) * state.iterations(),
-                                                     benchmark::Counter::kIsRate);
+  time_rebuilds(state, f.store, f.criteria);
 }
 
 void BM_GradientShaken(benchmark::State& state) {

@@ -51,8 +51,8 @@ double max_abs(const std::vector<double>& v) {
   return m;
 }
 
-// The symmetric loops cut the rows into one range per thread, with halos
-// between them: 1 thread (one range), 2 and 7 (7 ranges, with halos that
+// The symmetric loops cut the rows into one to four ranges per thread, with
+// halos between them: 1 thread (one range), 2, and 7 (ranges whose halos
 // reach past the next range).
 void expect_loops_agree(bool two_spacings, int threads) {
   SCOPED_TRACE(testing::Message() << threads << " threads");

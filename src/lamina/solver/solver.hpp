@@ -122,6 +122,8 @@ class Solver {
   ParticleStore& particles() { return store_; }
   const SolverSetup& setup() const { return setup_; }
   const NeighbourLists& neighbours() const { return lists_; }
+  /// What the lists were built for: the supports, skins and half body list.
+  const NeighbourCriteria& neighbour_criteria() const { return criteria_; }
   /// Particles whose M_i fell back to the identity in the last gradient pass.
   std::size_t correction_fallbacks() const { return fallbacks_; }
   std::size_t neighbour_rebuilds() const { return rebuilds_; }
