@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "lamina/core/case.hpp"
 #include "lamina/geometry/builders.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 
@@ -78,6 +79,27 @@ TEST(NeighbourTest, HalfListIsTheFullListAboveTheDiagonal) {
   EXPECT_EQ(brute.body.full_entries, full.body.index.size());
   EXPECT_DOUBLE_EQ(cell.body.mean_neighbours(), full.body.mean_neighbours());
   EXPECT_LT(cell.body.pairs(), 0.6 * full.body.pairs());
+}
+
+// The default skin (ModelSettings::skin_ratio, 0.15 of 2h) was chosen so
+// that, at the default h = 1.2 dp, the listing distance 2.76 dp stays below
+// the cubic lattice's next shell of neighbours (sqrt(8) dp): a lattice lists
+// as many pairs as with a skin of 0.1, while 0.2 (2.88 dp) takes that shell in.
+TEST(NeighbourTest, DefaultSkinListsNoMoreLatticePairsThanATenthOfTheSupport) {
+  const double dp = 0.1e-3, h = ModelSettings{}.smoothing_ratio * dp;
+  ParticleStore s;
+  for (const Vec3& x : plate_lattice({2e-3, 2e-3, 1e-3}, dp, Symmetry::full))
+    s.add(x, {}, 1.0, 1000.0, h, dp, 0, 0);
+  auto pairs = [&](double skin_ratio) {
+    const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = skin_ratio * 2.0 * h,
+                              .contact_skin = 0.5 * dp};
+    NeighbourLists l;
+    build_neighbour_lists(s, c, l);
+    return l.body.pairs();
+  };
+  const std::size_t tenth = pairs(0.1);
+  EXPECT_EQ(pairs(ModelSettings{}.skin_ratio), tenth);
+  EXPECT_GT(pairs(0.2), tenth);
 }
 
 TEST(NeighbourTest, MirrorGhostsCarryMirroredFields) {

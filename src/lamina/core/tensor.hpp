@@ -235,7 +235,10 @@ constexpr Sym3 select(bool c, const Sym3& a, const Sym3& b) {
 /// cannot store). `determined` is false where positive_part would need
 /// eigen() (the result is then meaningless); call positive_part for those.
 [[gnu::always_inline]] inline Sym3 positive_part_lanes(const Sym3& s, bool& determined) {
-  // Definite tensors need no eigenvalues (leading principal minors). The
+  // Definite tensors need no eigenvalues (leading principal minors), and
+  // get exactly s or zero where the general form below would leave
+  // round-off (a zero that is not exact sends the force loop through the
+  // artificial-stress term for nothing). The
   // minors' rounding errors are below about 3 eps |s|^2 and 24 eps |s|^3
   // (|s| the Frobenius norm); a minor is trusted only beyond 1e-13 times
   // that power of |s|, so that a tensor with small eigenvalues of either
