@@ -5,6 +5,8 @@
 
 #include <random>
 
+#include <omp.h>
+
 #include "lamina/core/case.hpp"
 #include "lamina/geometry/builders.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
@@ -79,6 +81,65 @@ TEST(NeighbourTest, HalfListIsTheFullListAboveTheDiagonal) {
   EXPECT_EQ(brute.body.full_entries, full.body.index.size());
   EXPECT_DOUBLE_EQ(cell.body.mean_neighbours(), full.body.mean_neighbours());
   EXPECT_LT(cell.body.pairs(), 0.6 * full.body.pairs());
+}
+
+// A rebuild writes its rows into the old lists' storage, each thread in a
+// slot of the old rows' share (neighbour_list.cpp, join_rows). Whether the
+// rows of a range now fit their slot or not, or the whole list its room, the
+// lists are the brute-force lists, for any thread count; and a rebuild whose
+// lists still fit keeps their storage (no second copy of them).
+TEST(NeighbourTest, RebuildsIntoTheOldStorageEqualBruteForceAsRowsShift) {
+  const int threads_before = omp_get_max_threads();
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    ParticleStore s = random_store(2000, 11u, true);
+    const std::size_t n = s.owned();
+    const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3,
+                              .contact_skin = 0.02e-3, .half_body = true};
+    NeighbourLists cell;
+    auto check = [&](const char* what) {
+      SCOPED_TRACE(testing::Message() << threads << " threads, " << what);
+      NeighbourLists brute;
+      build_neighbour_lists_brute_force(s, c, brute);
+      EXPECT_EQ(cell.body.offset, brute.body.offset);
+      EXPECT_EQ(cell.body.index, brute.body.index);
+      EXPECT_EQ(cell.contact.offset, brute.contact.offset);
+      EXPECT_EQ(cell.contact.index, brute.contact.index);
+      EXPECT_EQ(cell.body.full_entries, brute.body.full_entries);
+    };
+    // Particles [a, b) drawn towards the middle of the box (scale < 1: their
+    // rows grow) or away from it.
+    auto scale = [&](std::size_t a, std::size_t b, double k) {
+      for (std::size_t i = a; i < b; ++i)
+        s.position[i] = Vec3{0.5e-3, 0.5e-3, 0.5e-3} + k * (s.position[i] - Vec3{0.5e-3, 0.5e-3, 0.5e-3});
+    };
+    build_neighbour_lists(s, c, cell);
+    check("first build");
+    const std::uint32_t* storage = cell.body.index.data();
+    build_neighbour_lists(s, c, cell);
+    check("same particles");
+    EXPECT_EQ(cell.body.index.data(), storage);
+    scale(0, n / 2, 0.8);  // the first ranges' rows outgrow their slots
+    build_neighbour_lists(s, c, cell);
+    check("first half drawn in");
+    scale(0, n / 2, 1.25);
+    scale(n / 2, n, 0.85);  // now the last ranges' rows grow, the first ones' shrink
+    build_neighbour_lists(s, c, cell);
+    check("second half drawn in");
+    storage = cell.body.index.data();
+    const std::size_t pairs = cell.body.pairs(), room = cell.body.index.capacity();
+    scale(0, n, 1.1);
+    build_neighbour_lists(s, c, cell);
+    check("all spread out");
+    ASSERT_LT(cell.body.pairs(), pairs);
+    EXPECT_EQ(cell.body.index.data(), storage);
+    scale(0, n / 2, 0.85);  // the first ranges outgrow their slots, the list not its room
+    build_neighbour_lists(s, c, cell);
+    check("first half drawn in again");
+    ASSERT_LE(cell.body.pairs(), room);
+    EXPECT_EQ(cell.body.index.data(), storage);
+  }
+  omp_set_num_threads(threads_before);
 }
 
 // The default skin (ModelSettings::skin_ratio, 0.15 of 2h) was chosen so

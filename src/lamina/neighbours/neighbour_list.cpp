@@ -5,6 +5,7 @@
 #include <bit>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <omp.h>
@@ -72,11 +73,91 @@ void sort_row(std::uint32_t* v, std::size_t n, std::vector<std::uint64_t>& bitma
   assert(out == n);
 }
 
+/// Where one thread's rows go during a rebuild: its slot of the list's own
+/// storage while they fit, and a buffer of its own from the first row that
+/// does not. A row is written whole in one or the other (sort_row needs it
+/// contiguous); `open` is given an upper bound on its length (its candidates).
+class RowSink {
+ public:
+  RowSink() = default;
+  RowSink(std::uint32_t* slot, std::size_t room) : slot_(slot), room_(room) {}
+
+  std::uint32_t* open(std::size_t at_most) {
+    if (!spilled_ && used_ + at_most <= room_) return slot_ + used_;
+    spilled_ = true;
+    if (spill_.size() < spill_used_ + at_most)
+      spill_.resize(std::max(2 * spill_.size(), spill_used_ + at_most));
+    return spill_.data() + spill_used_;
+  }
+  void close(std::size_t length) { (spilled_ ? spill_used_ : used_) += length; }
+
+  std::size_t in_slot() const { return used_; }
+  std::size_t spilled() const { return spill_used_; }
+  const std::uint32_t* spill() const { return spill_.data(); }
+
+ private:
+  std::uint32_t* slot_ = nullptr;
+  std::size_t room_ = 0, used_ = 0, spill_used_ = 0;
+  bool spilled_ = false;
+  std::vector<std::uint32_t> spill_;
+};
+
+/// Join the threads' rows, in thread order, into `storage`, in whose slots
+/// (thread t's from slot[t]) they were written. When the list still fits,
+/// that is in place: each slot's rows move to where they belong (right-moving
+/// ones from the last, then left-moving ones from the first, so that none
+/// overwrites rows not yet moved), then the spilled rows are copied behind
+/// them; so a rebuild needs no second copy of the list. Otherwise the list
+/// grows by 5 %, not by the doubling of insert(): the body list is a sixth of
+/// the memory per particle.
+void join_rows(std::vector<std::uint32_t>& storage, const std::vector<std::size_t>& slot,
+               const std::vector<RowSink>& sinks) {
+  const std::size_t nt = sinks.size();
+  std::vector<std::size_t> to(nt + 1, 0);  // where thread t's rows begin in the joined list
+  for (std::size_t t = 0; t < nt; ++t) to[t + 1] = to[t] + sinks[t].in_slot() + sinks[t].spilled();
+  const std::size_t total = to[nt];
+  auto move_slot = [&](std::size_t t) {
+    if (to[t] != slot[t] && sinks[t].in_slot() > 0)
+      std::memmove(storage.data() + to[t], storage.data() + slot[t],
+                   sinks[t].in_slot() * sizeof(std::uint32_t));
+  };
+  if (total <= storage.size()) {
+    for (std::size_t t = nt; t-- > 0;)
+      if (to[t] > slot[t]) move_slot(t);
+    for (std::size_t t = 0; t < nt; ++t)
+      if (to[t] < slot[t]) move_slot(t);
+    for (std::size_t t = 0; t < nt; ++t)
+      std::copy_n(sinks[t].spill(), sinks[t].spilled(), storage.data() + to[t] + sinks[t].in_slot());
+    storage.resize(total);
+    return;
+  }
+  std::vector<std::uint32_t> grown;
+  grown.reserve(total + total / 20);
+  for (std::size_t t = 0; t < nt; ++t) {
+    grown.insert(grown.end(), storage.data() + slot[t], storage.data() + slot[t] + sinks[t].in_slot());
+    grown.insert(grown.end(), sinks[t].spill(), sinks[t].spill() + sinks[t].spilled());
+  }
+  storage.swap(grown);
+}
+
 }  // namespace
 
 void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& criteria,
                            NeighbourLists& lists) {
   const std::size_t n = store.size(), owned = store.owned();
+  // The old rows' share of the list at each thread's first particle: the
+  // new rows are written where the old ones were, in slots of that share.
+  const int max_threads = omp_get_max_threads();
+  const auto range_begin = [owned](std::size_t t, std::size_t nt) { return owned * t / nt; };
+  auto old_share = [&](const NeighbourList& l) {
+    std::vector<double> share;
+    if (l.offset.size() == owned + 1 && l.offset[owned] > 0)
+      for (std::size_t t = 0; t <= static_cast<std::size_t>(max_threads); ++t)
+        share.push_back(double(l.offset[range_begin(t, static_cast<std::size_t>(max_threads))]) /
+                        double(l.offset[owned]));
+    return share;
+  };
+  const std::vector<double> body_share = old_share(lists.body), contact_share = old_share(lists.contact);
   lists.body.offset.assign(owned + 1, 0);
   lists.contact.offset.assign(owned + 1, 0);
   lists.body.half = criteria.half_body;
@@ -179,106 +260,151 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   const double max_cut2 = std::max(body_cut2, contact_cut2);
   const PairTest test{store, criteria};
 
-  // Each thread lists a contiguous range of particles into its own buffers;
-  // the rows are then joined in thread order, so the result does not depend
-  // on the thread count.
-  const int max_threads = omp_get_max_threads();
-  std::vector<std::vector<std::uint32_t>> body_rows(max_threads), contact_rows(max_threads);
-  // The first thread's rows open the list: it writes them into the old
-  // list's storage, which is free now, and the other threads' rows are
-  // appended to them. Only those need a buffer of their own, which keeps a
-  // rebuild's extra memory to (threads - 1) / threads of a list.
-  body_rows[0].swap(lists.body.index);
-  contact_rows[0].swap(lists.contact.index);
+  // Each thread lists a contiguous range of particles; the rows are then
+  // joined in thread order, so the result does not depend on the thread
+  // count. They are written into the old lists' storage, which is free now:
+  // thread t's from where its share of it begins (the old rows' share of its
+  // range, or its share of the particles), in a buffer of its own only when
+  // they outgrow that (join_rows). A rebuild so needs no second copy of the
+  // lists (that was 14 MB, a tenth of the paper case's memory). A first
+  // build, with no old rows, counts the rows first, so that the storage is
+  // allocated once, at its size, and the rows written into it as into a
+  // rebuild's; it scans the particles twice, once in a run.
+  const bool count_first = body_share.empty();
+  std::vector<RowSink> body_sinks, contact_sinks;
+  std::vector<std::size_t> body_slot, contact_slot;
   std::size_t ghost_pairs = 0;  // owned-ghost body pairs: listed once in a half list too
 #pragma omp parallel reduction(+ : ghost_pairs)
   {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    const std::size_t begin = owned * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-    const std::size_t end = owned * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-    // The rows go into vectors of the thread's own (swapped in and out of
-    // the shared arrays): push_back on body_rows[t] itself would update the
-    // vector's end pointer in a cache line it shares with its neighbours',
-    // and the threads' scans would stall each other on it (two threads took
-    // 12 ms each for half the particles that one thread lists in 11 ms).
-    std::vector<std::uint32_t> brow, crow;
-    brow.swap(body_rows[t]);
-    crow.swap(contact_rows[t]);
-    brow.clear();
-    crow.clear();
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t begin = range_begin(t, nt), end = range_begin(t + 1, nt);
     std::vector<std::uint32_t> near(512);  // one row's candidates, as sorted positions
+    std::vector<std::uint32_t> counted;    // the counting pass's rows, one at a time
     std::vector<std::uint64_t> row_bits(row_bitmap_words, 0);
-    brow.reserve((end - begin) * (half ? 40 : 80));
-    for (std::size_t i = begin; i < end; ++i) {
-      const Vec3 x = store.position[i];
-      const int bi = store.body[i];
-      long c[3];
-      coords(x, c);
-      const std::size_t b0 = brow.size(), c0 = crow.size();
-      std::size_t m = 0;  // candidates gathered in `near`
-      const long x0 = std::max(c[0] - 2, 0L), x1 = std::min(c[0] + 2, dims[0] - 1);
-      for (long cz = std::max(c[2] - 2, 0L); cz <= std::min(c[2] + 2, dims[2] - 1); ++cz) {
-        for (long cy = std::max(c[1] - 2, 0L); cy <= std::min(c[1] + 2, dims[1] - 1); ++cy) {
-          const long row = (cz * dims[1] + cy) * dims[0];
-          std::uint32_t p0 = cell_start[row + x0], p1 = cell_start[row + x1 + 1];
-          if (half) {
-            // Trim the run's leading and trailing cells that hold only
-            // particles of i's body below i (the cells between are scanned).
-            long a = x0, z = x1;
-            auto skip = [&](long cx) {
-              const std::uint32_t q0 = cell_start[row + cx], q1 = cell_start[row + cx + 1];
-              return q0 == q1 || (sorted[q1 - 1] < i && cell_body[static_cast<std::size_t>(row + cx)] == bi);
-            };
-            while (a <= z && skip(a)) ++a;
-            while (z >= a && skip(z)) --z;
-            if (a > z) continue;
-            p0 = cell_start[row + a];
-            p1 = cell_start[row + z + 1];
+    for (int pass = count_first ? 0 : 1; pass < 2; ++pass) {
+      const bool counting = pass == 0;
+#pragma omp single
+      {
+        // Thread u's slot begins at `share` u of the storage.
+        auto place = [&](std::vector<std::uint32_t>& index, std::vector<double> share,
+                         const std::vector<std::uint32_t>& counts, std::vector<std::size_t>& slot) {
+          if (count_first) {
+            // The counted rows' shares, and room for them and 5 % more.
+            std::size_t total = 0;
+            share.assign(nt + 1, 0.0);
+            for (std::size_t u = 0; u < nt; ++u) {
+              for (std::size_t i = range_begin(u, nt); i < range_begin(u + 1, nt); ++i) total += counts[i + 1];
+              share[u + 1] = double(total);
+            }
+            for (double& x : share) x = total > 0 ? x / double(total) : 0.0;
+            index.clear();
+            index.reserve(total + total / 20);
           }
-          // Gather the candidates within the larger cutoff branch-free (j
-          // itself and, for a half list, j of i's body below i left out):
-          // once the lattice has been shaken by the impact, which candidate
-          // falls inside is no pattern a branch predictor can learn, and
-          // the branching scan took twice as long late in a run as at its
-          // start (12 to 27 ms a rebuild on iso-plate, one thread).
-          if (near.size() < m + (p1 - p0)) near.resize(2 * (m + (p1 - p0)));
-          for (std::uint32_t p = p0; p < p1; ++p) {
+          index.resize(index.capacity());
+          slot.resize(nt + 1);
+          for (std::size_t u = 0; u < nt; ++u) {
+            const double from = share.size() == nt + 1 ? share[u] : double(u) / double(nt);
+            slot[u] = std::min(index.size(), static_cast<std::size_t>(from * double(index.size())));
+          }
+          slot[nt] = index.size();
+        };
+        if (!counting) {
+          place(lists.body.index, body_share, lists.body.offset, body_slot);
+          place(lists.contact.index, contact_share, lists.contact.offset, contact_slot);
+          body_sinks.resize(nt);
+          contact_sinks.resize(nt);
+        }
+      }
+      // The sinks are the thread's own until the end (writing a shared one's
+      // counters would put the threads' stores in one cache line: two threads
+      // took 12 ms each for half the particles that one thread lists in 11 ms).
+      RowSink brow, crow;
+      if (!counting) {
+        brow = RowSink(lists.body.index.data() + body_slot[t], body_slot[t + 1] - body_slot[t]);
+        crow = RowSink(lists.contact.index.data() + contact_slot[t], contact_slot[t + 1] - contact_slot[t]);
+      }
+      for (std::size_t i = begin; i < end; ++i) {
+        const Vec3 x = store.position[i];
+        const int bi = store.body[i];
+        long c[3];
+        coords(x, c);
+        std::size_t m = 0;  // candidates gathered in `near`
+        const long x0 = std::max(c[0] - 2, 0L), x1 = std::min(c[0] + 2, dims[0] - 1);
+        for (long cz = std::max(c[2] - 2, 0L); cz <= std::min(c[2] + 2, dims[2] - 1); ++cz) {
+          for (long cy = std::max(c[1] - 2, 0L); cy <= std::min(c[1] + 2, dims[1] - 1); ++cy) {
+            const long row = (cz * dims[1] + cy) * dims[0];
+            std::uint32_t p0 = cell_start[row + x0], p1 = cell_start[row + x1 + 1];
+            if (half) {
+              // Trim the run's leading and trailing cells that hold only
+              // particles of i's body below i (the cells between are scanned).
+              long a = x0, z = x1;
+              auto skip = [&](long cx) {
+                const std::uint32_t q0 = cell_start[row + cx], q1 = cell_start[row + cx + 1];
+                return q0 == q1 || (sorted[q1 - 1] < i && cell_body[static_cast<std::size_t>(row + cx)] == bi);
+              };
+              while (a <= z && skip(a)) ++a;
+              while (z >= a && skip(z)) --z;
+              if (a > z) continue;
+              p0 = cell_start[row + a];
+              p1 = cell_start[row + z + 1];
+            }
+            // Gather the candidates within the larger cutoff branch-free (j
+            // itself and, for a half list, j of i's body below i left out):
+            // once the lattice has been shaken by the impact, which candidate
+            // falls inside is no pattern a branch predictor can learn, and
+            // the branching scan took twice as long late in a run as at its
+            // start (12 to 27 ms a rebuild on iso-plate, one thread).
+            if (near.size() < m + (p1 - p0)) near.resize(2 * (m + (p1 - p0)));
+            for (std::uint32_t p = p0; p < p1; ++p) {
+              const Vec3 d = x - sorted_position[p];
+              const double r2 = dot(d, d);
+              const std::uint32_t j = sorted[p];
+              const bool other_row = half & (j < i) & (sorted_body[p] == bi);  // listed in j's row
+              near[m] = p;
+              m += (r2 < max_cut2) & (j != i) & !other_row;
+            }
+          }
+        }
+        if (counting && counted.size() < 2 * m) counted.resize(2 * m);
+        std::uint32_t* brow_out = counting ? counted.data() : brow.open(m);
+        std::uint32_t* crow_out = counting ? counted.data() + m : crow.open(m);
+        std::size_t nb = 0, nc = 0;
+        for (std::size_t q = 0; q < m; ++q) {
+          const std::uint32_t p = near[q];
+          const std::uint32_t j = sorted[p];
+          int kind;
+          if (uniform) {
             const Vec3 d = x - sorted_position[p];
             const double r2 = dot(d, d);
-            const std::uint32_t j = sorted[p];
-            const bool other_row = half & (j < i) & (sorted_body[p] == bi);  // listed in j's row
-            near[m] = p;
-            m += (r2 < max_cut2) & (j != i) & !other_row;
+            kind = sorted_body[p] == bi ? (r2 < body_cut2 ? 1 : 0) : (r2 < contact_cut2 ? 2 : 0);
+          } else {
+            kind = test.classify(i, j);
+          }
+          if (kind == 1) {
+            brow_out[nb++] = j;
+            ghost_pairs += !counting & (j >= owned);
+          } else if (kind == 2) {
+            crow_out[nc++] = j;
           }
         }
+        lists.body.offset[i + 1] = static_cast<std::uint32_t>(nb);
+        lists.contact.offset[i + 1] = static_cast<std::uint32_t>(nc);
+        if (counting) continue;
+        // Sorted rows make the result independent of the cell layout (and equal
+        // to the brute-force list, entry by entry).
+        sort_row(brow_out, nb, row_bits);
+        sort_row(crow_out, nc, row_bits);
+        brow.close(nb);
+        crow.close(nc);
       }
-      for (std::size_t q = 0; q < m; ++q) {
-        const std::uint32_t p = near[q];
-        const std::uint32_t j = sorted[p];
-        int kind;
-        if (uniform) {
-          const Vec3 d = x - sorted_position[p];
-          const double r2 = dot(d, d);
-          kind = sorted_body[p] == bi ? (r2 < body_cut2 ? 1 : 0) : (r2 < contact_cut2 ? 2 : 0);
-        } else {
-          kind = test.classify(i, j);
-        }
-        if (kind == 1) {
-          brow.push_back(j);
-          ghost_pairs += j >= owned;
-        } else if (kind == 2) {
-          crow.push_back(j);
-        }
+      if (counting) {
+#pragma omp barrier
+        continue;
       }
-      // Sorted rows make the result independent of the cell layout (and equal
-      // to the brute-force list, entry by entry).
-      sort_row(brow.data() + b0, brow.size() - b0, row_bits);
-      sort_row(crow.data() + c0, crow.size() - c0, row_bits);
-      lists.body.offset[i + 1] = static_cast<std::uint32_t>(brow.size() - b0);
-      lists.contact.offset[i + 1] = static_cast<std::uint32_t>(crow.size() - c0);
+      body_sinks[t] = std::move(brow);
+      contact_sinks[t] = std::move(crow);
     }
-    body_rows[t].swap(brow);
-    contact_rows[t].swap(crow);
 #pragma omp barrier
 #pragma omp single
     {
@@ -288,25 +414,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
       }
     }
   }
-  for (int pass = 0; pass < 2; ++pass) {
-    NeighbourList& list = pass == 0 ? lists.body : lists.contact;
-    auto& rows = pass == 0 ? body_rows : contact_rows;
-    const std::size_t total = list.offset[owned];
-    std::vector<std::uint32_t>& index = rows[0];
-    // Grow by 5 % when the list outgrows its room, not by the doubling of
-    // insert(): the body list is a sixth of the memory per particle.
-    if (total > index.capacity()) {
-      std::vector<std::uint32_t> grown;
-      grown.reserve(total + total / 20);
-      grown.assign(index.begin(), index.end());
-      index.swap(grown);
-    }
-    for (int t = 1; t < max_threads; ++t) {
-      index.insert(index.end(), rows[t].begin(), rows[t].end());
-      std::vector<std::uint32_t>().swap(rows[t]);
-    }
-    list.index.swap(index);
-  }
+  join_rows(lists.body.index, body_slot, body_sinks);
+  join_rows(lists.contact.index, contact_slot, contact_sinks);
   lists.body.full_entries = half ? 2 * lists.body.index.size() - ghost_pairs : lists.body.index.size();
   lists.contact.full_entries = lists.contact.index.size();
 }
