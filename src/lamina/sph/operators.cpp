@@ -116,7 +116,8 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       const double rhoj = s.density[j];
       Sym3 a = ai + (1.0 / (rhoj * rhoj)) * s.stress[j];
       if (use_r) {
-        // Gray, Monaghan & Swift 2001, Eq. 23: f_ij = W(r)/W(dp), to the power n.
+        // f_ij = W(r)/W(dp), to the power n (Monaghan 2000; Gray, Monaghan &
+        // Swift 2001; physics.md 3).
         const double dp = 0.5 * (dpi + s.spacing[j]);
         const double w = Kernel::value(r, h) / Kernel::value(dp, h);
         const double f = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);

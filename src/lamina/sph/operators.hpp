@@ -44,7 +44,7 @@ inline bool finish_velocity_gradient(ParticleStore& s, std::size_t i, const Mat3
   return fell_back;
 }
 
-/// Artificial stress R_i (Monaghan 2000; Gray, Monaghan & Swift 2001, Eq. 23):
+/// Artificial stress R_i (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3):
 /// in the principal frame of sigma_i, R'_a = -eps sigma'_a / rho_i^2 where
 /// sigma'_a > 0, else 0; rotated back. Owned particles only.
 void compute_artificial_stress(ParticleStore& s, const SphSettings& settings);

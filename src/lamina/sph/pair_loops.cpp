@@ -279,8 +279,9 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const bool fourth_power = exponent == 4.0;  // the default n = 4: no pow() per pair
   const bool pair_energy = settings.energy == EnergyForm::pair;
   const PairKernel uniform_kernel = PairKernel::of<Kernel>(s.smoothing[0]);
-  // f_ij = W(r) / W(dp) (Gray, Monaghan & Swift 2001, Eq. 23): the norm / h^3
-  // of both cancel, leaving shape(r / h) / shape(dp / h).
+  // f_ij = W(r) / W(dp) (Monaghan 2000; Gray, Monaghan & Swift 2001;
+  // physics.md 3): the norm / h^3 of both cancel, leaving
+  // shape(r / h) / shape(dp / h).
   const double uniform_inv_wdp = 1.0 / Kernel::shape(s.spacing[0] * uniform_kernel.inv_h);
   const Vec3* pos = s.position.data();
   const Vec3* vel = s.velocity.data();
