@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -9,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -19,6 +21,7 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/io/background_writer.hpp"
 #include "lamina/particles/store.hpp"
 
 namespace lamina {
@@ -158,6 +161,74 @@ ParticleStore sample_store() {
   s.held[1] = 1;
   s.add_ghost({.source = 0, .planes = 1}, {MirrorPlane{.axis = 0, .offset = -1.0}});
   return s;
+}
+
+// `count` owned particles whose every output field differs from one particle
+// to the next (so that a chunk written in the wrong place shows), and a ghost
+// (if there is a particle to mirror) that must not appear in the output.
+ParticleStore varied_store(std::size_t count) {
+  ParticleStore s;
+  s.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const double k = static_cast<double>(i + 1);
+    s.add({1e-4 * k, -2e-4 * k, 3e-4 * k}, {k, -0.5 * k, 0.25 * k}, 1e-9 * k, 1500.0 + k,
+          2e-4 + 1e-9 * k, 1e-4, static_cast<std::int32_t>(i % 3),
+          static_cast<std::int32_t>(i % 2));
+    s.position[i] += Vec3{1e-7 * k, 2e-7 * k, -3e-7 * k};
+    s.pressure[i] = 1e3 * k;
+    s.stress[i] = Sym3{1e3 * k, -2e3 * k, 3e3 * k, 4e2 * k, -5e2 * k, 6e2 * k};
+    s.internal_energy[i] = 0.5 * k;
+    s.held[i] = i % 5 == 0 ? 1 : 0;
+    s.id[i] = static_cast<std::uint32_t>(7 * i + 1);
+    s.ply[i] = static_cast<std::int32_t>(i % 9) - 1;
+    s.interface[i] = static_cast<std::int32_t>(i % 4) - 1;
+    s.ply_angle[i] = static_cast<float>(45 * (i % 4));
+    s.damage[i] = static_cast<std::uint8_t>(i % 32);
+    for (std::size_t m = 0; m < 5; ++m) {
+      s.damage_time[i][m] = static_cast<float>(1e-9 * k * static_cast<double>(m + 1));
+      s.shear_share[i][m] = static_cast<float>((i + m) % 100) / 100.0f;
+    }
+  }
+  if (count > 0) s.add_ghost({.source = 0, .planes = 1}, {MirrorPlane{.axis = 0, .offset = -1.0}});
+  return s;
+}
+
+// The frame written straight from the particles is the frame write_vtu makes
+// of their fields in memory, to the byte: for no particles, a few, and more
+// than one chunk of the writer (4096 points) with a part-filled last one.
+TEST_F(VtkWriterTest, FrameFromTheStoreIsTheFrameOfItsFields) {
+  for (const std::size_t count : {std::size_t{0}, std::size_t{3}, std::size_t{2 * 4096 + 123}}) {
+    ParticleStore s = varied_store(count);
+    const double time = 3.25e-6;
+    const fs::path reference = dir_ / "reference.vtu";
+    const fs::path target = dir_ / "frame.vtu";
+    fs::remove(target);
+    write_vtu(reference, owned_positions(s), particle_fields(s), time);
+
+    auto frame = std::make_shared<AtomicFile>(write_particle_frame(target, s, time));
+    EXPECT_FALSE(fs::exists(target)) << "a frame appears only on commit()";
+    // As in a run: committed on the writer's thread while the particles move on.
+    BackgroundWriter writer;
+    writer.submit([frame] { frame->commit(); });
+    for (std::size_t i = 0; i < s.owned(); ++i) {
+      s.position[i].x += 1.0;
+      s.velocity[i].y -= 1.0;
+      s.stress[i].xx *= 2.0;
+      s.damage[i] = 0;
+    }
+    writer.wait();
+    ASSERT_TRUE(fs::exists(target)) << count << " particles";
+    const std::string expected = read_file(reference);
+    const std::string written = read_file(target);
+    ASSERT_EQ(written.size(), expected.size()) << count << " particles";
+    const auto [at, _] = std::mismatch(written.begin(), written.end(), expected.begin());
+    EXPECT_EQ(at, written.end()) << count << " particles: the files differ from byte "
+                                 << (at - written.begin());
+    if (count > 0) {
+      write_vtu(reference, owned_positions(s), particle_fields(s), time);
+      EXPECT_NE(read_file(reference), written) << "the particles did move on";
+    }
+  }
 }
 
 // A frame written in the background must not see the particles move on.

@@ -5,10 +5,13 @@
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string_view>
 #include <type_traits>
 #include <utility>
+#include <variant>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -91,18 +94,168 @@ std::string comment_safe(std::string_view text) {
   return out;
 }
 
-std::size_t element_size(const PointField::Values& values) {
-  return std::visit([](const auto& v) { return sizeof(v[0]); }, values);
+// The values of points [first, first + count), `components` per point, written
+// to `out`: a field computed a piece at a time, so that a frame can be written
+// from the particles through a small buffer instead of a copy of them all.
+template <class T>
+struct ValueSource {
+  using value_type = T;
+  std::function<void(std::size_t first, std::size_t count, T* out)> fill;
+};
+
+// A point-data array as the recipe for its values (PointField holds them).
+struct LazyField {
+  std::string name;
+  std::string unit;
+  int components = 1;
+  std::variant<ValueSource<double>, ValueSource<float>, ValueSource<std::int32_t>,
+               ValueSource<std::uint32_t>, ValueSource<std::uint8_t>>
+      values;
+  std::vector<std::string> component_names = {};
+};
+
+template <class Source>
+using value_type_of = typename std::decay_t<Source>::value_type;
+
+std::string_view type_name(const LazyField& field) {
+  return std::visit([](const auto& v) { return vtk_type_name<value_type_of<decltype(v)>>(); },
+                    field.values);
 }
 
-std::string_view type_name(const PointField::Values& values) {
-  return std::visit(
-      [](const auto& v) { return vtk_type_name<typename std::decay_t<decltype(v)>::value_type>(); },
-      values);
+std::size_t bytes_of(const LazyField& field, std::size_t points) {
+  const std::size_t element =
+      std::visit([](const auto& v) { return sizeof(value_type_of<decltype(v)>); }, field.values);
+  return points * static_cast<std::size_t>(field.components) * element;
 }
 
-const void* data_of(const PointField::Values& values) {
-  return std::visit([](const auto& v) -> const void* { return v.data(); }, values);
+// A scalar field whose value at point i is value(i).
+template <class F>
+auto scalars(F value) {
+  using T = std::remove_cvref_t<std::invoke_result_t<F&, std::size_t>>;
+  return ValueSource<T>{[value](std::size_t first, std::size_t count, T* out) {
+    for (std::size_t k = 0; k < count; ++k) out[k] = value(first + k);
+  }};
+}
+
+// One of the store's arrays as it is.
+template <class T>
+ValueSource<T> scalars_of(const std::vector<T>& array) {
+  return scalars([&array](std::size_t i) { return array[i]; });
+}
+
+// A vector field whose value at point i is vector(i), as x, y, z.
+template <class F>
+ValueSource<double> vectors(F vector) {
+  return {[vector](std::size_t first, std::size_t count, double* out) {
+    for (std::size_t k = 0; k < count; ++k, out += 3) {
+      const Vec3 v = vector(first + k);
+      out[0] = v.x;
+      out[1] = v.y;
+      out[2] = v.z;
+    }
+  }};
+}
+
+// The standard output fields of particle_fields (see its comment), the one
+// definition that both the fields in memory and the frames written straight
+// from the particles come from. The fields refer to `store`.
+std::vector<LazyField> standard_fields(const ParticleStore& store) {
+  const auto displacement = [&store](std::size_t i) {
+    return store.position[i] - store.initial_position[i];
+  };
+  // VTK's symmetric tensor order, not the store's Voigt order.
+  const auto stress = [&store](std::size_t first, std::size_t count, double* out) {
+    for (std::size_t i = first; i < first + count; ++i) {
+      const Sym3& t = store.stress[i];
+      for (const double value : {t.xx, t.yy, t.zz, t.xy, t.yz, t.xz}) *out++ = value;
+    }
+  };
+  // sigma_vm = sqrt(3 J2): the pressure part of the stress drops out.
+  const auto von_mises = [&store](std::size_t i) { return std::sqrt(3.0 * j2(store.stress[i])); };
+
+  std::vector<LazyField> fields;
+  fields.push_back({.name = "id", .unit = "", .values = scalars_of(store.id)});
+  fields.push_back({.name = "body", .unit = "", .values = scalars_of(store.body)});
+  fields.push_back({.name = "material", .unit = "", .values = scalars_of(store.material)});
+  fields.push_back({.name = "velocity",
+                    .unit = "m/s",
+                    .components = 3,
+                    .values = vectors([&store](std::size_t i) { return store.velocity[i]; })});
+  fields.push_back(
+      {.name = "displacement", .unit = "m", .components = 3, .values = vectors(displacement)});
+  fields.push_back({.name = "density", .unit = "kg/m3", .values = scalars_of(store.density)});
+  fields.push_back({.name = "pressure", .unit = "Pa", .values = scalars_of(store.pressure)});
+  fields.push_back({.name = "stress",
+                    .unit = "Pa",
+                    .components = 6,
+                    .values = ValueSource<double>{stress},
+                    .component_names = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"}});
+  fields.push_back({.name = "von_mises", .unit = "Pa", .values = scalars(von_mises)});
+  fields.push_back({.name = "mass", .unit = "kg", .values = scalars_of(store.mass)});
+  fields.push_back(
+      {.name = "internal_energy", .unit = "J/kg", .values = scalars_of(store.internal_energy)});
+  fields.push_back({.name = "smoothing", .unit = "m", .values = scalars_of(store.smoothing)});
+  fields.push_back({.name = "held", .unit = "", .values = scalars_of(store.held)});
+
+  // Laminate and damage (physics.md 7): ply index, interlayer interface,
+  // a flag per mode, the time each mode was reached (-1: not) and the shear
+  // share of its criterion at that moment (the paper's Fig. 7).
+  fields.push_back({.name = "ply", .unit = "", .values = scalars_of(store.ply)});
+  fields.push_back({.name = "ply_angle", .unit = "deg", .values = scalars_of(store.ply_angle)});
+  fields.push_back({.name = "interface", .unit = "", .values = scalars_of(store.interface)});
+  fields.push_back({.name = "damage", .unit = "", .values = scalars_of(store.damage)});
+  for (int mode = 0; mode < damage_mode_count; ++mode) {
+    const std::string name(damage_mode_name(mode));
+    const auto slot = static_cast<std::size_t>(mode);
+    const auto flag = [&store, bit = damage_mode_flag(mode)](std::size_t i) {
+      return static_cast<std::uint8_t>((store.damage[i] & bit) != 0);
+    };
+    const auto onset = [&store, slot](std::size_t i) { return store.damage_time[i][slot]; };
+    const auto share = [&store, slot](std::size_t i) { return store.shear_share[i][slot]; };
+    fields.push_back({.name = "damage_" + name, .unit = "", .values = scalars(flag)});
+    fields.push_back({.name = "onset_" + name, .unit = "s", .values = scalars(onset)});
+    fields.push_back({.name = "shear_share_" + name, .unit = "1", .values = scalars(share)});
+  }
+  return fields;
+}
+
+// A field like `field` (PointField or LazyField: the same members in the
+// same order) but for its values.
+template <class Field, class Like, class Values>
+Field with_values(const Like& field, Values values) {
+  return {.name = field.name,
+          .unit = field.unit,
+          .components = field.components,
+          .values = std::move(values),
+          .component_names = field.component_names};
+}
+
+// The values of `field` at all of its `points`.
+PointField materialise(const LazyField& field, std::size_t points) {
+  const std::size_t size = points * static_cast<std::size_t>(field.components);
+  return with_values<PointField>(
+      field, std::visit(
+                 [&](const auto& source) -> PointField::Values {
+                   std::vector<value_type_of<decltype(source)>> values(size);
+                   source.fill(0, points, values.data());
+                   return values;
+                 },
+                 field.values));
+}
+
+// A field held in memory as a LazyField that reads it (it refers to `field`).
+LazyField lazy_view(const PointField& field) {
+  const auto components = static_cast<std::size_t>(field.components);
+  return with_values<LazyField>(
+      field, std::visit(
+                 [components](const auto& values) -> decltype(LazyField::values) {
+                   using T = value_type_of<decltype(values)>;
+                   return ValueSource<T>{
+                       [&values, components](std::size_t first, std::size_t count, T* out) {
+                         std::copy_n(values.data() + first * components, count * components, out);
+                       }};
+                 },
+                 field.values));
 }
 
 void check_field(const PointField& field, std::size_t points) {
@@ -152,29 +305,88 @@ void write_block_header(AtomicFile& file, std::size_t bytes) {
   file.write(&header, sizeof header);
 }
 
-// Writes the values first, first + 1, ... (n of them) as one block, through
-// a small buffer instead of a whole array of n values.
-template <class T, class F>
-void write_generated_block(AtomicFile& file, std::size_t n, F value) {
-  write_block_header(file, n * sizeof(T));
-  std::array<T, 4096> chunk;
-  for (std::size_t start = 0; start < n; start += chunk.size()) {
-    const std::size_t count = std::min(chunk.size(), n - start);
-    for (std::size_t k = 0; k < count; ++k) chunk[k] = value(start + k);
-    file.write(chunk.data(), count * sizeof(T));
+// Points a block is written in at a time: the buffer, at most
+// chunk_points x components values, stays small whatever the frame's size.
+constexpr std::size_t chunk_points = 4096;
+
+// Writes the block of `points` x `components` values that fill(first, count,
+// out) computes, chunk by chunk.
+template <class T, class Fill>
+void write_block(AtomicFile& file, std::size_t points, int components, const Fill& fill) {
+  const auto width = static_cast<std::size_t>(components);
+  write_block_header(file, points * width * sizeof(T));
+  std::vector<T> chunk(std::min(points, chunk_points) * width);
+  for (std::size_t first = 0; first < points; first += chunk_points) {
+    const std::size_t count = std::min(chunk_points, points - first);
+    fill(first, count, chunk.data());
+    file.write(chunk.data(), count * width * sizeof(T));
   }
 }
 
-template <class T>
-std::vector<T> owned_copy(const std::vector<T>& values, std::size_t owned) {
-  return {values.begin(), values.begin() + static_cast<std::ptrdiff_t>(owned)};
-}
+// Writes a whole frame into `file`: the XML, whose offsets follow from the
+// sizes alone, then the blocks, each field computed as it is written.
+void write_frame(AtomicFile& file, std::span<const Vec3> points,
+                 const std::vector<LazyField>& fields, double time) {
+  const std::size_t n = points.size();
+  std::string xml = "<?xml version=\"1.0\"?>\n<!-- lamina particle frame; units: SI\n";
+  for (const LazyField& field : fields) {
+    xml += fmt::format("     {}: {}\n", comment_safe(field.name),
+                       field.unit.empty() ? "-" : comment_safe(field.unit));
+  }
+  xml += "-->\n";
+  xml += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+         "header_type=\"UInt64\">\n";
+  xml += "  <UnstructuredGrid>\n";
+  // ParaView takes a FieldData array named TimeValue as the frame's time;
+  // {} is the shortest text that reads back as the same double.
+  xml += fmt::format(
+      "    <FieldData>\n"
+      "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
+      "format=\"ascii\">{}</DataArray>\n"
+      "    </FieldData>\n",
+      time);
+  xml += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, n);
 
-std::vector<double> flatten(std::span<const Vec3> vectors) {
-  std::vector<double> out;
-  out.reserve(3 * vectors.size());
-  for (const Vec3& v : vectors) out.insert(out.end(), {v.x, v.y, v.z});
-  return out;
+  // The blocks follow in the order the elements are declared here.
+  AppendedLayout layout;
+  constexpr std::string_view indent = "        ";
+  xml += "      <Points>\n";
+  layout.array(xml, indent, "Float64", "Points", 3, n * sizeof(Vec3));
+  xml += "      </Points>\n      <Cells>\n";
+  layout.array(xml, indent, vtk_type_name<VtkId>(), "connectivity", 1, n * sizeof(VtkId));
+  layout.array(xml, indent, vtk_type_name<VtkId>(), "offsets", 1, n * sizeof(VtkId));
+  layout.array(xml, indent, "UInt8", "types", 1, n * sizeof(std::uint8_t));
+  xml += "      </Cells>\n      <PointData>\n";
+  for (const LazyField& field : fields) {
+    layout.array(xml, indent, type_name(field), field.name, field.components, bytes_of(field, n),
+                 field.component_names);
+  }
+  xml += "      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n";
+  // Readers find the data after the underscore; meshio also expects the
+  // newline that ends it.
+  xml += "  <AppendedData encoding=\"raw\">\n   _";
+
+  file.write(xml);
+  write_block_header(file, n * sizeof(Vec3));
+  file.write(points.data(), n * sizeof(Vec3));
+  // Point i is cell i: connectivity i, offset i + 1, type VTK_VERTEX.
+  write_block<VtkId>(file, n, 1, [](std::size_t first, std::size_t count, VtkId* out) {
+    for (std::size_t k = 0; k < count; ++k) out[k] = static_cast<VtkId>(first + k);
+  });
+  write_block<VtkId>(file, n, 1, [](std::size_t first, std::size_t count, VtkId* out) {
+    for (std::size_t k = 0; k < count; ++k) out[k] = static_cast<VtkId>(first + k + 1);
+  });
+  write_block<std::uint8_t>(file, n, 1, [](std::size_t, std::size_t count, std::uint8_t* out) {
+    std::fill_n(out, count, vtk_vertex);
+  });
+  for (const LazyField& field : fields) {
+    std::visit(
+        [&](const auto& source) {
+          write_block<value_type_of<decltype(source)>>(file, n, field.components, source.fill);
+        },
+        field.values);
+  }
+  file.write("\n  </AppendedData>\n</VTKFile>\n");
 }
 
 // Parses the attributes name="value" of the element that starts at `text`
@@ -211,61 +423,22 @@ std::size_t PointField::size() const {
 
 void write_vtu(const std::filesystem::path& path, std::span<const Vec3> points,
                const std::vector<PointField>& fields, double time) {
-  const std::size_t n = points.size();
-  for (const PointField& field : fields) check_field(field, n);
-
-  std::string xml = "<?xml version=\"1.0\"?>\n<!-- lamina particle frame; units: SI\n";
+  std::vector<LazyField> sources;
+  sources.reserve(fields.size());
   for (const PointField& field : fields) {
-    xml += fmt::format("     {}: {}\n", comment_safe(field.name),
-                       field.unit.empty() ? "-" : comment_safe(field.unit));
+    check_field(field, points.size());
+    sources.push_back(lazy_view(field));
   }
-  xml += "-->\n";
-  xml += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-         "header_type=\"UInt64\">\n";
-  xml += "  <UnstructuredGrid>\n";
-  // ParaView takes a FieldData array named TimeValue as the frame's time;
-  // {} is the shortest text that reads back as the same double.
-  xml += fmt::format(
-      "    <FieldData>\n"
-      "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
-      "format=\"ascii\">{}</DataArray>\n"
-      "    </FieldData>\n",
-      time);
-  xml += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, n);
-
-  // The blocks follow in the order the elements are declared here.
-  AppendedLayout layout;
-  constexpr std::string_view indent = "        ";
-  xml += "      <Points>\n";
-  layout.array(xml, indent, "Float64", "Points", 3, n * sizeof(Vec3));
-  xml += "      </Points>\n      <Cells>\n";
-  layout.array(xml, indent, vtk_type_name<VtkId>(), "connectivity", 1, n * sizeof(VtkId));
-  layout.array(xml, indent, vtk_type_name<VtkId>(), "offsets", 1, n * sizeof(VtkId));
-  layout.array(xml, indent, "UInt8", "types", 1, n * sizeof(std::uint8_t));
-  xml += "      </Cells>\n      <PointData>\n";
-  for (const PointField& field : fields) {
-    layout.array(xml, indent, type_name(field.values), field.name, field.components,
-                 field.size() * element_size(field.values), field.component_names);
-  }
-  xml += "      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n";
-  // Readers find the data after the underscore; meshio also expects the
-  // newline that ends it.
-  xml += "  <AppendedData encoding=\"raw\">\n   _";
-
   AtomicFile file(path);
-  file.write(xml);
-  write_block_header(file, n * sizeof(Vec3));
-  file.write(points.data(), n * sizeof(Vec3));
-  write_generated_block<VtkId>(file, n, [](std::size_t i) { return static_cast<VtkId>(i); });
-  write_generated_block<VtkId>(file, n, [](std::size_t i) { return static_cast<VtkId>(i + 1); });
-  write_generated_block<std::uint8_t>(file, n, [](std::size_t) { return vtk_vertex; });
-  for (const PointField& field : fields) {
-    const std::size_t bytes = field.size() * element_size(field.values);
-    write_block_header(file, bytes);
-    file.write(data_of(field.values), bytes);
-  }
-  file.write("\n  </AppendedData>\n</VTKFile>\n");
+  write_frame(file, points, sources, time);
   file.commit();
+}
+
+AtomicFile write_particle_frame(const std::filesystem::path& path, const ParticleStore& store,
+                                double time) {
+  AtomicFile file(path);
+  write_frame(file, owned_positions(store), standard_fields(store), time);
+  return file;
 }
 
 std::span<const Vec3> owned_positions(const ParticleStore& store) {
@@ -278,74 +451,9 @@ FrameSnapshot snapshot_frame(const ParticleStore& store, double time) {
 }
 
 std::vector<PointField> particle_fields(const ParticleStore& store) {
-  const std::size_t n = store.owned();
   std::vector<PointField> fields;
-  fields.reserve(16);
-
-  fields.push_back({.name = "id", .unit = "", .values = owned_copy(store.id, n)});
-  fields.push_back({.name = "body", .unit = "", .values = owned_copy(store.body, n)});
-  fields.push_back({.name = "material", .unit = "", .values = owned_copy(store.material, n)});
-  fields.push_back({.name = "velocity",
-                    .unit = "m/s",
-                    .components = 3,
-                    .values = flatten({store.velocity.data(), n})});
-
-  std::vector<double> displacement;
-  displacement.reserve(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 u = store.position[i] - store.initial_position[i];
-    displacement.insert(displacement.end(), {u.x, u.y, u.z});
-  }
-  fields.push_back(
-      {.name = "displacement", .unit = "m", .components = 3, .values = std::move(displacement)});
-
-  fields.push_back({.name = "density", .unit = "kg/m3", .values = owned_copy(store.density, n)});
-  fields.push_back({.name = "pressure", .unit = "Pa", .values = owned_copy(store.pressure, n)});
-
-  std::vector<double> stress;
-  std::vector<double> von_mises;
-  stress.reserve(6 * n);
-  von_mises.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Sym3& s = store.stress[i];
-    // VTK's symmetric tensor order, not the store's Voigt order.
-    stress.insert(stress.end(), {s.xx, s.yy, s.zz, s.xy, s.yz, s.xz});
-    // sigma_vm = sqrt(3 J2): the pressure part of the stress drops out.
-    von_mises.push_back(std::sqrt(3.0 * j2(s)));
-  }
-  fields.push_back({.name = "stress",
-                    .unit = "Pa",
-                    .components = 6,
-                    .values = std::move(stress),
-                    .component_names = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"}});
-  fields.push_back({.name = "von_mises", .unit = "Pa", .values = std::move(von_mises)});
-
-  fields.push_back({.name = "mass", .unit = "kg", .values = owned_copy(store.mass, n)});
-  fields.push_back({.name = "internal_energy",
-                    .unit = "J/kg",
-                    .values = owned_copy(store.internal_energy, n)});
-  fields.push_back({.name = "smoothing", .unit = "m", .values = owned_copy(store.smoothing, n)});
-  fields.push_back({.name = "held", .unit = "", .values = owned_copy(store.held, n)});
-
-  // Laminate and damage (physics.md 7): ply index, interlayer interface,
-  // a flag per mode, the time each mode was reached (-1: not) and the shear
-  // share of its criterion at that moment (the paper's Fig. 7).
-  fields.push_back({.name = "ply", .unit = "", .values = owned_copy(store.ply, n)});
-  fields.push_back({.name = "ply_angle", .unit = "deg", .values = owned_copy(store.ply_angle, n)});
-  fields.push_back({.name = "interface", .unit = "", .values = owned_copy(store.interface, n)});
-  fields.push_back({.name = "damage", .unit = "", .values = owned_copy(store.damage, n)});
-  for (int mode = 0; mode < damage_mode_count; ++mode) {
-    const std::string name(damage_mode_name(mode));
-    std::vector<std::uint8_t> flag(n);
-    std::vector<float> onset(n), share(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      flag[i] = (store.damage[i] & damage_mode_flag(mode)) ? 1 : 0;
-      onset[i] = store.damage_time[i][static_cast<std::size_t>(mode)];
-      share[i] = store.shear_share[i][static_cast<std::size_t>(mode)];
-    }
-    fields.push_back({.name = "damage_" + name, .unit = "", .values = std::move(flag)});
-    fields.push_back({.name = "onset_" + name, .unit = "s", .values = std::move(onset)});
-    fields.push_back({.name = "shear_share_" + name, .unit = "1", .values = std::move(share)});
+  for (const LazyField& field : standard_fields(store)) {
+    fields.push_back(materialise(field, store.owned()));
   }
   return fields;
 }
