@@ -231,21 +231,6 @@ TEST_F(VtkWriterTest, FrameFromTheStoreIsTheFrameOfItsFields) {
   }
 }
 
-// A frame written in the background must not see the particles move on.
-TEST(VtkParticleFields, SnapshotKeepsTheFrameAsItWas) {
-  ParticleStore s = sample_store();
-  const FrameSnapshot f = snapshot_frame(s, 1.5e-6);
-  const double x0 = s.position[0].x, v0 = s.velocity[0].x;
-  s.position[0].x += 1.0;
-  s.velocity[0].x += 1.0;
-  EXPECT_EQ(f.time, 1.5e-6);
-  ASSERT_EQ(f.points.size(), s.owned());
-  EXPECT_EQ(f.points[0].x, x0);
-  EXPECT_EQ(f.fields.size(), particle_fields(s).size());
-  ASSERT_EQ(f.fields[3].name, "velocity");
-  EXPECT_EQ(std::get<std::vector<double>>(f.fields[3].values)[0], v0);
-}
-
 TEST(VtkParticleFields, OwnedParticlesOnlyInVtkTensorOrder) {
   const ParticleStore s = sample_store();
   const std::vector<PointField> fields = particle_fields(s);

@@ -9,10 +9,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/io/atomic_file.hpp"
 #include "lamina/io/background_writer.hpp"
 #include "lamina/io/case_reader.hpp"
 #include "lamina/io/vtk_writer.hpp"
@@ -82,11 +84,12 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
     const Diagnostics d = solver.diagnostics();  // the run's per-step energy check
     (void)d;
     if (solver.time() >= next_output) {
-      // As a run writes them: from a snapshot, on the writer's thread.
+      // As a run writes them: from the particles here, committed on the
+      // writer's thread.
       frames.wait();
-      frames.submit([path = scratch / "frame.vtu", f = snapshot_frame(solver.particles(), solver.time())] {
-        write_vtu(path, f.points, f.fields, f.time);
-      });
+      auto file = std::make_shared<AtomicFile>(
+          write_particle_frame(scratch / "frame.vtu", solver.particles(), solver.time()));
+      frames.submit([file] { file->commit(); });
       next_output += c.run.output_interval;
     }
     output += omp_get_wtime() - o0;

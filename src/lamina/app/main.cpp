@@ -26,10 +26,10 @@ extern "C" void on_signal(int) { stop_requested.store(true); }
 int code(lamina::ExitCode c) { return static_cast<int>(c); }
 
 // Keep freed memory for reuse instead of handing it back to the system and
-// faulting it in again: a frame's snapshot of the fields, a neighbour
-// rebuild's buffers and a checkpoint's come and go every few steps, and a
-// page fault costs about 9 us on the 2-core VM of docs/performance.md (a
-// 24,640-particle snapshot took 14 ms, 0.4 ms with this). Blocks up to
+// faulting it in again: a neighbour rebuild's buffers and a checkpoint's
+// come and go every few steps, and a page fault costs about 9 us on the
+// 2-core VM of docs/performance.md (frames were once copied out of the
+// particles: a 24,640-particle copy took 14 ms, 0.4 ms with this). Blocks up to
 // 32 MB (glibc's largest threshold) come from the heap, and up to 1 GB of
 // free heap is kept; the peak resident memory does not change.
 void keep_freed_memory() {

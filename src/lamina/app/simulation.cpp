@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <nlohmann/json.hpp>
 
@@ -262,8 +263,8 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   const SystemState s0{progress.initial_kinetic, progress.initial_internal,
                        progress.initial_contact, progress.initial_total, progress.initial_momentum};
   double last_dt = 0.0;
-  // Frames are written and fsynced on a thread of their own, from a snapshot
-  // of the fields, while the steps go on.
+  // Frames are written from the particles as they are, then fsynced, renamed
+  // and listed on a thread of their own while the steps go on.
   BackgroundWriter frames;
 
   auto record = [&](bool scheduled) {
@@ -284,9 +285,14 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
     history.add_row(row);
     history.flush();
     if (c.output.vtk) {
-      frames.wait();  // one snapshot at a time; the last frame's error surfaces here
-      frames.submit([&pvd, index = progress.frames, f = snapshot_frame(solver.particles(), solver.time())] {
-        pvd.write_frame(index, f.time, f.points, f.fields);
+      frames.wait();  // the last frame's error surfaces here
+      std::string name = pvd.frame_file_name(progress.frames);
+      // shared: std::function wants a copyable job, and the file is move-only.
+      auto file = std::make_shared<AtomicFile>(
+          write_particle_frame(pvd.path().parent_path() / name, solver.particles(), solver.time()));
+      frames.submit([&pvd, file, time = solver.time(), name = std::move(name)]() mutable {
+        file->commit();
+        pvd.add(time, std::move(name));
       });
     }
     ++progress.frames;
@@ -441,15 +447,13 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
     // a frame; the solver goes back to it, so that the summary's numbers are
     // of a state that means something.
     const std::string failing = fmt::format("unstable-failing-{:09d}.vtu", solver.steps());
-    write_vtu(options.out / failing, owned_positions(solver.particles()),
-              particle_fields(solver.particles()), solver.time());
+    write_particle_frame(options.out / failing, solver.particles(), solver.time()).commit();
     const fs::path good_checkpoint =
         checkpoint_dir / fmt::format("unstable-last-good-{:09d}.h5", good.steps);
     write_state(good_checkpoint, good, good_progress);
     solver.restore_state(good);
     const std::string good_frame = fmt::format("unstable-last-good-{:09d}.vtu", good.steps);
-    write_vtu(options.out / good_frame, owned_positions(solver.particles()),
-              particle_fields(solver.particles()), solver.time());
+    write_particle_frame(options.out / good_frame, solver.particles(), solver.time()).commit();
     unstable_files["failing_frame"] = failing;
     unstable_files["last_good_checkpoint"] = fs::relative(good_checkpoint, options.out).string();
     unstable_files["last_good_frame"] = good_frame;

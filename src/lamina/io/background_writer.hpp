@@ -1,14 +1,15 @@
 #pragma once
-/// Output written on a thread of its own, one job at a time, so that a
-/// frame's write and fsync overlap the steps that follow it instead of
-/// holding them up (docs/performance.md). The caller hands over a job that
-/// owns its data (a snapshot of the fields, not references into the
-/// particles). Call wait() before taking the next snapshot, so that at most
-/// one is held besides the particles (submit() waits for the job before as
-/// well, but its argument, the snapshot, is built before it is called);
-/// wait() rethrows the error that job raised, if any. wait() also before
-/// anything that must see the files on disk (a checkpoint, the summary, the
-/// end of a run).
+/// Output finished on a thread of its own, one job at a time, so that the
+/// slow and CPU-free part of a frame (its flush, fsync and rename) overlaps
+/// the steps that follow instead of holding them up (docs/performance.md).
+/// The caller writes the frame from the particles itself (io/vtk_writer.hpp,
+/// write_particle_frame) and hands over a job that owns what it needs: the
+/// uncommitted file, never references into the particles. Call wait() before
+/// writing the next frame, so that one frame at a time is in flight (two
+/// AtomicFiles for one path may not be open at once) and the last one's
+/// error surfaces first: wait() rethrows the error that job raised, if any.
+/// wait() also before anything that must see the files on disk (a
+/// checkpoint, the summary, the end of a run).
 #include <exception>
 #include <functional>
 #include <thread>

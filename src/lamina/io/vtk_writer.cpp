@@ -445,11 +445,6 @@ std::span<const Vec3> owned_positions(const ParticleStore& store) {
   return {store.position.data(), store.owned()};
 }
 
-FrameSnapshot snapshot_frame(const ParticleStore& store, double time) {
-  const auto points = owned_positions(store);
-  return {time, {points.begin(), points.end()}, particle_fields(store)};
-}
-
 std::vector<PointField> particle_fields(const ParticleStore& store) {
   std::vector<PointField> fields;
   for (const LazyField& field : standard_fields(store)) {

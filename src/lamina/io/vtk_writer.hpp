@@ -62,16 +62,6 @@ std::vector<PointField> particle_fields(const ParticleStore& store);
 /// The positions of the owned particles, the points that go with particle_fields.
 std::span<const Vec3> owned_positions(const ParticleStore& store);
 
-/// A frame's points and standard fields copied out of the store at `time`,
-/// so that the frame can be written while the particles move on
-/// (io/background_writer.hpp).
-struct FrameSnapshot {
-  double time = 0.0;
-  std::vector<Vec3> points;
-  std::vector<PointField> fields;
-};
-FrameSnapshot snapshot_frame(const ParticleStore& store, double time);
-
 /// Write the frame of the owned particles at `time` (points: their positions;
 /// fields: particle_fields, the same bytes as write_vtu of those) straight from
 /// the store, a field at a time through a small buffer, so that no copy of the
