@@ -326,30 +326,6 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   std::size_t checkpoints_written = 0;
   double checkpoint_seconds = 0.0;
   std::uintmax_t checkpoint_bytes = 0;
-  SolverState checkpoint_state;  // reused, so that a checkpoint allocates once
-  auto write_state = [&](const fs::path& path, const SolverState& state, RunProgress p) {
-    const auto t0 = Clock::now();
-    p.wall_seconds = wall_before + seconds_since(wall0);
-    write_checkpoint(path, state, p, case_toml, version_string());
-    checkpoint_seconds += seconds_since(t0);
-    ++checkpoints_written;
-    std::error_code ec;
-    checkpoint_bytes = fs::file_size(path, ec);
-  };
-  auto checkpoint = [&]() -> fs::path {
-    const fs::path path = checkpoint_path(checkpoint_dir, solver.steps());
-    if (last_checkpoint_step == solver.steps()) return path;
-    frames.wait();  // a checkpoint counts its frames as written: they must be on disk
-    const auto t0 = Clock::now();
-    solver.save_state(checkpoint_state);
-    checkpoint_seconds += seconds_since(t0);
-    write_state(path, checkpoint_state, progress);
-    prune_checkpoints(checkpoint_dir, c.checkpoint.keep);
-    last_checkpoint_step = solver.steps();
-    last_checkpoint_wall = seconds_since(wall0);
-    return path;
-  };
-
   // The last state that passed every check, for the diagnosis of a blow-up.
   SolverState good;
   RunProgress good_progress;
@@ -361,6 +337,30 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
     good_progress = progress;
     snapshot_seconds += seconds_since(t0);
     ++snapshots;
+  };
+  auto write_state = [&](const fs::path& path, const SolverState& state, RunProgress p) {
+    const auto t0 = Clock::now();
+    p.wall_seconds = wall_before + seconds_since(wall0);
+    write_checkpoint(path, state, p, case_toml, version_string());
+    checkpoint_seconds += seconds_since(t0);
+    ++checkpoints_written;
+    std::error_code ec;
+    checkpoint_bytes = fs::file_size(path, ec);
+  };
+  // A checkpoint is taken only of a state that passed every check (after a
+  // step's checks, or before the next step), so it is written from the last
+  // good state, taken afresh: the run holds one copy of the particles' state
+  // besides the particles, not two (each is about 600 bytes a particle).
+  auto checkpoint = [&]() -> fs::path {
+    const fs::path path = checkpoint_path(checkpoint_dir, solver.steps());
+    if (last_checkpoint_step == solver.steps()) return path;
+    frames.wait();  // a checkpoint counts its frames as written: they must be on disk
+    snapshot();
+    write_state(path, good, good_progress);
+    prune_checkpoints(checkpoint_dir, c.checkpoint.keep);
+    last_checkpoint_step = solver.steps();
+    last_checkpoint_wall = seconds_since(wall0);
+    return path;
   };
   snapshot();
 
