@@ -103,6 +103,42 @@ TEST(AppTest, CheckPrintsTheResolvedModel) {
     EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
 }
 
+// lamina bench --json: the keys of issue 5's contract, and figures that
+// agree with each other (a small iso-plate, so that it takes a second).
+TEST(AppTest, BenchJsonHasEveryKeyAndConsistentFigures) {
+  const Result r = run("bench --case iso-plate --steps 3 --threads 1 --json --set 'model.spacing=\"0.5 mm\"'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  for (const char* key : {"case", "particles", "neighbours", "steps", "wall_seconds",
+                          "particle_steps_per_second", "pairs_per_second", "threads", "peak_rss_mb",
+                          "bytes_per_particle", "peak_bytes_per_particle", "phases",
+                          "neighbour_rebuilds", "setup_seconds", "mean_dt", "projected_wall_seconds"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["case"], "iso-plate");
+  EXPECT_EQ(j["steps"], 3);
+  EXPECT_EQ(j["threads"], 1);
+  const double n = j["particles"], wall = j["wall_seconds"];
+  ASSERT_GT(n, 500.0);
+  EXPECT_NEAR(j["particle_steps_per_second"].get<double>(), n * 3.0 / wall, 1e-9 * n * 3.0 / wall);
+  EXPECT_NEAR(j["pairs_per_second"].get<double>(),
+              j["neighbours"].get<double>() * n * 3.0 / wall, 1e-9 * j["pairs_per_second"].get<double>());
+  EXPECT_DOUBLE_EQ(j["peak_bytes_per_particle"].get<double>(), j["peak_rss_mb"].get<double>() * 1048576.0 / n);
+  // The process holds the solver's data, and more.
+  EXPECT_GT(j["peak_bytes_per_particle"].get<double>(), j["bytes_per_particle"].get<double>());
+  double phases = 0.0;
+  for (const char* phase : {"neighbours", "gradient", "material", "forces", "integration", "output"}) {
+    ASSERT_TRUE(j["phases"].contains(phase)) << phase;
+    EXPECT_GE(j["phases"][phase].get<double>(), 0.0) << phase;
+    phases += j["phases"][phase].get<double>();
+  }
+  EXPECT_LE(phases * 3.0, wall);  // seconds per step of parts of the steps
+  EXPECT_GT(j["projected_wall_seconds"].get<double>(), j["setup_seconds"].get<double>());
+
+  const Result unknown = run("bench --case nope");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.output.find("nope"), std::string::npos) << unknown.output;
+}
+
 TEST(AppTest, RunWritesEveryOutput) {
   const fs::path d = temp_dir("run");
   const Result r = run("run " + std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml --quiet --threads 2 --out " +

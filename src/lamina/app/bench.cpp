@@ -120,7 +120,10 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
   j["pairs_per_second"] = n * lists.body.mean_neighbours() * s / wall;
   j["threads"] = threads;
   j["peak_rss_mb"] = peak_rss_mb();
+  // The solver's own data, and the whole process's peak (the issue's "memory
+  // per particle"): libraries, the case, rebuild and output transients too.
   j["bytes_per_particle"] = static_cast<double>(solver.bytes()) / n;
+  j["peak_bytes_per_particle"] = j["peak_rss_mb"].get<double>() * 1048576.0 / n;
   j["phases"] = {{"neighbours", ph.neighbours / s},   {"gradient", ph.gradient / s},
                  {"material", ph.material / s},       {"forces", ph.forces / s},
                  {"integration", ph.integration / s}, {"output", output / s}};
@@ -148,8 +151,8 @@ void run_bench(const BenchOptions& options) {
   std::vector<std::string> names = options.cases;
   if (names.empty()) names = {"iso-plate", "paper-coarse"};
   if (!options.json)
-    std::printf("%-13s %9s %6s %6s %9s %11s %9s %6s %8s %7s  %s\n", "case", "particles", "neigh",
-                "steps", "wall_s", "p-steps/s", "pairs/s", "thr", "rss_MB", "B/part",
+    std::printf("%-13s %9s %6s %6s %9s %11s %9s %6s %8s %7s %7s  %s\n", "case", "particles", "neigh",
+                "steps", "wall_s", "p-steps/s", "pairs/s", "thr", "rss_MB", "B/part", "peakB/p",
                 "s/step: neigh grad mat force integ out | projected s");
   for (const auto& name : names) {
     const auto it = std::find_if(bench_cases().begin(), bench_cases().end(),
@@ -162,12 +165,13 @@ void run_bench(const BenchOptions& options) {
     } else {
       const auto& ph = j["phases"];
       std::printf(
-          "%-13s %9zu %6.1f %6ld %9.2f %11.3g %9.3g %6d %8.0f %7.0f  %.2e %.2e %.2e %.2e %.2e "
+          "%-13s %9zu %6.1f %6ld %9.2f %11.3g %9.3g %6d %8.0f %7.0f %7.0f  %.2e %.2e %.2e %.2e %.2e "
           "%.2e | %.0f\n",
           name.c_str(), j["particles"].get<std::size_t>(), j["neighbours"].get<double>(),
           j["steps"].get<long>(), j["wall_seconds"].get<double>(),
           j["particle_steps_per_second"].get<double>(), j["pairs_per_second"].get<double>(), threads,
           j["peak_rss_mb"].get<double>(), j["bytes_per_particle"].get<double>(),
+          j["peak_bytes_per_particle"].get<double>(),
           ph["neighbours"].get<double>(), ph["gradient"].get<double>(), ph["material"].get<double>(),
           ph["forces"].get<double>(), ph["integration"].get<double>(), ph["output"].get<double>(),
           j["projected_wall_seconds"].get<double>());
