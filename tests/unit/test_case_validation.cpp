@@ -236,7 +236,7 @@ TEST(CaseValidationTest, BytesPerParticleCoverWhatTheStoreAndListsHold) {
 }
 
 TEST(CaseValidationTest, ModelBeyondTheMemoryIsRefusedWithWhatIsNeededAndWhatThereIs) {
-  const Case c = parse_case(minimal, "case.toml", {"model.spacing=0.02 mm"});
+  const Case c = parse_case(minimal, "case.toml", {"model.spacing=0.018 mm"});
   const ModelSizeEstimate e = estimate_model_size(c);
   ASSERT_GT(e.bytes(), 2e9);
   ASSERT_LT(e.bytes(), 5e9);

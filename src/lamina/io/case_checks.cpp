@@ -376,7 +376,7 @@ class Checker {
 
 }  // namespace
 
-double bytes_per_particle(double neighbours) { return 1800.0 + 4.0 * neighbours; }
+double bytes_per_particle(double neighbours) { return 1300.0 + 2.5 * neighbours; }
 
 double ModelSizeEstimate::bytes() const { return fixed_run_bytes + total() * bytes_per_particle; }
 

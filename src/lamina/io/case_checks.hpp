@@ -35,12 +35,14 @@ struct ModelSizeEstimate {
 /// Peak memory of a run, bytes, in two parts measured as peak RSS of `lamina
 /// run` (3 steps, with its VTK frames and end checkpoint): a fixed part for
 /// the program, its libraries and buffers, and per owned particle the store,
-/// the solver's arrays and scratch, the lattices, the checkpoint's copy of the
-/// state, and 4 bytes per neighbour (the half list holds 2, a rebuild's
-/// buffers up to 1 more). cases/paper-600.toml (184,246 particles, 75
-/// neighbours) peaked at 397 MB on 2 threads; paper-coarse-600 (31,468) at
-/// 90 MB, and 108 MB with model.smoothing_ratio = 2 (295 neighbours); the
-/// formula gives 419, 98 and 126 MB. `lamina check` reports less (about
+/// the solver's arrays and scratch, the lattices, the copy of the state kept
+/// as the last good one (checkpoints are written from it), and 2.5 bytes per
+/// neighbour (the half list holds 2, its room to grow and the contact list
+/// the rest; a rebuild writes into the list's own storage). cases/paper-600.toml
+/// (184,246 particles, 75 neighbours) peaked at 293 MB on 2 threads (297 MB
+/// over the whole run); paper-coarse-600 (31,468) at 72 MB, and 92 MB with
+/// model.smoothing_ratio = 2 (349 neighbours listed, 295 estimated); the
+/// formula gives 306, 79 and 96 MB. `lamina check` reports less (about
 /// 900 bytes per particle): it counts the store and the lists only.
 inline constexpr double fixed_run_bytes = 32e6;
 double bytes_per_particle(double neighbours);
