@@ -9,8 +9,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <malloc.h>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <unistd.h>
 
 #include "lamina/core/error.hpp"
@@ -47,7 +50,20 @@ const std::vector<BenchCase>& bench_cases() {
   return cases;
 }
 
+// Each case's own peak memory, not the largest of the cases run before it in
+// this process: the freed heap they kept (keep_freed_memory in app/main.cpp)
+// is handed back and the kernel's high-water mark reset (writing 5 to
+// /proc/self/clear_refs, Linux 4.0 on) before a case starts.
+void reset_peak_rss() {
+  ::malloc_trim(0);
+  std::ofstream("/proc/self/clear_refs") << "5";
+}
+
 double peak_rss_mb() {
+  // VmHWM, which reset_peak_rss() resets (ru_maxrss is never reset), in kB.
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
@@ -65,6 +81,7 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
   const long steps_wanted = options.steps;
   const long steps = steps_wanted > 0 ? steps_wanted : bc.default_steps;
 
+  reset_peak_rss();
   const auto setup0 = std::chrono::steady_clock::now();
   Model model = build_model(c);
   Solver solver(std::move(model.setup), std::move(model.store));
