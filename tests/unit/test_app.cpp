@@ -2,12 +2,15 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "temp_dir.hpp"
 
@@ -137,6 +140,39 @@ TEST(AppTest, BenchJsonHasEveryKeyAndConsistentFigures) {
   const Result unknown = run("bench --case nope");
   EXPECT_EQ(unknown.code, 2);
   EXPECT_NE(unknown.output.find("nope"), std::string::npos) << unknown.output;
+}
+
+// lamina bench --repeat: a line per run, numbered, then the median run by
+// wall time with the range of the wall times.
+TEST(AppTest, BenchRepeatEndsWithTheMedianRun) {
+  const Result r = run("bench --case iso-plate --steps 2 --threads 1 --json --repeat 3 --set 'model.spacing=\"0.5 mm\"'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(r.output);
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(lines.size(), 4u) << r.output;
+  std::vector<double> walls;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(lines[k]["run"], k + 1);
+    EXPECT_FALSE(lines[k].contains("statistic"));
+    walls.push_back(lines[k]["wall_seconds"]);
+  }
+  const auto& median = lines[3];
+  EXPECT_EQ(median["statistic"], "median");
+  EXPECT_EQ(median["runs"], 3);
+  std::sort(walls.begin(), walls.end());
+  EXPECT_EQ(median["wall_seconds"].get<double>(), walls[1]);
+  EXPECT_EQ(median["wall_seconds_range"][0].get<double>(), walls[0]);
+  EXPECT_EQ(median["wall_seconds_range"][1].get<double>(), walls[2]);
+  // The median line is one of the runs, whole.
+  bool found = false;
+  for (int k = 0; k < 3; ++k)
+    found |= lines[k]["wall_seconds"] == median["wall_seconds"] &&
+             lines[k]["particle_steps_per_second"] == median["particle_steps_per_second"] &&
+             lines[k]["phases"] == median["phases"];
+  EXPECT_TRUE(found);
+
+  EXPECT_EQ(run("bench --repeat 0").code, 2);
 }
 
 TEST(AppTest, RunWritesEveryOutput) {

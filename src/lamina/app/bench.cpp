@@ -162,37 +162,64 @@ const std::vector<std::string>& bench_case_names() {
   return names;
 }
 
+namespace {
+
+void print_row(const std::string& label, const nlohmann::ordered_json& j, int threads) {
+  const auto& ph = j["phases"];
+  std::printf(
+      "%-19s %9zu %6.1f %6ld %9.2f %11.3g %9.3g %6d %8.0f %7.0f %7.0f  %.2e %.2e %.2e %.2e %.2e "
+      "%.2e | %.0f\n",
+      label.c_str(), j["particles"].get<std::size_t>(), j["neighbours"].get<double>(),
+      j["steps"].get<long>(), j["wall_seconds"].get<double>(),
+      j["particle_steps_per_second"].get<double>(), j["pairs_per_second"].get<double>(), threads,
+      j["peak_rss_mb"].get<double>(), j["bytes_per_particle"].get<double>(),
+      j["peak_bytes_per_particle"].get<double>(), ph["neighbours"].get<double>(),
+      ph["gradient"].get<double>(), ph["material"].get<double>(), ph["forces"].get<double>(),
+      ph["integration"].get<double>(), ph["output"].get<double>(),
+      j["projected_wall_seconds"].get<double>());
+}
+
+}  // namespace
+
 void run_bench(const BenchOptions& options) {
   if (options.threads > 0) omp_set_num_threads(options.threads);
   const int threads = omp_get_max_threads();
   std::vector<std::string> names = options.cases;
   if (names.empty()) names = {"iso-plate", "paper-coarse"};
   if (!options.json)
-    std::printf("%-13s %9s %6s %6s %9s %11s %9s %6s %8s %7s %7s  %s\n", "case", "particles", "neigh",
+    std::printf("%-19s %9s %6s %6s %9s %11s %9s %6s %8s %7s %7s  %s\n", "case", "particles", "neigh",
                 "steps", "wall_s", "p-steps/s", "pairs/s", "thr", "rss_MB", "B/part", "peakB/p",
                 "s/step: neigh grad mat force integ out | projected s");
+  const int repeat = std::max(options.repeat, 1);
   for (const auto& name : names) {
     const auto it = std::find_if(bench_cases().begin(), bench_cases().end(),
                                  [&](const BenchCase& c) { return c.name == name; });
     if (it == bench_cases().end())
       throw InputError(fmt::format("lamina bench: unknown case \"{}\"", name));
-    const auto j = run_case(*it, options, threads);
-    if (options.json) {
-      std::printf("%s\n", j.dump().c_str());
-    } else {
-      const auto& ph = j["phases"];
-      std::printf(
-          "%-13s %9zu %6.1f %6ld %9.2f %11.3g %9.3g %6d %8.0f %7.0f %7.0f  %.2e %.2e %.2e %.2e %.2e "
-          "%.2e | %.0f\n",
-          name.c_str(), j["particles"].get<std::size_t>(), j["neighbours"].get<double>(),
-          j["steps"].get<long>(), j["wall_seconds"].get<double>(),
-          j["particle_steps_per_second"].get<double>(), j["pairs_per_second"].get<double>(), threads,
-          j["peak_rss_mb"].get<double>(), j["bytes_per_particle"].get<double>(),
-          j["peak_bytes_per_particle"].get<double>(),
-          ph["neighbours"].get<double>(), ph["gradient"].get<double>(), ph["material"].get<double>(),
-          ph["forces"].get<double>(), ph["integration"].get<double>(), ph["output"].get<double>(),
-          j["projected_wall_seconds"].get<double>());
+    std::vector<nlohmann::ordered_json> runs;
+    for (int r = 1; r <= repeat; ++r) {
+      auto j = run_case(*it, options, threads);
+      if (repeat > 1) j["run"] = r;
+      if (options.json) std::printf("%s\n", j.dump().c_str());
+      else print_row(repeat > 1 ? fmt::format("{} #{}", name, r) : name, j, threads);
+      std::fflush(stdout);
+      runs.push_back(std::move(j));
     }
+    if (repeat == 1) continue;
+    // The median run by wall time (the lower of the middle two for an even
+    // count): one run's figures, so that they stay consistent with each
+    // other, with the range of the wall times beside them.
+    std::vector<std::size_t> order(runs.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return runs[a]["wall_seconds"].get<double>() < runs[b]["wall_seconds"].get<double>();
+    });
+    auto median = runs[order[(order.size() - 1) / 2]];
+    median["statistic"] = "median";
+    median["runs"] = repeat;
+    median["wall_seconds_range"] = {runs[order.front()]["wall_seconds"], runs[order.back()]["wall_seconds"]};
+    if (options.json) std::printf("%s\n", median.dump().c_str());
+    else print_row(fmt::format("{} median", name), median, threads);
     std::fflush(stdout);
   }
 }

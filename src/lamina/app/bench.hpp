@@ -12,6 +12,9 @@ struct BenchOptions {
   long steps = 0;                  ///< 0: each case's default
   int threads = 0;                 ///< 0: OpenMP's default
   bool json = false;               ///< one JSON object per line instead of a table row
+  /// Runs of each case (each from a fresh model); above 1, each run's line
+  /// carries its number and a last line the median run (docs/performance.md).
+  int repeat = 1;
   std::vector<std::string> sets;   ///< case overrides after the bench case's own (--set)
 };
 

@@ -113,6 +113,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1L, 100000000L));
   bench->add_option("--threads", bench_options.threads, "OpenMP threads")->check(CLI::Range(1, 4096));
   bench->add_flag("--json", bench_options.json, "one JSON object per line");
+  bench->add_option("--repeat", bench_options.repeat,
+                    "runs of each case; the last line is the median run (by wall time)")
+      ->check(CLI::Range(1, 1000));
   bench->add_option("--set", bench_options.sets,
                     "override a key of the bench case, e.g. --set model.spacing=\"0.12 mm\"");
 
