@@ -137,8 +137,9 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
   j["pairs_per_second"] = n * lists.body.mean_neighbours() * s / wall;
   j["threads"] = threads;
   j["peak_rss_mb"] = peak_rss_mb();
-  // The solver's own data, and the whole process's peak (the issue's "memory
-  // per particle"): libraries, the case, rebuild and output transients too.
+  // The solver's own data, and the process's peak while the case ran (the
+  // issue's "memory per particle"): libraries, rebuild and output transients
+  // too.
   j["bytes_per_particle"] = static_cast<double>(solver.bytes()) / n;
   j["peak_bytes_per_particle"] = j["peak_rss_mb"].get<double>() * 1048576.0 / n;
   j["phases"] = {{"neighbours", ph.neighbours / s},   {"gradient", ph.gradient / s},
