@@ -4,8 +4,8 @@
 /// Vec3 is a position / velocity, Mat3 a general second-order tensor (the
 /// velocity gradient, rotations), Sym3 a symmetric one (stress, rate of
 /// deformation) stored in Voigt order xx, yy, zz, yz, xz, xy.
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace lamina {
