@@ -87,7 +87,10 @@ TEST(NeighbourTest, HalfListIsTheFullListAboveTheDiagonal) {
 // slot of the old rows' share (neighbour_list.cpp, join_rows). Whether the
 // rows of a range now fit their slot or not, or the whole list its room, the
 // lists are the brute-force lists, for any thread count; and a rebuild whose
-// lists still fit keeps their storage (no second copy of them).
+// lists still fit keeps their storage (no second copy of them). Each stage
+// also checks, by NeighbourList::last_join, the way of joining it was made
+// to take, so that a change to how slots are shared cannot leave a path
+// untested.
 TEST(NeighbourTest, RebuildsIntoTheOldStorageEqualBruteForceAsRowsShift) {
   const int threads_before = omp_get_max_threads();
   for (int threads : {1, 2, 3}) {
@@ -107,6 +110,8 @@ TEST(NeighbourTest, RebuildsIntoTheOldStorageEqualBruteForceAsRowsShift) {
       EXPECT_EQ(cell.contact.index, brute.contact.index);
       EXPECT_EQ(cell.body.full_entries, brute.body.full_entries);
     };
+    const auto& join = cell.body.last_join;
+    const bool several = threads > 1;
     // Particles [a, b) drawn towards the middle of the box (scale < 1: their
     // rows grow) or away from it.
     auto scale = [&](std::size_t a, std::size_t b, double k) {
@@ -115,28 +120,41 @@ TEST(NeighbourTest, RebuildsIntoTheOldStorageEqualBruteForceAsRowsShift) {
     };
     build_neighbour_lists(s, c, cell);
     check("first build");
+    EXPECT_EQ(join.spilled, 0u);  // counted first: the rows fit their slots
+    EXPECT_FALSE(join.grown);
     const std::uint32_t* storage = cell.body.index.data();
     build_neighbour_lists(s, c, cell);
     check("same particles");
     EXPECT_EQ(cell.body.index.data(), storage);
+    EXPECT_EQ(join.spilled, 0u);
+    EXPECT_EQ(join.moved_right, 0u);
     scale(0, n / 2, 0.8);  // the first ranges' rows outgrow their slots
     build_neighbour_lists(s, c, cell);
     check("first half drawn in");
+    EXPECT_TRUE(join.grown);  // past the 5 % of room
     scale(0, n / 2, 1.25);
     scale(n / 2, n, 0.85);  // now the last ranges' rows grow, the first ones' shrink
     build_neighbour_lists(s, c, cell);
     check("second half drawn in");
+    EXPECT_FALSE(join.grown);  // in place: the last ranges spill, the first ones move left
+    EXPECT_EQ(join.spilled > 0, several);
+    EXPECT_EQ(join.moved_left > 0, several);
     storage = cell.body.index.data();
     const std::size_t pairs = cell.body.pairs(), room = cell.body.index.capacity();
     scale(0, n, 1.1);
     build_neighbour_lists(s, c, cell);
     check("all spread out");
     ASSERT_LT(cell.body.pairs(), pairs);
+    EXPECT_EQ(join.spilled, 0u);
+    EXPECT_FALSE(join.grown);
     EXPECT_EQ(cell.body.index.data(), storage);
     scale(0, n / 2, 0.85);  // the first ranges outgrow their slots, the list not its room
     build_neighbour_lists(s, c, cell);
     check("first half drawn in again");
     ASSERT_LE(cell.body.pairs(), room);
+    EXPECT_FALSE(join.grown);  // in place: the first ranges spill, the last ones move right
+    EXPECT_EQ(join.spilled > 0, several);
+    EXPECT_EQ(join.moved_right > 0, several);
     EXPECT_EQ(cell.body.index.data(), storage);
   }
   omp_set_num_threads(threads_before);

@@ -110,16 +110,20 @@ class RowSink {
 /// them; so a rebuild needs no second copy of the list. Otherwise the list
 /// grows by 5 %, not by the doubling of insert(): the body list is a sixth of
 /// the memory per particle.
-void join_rows(std::vector<std::uint32_t>& storage, const std::vector<std::size_t>& slot,
-               const std::vector<RowSink>& sinks) {
+NeighbourList::Join join_rows(std::vector<std::uint32_t>& storage, const std::vector<std::size_t>& slot,
+                              const std::vector<RowSink>& sinks) {
   const std::size_t nt = sinks.size();
+  NeighbourList::Join join;
   std::vector<std::size_t> to(nt + 1, 0);  // where thread t's rows begin in the joined list
-  for (std::size_t t = 0; t < nt; ++t) to[t + 1] = to[t] + sinks[t].in_slot() + sinks[t].spilled();
+  for (std::size_t t = 0; t < nt; ++t) {
+    to[t + 1] = to[t] + sinks[t].in_slot() + sinks[t].spilled();
+    join.spilled += sinks[t].spilled();
+  }
   const std::size_t total = to[nt];
   auto move_slot = [&](std::size_t t) {
-    if (to[t] != slot[t] && sinks[t].in_slot() > 0)
-      std::memmove(storage.data() + to[t], storage.data() + slot[t],
-                   sinks[t].in_slot() * sizeof(std::uint32_t));
+    if (to[t] == slot[t] || sinks[t].in_slot() == 0) return;
+    std::memmove(storage.data() + to[t], storage.data() + slot[t], sinks[t].in_slot() * sizeof(std::uint32_t));
+    ++(to[t] > slot[t] ? join.moved_right : join.moved_left);
   };
   if (total <= storage.size()) {
     for (std::size_t t = nt; t-- > 0;)
@@ -129,8 +133,9 @@ void join_rows(std::vector<std::uint32_t>& storage, const std::vector<std::size_
     for (std::size_t t = 0; t < nt; ++t)
       std::copy_n(sinks[t].spill(), sinks[t].spilled(), storage.data() + to[t] + sinks[t].in_slot());
     storage.resize(total);
-    return;
+    return join;
   }
+  join.grown = true;
   std::vector<std::uint32_t> grown;
   grown.reserve(total + total / 20);
   for (std::size_t t = 0; t < nt; ++t) {
@@ -138,6 +143,7 @@ void join_rows(std::vector<std::uint32_t>& storage, const std::vector<std::size_
     grown.insert(grown.end(), sinks[t].spill(), sinks[t].spill() + sinks[t].spilled());
   }
   storage.swap(grown);
+  return join;
 }
 
 }  // namespace
@@ -414,8 +420,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
       }
     }
   }
-  join_rows(lists.body.index, body_slot, body_sinks);
-  join_rows(lists.contact.index, contact_slot, contact_sinks);
+  lists.body.last_join = join_rows(lists.body.index, body_slot, body_sinks);
+  lists.contact.last_join = join_rows(lists.contact.index, contact_slot, contact_sinks);
   lists.body.full_entries = half ? 2 * lists.body.index.size() - ghost_pairs : lists.body.index.size();
   lists.contact.full_entries = lists.contact.index.size();
 }

@@ -29,6 +29,17 @@ struct NeighbourList {
   /// Identifies the build (unique over the process), so that a loop can tell
   /// when a schedule it derived from the rows is out of date.
   std::uint64_t generation = 0;
+  /// How the last build joined its threads' rows into `index`
+  /// (neighbour_list.cpp): in place, with each thread's slot moved right or
+  /// left and the rows that outgrew a slot copied in from the thread's own
+  /// buffer, or into new, larger storage. For tests and diagnostics.
+  struct Join {
+    std::size_t moved_right = 0;  ///< slots moved right in place
+    std::size_t moved_left = 0;   ///< slots moved left in place
+    std::size_t spilled = 0;      ///< entries that did not fit their thread's slot
+    bool grown = false;           ///< the storage was reallocated (by 5 % more than it needs)
+  };
+  Join last_join;
 
   std::size_t pairs() const { return index.size(); }
   /// Mean neighbours per owned particle, as a full list counts them (the
