@@ -142,6 +142,29 @@ TEST(AppTest, BenchJsonHasEveryKeyAndConsistentFigures) {
   EXPECT_NE(unknown.output.find("nope"), std::string::npos) << unknown.output;
 }
 
+// lamina bench gives each case its own peak memory: a small case after a
+// large one in the same process reports what it holds alone, not the large
+// one's peak (the freed heap is handed back and the high-water mark reset
+// before each case; app/bench.cpp).
+TEST(AppTest, BenchPeakMemoryIsEachCasesOwn) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "AddressSanitizer keeps freed memory in quarantine, so peak RSS is its, not the cases'";
+#endif
+  const Result alone = run("bench --case iso-plate --steps 1 --threads 1 --json");
+  ASSERT_EQ(alone.code, 0) << alone.output;
+  const double small = nlohmann::json::parse(alone.output)["peak_rss_mb"];
+  const Result both = run("bench --case paper --case iso-plate --steps 1 --threads 1 --json");
+  ASSERT_EQ(both.code, 0) << both.output;
+  std::istringstream in(both.output);
+  std::string first, second;
+  ASSERT_TRUE(std::getline(in, first) && std::getline(in, second)) << both.output;
+  const double large = nlohmann::json::parse(first)["peak_rss_mb"];
+  const auto after = nlohmann::json::parse(second);
+  ASSERT_EQ(after["case"], "iso-plate");
+  ASSERT_GT(large, 3.0 * small);  // so that inheriting the paper case's peak would show
+  EXPECT_LT(after["peak_rss_mb"].get<double>(), 1.25 * small) << "alone " << small << " MB, after the paper case";
+}
+
 // lamina bench --repeat: a line per run, numbered, then the median run by
 // wall time with the range of the wall times.
 TEST(AppTest, BenchRepeatEndsWithTheMedianRun) {
