@@ -102,5 +102,38 @@ TEST(TensorTest, PositivePartIsExactNearADoubleEigenvalueAtZero) {
   }
 }
 
+// The edge of a stress wave holds tensors of 1e-100 Pa and less, which the
+// branch-free form once left to Jacobi (its eigenvector test is absolute):
+// it scales them by a power of two first, so they are determined, with the
+// positive part of the tensor at ordinary size scaled back.
+TEST(TensorTest, PositivePartOfTinyTensorsIsDeterminedAndScalesExactly) {
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 5000; ++k) {
+    const double scale = std::pow(10.0, 4.0 + 6.0 * (0.5 + 0.5 * u(rng)));
+    const Sym3 s{scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng)};
+    bool determined = false;
+    const Sym3 p = positive_part_lanes(s, determined);
+    ASSERT_TRUE(determined) << "tensor " << k;
+    for (int e : {-120, -250, -300, -1000}) {
+      const Sym3 tiny = std::ldexp(1.0, e) * s;
+      bool tiny_determined = false;
+      const Sym3 q = positive_part_lanes(tiny, tiny_determined);
+      ASSERT_TRUE(tiny_determined) << "tensor " << k << " times 2^" << e;
+      // The same arithmetic on the same scaled tensor; GCC may contract
+      // multiply-adds differently where it inlines the form twice, as here,
+      // so equal to a few units in the last place, not bit for bit.
+      const Sym3 back = std::ldexp(1.0, -e) * q;
+      ASSERT_LE(norm(back - p), 4e-16 * norm(s)) << "tensor " << k << " times 2^" << e;
+    }
+    // Not a power of two: the same to round-off, and Jacobi's answer.
+    const Sym3 small = 1e-90 * s;
+    bool small_determined = false;
+    const Sym3 q = positive_part_lanes(small, small_determined);
+    ASSERT_TRUE(small_determined) << "tensor " << k;
+    ASSERT_LE(norm(q - by_jacobi(small)), 1e-12 * norm(small)) << "tensor " << k;
+  }
+}
+
 }  // namespace
 }  // namespace lamina

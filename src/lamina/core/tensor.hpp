@@ -6,7 +6,9 @@
 /// deformation) stored in Voigt order xx, yy, zz, yz, xz, xy.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace lamina {
 
@@ -227,14 +229,10 @@ constexpr Sym3 select(bool c, const Sym3& a, const Sym3& b) {
           c ? a.yz : b.yz, c ? a.xz : b.xz, c ? a.xy : b.xy};
 }
 
-/// positive_part without branches, so that a loop over particles runs as
-/// SIMD lanes: every case is computed and the answer selected.
-/// compute_artificial_stress (sph/operators.cpp) calls it over a chunk of
-/// particles copied into six arrays, which GCC vectorises (under `#pragma
-/// omp simd` it does not: the returned struct becomes a per-lane array it
-/// cannot store). `determined` is false where positive_part would need
-/// eigen() (the result is then meaningless); call positive_part for those.
-[[gnu::always_inline]] inline Sym3 positive_part_lanes(const Sym3& s, bool& determined) {
+namespace detail {
+
+/// positive_part_lanes on a tensor of about unit size (see there).
+[[gnu::always_inline]] inline Sym3 positive_part_of_scaled(const Sym3& s, bool& determined) {
   // Definite tensors need no eigenvalues (leading principal minors), and
   // get exactly s or zero where the general form below would leave
   // round-off (a zero that is not exact sends the force loop through the
@@ -314,6 +312,35 @@ constexpr Sym3 select(bool c, const Sym3& a, const Sym3& b) {
   const bool all = tensile | above | (isotropic & (m > 0.0));
   const bool none = compressive | below | (isotropic & !(m > 0.0));
   return select(all, s, select(none, Sym3{}, general));
+}
+
+}  // namespace detail
+
+/// positive_part without branches, so that a loop over particles runs as
+/// SIMD lanes: every case is computed and the answer selected.
+/// compute_artificial_stress (sph/operators.cpp) calls it over a chunk of
+/// particles copied into six arrays, which GCC vectorises (under `#pragma
+/// omp simd` it does not: the returned struct becomes a per-lane array it
+/// cannot store). `determined` is false where positive_part would need
+/// eigen() (the result is then meaningless); call positive_part for those.
+[[gnu::always_inline]] inline Sym3 positive_part_lanes(const Sym3& s, bool& determined) {
+  // The form's test for an eigenvector (`found`, q > 2^-1000) is absolute, and
+  // q grows as |s|^4: unscaled, every tensor under about 1e-75 Pa would
+  // fall back to Jacobi, and the edge of a stress wave holds many (about
+  // 10,000 particles a step early in the paper case, at 1e-100 to 1e-80 Pa).
+  // Every other quantity is homogeneous in s, so the form runs on s times
+  // 2^-e, 2^e the binary order of its largest component: an exact scaling,
+  // so the answer is bit for bit the unscaled one wherever that was
+  // determined and no intermediate under- or overflowed (any |s| from about
+  // 1e-50 to 1e50).
+  const double amax = std::max(std::max(std::max(std::abs(s.xx), std::abs(s.yy)), std::abs(s.zz)),
+                               std::max(std::max(std::abs(s.yz), std::abs(s.xz)), std::abs(s.xy)));
+  constexpr std::uint64_t exponent_bits = 0x7ff0000000000000ULL;
+  const std::uint64_t order = std::bit_cast<std::uint64_t>(amax) & exponent_bits;
+  // Zero, subnormal, infinite or NaN: left unscaled.
+  const bool scalable = order != 0 && order != exponent_bits;
+  const double scale = scalable ? std::bit_cast<double>(order) : 1.0;
+  return scale * detail::positive_part_of_scaled((1.0 / scale) * s, determined);
 }
 
 }  // namespace lamina
