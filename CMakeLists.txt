@@ -36,19 +36,23 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(HDF5 REQUIRED COMPONENTS C)
 
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE LAMINA_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT LAMINA_GIT_DESCRIBE)
-  set(LAMINA_GIT_DESCRIBE "unknown")
-endif()
-configure_file(src/lamina/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/lamina/core/version.hpp @ONLY)
+# version.hpp, with the tree's `git describe`, rewritten at each build when
+# that changes (cmake/version.cmake).
+set(LAMINA_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/lamina/core/version.hpp)
+add_custom_target(lamina_version
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                          -DINPUT=${CMAKE_SOURCE_DIR}/src/lamina/core/version.hpp.in
+                          -DOUTPUT=${LAMINA_VERSION_HEADER} -DPROJECT_VERSION=${PROJECT_VERSION}
+                          -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+                  BYPRODUCTS ${LAMINA_VERSION_HEADER}
+                  COMMENT "lamina version header"
+                  VERBATIM)
 
 file(GLOB_RECURSE LAMINA_SOURCES CONFIGURE_DEPENDS src/lamina/*.cpp)
 list(FILTER LAMINA_SOURCES EXCLUDE REGEX ".*/app/main\\.cpp$")
 
 add_library(lamina_core STATIC ${LAMINA_SOURCES})
+add_dependencies(lamina_core lamina_version)
 target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lamina_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json PkgConfig::CAIRO HDF5::HDF5)
