@@ -74,12 +74,17 @@ TEST(TensorTest, PositivePartOfKnownEigenvaluesKeepsTheTensileOnes) {
   expect_positive_part(Sym3{1e8, -2e8, 3e7, 0, 0, 0}, 1.3e8);
 }
 
+// Components uniform in (-1, 1) times a size between 1e4 and 1e10 Pa.
+Sym3 random_stress(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double scale = std::pow(10.0, 4.0 + 6.0 * (0.5 + 0.5 * u(rng)));
+  return {scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng)};
+}
+
 TEST(TensorTest, PositivePartAgreesWithJacobiOnRandomTensors) {
   std::mt19937_64 rng(12345);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 20000; ++k) {
-    const double scale = std::pow(10.0, 4.0 + 6.0 * (0.5 + 0.5 * u(rng)));
-    const Sym3 s{scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng)};
+    const Sym3 s = random_stress(rng);
     const Sym3 p = positive_part(s), j = by_jacobi(s);
     ASSERT_LE(norm(p - j), 1e-12 * norm(s)) << "tensor " << k;
   }
@@ -106,12 +111,10 @@ TEST(TensorTest, PositivePartIsExactNearADoubleEigenvalueAtZero) {
 // branch-free form once left to Jacobi (its eigenvector test is absolute):
 // it scales them by a power of two first, so they are determined, with the
 // positive part of the tensor at ordinary size scaled back.
-TEST(TensorTest, PositivePartOfTinyTensorsIsDeterminedAndScalesExactly) {
+TEST(TensorTest, PositivePartOfTinyTensorsNeedsNoFallback) {
   std::mt19937_64 rng(4242);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 5000; ++k) {
-    const double scale = std::pow(10.0, 4.0 + 6.0 * (0.5 + 0.5 * u(rng)));
-    const Sym3 s{scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng)};
+    const Sym3 s = random_stress(rng);
     bool determined = false;
     const Sym3 p = positive_part_lanes(s, determined);
     ASSERT_TRUE(determined) << "tensor " << k;
