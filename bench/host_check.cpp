@@ -1,0 +1,91 @@
+// lamina_host_check: how much arithmetic this machine gives one thread and
+// N threads at once, to tell before a benchmark whether the threads will have
+// cores of their own (docs/performance.md, "the host's states").
+//
+// The kernel is twelve independent chains of 8-lane multiply-adds, no memory
+// traffic: enough in flight to fill a core's floating-point pipes, so that two
+// hardware threads of one core share them (about 1.1-1.2 times one thread
+// between them) while two cores double the rate. It prints, for three
+// rounds, one thread's time, the time of N threads each doing the same work,
+// and N x the first over the second. On a shared virtual machine read both:
+// the ratio falls when the host puts the vCPUs on one core, and one thread's
+// time rises when other work shares its core.
+//
+//   lamina_host_check        2 threads
+//   lamina_host_check 4      4 threads
+#include <omp.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace {
+
+using Lanes = double __attribute__((vector_size(64)));
+
+double chains(long iterations) {
+  constexpr int n = 12;
+  Lanes a[n];
+  const Lanes m = Lanes{} + 0.999999, c = Lanes{} + 1e-7;
+  for (int k = 0; k < n; ++k) a[k] = Lanes{} + (1.0 + k);
+  for (long i = 0; i < iterations; ++i) {
+#pragma GCC unroll 12
+    for (int k = 0; k < n; ++k) a[k] = a[k] * m + c;
+  }
+  double sum = 0.0;
+  for (int k = 0; k < n; ++k)
+    for (int l = 0; l < 8; ++l) sum += a[k][l];
+  return sum;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int threads = 2;
+  if (argc > 2) {
+    std::fprintf(stderr, "usage: lamina_host_check [threads]\n");
+    return 2;
+  }
+  if (argc == 2) {
+    char* end = nullptr;
+    const long t = std::strtol(argv[1], &end, 10);
+    if (end == argv[1] || *end != '\0' || t < 1 || t > 4096) {
+      std::fprintf(stderr, "lamina_host_check: threads must be a whole number from 1 to 4096, not \"%s\"\n",
+                   argv[1]);
+      return 2;
+    }
+    threads = static_cast<int>(t);
+  }
+  volatile double sink = 0.0;
+  // About half a second of one thread's work: long enough to see a state of
+  // the host rather than one of its short free windows.
+  long iterations = 1 << 16;
+  for (;;) {
+    const double t0 = omp_get_wtime();
+    sink = sink + chains(iterations);
+    const double t = omp_get_wtime() - t0;
+    if (t > 0.05) {
+      iterations = static_cast<long>(static_cast<double>(iterations) * 0.5 / t);
+      break;
+    }
+    iterations *= 2;
+  }
+  // Start the thread pool before the first timed round.
+#pragma omp parallel num_threads(threads)
+  sink = sink + 0.0;
+  for (int round = 1; round <= 3; ++round) {
+    double t0 = omp_get_wtime();
+    sink = sink + chains(iterations);
+    const double one = omp_get_wtime() - t0;
+    double s = 0.0;
+    t0 = omp_get_wtime();
+#pragma omp parallel num_threads(threads) reduction(+ : s)
+    s += chains(iterations);
+    const double all = omp_get_wtime() - t0;
+    sink = sink + s;
+    std::printf("round %d: one thread %.3f s; %d threads, the same work each, %.3f s: %.2f cores' worth\n", round,
+                one, threads, all, threads * one / all);
+    std::fflush(stdout);
+  }
+  return 0;
+}
