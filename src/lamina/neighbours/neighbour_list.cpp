@@ -454,6 +454,9 @@ void build_neighbour_lists_brute_force(const ParticleStore& store,
   lists.body.full_entries =
       criteria.half_body ? 2 * lists.body.index.size() - ghost_pairs : lists.body.index.size();
   lists.contact.full_entries = lists.contact.index.size();
+  // Built row by row, no threads' rows to join.
+  lists.body.last_join = {};
+  lists.contact.last_join = {};
 }
 
 }  // namespace lamina
