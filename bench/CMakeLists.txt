@@ -11,8 +11,10 @@ if(LAMINA_TESTS)
   # fewer threads, would say two); a thread count that is not a number is
   # refused with exit code 2.
   set(one_core "(0\\.[89][0-9]|1\\.[01][0-9]) cores' worth")
+  # The first CPU this process may use (a container may not have CPU 0).
   add_test(NAME HostCheck.TwoThreadsConfinedToOneCpuGetOneCoresWorth
-           COMMAND taskset -c 0 $<TARGET_FILE:lamina_host_check> 2)
+           COMMAND sh -c "cpu=$(taskset -pc $$ | sed 's/.*: //; s/[-,].*//'); exec taskset -c \"$cpu\" \"$0\" 2"
+                   $<TARGET_FILE:lamina_host_check>)
   set_tests_properties(HostCheck.TwoThreadsConfinedToOneCpuGetOneCoresWorth PROPERTIES LABELS unit
                        ENVIRONMENT OMP_WAIT_POLICY=passive
                        PASS_REGULAR_EXPRESSION "round 1: [^\n]*${one_core}\nround 2: [^\n]*${one_core}\nround 3: [^\n]*${one_core}")
