@@ -82,8 +82,8 @@ int main(int argc, char** argv) {
     s += chains(iterations);
     const double all = omp_get_wtime() - t0;
     sink = sink + s;
-    std::printf("round %d: one thread %.3f s; %d threads, the same work each, %.3f s: %.2f cores' worth\n", round,
-                one, threads, all, threads * one / all);
+    std::printf("round %d: one thread %.3f s; %d thread%s, the same work each, %.3f s: %.2f cores' worth\n", round,
+                one, threads, threads == 1 ? "" : "s", all, threads * one / all);
     std::fflush(stdout);
   }
   return 0;
