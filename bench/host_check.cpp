@@ -6,10 +6,11 @@
 // traffic: enough in flight to fill a core's floating-point pipes, so that two
 // hardware threads of one core share them (about 1.1-1.2 times one thread
 // between them) while two cores double the rate. It prints, for three
-// rounds, one thread's time, the time of N threads each doing the same work,
-// and N x the first over the second. On a shared virtual machine read both:
-// the ratio falls when the host puts the vCPUs on one core, and one thread's
-// time rises when other work shares its core.
+// rounds, one thread's time for a fixed amount of work, the time of N
+// threads each doing the same work, and N x the first over the second. On a
+// shared virtual machine read both: the ratio falls when the host puts the
+// vCPUs on one core, and one thread's time rises when other work shares its
+// core.
 //
 //   lamina_host_check        2 threads
 //   lamina_host_check 4      4 threads
@@ -56,19 +57,12 @@ int main(int argc, char** argv) {
     threads = static_cast<int>(t);
   }
   volatile double sink = 0.0;
-  // About half a second of one thread's work: long enough to see a state of
-  // the host rather than one of its short free windows.
-  long iterations = 1 << 16;
-  for (;;) {
-    const double t0 = omp_get_wtime();
-    sink = sink + chains(iterations);
-    const double t = omp_get_wtime() - t0;
-    if (t > 0.05) {
-      iterations = static_cast<long>(static_cast<double>(iterations) * 0.5 / t);
-      break;
-    }
-    iterations *= 2;
-  }
+  // A fixed amount of work, not a fixed time, so that one thread's time can
+  // be set beside other runs on the same machine: about half a second on one
+  // core of the machine docs/performance.md describes (10^8 iterations, as
+  // the kernel its diagnosis used), long enough to see a state of the host
+  // rather than one of its short free windows.
+  constexpr long iterations = 100'000'000;
   // Start the thread pool before the first timed round.
 #pragma omp parallel num_threads(threads)
   sink = sink + 0.0;
