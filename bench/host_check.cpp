@@ -59,10 +59,10 @@ int main(int argc, char** argv) {
   volatile double sink = 0.0;
   // A fixed amount of work, not a fixed time, so that one thread's time can
   // be set beside other runs on the same machine: about half a second on one
-  // core of the machine docs/performance.md describes (10^8 iterations, as
-  // the kernel its diagnosis used), long enough to see a state of the host
-  // rather than one of its short free windows.
-  constexpr long iterations = 100'000'000;
+  // core of the machine docs/performance.md describes (0.18 s per 10^8
+  // iterations, the chains in registers and the pipes full), long enough to
+  // see a state of the host rather than one of its short free windows.
+  constexpr long iterations = 300'000'000;
   // Start the thread pool before the first timed round.
 #pragma omp parallel num_threads(threads)
   sink = sink + 0.0;
