@@ -10,10 +10,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
-#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -205,11 +205,11 @@ TEST_F(VtkWriterTest, FrameFromTheStoreIsTheFrameOfItsFields) {
     fs::remove(target);
     write_vtu(reference, owned_positions(s), particle_fields(s), time);
 
-    auto frame = std::make_shared<AtomicFile>(write_particle_frame(target, s, time));
+    AtomicFile frame = write_particle_frame(target, s, time);
     EXPECT_FALSE(fs::exists(target)) << "a frame appears only on commit()";
     // As in a run: committed on the writer's thread while the particles move on.
     BackgroundWriter writer;
-    writer.submit([frame] { frame->commit(); });
+    writer.submit_commit(std::move(frame));
     for (std::size_t i = 0; i < s.owned(); ++i) {
       s.position[i].x += 1.0;
       s.velocity[i].y -= 1.0;

@@ -11,13 +11,11 @@
 #include <filesystem>
 #include <fstream>
 #include <malloc.h>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <unistd.h>
 
 #include "lamina/core/error.hpp"
-#include "lamina/io/atomic_file.hpp"
 #include "lamina/io/background_writer.hpp"
 #include "lamina/io/case_reader.hpp"
 #include "lamina/io/vtk_writer.hpp"
@@ -104,9 +102,7 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
       // As a run writes them: from the particles here, committed on the
       // writer's thread.
       frames.wait();
-      auto file = std::make_shared<AtomicFile>(
-          write_particle_frame(scratch / "frame.vtu", solver.particles(), solver.time()));
-      frames.submit([file] { file->commit(); });
+      frames.submit_commit(write_particle_frame(scratch / "frame.vtu", solver.particles(), solver.time()));
       next_output += c.run.output_interval;
     }
     output += omp_get_wtime() - o0;

@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
-#include <memory>
 #include <optional>
 #include <nlohmann/json.hpp>
 
@@ -287,13 +286,9 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
     if (c.output.vtk) {
       frames.wait();  // the last frame's error surfaces here
       std::string name = pvd.frame_file_name(progress.frames);
-      // shared: std::function wants a copyable job, and the file is move-only.
-      auto file = std::make_shared<AtomicFile>(
-          write_particle_frame(pvd.path().parent_path() / name, solver.particles(), solver.time()));
-      frames.submit([&pvd, file, time = solver.time(), name = std::move(name)]() mutable {
-        file->commit();
-        pvd.add(time, std::move(name));
-      });
+      frames.submit_commit(
+          write_particle_frame(pvd.path().parent_path() / name, solver.particles(), solver.time()),
+          [&pvd, time = solver.time(), name] { pvd.add(time, name); });
     }
     ++progress.frames;
     // A resumed run drops what came after the last scheduled record, so that

@@ -12,7 +12,11 @@
 /// checkpoint, the summary, the end of a run).
 #include <exception>
 #include <functional>
+#include <memory>
 #include <thread>
+#include <utility>
+
+#include "lamina/io/atomic_file.hpp"
 
 namespace lamina {
 
@@ -27,6 +31,17 @@ class BackgroundWriter {
 
   /// Wait for the previous job (rethrowing its error), then start `job`.
   void submit(std::function<void()> job);
+  /// submit() a job that commits `file` (fsync and rename) and then runs
+  /// `then`, if given (e.g. listing the frame in a .pvd): the file, written
+  /// in the caller's thread, is owned by the job from here on.
+  void submit_commit(AtomicFile file, std::function<void()> then = {}) {
+    // shared: std::function wants a copyable job, and the file is move-only.
+    auto owned = std::make_shared<AtomicFile>(std::move(file));
+    submit([owned, then = std::move(then)] {
+      owned->commit();
+      if (then) then();
+    });
+  }
   /// Wait for the job in flight, if any, and rethrow the error it raised.
   void wait();
 
