@@ -20,7 +20,10 @@ start=$SECONDS
 # is about half as long as RelWithDebInfo with full debug information.
 flags="-O1 -g1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 echo "+ configure $build ($flags)"
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DLAMINA_WERROR=ON -DLAMINA_BENCH=OFF \
+# Portable code (LAMINA_NATIVE=OFF): the pair loops' AVX-512 forms are
+# tested by the main build on an AVX-512 machine; this build tests the
+# portable forms that every other machine runs.
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DLAMINA_WERROR=ON -DLAMINA_BENCH=OFF -DLAMINA_NATIVE=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 echo "+ build lamina and the unit tests"

@@ -54,14 +54,31 @@ double max_abs(const std::vector<double>& v) {
 // The symmetric loops cut the rows into one to four ranges per thread, with
 // halos between them: 1 thread (one range), 2, and 7 (ranges whose halos
 // reach past the next range).
-void expect_loops_agree(bool two_spacings, int threads) {
-  SCOPED_TRACE(testing::Message() << threads << " threads");
+// Each form the settings choose (density, energy, the artificial stress's
+// exponent) takes a path of its own through the loops (with AVX-512, the
+// velocity-gradient density form its own SIMD form of the gradient sums).
+struct Forms {
+  DensityForm density = DensityForm::continuity;  // also exercise the continuity sum
+  EnergyForm energy = EnergyForm::pair;
+  double exponent = 4.0;
+};
+
+void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
+  SCOPED_TRACE(testing::Message() << threads << " threads, density form " << static_cast<int>(forms.density)
+                                  << ", energy form " << static_cast<int>(forms.energy) << ", exponent "
+                                  << forms.exponent);
   ParticleStore ref = lattice(two_spacings);
   ASSERT_GT(ref.ghosts(), 0u);
   ASSERT_EQ(uniform_resolution(ref), !two_spacings);
   SphSettings settings;
-  settings.density = DensityForm::continuity;  // also exercise the continuity sum
+  settings.density = forms.density;
+  settings.energy = forms.energy;
+  settings.artificial_stress_exponent = forms.exponent;
   compute_artificial_stress(ref, settings);
+  const auto in_tension = [](const Sym3& r) { return r.xx != 0 || r.yy != 0 || r.zz != 0 || r.yz != 0 || r.xz != 0 || r.xy != 0; };
+  const auto tensile = std::count_if(ref.artificial_stress.begin(), ref.artificial_stress.end(), in_tension);
+  ASSERT_GT(tensile, 0) << "no particle in tension: the artificial stress's pairs go untested";
+  ASSERT_LT(static_cast<std::size_t>(tensile), ref.size()) << "every particle in tension";
   ParticleStore opt = ref;
   const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3, .contact_skin = 0.05e-3};
   NeighbourCriteria half = c;
@@ -122,6 +139,17 @@ TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOneSpacing) {
 }
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTwoSpacings) {
   for (int threads : {1, 2, 7}) expect_loops_agree(true, threads);
+}
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceInEachForm) {
+  for (bool two_spacings : {false, true}) {
+    for (DensityForm density : {DensityForm::velocity_gradient, DensityForm::continuity}) {
+      for (EnergyForm energy : {EnergyForm::pair, EnergyForm::strain_rate}) {
+        for (double exponent : {4.0, 3.0}) {
+          for (int threads : {1, 2}) expect_loops_agree(two_spacings, threads, {density, energy, exponent});
+        }
+      }
+    }
+  }
 }
 
 // Each loop insists on the list it was written for.

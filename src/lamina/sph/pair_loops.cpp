@@ -4,8 +4,18 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include <omp.h>
+
+// The rows' pairs are packed eight at a time where AVX-512 (with VL, for the
+// 8 x 32-bit index) is there to do it; otherwise one at a time.
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define LAMINA_AVX512_PACK 1
+#else
+#define LAMINA_AVX512_PACK 0
+#endif
 
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
@@ -32,10 +42,14 @@ struct PairKernel {
   }
 };
 
-void require_half(const NeighbourList& body, const char* loop) {
+void require_half(const NeighbourList& body, const char* loop, std::size_t particles) {
   if (!body.half)
     throw std::logic_error(std::string(loop) + ": the symmetric pair loop needs a half list "
                            "(NeighbourCriteria::half_body)");
+  // The packing gathers a position at 32-bit index 3 j (Vec3 = 3 doubles).
+  if (particles > std::size_t{INT32_MAX} / 3)
+    throw std::length_error(std::string(loop) + ": " + std::to_string(particles) +
+                            " particles; the pair loops take at most " + std::to_string(INT32_MAX / 3));
 }
 
 /// Where pair (i, j) puts particle j's share, for the range [b, e) that owns
@@ -46,12 +60,17 @@ inline Target target_of(std::uint32_t j, std::size_t e, std::size_t n) {
   return j < e ? Target::own : (j < n ? Target::halo : Target::ghost);
 }
 
+/// True where some component of R is not zero: the particle is in tension.
+inline bool nonzero(const Sym3& r) {
+  return (r.xx != 0.0) | (r.yy != 0.0) | (r.zz != 0.0) | (r.yz != 0.0) | (r.xz != 0.0) | (r.xy != 0.0);
+}
+
 /// The pairs of one row within the support, as arrays (structure of arrays
 /// over the row's pairs). Gathering them first, branch-free, lets the square
 /// root, the divisions and the kernel polynomial of every pair run as SIMD
 /// lanes instead of one long-latency chain per pair.
 struct RowPairs {
-  static constexpr std::size_t fields = 9;
+  static constexpr std::size_t fields = 13;
   std::uint32_t* j;
   double *dx, *dy, *dz, *r2;
   double* f;     ///< grad_i W_ij = f (x_i - x_j)
@@ -59,32 +78,68 @@ struct RowPairs {
   double* h;     ///< h_ij
   double* mu_factor;  ///< h_ij / (r^2 + 0.01 h_ij^2): the viscosity's mu_ij = mu_factor v_ij . x_ij
   double* inv_rho;    ///< 1 / rho_ij, rho_ij = (rho_i + rho_j) / 2
+  /// The force loop's pair products: T = [..] . grad_i W_ij and the energy
+  /// product c, computed as SIMD lanes and then summed in row order.
+  double *tx, *ty, *tz, *c;
   std::size_t count = 0;
 
   RowPairs(SymmetricSchedule& sched, std::size_t t) {
-    const std::size_t m = sched.longest_row;
+    const std::size_t m = sched.row_stride();
     double* b = sched.row[t].data();
     j = sched.row_index[t].data();
-    dx = b;
-    dy = b + m;
-    dz = b + 2 * m;
-    r2 = b + 3 * m;
-    f = b + 4 * m;
-    w = b + 5 * m;
-    h = b + 6 * m;
-    mu_factor = b + 7 * m;
-    inv_rho = b + 8 * m;
+    double** arrays[fields] = {&dx, &dy, &dz, &r2, &f, &w, &h, &mu_factor, &inv_rho, &tx, &ty, &tz, &c};
+    for (std::size_t a = 0; a < fields; ++a) *arrays[a] = b + a * m;
   }
 
-  /// Gather row i's pairs with 0 < r < 2 h_ij and compute their f (and, for
-  /// the force loop, w, mu_factor and inv_rho, which reads rho).
-  template <class Kernel, bool Uniform, bool ForForces>
-  void gather(std::size_t i, const std::uint32_t* offset, const std::uint32_t* index, const Vec3* pos,
-              const double* hs, const PairKernel& uniform, const double* rho = nullptr) {
+  /// The list entries [p0, p1) of row i that are pairs (0 < r < 2 h_ij),
+  /// packed into j, dx, dy, dz, r2 and h in list order; returns their count.
+  /// The scalar form keeps an entry by advancing the count or not, without a
+  /// branch; with AVX-512 eight entries go at a time, their positions
+  /// gathered and the pairs packed by compress (the same arithmetic, lane
+  /// by lane, so the same values). Each array may be written up to
+  /// SymmetricSchedule::row_slack past the count.
+  template <class Kernel, bool Uniform>
+  std::size_t compact(std::size_t i, std::uint32_t p0, std::uint32_t p1, const std::uint32_t* index,
+                      const Vec3* pos, const double* hs, const PairKernel& uniform) {
     const Vec3 xi = pos[i];
     const double hi = hs[i];
     std::size_t m = 0;
-    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
+#if LAMINA_AVX512_PACK
+    const __m512d xix = _mm512_set1_pd(xi.x), xiy = _mm512_set1_pd(xi.y), xiz = _mm512_set1_pd(xi.z);
+    const __m512d zero = _mm512_setzero_pd();
+    const double* px0 = &pos[0].x;
+    for (std::uint32_t p = p0; p < p1; p += 8) {
+      const std::uint32_t left = p1 - p;
+      const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
+      const __m256i jj = _mm256_maskz_loadu_epi32(live, index + p);
+      const __m256i j3 = _mm256_add_epi32(jj, _mm256_add_epi32(jj, jj));  // Vec3 = 3 doubles
+      const __m512d ddx = _mm512_sub_pd(xix, _mm512_mask_i32gather_pd(zero, live, j3, px0, 8));
+      const __m512d ddy = _mm512_sub_pd(xiy, _mm512_mask_i32gather_pd(zero, live, j3, px0 + 1, 8));
+      const __m512d ddz = _mm512_sub_pd(xiz, _mm512_mask_i32gather_pd(zero, live, j3, px0 + 2, 8));
+      // As the scalar form contracts it: dy^2, then dx^2 and dz^2 fused in.
+      const __m512d rr = _mm512_fmadd_pd(ddz, ddz, _mm512_fmadd_pd(ddx, ddx, _mm512_mul_pd(ddy, ddy)));
+      __m512d hij, cut2;
+      if constexpr (Uniform) {
+        hij = _mm512_set1_pd(uniform.h);
+        cut2 = _mm512_set1_pd(uniform.cut2);
+      } else {
+        const __m512d hj = _mm512_mask_i32gather_pd(zero, live, jj, hs, 8);
+        hij = _mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_add_pd(_mm512_set1_pd(hi), hj));
+        const __m512d cut = _mm512_mul_pd(_mm512_set1_pd(Kernel::support), hij);
+        cut2 = _mm512_mul_pd(cut, cut);
+      }
+      const __mmask8 keep =
+          _mm512_mask_cmp_pd_mask(live, rr, cut2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(rr, zero, _CMP_NEQ_UQ);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(j + m), _mm256_maskz_compress_epi32(keep, jj));
+      _mm512_storeu_pd(dx + m, _mm512_maskz_compress_pd(keep, ddx));
+      _mm512_storeu_pd(dy + m, _mm512_maskz_compress_pd(keep, ddy));
+      _mm512_storeu_pd(dz + m, _mm512_maskz_compress_pd(keep, ddz));
+      _mm512_storeu_pd(r2 + m, _mm512_maskz_compress_pd(keep, rr));
+      _mm512_storeu_pd(h + m, _mm512_maskz_compress_pd(keep, hij));
+      m += static_cast<std::size_t>(__builtin_popcount(keep));
+    }
+#else
+    for (std::uint32_t p = p0; p < p1; ++p) {
       const std::uint32_t jj = index[p];
       const double ddx = xi.x - pos[jj].x, ddy = xi.y - pos[jj].y, ddz = xi.z - pos[jj].z;
       const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
@@ -98,6 +153,16 @@ struct RowPairs {
       h[m] = hij;
       m += (rr < cut2) & (rr != 0.0);  // keep the entry only if it is a pair
     }
+#endif
+    return m;
+  }
+
+  /// Gather row i's pairs with 0 < r < 2 h_ij and compute their f (and, for
+  /// the force loop, w, mu_factor and inv_rho, which reads rho).
+  template <class Kernel, bool Uniform, bool ForForces>
+  void gather(std::size_t i, const std::uint32_t* offset, const std::uint32_t* index, const Vec3* pos,
+              const double* hs, const PairKernel& uniform, const double* rho = nullptr) {
+    const std::size_t m = compact<Kernel, Uniform>(i, offset[i], offset[i + 1], index, pos, hs, uniform);
     count = m;
 #pragma omp simd
     for (std::size_t k = 0; k < m; ++k) {
@@ -121,7 +186,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
                           PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
   if (n == 0) return 0;
-  require_half(body, "velocity_gradient_loop");
+  require_half(body, "velocity_gradient_loop", total);
   auto& volume = scratch.volume;
   volume.resize(total);
   auto& moment = scratch.stress_over_rho2;  // M_i, until the force loop needs the array
@@ -168,6 +233,69 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
         double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
         double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0, div = 0;
         rp.template gather<Kernel, Uniform, false>(i, offset, index, pos, hs, uniform_kernel);
+#if LAMINA_AVX512_PACK
+        if (!continuity) {
+          // One pair at a time with its sixteen products as SIMD lanes: lanes
+          // 0-7 of p0 are u (x) f d (G's first eight entries), p1 is
+          // [G's last, -f d (x) d in Sym3 order]. The j-side sums are then
+          // two contiguous multiply-adds (a halo keeps G and M side by side)
+          // or three (G and M in their arrays). Each lane is the scalar
+          // form's product and sum, in its order, so the values are the same.
+          const __m512d xiv = _mm512_maskz_loadu_pd(0x07, &pos[i].x);
+          const __m512d viv = _mm512_maskz_loadu_pd(0x07, &vel[i].x);
+          const __m512d voli = _mm512_set1_pd(vol_i);
+          // (The masked forms of the permutes take no undefined source, which
+          // GCC 12 would warn of.)
+          const __m512i ia = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2);   // u: x x x y y y z z
+          const __m512i ib = _mm512_setr_epi64(0, 1, 2, 0, 1, 2, 0, 1);   // f d: x y z x y z x y
+          const __m512i ic = _mm512_setr_epi64(2, 8, 9, 10, 9, 8, 8, 3);  // u_z, then f d: x y z y x x
+          const __m512i id = _mm512_setr_epi64(2, 8, 9, 10, 10, 10, 9, 3);  // f d_z, then -d: x y z z z y
+          __m512d acc0 = _mm512_setzero_pd(), acc1 = _mm512_setzero_pd();
+          for (std::size_t k = 0; k < rp.count; ++k) {
+            const std::uint32_t j = rp.j[k];
+            const __m512d xj = _mm512_maskz_loadu_pd(0x07, &pos[j].x);
+            const __m512d d = _mm512_sub_pd(xiv, xj), nd = _mm512_sub_pd(xj, xiv);
+            const __m512d fd = _mm512_mul_pd(_mm512_set1_pd(rp.f[k]), d);
+            const __m512d u = _mm512_sub_pd(_mm512_maskz_loadu_pd(0x07, &vel[j].x), viv);
+            const __m512d p0 = _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xFF, ia, u), _mm512_maskz_permutexvar_pd(0xFF, ib, fd));
+            const __m512d p1 =
+                _mm512_mul_pd(_mm512_permutex2var_pd(u, ic, fd), _mm512_permutex2var_pd(fd, id, nd));
+            const __m512d wj = _mm512_set1_pd(vol[j]);
+            acc0 = _mm512_fmadd_pd(wj, p0, acc0);
+            acc1 = _mm512_fmadd_pd(wj, p1, acc1);
+            const Target to = target_of(j, e, n);
+            if (to == Target::ghost) continue;
+            if (to == Target::own) {
+              // 256-bit halves: a 512-bit access to a 72-byte Mat3 would
+              // nearly always straddle two cache lines.
+              double* gj = &gs[j].m[0][0];
+              double* mj = &ms[j].xx;
+              const __m256d vi4 = _mm256_set1_pd(vol_i);
+              _mm256_storeu_pd(gj, _mm256_fmadd_pd(vi4, _mm512_maskz_extractf64x4_pd(0x0F, p0, 0), _mm256_loadu_pd(gj)));
+              _mm256_storeu_pd(gj + 4,
+                               _mm256_fmadd_pd(vi4, _mm512_maskz_extractf64x4_pd(0x0F, p0, 1), _mm256_loadu_pd(gj + 4)));
+              gj[8] += vol_i * _mm512_cvtsd_f64(p1);
+              const __m512d q = _mm512_castsi512_pd(
+                  _mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(p1), 1));
+              _mm256_storeu_pd(mj, _mm256_fmadd_pd(vi4, _mm512_maskz_extractf64x4_pd(0x0F, q, 0), _mm256_loadu_pd(mj)));
+              const __m128d q45 = _mm256_castpd256_pd128(_mm512_maskz_extractf64x4_pd(0x0F, q, 1));
+              _mm_storeu_pd(mj + 4, _mm_fmadd_pd(_mm256_castpd256_pd128(vi4), q45, _mm_loadu_pd(mj + 4)));
+            } else {
+              double* hj = halo + (j - e) * stride;  // G 0-8, M 9-14, div 15
+              _mm512_storeu_pd(hj, _mm512_fmadd_pd(voli, p0, _mm512_loadu_pd(hj)));
+              _mm512_mask_storeu_pd(hj + 8, 0x7F, _mm512_fmadd_pd(voli, p1, _mm512_maskz_loadu_pd(0x7F, hj + 8)));
+            }
+          }
+          double* gi = &gs[i].m[0][0];
+          _mm512_storeu_pd(gi, _mm512_add_pd(_mm512_loadu_pd(gi), acc0));
+          _mm512_mask_storeu_pd(gi + 8, 0x01, _mm512_add_pd(_mm512_maskz_loadu_pd(0x01, gi + 8), acc1));
+          double* mi = &ms[i].xx;
+          const __m512d qi =
+              _mm512_castsi512_pd(_mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(acc1), 1));
+          _mm512_mask_storeu_pd(mi, 0x3F, _mm512_add_pd(_mm512_maskz_loadu_pd(0x3F, mi), qi));
+          continue;
+        }
+#endif
         for (std::size_t k = 0; k < rp.count; ++k) {
           const std::uint32_t j = rp.j[k];
           const double dx = rp.dx[k], dy = rp.dy[k], dz = rp.dz[k];
@@ -253,30 +381,25 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   return fallbacks;
 }
 
-template <class Kernel, bool Uniform>
+template <class Kernel, bool Uniform, bool FourthPower>
 void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                 PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
   if (n == 0) return;
-  require_half(body, "force_loop");
+  require_half(body, "force_loop", total);
   auto& a = scratch.stress_over_rho2;
-  auto& tensile = scratch.tensile;
   a.resize(total);
-  tensile.resize(total);
   auto& sched = scratch.schedule;
   sched.prepare(body, n, omp_get_max_threads());
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) {
     const double inv_rho = 1.0 / s.density[j];
     a[j] = (inv_rho * inv_rho) * s.stress[j];
-    const Sym3& r = s.artificial_stress[j];
-    tensile[j] = r.xx != 0.0 || r.yy != 0.0 || r.zz != 0.0 || r.yz != 0.0 || r.xz != 0.0 || r.xy != 0.0;
   }
 
   const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;
   const bool use_r = settings.artificial_stress && settings.artificial_stress_epsilon != 0.0;
   const double exponent = settings.artificial_stress_exponent;
-  const bool fourth_power = exponent == 4.0;  // the default n = 4: no pow() per pair
   const bool pair_energy = settings.energy == EnergyForm::pair;
   const PairKernel uniform_kernel = PairKernel::of<Kernel>(s.smoothing[0]);
   // f_ij = W(r) / W(dp) (Monaghan 2000; Gray, Monaghan & Swift 2001;
@@ -292,7 +415,6 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const double* cs = s.sound_speed.data();
   const Sym3* as = a.data();
   const Sym3* rs = s.artificial_stress.data();
-  const std::uint8_t* ts = tensile.data();
   const std::uint32_t* index = body.index.data();
   const std::uint32_t* offset = body.offset.data();
   Vec3* acc = s.acceleration.data();
@@ -315,50 +437,85 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
         const Vec3 vi = vel[i];
         const double ci = cs[i], dpi = dps[i], mass_i = mass[i];
         const Sym3 ai = as[i], ri = rs[i];
-        const bool ti = ts[i];
+        const bool ti = nonzero(ri);
         double ax = 0, ay = 0, az = 0, de = 0;
         rp.template gather<Kernel, Uniform, true>(i, offset, index, pos, hs, uniform_kernel, rho);
-        for (std::size_t k = 0; k < rp.count; ++k) {
-          const std::uint32_t j = rp.j[k];
-          const double dx = rp.dx[k], dy = rp.dy[k], dz = rp.dz[k], hij = rp.h[k];
-          const double f = rp.f[k];  // grad_i W = f dx
-          const Sym3& aj = as[j];
-          double sxx = ai.xx + aj.xx, syy = ai.yy + aj.yy, szz = ai.zz + aj.zz;
-          double syz = ai.yz + aj.yz, sxz = ai.xz + aj.xz, sxy = ai.xy + aj.xy;
-          // R_i + R_j is zero for most pairs (both in compression): skip f_ij^n.
-          if (use_r && (ti || ts[j])) {
-            const double inv_wdp = Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) / hij);
-            const double w = rp.w[k] * inv_wdp;
-            const double fr = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);
+        const std::size_t count = rp.count;
+        if (!FourthPower && use_r) {
+          // A general exponent: f_ij^n by pow(), for the pairs in tension only
+          // (pow has no SIMD form here); the SIMD pass below reads it from w.
+          for (std::size_t k = 0; k < count; ++k) {
+            if (!ti && !nonzero(rs[rp.j[k]])) continue;
+            const double inv_wdp =
+                Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[rp.j[k]]) / rp.h[k]);
+            rp.w[k] = std::pow(rp.w[k] * inv_wdp, exponent);
+          }
+        }
+        // The pair products as SIMD lanes: nothing here is summed across
+        // pairs. The energy form is a constant of the pass (a run-time
+        // choice inside it would keep the loop scalar).
+        auto products = [&](auto pair_energy_form) {
+          constexpr bool PairEnergy = decltype(pair_energy_form)::value;
+#pragma omp simd simdlen(8)
+          for (std::size_t k = 0; k < count; ++k) {
+            const std::uint32_t j = rp.j[k];
+            const double dx = rp.dx[k], dy = rp.dy[k], dz = rp.dz[k];
+            const double f = rp.f[k];  // grad_i W = f dx
+            const Sym3& aj = as[j];
+            double sxx = ai.xx + aj.xx, syy = ai.yy + aj.yy, szz = ai.zz + aj.zz;
+            double syz = ai.yz + aj.yz, sxz = ai.xz + aj.xz, sxy = ai.xy + aj.xy;
+            // R_i + R_j is zero for most pairs (both in compression), and so is
+            // R_j wherever the term is off: the term is added for every lane,
+            // with f_ij^n replaced by 0 where neither is in tension, which adds
+            // an exact zero. (A select of the sums instead would leave R_j's
+            // loads conditional, a masked gather, which keeps the loop scalar.)
+            double fr;
+            if constexpr (FourthPower) {
+              const double inv_wdp =
+                  Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) / rp.h[k]);
+              const double w = rp.w[k] * inv_wdp;
+              fr = (w * w) * (w * w);
+            } else {
+              fr = rp.w[k];
+            }
             const Sym3& rj = rs[j];
+            fr = use_r && (ti || nonzero(rj)) ? fr : 0.0;
             sxx += fr * (ri.xx + rj.xx);
             syy += fr * (ri.yy + rj.yy);
             szz += fr * (ri.zz + rj.zz);
             syz += fr * (ri.yz + rj.yz);
             sxz += fr * (ri.xz + rj.xz);
             sxy += fr * (ri.xy + rj.xy);
+            const double ux = vi.x - vel[j].x, uy = vi.y - vel[j].y, uz = vi.z - vel[j].z;
+            const double vx = ux * dx + uy * dy + uz * dz;
+            // Monaghan & Gingold 1983 artificial viscosity (physics.md 3), for
+            // approaching pairs only: mu = 0, and so visc = 0, where vx >= 0.
+            const double mu = rp.mu_factor[k] * std::min(vx, 0.0);
+            const double visc = (-alpha * 0.5 * (ci + cs[j]) * mu + beta * mu * mu) * rp.inv_rho[k];
+            sxx -= visc;
+            syy -= visc;
+            szz -= visc;
+            // T = [..] . grad_i W_ij: particle i gains m_j T, particle j loses
+            // m_i T (grad_j W_ji = -grad_i W_ij, and the bracket is symmetric).
+            const double gx = f * dx, gy = f * dy, gz = f * dz;
+            const double tx = sxx * gx + sxy * gy + sxz * gz;
+            const double ty = sxy * gx + syy * gy + syz * gz;
+            const double tz = sxz * gx + syz * gy + szz * gz;
+            rp.tx[k] = tx;
+            rp.ty[k] = ty;
+            rp.tz[k] = tz;
+            // The energy rates of both are the same product (u and grad W both
+            // change sign for j), weighted by the other's mass.
+            rp.c[k] = PairEnergy ? -0.5 * (ux * tx + uy * ty + uz * tz) : 0.5 * visc * (ux * gx + uy * gy + uz * gz);
           }
-          const double ux = vi.x - vel[j].x, uy = vi.y - vel[j].y, uz = vi.z - vel[j].z;
-          const double vx = ux * dx + uy * dy + uz * dz;
-          // Monaghan & Gingold 1983 artificial viscosity (physics.md 3), for
-          // approaching pairs only: mu = 0, and so visc = 0, where vx >= 0,
-          // without a branch that mispredicts once the impact has shaken
-          // the lattice.
-          const double mu = rp.mu_factor[k] * std::min(vx, 0.0);
-          const double visc = (-alpha * 0.5 * (ci + cs[j]) * mu + beta * mu * mu) * rp.inv_rho[k];
-          sxx -= visc;
-          syy -= visc;
-          szz -= visc;
-          // T = [..] . grad_i W_ij: particle i gains m_j T, particle j loses
-          // m_i T (grad_j W_ji = -grad_i W_ij, and the bracket is symmetric).
-          const double gx = f * dx, gy = f * dy, gz = f * dz;
-          const double tx = sxx * gx + sxy * gy + sxz * gz;
-          const double ty = sxy * gx + syy * gy + syz * gz;
-          const double tz = sxz * gx + syz * gy + szz * gz;
-          // The energy rates of both are the same product (u and grad W both
-          // change sign for j), weighted by the other's mass.
-          const double c = pair_energy ? -0.5 * (ux * tx + uy * ty + uz * tz)
-                                       : 0.5 * visc * (ux * gx + uy * gy + uz * gz);
+        };
+        if (pair_energy) products(std::true_type{});
+        else products(std::false_type{});
+        // The sums, in row order: particle i's in registers, j's in place or
+        // in the range's halo.
+        for (std::size_t k = 0; k < count; ++k) {
+          const std::uint32_t j = rp.j[k];
+          const double tx = rp.tx[k], ty = rp.ty[k], tz = rp.tz[k], c = rp.c[k];
           const double mj = mass[j];
           ax += mj * tx;
           ay += mj * ty;
@@ -452,8 +609,8 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   row.resize(count);
   row_index.resize(count);
   for (std::size_t t = 0; t < count; ++t) {
-    row[t].resize(RowPairs::fields * longest_row);
-    row_index[t].resize(longest_row);
+    row[t].resize(RowPairs::fields * row_stride());
+    row_index[t].resize(row_stride());
   }
   reach.assign(count, 0);
   halo.resize(count);
@@ -493,8 +650,15 @@ std::size_t velocity_gradient_loop(ParticleStore& s, const NeighbourList& body,
 template <class Kernel>
 void force_loop(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                 bool uniform, PairScratch& scratch) {
-  if (uniform) force_impl<Kernel, true>(s, body, settings, scratch);
-  else force_impl<Kernel, false>(s, body, settings, scratch);
+  // The default n = 4 is two squares in the SIMD pass, without pow().
+  const bool fourth = settings.artificial_stress_exponent == 4.0;
+  if (uniform) {
+    if (fourth) force_impl<Kernel, true, true>(s, body, settings, scratch);
+    else force_impl<Kernel, true, false>(s, body, settings, scratch);
+  } else {
+    if (fourth) force_impl<Kernel, false, true>(s, body, settings, scratch);
+    else force_impl<Kernel, false, false>(s, body, settings, scratch);
+  }
 }
 
 template std::size_t velocity_gradient_loop<CubicSplineKernel>(ParticleStore&, const NeighbourList&,

@@ -50,6 +50,10 @@ struct SymmetricSchedule {
   std::vector<std::size_t> reach;
   std::vector<std::vector<double>> halo;
   std::size_t longest_row = 0;
+  /// Room past a row's last pair that packing may write into (eight at a time).
+  static constexpr std::size_t row_slack = 8;
+  /// Doubles from one row array to the next: the longest row and the slack.
+  std::size_t row_stride() const { return longest_row + row_slack; }
   /// Per range: the pairs of the row in hand that lie within the support,
   /// gathered so that their square roots and divisions run as SIMD lanes.
   std::vector<std::vector<double>> row;
@@ -77,11 +81,10 @@ struct PairScratch {
   /// it, the gradient loop's M_i as it is summed (owned particles): the force
   /// loop fills it afresh, so one array serves both.
   std::vector<Sym3> stress_over_rho2;
-  std::vector<std::uint8_t> tensile;  ///< 1 where R_j != 0 (some principal stress > 0)
   SymmetricSchedule schedule;
   std::size_t bytes() const {
     return volume.capacity() * sizeof(double) + stress_over_rho2.capacity() * sizeof(Sym3) +
-           tensile.capacity() + schedule.bytes();
+           schedule.bytes();
   }
 };
 
