@@ -15,8 +15,10 @@ if(LAMINA_TESTS)
   add_test(NAME HostCheck.TwoThreadsConfinedToOneCpuGetOneCoresWorth
            COMMAND sh -c "cpu=$(taskset -pc $$ | sed 's/.*: //; s/[-,].*//'); exec taskset -c \"$cpu\" \"$0\" 2"
                    $<TARGET_FILE:lamina_host_check>)
+  # Alone (RUN_SERIAL): a test that ctest -j runs beside it on the same CPU
+  # would slow its one-thread round and not its two-thread one.
   set_tests_properties(HostCheck.TwoThreadsConfinedToOneCpuGetOneCoresWorth PROPERTIES LABELS unit
-                       ENVIRONMENT OMP_WAIT_POLICY=passive
+                       RUN_SERIAL TRUE ENVIRONMENT OMP_WAIT_POLICY=passive
                        PASS_REGULAR_EXPRESSION "round 1: [^\n]*${one_core}\nround 2: [^\n]*${one_core}\nround 3: [^\n]*${one_core}")
   add_test(NAME HostCheck.RefusesAThreadCountThatIsNotANumber
            COMMAND sh -c "out=$(\"$0\" two 2>&1); rc=$?; echo \"$out\"; [ $rc -eq 2 ] && echo \"$out\" | grep -q 'threads must be a whole number from 1 to 4096, not \"two\"'"

@@ -464,11 +464,11 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             const Sym3& aj = as[j];
             double sxx = ai.xx + aj.xx, syy = ai.yy + aj.yy, szz = ai.zz + aj.zz;
             double syz = ai.yz + aj.yz, sxz = ai.xz + aj.xz, sxy = ai.xy + aj.xy;
-            // R_i + R_j is zero for most pairs (both in compression), and so is
-            // R_j wherever the term is off: the term is added for every lane,
-            // with f_ij^n replaced by 0 where neither is in tension, which adds
-            // an exact zero. (A select of the sums instead would leave R_j's
-            // loads conditional, a masked gather, which keeps the loop scalar.)
+            // R_i + R_j is zero for most pairs (both in compression): R is
+            // the tensile part of the stress, zero for a particle that has
+            // none, and zero everywhere with the term off. Added for every
+            // lane, the term is then an exact zero for those pairs, so no
+            // lane needs a test of R_j (nor a masked load of it).
             double fr;
             if constexpr (FourthPower) {
               const double inv_wdp =
@@ -478,8 +478,8 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             } else {
               fr = rp.w[k];
             }
+            if (!use_r) fr = 0.0;  // (and R is zero then, but need not be relied on)
             const Sym3& rj = rs[j];
-            fr = use_r && (ti || nonzero(rj)) ? fr : 0.0;
             sxx += fr * (ri.xx + rj.xx);
             syy += fr * (ri.yy + rj.yy);
             szz += fr * (ri.zz + rj.zz);
