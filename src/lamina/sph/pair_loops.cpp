@@ -170,12 +170,21 @@ struct RowPairs {
       const double inv_h = Uniform ? uniform.inv_h : 1.0 / h[k];
       const double slope_factor = Uniform ? uniform.slope_factor : Kernel::norm * (inv_h * inv_h) * (inv_h * inv_h);
       const double q = r * inv_h;
-      f[k] = slope_factor * Kernel::shape_slope(q) / r;
       if constexpr (ForForces) {
+        // The force loop's three quotients (1 / r, the viscosity's
+        // 1 / (r^2 + 0.01 h^2) and 1 / (rho_i + rho_j)) from one division,
+        // 1 / (a b c), times the other two: a SIMD division costs several
+        // multiplies' throughput. Each is within a few ulp of its own
+        // quotient; the gradient loop keeps its single one exact.
         const double hk = Uniform ? uniform.h : h[k];
+        const double a = r, b = r2[k] + 0.01 * hk * hk, c = rho[i] + rho[j[k]];
+        const double inv_abc = 1.0 / (a * b * c);
+        f[k] = slope_factor * Kernel::shape_slope(q) * (inv_abc * (b * c));
         w[k] = Kernel::shape(q);
-        mu_factor[k] = hk / (r2[k] + 0.01 * hk * hk);
-        inv_rho[k] = 2.0 / (rho[i] + rho[j[k]]);
+        mu_factor[k] = hk * (inv_abc * (a * c));
+        inv_rho[k] = 2.0 * (inv_abc * (a * b));
+      } else {
+        f[k] = slope_factor * Kernel::shape_slope(q) / r;
       }
     }
   }
