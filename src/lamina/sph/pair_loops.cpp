@@ -168,7 +168,8 @@ struct RowPairs {
     for (std::size_t k = 0; k < m; ++k) {
       const double r = std::sqrt(r2[k]);
       const double inv_h = Uniform ? uniform.inv_h : 1.0 / h[k];
-      const double slope_factor = Uniform ? uniform.slope_factor : Kernel::norm * (inv_h * inv_h) * (inv_h * inv_h);
+      const double slope_factor =
+          Uniform ? uniform.slope_factor : Kernel::norm * (inv_h * inv_h) * (inv_h * inv_h);
       const double q = r * inv_h;
       if constexpr (ForForces) {
         // The force loop's three quotients (1 / r, the viscosity's
@@ -246,10 +247,11 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
         if (!continuity) {
           // One pair at a time with its sixteen products as SIMD lanes: lanes
           // 0-7 of p0 are u (x) f d (G's first eight entries), p1 is
-          // [G's last, -f d (x) d in Sym3 order]. The j-side sums are then
-          // two contiguous multiply-adds (a halo keeps G and M side by side)
-          // or three (G and M in their arrays). Each lane is the scalar
-          // form's product and sum, in its order, so the values are the same.
+          // [G's last, -f d (x) d in Sym3 order]. The i-side sums are then
+          // two multiply-adds; the j-side ones two on a halo entry (which
+          // keeps G and M side by side), or five narrower ones on G_j and
+          // M_j in their arrays. Each lane is the scalar form's product and
+          // sum, in its order, so the values are the same.
           const __m512d xiv = _mm512_maskz_loadu_pd(0x07, &pos[i].x);
           const __m512d viv = _mm512_maskz_loadu_pd(0x07, &vel[i].x);
           const __m512d voli = _mm512_set1_pd(vol_i);
@@ -266,7 +268,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
             const __m512d d = _mm512_sub_pd(xiv, xj), nd = _mm512_sub_pd(xj, xiv);
             const __m512d fd = _mm512_mul_pd(_mm512_set1_pd(rp.f[k]), d);
             const __m512d u = _mm512_sub_pd(_mm512_maskz_loadu_pd(0x07, &vel[j].x), viv);
-            const __m512d p0 = _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xFF, ia, u), _mm512_maskz_permutexvar_pd(0xFF, ib, fd));
+            const __m512d p0 = _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xFF, ia, u),
+                                             _mm512_maskz_permutexvar_pd(0xFF, ib, fd));
             const __m512d p1 =
                 _mm512_mul_pd(_mm512_permutex2var_pd(u, ic, fd), _mm512_permutex2var_pd(fd, id, nd));
             const __m512d wj = _mm512_set1_pd(vol[j]);
@@ -280,27 +283,30 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
               double* gj = &gs[j].m[0][0];
               double* mj = &ms[j].xx;
               const __m256d vi4 = _mm256_set1_pd(vol_i);
-              _mm256_storeu_pd(gj, _mm256_fmadd_pd(vi4, _mm512_maskz_extractf64x4_pd(0x0F, p0, 0), _mm256_loadu_pd(gj)));
-              _mm256_storeu_pd(gj + 4,
-                               _mm256_fmadd_pd(vi4, _mm512_maskz_extractf64x4_pd(0x0F, p0, 1), _mm256_loadu_pd(gj + 4)));
+              const __m256d p0lo = _mm512_maskz_extractf64x4_pd(0x0F, p0, 0);
+              const __m256d p0hi = _mm512_maskz_extractf64x4_pd(0x0F, p0, 1);
+              _mm256_storeu_pd(gj, _mm256_fmadd_pd(vi4, p0lo, _mm256_loadu_pd(gj)));
+              _mm256_storeu_pd(gj + 4, _mm256_fmadd_pd(vi4, p0hi, _mm256_loadu_pd(gj + 4)));
               gj[8] += vol_i * _mm512_cvtsd_f64(p1);
               const __m512d q = _mm512_castsi512_pd(
                   _mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(p1), 1));
-              _mm256_storeu_pd(mj, _mm256_fmadd_pd(vi4, _mm512_maskz_extractf64x4_pd(0x0F, q, 0), _mm256_loadu_pd(mj)));
+              const __m256d q03 = _mm512_maskz_extractf64x4_pd(0x0F, q, 0);
               const __m128d q45 = _mm256_castpd256_pd128(_mm512_maskz_extractf64x4_pd(0x0F, q, 1));
+              _mm256_storeu_pd(mj, _mm256_fmadd_pd(vi4, q03, _mm256_loadu_pd(mj)));
               _mm_storeu_pd(mj + 4, _mm_fmadd_pd(_mm256_castpd256_pd128(vi4), q45, _mm_loadu_pd(mj + 4)));
             } else {
               double* hj = halo + (j - e) * stride;  // G 0-8, M 9-14, div 15
               _mm512_storeu_pd(hj, _mm512_fmadd_pd(voli, p0, _mm512_loadu_pd(hj)));
-              _mm512_mask_storeu_pd(hj + 8, 0x7F, _mm512_fmadd_pd(voli, p1, _mm512_maskz_loadu_pd(0x7F, hj + 8)));
+              const __m512d h8 = _mm512_maskz_loadu_pd(0x7F, hj + 8);
+              _mm512_mask_storeu_pd(hj + 8, 0x7F, _mm512_fmadd_pd(voli, p1, h8));
             }
           }
           double* gi = &gs[i].m[0][0];
           _mm512_storeu_pd(gi, _mm512_add_pd(_mm512_loadu_pd(gi), acc0));
           _mm512_mask_storeu_pd(gi + 8, 0x01, _mm512_add_pd(_mm512_maskz_loadu_pd(0x01, gi + 8), acc1));
           double* mi = &ms[i].xx;
-          const __m512d qi =
-              _mm512_castsi512_pd(_mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(acc1), 1));
+          const __m512d qi = _mm512_castsi512_pd(
+              _mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(acc1), 1));
           _mm512_mask_storeu_pd(mi, 0x3F, _mm512_add_pd(_mm512_maskz_loadu_pd(0x3F, mi), qi));
           continue;
         }
@@ -515,7 +521,8 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             rp.tz[k] = tz;
             // The energy rates of both are the same product (u and grad W both
             // change sign for j), weighted by the other's mass.
-            rp.c[k] = PairEnergy ? -0.5 * (ux * tx + uy * ty + uz * tz) : 0.5 * visc * (ux * gx + uy * gy + uz * gz);
+            rp.c[k] = PairEnergy ? -0.5 * (ux * tx + uy * ty + uz * tz)
+                                 : 0.5 * visc * (ux * gx + uy * gy + uz * gz);
           }
         };
         if (pair_energy) products(std::true_type{});
