@@ -75,7 +75,9 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   settings.energy = forms.energy;
   settings.artificial_stress_exponent = forms.exponent;
   compute_artificial_stress(ref, settings);
-  const auto in_tension = [](const Sym3& r) { return r.xx != 0 || r.yy != 0 || r.zz != 0 || r.yz != 0 || r.xz != 0 || r.xy != 0; };
+  const auto in_tension = [](const Sym3& r) {
+    return r.xx != 0 || r.yy != 0 || r.zz != 0 || r.yz != 0 || r.xz != 0 || r.xy != 0;
+  };
   const auto tensile = std::count_if(ref.artificial_stress.begin(), ref.artificial_stress.end(), in_tension);
   ASSERT_GT(tensile, 0) << "no particle in tension: the artificial stress's pairs go untested";
   ASSERT_LT(static_cast<std::size_t>(tensile), ref.size()) << "every particle in tension";

@@ -12,7 +12,12 @@
 ///   - the kernel written in q = r / h with the powers of h hoisted, and, when
 ///     every particle has the same h and dp (one lattice spacing, the usual
 ///     case), h, 1 / h and W(dp) constant for the whole loop;
-///   - the symmetric M_i accumulated as six sums, not nine.
+///   - the symmetric M_i accumulated as six sums, not nine;
+///   - each row's pairs packed first into short arrays, and the kernel and
+///     the force loop's pair products computed over them as SIMD lanes;
+///     with AVX-512 the packing goes eight list entries at a time and the
+///     gradient's sixteen products of a pair are the lanes of two vectors
+///     (the portable forms stay beside them, pair_loops.cpp).
 /// Threads: the owned particles are cut into contiguous ranges of rows, up
 /// to four per thread, balanced by pairs and taken by the threads as they
 /// come free (SymmetricSchedule). A range adds directly to its own particles and, for
