@@ -128,7 +128,7 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       double visc = 0.0;
       if (vx < 0.0) {
         // Monaghan & Gingold 1983 artificial viscosity (physics.md 3).
-        const double mu = h * vx / (r2 + 0.01 * h * h);
+        const double mu = h * vx / (r2 + viscosity_eta2_over_h2 * h * h);
         visc = (-alpha * 0.5 * (ci + s.sound_speed[j]) * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
         a.xx -= visc;
         a.yy -= visc;

@@ -15,6 +15,11 @@
 
 namespace lamina {
 
+/// The artificial viscosity's eta^2 / h^2: mu_ij = h v_ij . x_ij / (r^2 +
+/// eta^2), eta^2 = 0.01 h^2, which keeps mu finite as r -> 0 (Monaghan &
+/// Gingold 1983; physics.md 3). Shared by the reference and optimised loops.
+inline constexpr double viscosity_eta2_over_h2 = 0.01;
+
 /// Corrected velocity gradient (Randles & Libersky 1996; Bonet & Lok 1999):
 /// G_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij,
 /// L_i = G_i M_i^-1, with M_i = I where det(M_i) < settings.correction_min_determinant.

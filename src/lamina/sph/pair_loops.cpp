@@ -42,7 +42,9 @@ struct PairKernel {
   }
 };
 
-void require_half(const NeighbourList& body, const char* loop, std::size_t particles) {
+/// What both loops need of their input: a half list, and few enough
+/// particles for the packing's 32-bit gather indices.
+void require_loop_input(const NeighbourList& body, const char* loop, std::size_t particles) {
   if (!body.half)
     throw std::logic_error(std::string(loop) + ": the symmetric pair loop needs a half list "
                            "(NeighbourCriteria::half_body)");
@@ -178,7 +180,7 @@ struct RowPairs {
         // multiplies' throughput. Each is within a few ulp of its own
         // quotient; the gradient loop keeps its single one exact.
         const double hk = Uniform ? uniform.h : h[k];
-        const double a = r, b = r2[k] + 0.01 * hk * hk, c = rho[i] + rho[j[k]];
+        const double a = r, b = r2[k] + viscosity_eta2_over_h2 * hk * hk, c = rho[i] + rho[j[k]];
         const double inv_abc = 1.0 / (a * b * c);
         f[k] = slope_factor * Kernel::shape_slope(q) * (inv_abc * (b * c));
         w[k] = Kernel::shape(q);
@@ -196,7 +198,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
                           PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
   if (n == 0) return 0;
-  require_half(body, "velocity_gradient_loop", total);
+  require_loop_input(body, "velocity_gradient_loop", total);
   auto& volume = scratch.volume;
   volume.resize(total);
   auto& moment = scratch.stress_over_rho2;  // M_i, until the force loop needs the array
@@ -255,6 +257,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           const __m512d xiv = _mm512_maskz_loadu_pd(0x07, &pos[i].x);
           const __m512d viv = _mm512_maskz_loadu_pd(0x07, &vel[i].x);
           const __m512d voli = _mm512_set1_pd(vol_i);
+          const __m256d voli4 = _mm256_set1_pd(vol_i);
           // (The masked forms of the permutes take no undefined source, which
           // GCC 12 would warn of.)
           const __m512i ia = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2);   // u: x x x y y y z z
@@ -264,6 +267,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           __m512d acc0 = _mm512_setzero_pd(), acc1 = _mm512_setzero_pd();
           for (std::size_t k = 0; k < rp.count; ++k) {
             const std::uint32_t j = rp.j[k];
+            // d = x_i - x_j again from the positions (one vector load; the
+            // packed dx, dy, dz are three arrays): the packing's values.
             const __m512d xj = _mm512_maskz_loadu_pd(0x07, &pos[j].x);
             const __m512d d = _mm512_sub_pd(xiv, xj), nd = _mm512_sub_pd(xj, xiv);
             const __m512d fd = _mm512_mul_pd(_mm512_set1_pd(rp.f[k]), d);
@@ -282,18 +287,17 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
               // nearly always straddle two cache lines.
               double* gj = &gs[j].m[0][0];
               double* mj = &ms[j].xx;
-              const __m256d vi4 = _mm256_set1_pd(vol_i);
               const __m256d p0lo = _mm512_maskz_extractf64x4_pd(0x0F, p0, 0);
               const __m256d p0hi = _mm512_maskz_extractf64x4_pd(0x0F, p0, 1);
-              _mm256_storeu_pd(gj, _mm256_fmadd_pd(vi4, p0lo, _mm256_loadu_pd(gj)));
-              _mm256_storeu_pd(gj + 4, _mm256_fmadd_pd(vi4, p0hi, _mm256_loadu_pd(gj + 4)));
+              _mm256_storeu_pd(gj, _mm256_fmadd_pd(voli4, p0lo, _mm256_loadu_pd(gj)));
+              _mm256_storeu_pd(gj + 4, _mm256_fmadd_pd(voli4, p0hi, _mm256_loadu_pd(gj + 4)));
               gj[8] += vol_i * _mm512_cvtsd_f64(p1);
               const __m512d q = _mm512_castsi512_pd(
                   _mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(p1), 1));
               const __m256d q03 = _mm512_maskz_extractf64x4_pd(0x0F, q, 0);
               const __m128d q45 = _mm256_castpd256_pd128(_mm512_maskz_extractf64x4_pd(0x0F, q, 1));
-              _mm256_storeu_pd(mj, _mm256_fmadd_pd(vi4, q03, _mm256_loadu_pd(mj)));
-              _mm_storeu_pd(mj + 4, _mm_fmadd_pd(_mm256_castpd256_pd128(vi4), q45, _mm_loadu_pd(mj + 4)));
+              _mm256_storeu_pd(mj, _mm256_fmadd_pd(voli4, q03, _mm256_loadu_pd(mj)));
+              _mm_storeu_pd(mj + 4, _mm_fmadd_pd(_mm256_castpd256_pd128(voli4), q45, _mm_loadu_pd(mj + 4)));
             } else {
               double* hj = halo + (j - e) * stride;  // G 0-8, M 9-14, div 15
               _mm512_storeu_pd(hj, _mm512_fmadd_pd(voli, p0, _mm512_loadu_pd(hj)));
@@ -401,7 +405,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
                 PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
   if (n == 0) return;
-  require_half(body, "force_loop", total);
+  require_loop_input(body, "force_loop", total);
   auto& a = scratch.stress_over_rho2;
   a.resize(total);
   auto& sched = scratch.schedule;
