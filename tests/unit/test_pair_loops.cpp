@@ -51,9 +51,9 @@ double max_abs(const std::vector<double>& v) {
   return m;
 }
 
-// The symmetric loops cut the rows into one to four ranges per thread, with
-// halos between them: 1 thread (one range), 2, and 7 (ranges whose halos
-// reach past the next range).
+// The symmetric loops cut the rows into up to eight ranges per thread, each
+// reaching into the next: 1 thread (one range), 2 (two ranges in each pass),
+// and 7 (fewer ranges than threads: smaller ones would reach past the next).
 // Each form the settings choose (density, energy, the artificial stress's
 // exponent) takes a path of its own through the loops (with AVX-512, the
 // velocity-gradient density form its own SIMD form of the gradient sums).
@@ -100,18 +100,38 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   velocity_gradient_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   force_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   omp_set_num_threads(saved_threads);
+  // The schedule: ranges that cover the owned rows in order, none of whose
+  // pairs reach past the next range (or the two passes would race), its
+  // reach as the list has it.
   const SymmetricSchedule& sched = scratch.schedule;
-  ASSERT_GE(sched.ranges(), static_cast<std::size_t>(threads));
-  ASSERT_LE(sched.ranges(), 4u * static_cast<std::size_t>(threads));
-  if (sched.ranges() > static_cast<std::size_t>(threads)) {
-    // More ranges than threads only while their halos stay small.
-    std::size_t halo_particles = 0;
-    for (std::size_t r : sched.reach) halo_particles += r;
-    EXPECT_LE(halo_particles, ref.owned() / 4);
+  const std::size_t ranges = sched.ranges(), owned = ref.owned();
+  ASSERT_GE(ranges, 1u);
+  ASSERT_LE(ranges, 8u * static_cast<std::size_t>(threads));
+  ASSERT_EQ(sched.begin.size(), ranges + 1);
+  ASSERT_EQ(sched.begin.front(), 0u);
+  ASSERT_EQ(sched.begin.back(), owned);
+  for (std::size_t t = 0; t < ranges; ++t) {
+    const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
+    ASSERT_LE(b, e);
+    std::size_t last = e;  // one past the largest owned j of the range's pairs
+    for (std::size_t i = b; i < e; ++i)
+      for (std::uint32_t p = cells.body.offset[i]; p < cells.body.offset[i + 1]; ++p)
+        if (cells.body.index[p] < owned) last = std::max(last, std::size_t{cells.body.index[p]} + 1);
+    EXPECT_EQ(sched.reach[t], last - e) << "range " << t;
+    if (t + 2 <= ranges) {
+      EXPECT_LE(last, sched.begin[t + 2]) << "range " << t << " reaches past the next";
+    }
+  }
+  if (threads == 1) {
+    EXPECT_EQ(ranges, 1u);
+  }
+  if (threads == 2) {
+    EXPECT_GE(ranges, 4u) << "each pass should have a range for each thread";
   }
   if (threads == 7) {
-    EXPECT_GT(scratch.schedule.reach[0], scratch.schedule.begin[2] - scratch.schedule.begin[1])
-        << "the first range's halo should reach past the second range";
+    // Ranges this lattice's rows allow: fewer than the threads, more than two.
+    EXPECT_LT(ranges, 7u);
+    EXPECT_GT(ranges, 2u);
   }
 
   std::vector<double> l, rho, acc, de;
@@ -229,7 +249,7 @@ layup = "[0_4/90_4]s"
 ply_thickness = "0.1 mm"
 )",
                             "pair-loops-test.toml");
-  // Two threads, so that the symmetric loops' halos carry sums between the
+  // Two threads, so that the symmetric loops' ranges carry sums into the next
   // ranges (the tests run with OMP_WAIT_POLICY=passive: tests/CMakeLists.txt).
   const int saved_threads = omp_get_max_threads();
   omp_set_num_threads(2);

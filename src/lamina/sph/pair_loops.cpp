@@ -54,14 +54,6 @@ void require_loop_input(const NeighbourList& body, const char* loop, std::size_t
                             " particles; the pair loops take at most " + std::to_string(INT32_MAX / 3));
 }
 
-/// Where pair (i, j) puts particle j's share, for the range [b, e) that owns
-/// row i (j > i >= b): j's own sums when j < e, the range's halo when j is an
-/// owned particle past e, nowhere when j is a ghost (ghosts carry no sums).
-enum class Target { own, halo, ghost };
-inline Target target_of(std::uint32_t j, std::size_t e, std::size_t n) {
-  return j < e ? Target::own : (j < n ? Target::halo : Target::ghost);
-}
-
 /// True where some component of R is not zero: the particle is in tension.
 inline bool nonzero(const Sym3& r) {
   return (r.xx != 0.0) | (r.yy != 0.0) | (r.zz != 0.0) | (r.yz != 0.0) | (r.xz != 0.0) | (r.xy != 0.0);
@@ -222,21 +214,29 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   Mat3* gs = s.velocity_gradient.data();
   Sym3* ms = moment.data();
   double* ds = s.density_rate.data();
-  const int ranges = static_cast<int>(sched.ranges());
+  const std::size_t ranges = sched.ranges();
   std::size_t fallbacks = 0;
 #pragma omp parallel reduction(+ : fallbacks)
   {
+    RowPairs rp(sched, static_cast<std::size_t>(omp_get_thread_num()));
+    // The even ranges, then (after the loop's barrier) the odd ones. (The
+    // range's work is not a lambda: through its captured references every
+    // pointer would be reloaded after each store to the sums.)
+    for (std::size_t pass = 0; pass < 2; ++pass) {
 #pragma omp for schedule(dynamic, 1)
-    for (int t = 0; t < ranges; ++t) {
+    for (std::size_t k = 0; k < (ranges + 1 - pass) / 2; ++k) {
+      // Range t's pairs; then the particles whose sums are complete.
+      const std::size_t t = 2 * k + pass;
       const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
-      constexpr std::size_t stride = SymmetricSchedule::halo_stride;
-      double* halo = sched.halo[t].data();
-      std::fill(halo, halo + sched.reach[t] * stride, 0.0);
-      RowPairs rp(sched, static_cast<std::size_t>(t));
-      for (std::size_t i = b; i < e; ++i) {
-        gs[i] = Mat3{};
-        ms[i] = Sym3{};
-        ds[i] = 0.0;
+      const std::size_t next_end = sched.begin[std::min(t + 2, ranges)];
+      if (t % 2 == 0) {
+        // This range's particles and the next one's take sums from its pairs
+        // first (the next range runs in the second pass).
+        for (std::size_t i = b; i < next_end; ++i) {
+          gs[i] = Mat3{};
+          ms[i] = Sym3{};
+          ds[i] = 0.0;
+        }
       }
       for (std::size_t i = b; i < e; ++i) {
         const Vec3 vi = vel[i];
@@ -250,13 +250,11 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           // One pair at a time with its sixteen products as SIMD lanes: lanes
           // 0-7 of p0 are u (x) f d (G's first eight entries), p1 is
           // [G's last, -f d (x) d in Sym3 order]. The i-side sums are then
-          // two multiply-adds; the j-side ones two on a halo entry (which
-          // keeps G and M side by side), or five narrower ones on G_j and
+          // two multiply-adds, the j-side ones five narrower ones on G_j and
           // M_j in their arrays. Each lane is the scalar form's product and
           // sum, in its order, so the values are the same.
           const __m512d xiv = _mm512_maskz_loadu_pd(0x07, &pos[i].x);
           const __m512d viv = _mm512_maskz_loadu_pd(0x07, &vel[i].x);
-          const __m512d voli = _mm512_set1_pd(vol_i);
           const __m256d voli4 = _mm256_set1_pd(vol_i);
           // (The masked forms of the permutes take no undefined source, which
           // GCC 12 would warn of.)
@@ -280,30 +278,22 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
             const __m512d wj = _mm512_set1_pd(vol[j]);
             acc0 = _mm512_fmadd_pd(wj, p0, acc0);
             acc1 = _mm512_fmadd_pd(wj, p1, acc1);
-            const Target to = target_of(j, e, n);
-            if (to == Target::ghost) continue;
-            if (to == Target::own) {
-              // 256-bit halves: a 512-bit access to a 72-byte Mat3 would
-              // nearly always straddle two cache lines.
-              double* gj = &gs[j].m[0][0];
-              double* mj = &ms[j].xx;
-              const __m256d p0lo = _mm512_maskz_extractf64x4_pd(0x0F, p0, 0);
-              const __m256d p0hi = _mm512_maskz_extractf64x4_pd(0x0F, p0, 1);
-              _mm256_storeu_pd(gj, _mm256_fmadd_pd(voli4, p0lo, _mm256_loadu_pd(gj)));
-              _mm256_storeu_pd(gj + 4, _mm256_fmadd_pd(voli4, p0hi, _mm256_loadu_pd(gj + 4)));
-              gj[8] += vol_i * _mm512_cvtsd_f64(p1);
-              const __m512d q = _mm512_castsi512_pd(
-                  _mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(p1), 1));
-              const __m256d q03 = _mm512_maskz_extractf64x4_pd(0x0F, q, 0);
-              const __m128d q45 = _mm256_castpd256_pd128(_mm512_maskz_extractf64x4_pd(0x0F, q, 1));
-              _mm256_storeu_pd(mj, _mm256_fmadd_pd(voli4, q03, _mm256_loadu_pd(mj)));
-              _mm_storeu_pd(mj + 4, _mm_fmadd_pd(_mm256_castpd256_pd128(voli4), q45, _mm_loadu_pd(mj + 4)));
-            } else {
-              double* hj = halo + (j - e) * stride;  // G 0-8, M 9-14, div 15
-              _mm512_storeu_pd(hj, _mm512_fmadd_pd(voli, p0, _mm512_loadu_pd(hj)));
-              const __m512d h8 = _mm512_maskz_loadu_pd(0x7F, hj + 8);
-              _mm512_mask_storeu_pd(hj + 8, 0x7F, _mm512_fmadd_pd(voli, p1, h8));
-            }
+            if (j >= n) continue;  // a ghost carries no sums
+            // 256-bit halves: a 512-bit access to a 72-byte Mat3 would
+            // nearly always straddle two cache lines.
+            double* gj = &gs[j].m[0][0];
+            double* mj = &ms[j].xx;
+            const __m256d p0lo = _mm512_maskz_extractf64x4_pd(0x0F, p0, 0);
+            const __m256d p0hi = _mm512_maskz_extractf64x4_pd(0x0F, p0, 1);
+            _mm256_storeu_pd(gj, _mm256_fmadd_pd(voli4, p0lo, _mm256_loadu_pd(gj)));
+            _mm256_storeu_pd(gj + 4, _mm256_fmadd_pd(voli4, p0hi, _mm256_loadu_pd(gj + 4)));
+            gj[8] += vol_i * _mm512_cvtsd_f64(p1);
+            const __m512d q = _mm512_castsi512_pd(
+                _mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(p1), 1));
+            const __m256d q03 = _mm512_maskz_extractf64x4_pd(0x0F, q, 0);
+            const __m128d q45 = _mm256_castpd256_pd128(_mm512_maskz_extractf64x4_pd(0x0F, q, 1));
+            _mm256_storeu_pd(mj, _mm256_fmadd_pd(voli4, q03, _mm256_loadu_pd(mj)));
+            _mm_storeu_pd(mj + 4, _mm_fmadd_pd(_mm256_castpd256_pd128(voli4), q45, _mm_loadu_pd(mj + 4)));
           }
           double* gi = &gs[i].m[0][0];
           _mm512_storeu_pd(gi, _mm512_add_pd(_mm512_loadu_pd(gi), acc0));
@@ -339,27 +329,16 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           m00 -= wj * q00; m01 -= wj * q01; m02 -= wj * q02;
           m11 -= wj * q11; m12 -= wj * q12; m22 -= wj * q22;
           if (continuity) div -= mass[j] * c;
-          const Target to = target_of(j, e, n);
-          if (to == Target::ghost) continue;
-          double* gj;
-          double* mj;
-          double* dj;
-          if (to == Target::own) {
-            gj = &gs[j].m[0][0];
-            mj = &ms[j].xx;
-            dj = &ds[j];
-          } else {
-            gj = halo + (j - e) * stride;
-            mj = gj + 9;
-            dj = gj + 15;
-          }
+          if (j >= n) continue;  // a ghost carries no sums
+          double* gj = &gs[j].m[0][0];
+          double* mj = &ms[j].xx;
           gj[0] += vol_i * p00; gj[1] += vol_i * p01; gj[2] += vol_i * p02;
           gj[3] += vol_i * p10; gj[4] += vol_i * p11; gj[5] += vol_i * p12;
           gj[6] += vol_i * p20; gj[7] += vol_i * p21; gj[8] += vol_i * p22;
           // Sym3 order: xx, yy, zz, yz, xz, xy
           mj[0] -= vol_i * q00; mj[1] -= vol_i * q11; mj[2] -= vol_i * q22;
           mj[3] -= vol_i * q12; mj[4] -= vol_i * q02; mj[5] -= vol_i * q01;
-          if (continuity) *dj -= mass_i * c;
+          if (continuity) ds[j] -= mass_i * c;
         }
         double* gi = &gs[i].m[0][0];
         gi[0] += g00; gi[1] += g01; gi[2] += g02;
@@ -370,31 +349,18 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
         mi.yz += m12; mi.xz += m02; mi.xy += m01;
         ds[i] += div;
       }
-    }
-    // (the implicit barrier: every range's own sums and halo are complete)
-#pragma omp for schedule(static, 1)
-    for (int t = 0; t < ranges; ++t) {
-      const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
-      constexpr std::size_t stride = SymmetricSchedule::halo_stride;
-      // The halos of the ranges before this one, in range order.
-      for (int u = 0; u < t; ++u) {
-        const std::size_t h0 = sched.begin[u + 1], h1 = h0 + sched.reach[u];
-        const double* halo = sched.halo[u].data();
-        for (std::size_t j = std::max(b, h0); j < std::min(e, h1); ++j) {
-          const double* h = halo + (j - h0) * stride;
-          double* gj = &gs[j].m[0][0];
-          for (int k = 0; k < 9; ++k) gj[k] += h[k];
-          double* mj = &ms[j].xx;
-          for (int k = 0; k < 6; ++k) mj[k] += h[9 + k];
-          ds[j] += h[15];
+      // An odd range's particles, and the next range's, have all their sums
+      // now (the next's own pairs ran in the first pass); the first range's
+      // take sums from no other range.
+      if (t % 2 == 1 || t == 0) {
+        for (std::size_t i = b; i < (t % 2 == 1 ? next_end : e); ++i) {
+          const Sym3& m = ms[i];
+          Mat3 mm;
+          mm.m = {{{m.xx, m.xy, m.xz}, {m.xy, m.yy, m.yz}, {m.xz, m.yz, m.zz}}};
+          fallbacks += finish_velocity_gradient(s, i, gs[i], mm, ds[i], settings);
         }
       }
-      for (std::size_t i = b; i < e; ++i) {
-        const Sym3& m = ms[i];
-        Mat3 mm;
-        mm.m = {{{m.xx, m.xy, m.xz}, {m.xy, m.yy, m.yz}, {m.xz, m.yz, m.zz}}};
-        fallbacks += finish_velocity_gradient(s, i, gs[i], mm, ds[i], settings);
-      }
+    }
     }
   }
   return fallbacks;
@@ -438,19 +404,23 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const std::uint32_t* offset = body.offset.data();
   Vec3* acc = s.acceleration.data();
   double* des = s.energy_rate.data();
-  const int ranges = static_cast<int>(sched.ranges());
-  constexpr std::size_t stride = 4;  // a halo particle's ax, ay, az, de
+  const std::size_t ranges = sched.ranges();
 #pragma omp parallel
   {
+    RowPairs rp(sched, static_cast<std::size_t>(omp_get_thread_num()));
+    // The even ranges, then (after the loop's barrier) the odd ones.
+    for (std::size_t pass = 0; pass < 2; ++pass) {
 #pragma omp for schedule(dynamic, 1)
-    for (int t = 0; t < ranges; ++t) {
+    for (std::size_t k = 0; k < (ranges + 1 - pass) / 2; ++k) {
+      const std::size_t t = 2 * k + pass;
       const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
-      double* halo = sched.halo[t].data();
-      std::fill(halo, halo + sched.reach[t] * stride, 0.0);
-      RowPairs rp(sched, static_cast<std::size_t>(t));
-      for (std::size_t i = b; i < e; ++i) {
-        acc[i] = Vec3{};
-        des[i] = 0.0;
+      if (t % 2 == 0) {
+        // This range's particles and the next one's take sums from its pairs
+        // first (the next range runs in the second pass).
+        for (std::size_t i = b; i < sched.begin[std::min(t + 2, ranges)]; ++i) {
+          acc[i] = Vec3{};
+          des[i] = 0.0;
+        }
       }
       for (std::size_t i = b; i < e; ++i) {
         const Vec3 vi = vel[i];
@@ -531,8 +501,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
         };
         if (pair_energy) products(std::true_type{});
         else products(std::false_type{});
-        // The sums, in row order: particle i's in registers, j's in place or
-        // in the range's halo.
+        // The sums, in row order: particle i's in registers, j's in place.
         for (std::size_t k = 0; k < count; ++k) {
           const std::uint32_t j = rp.j[k];
           const double tx = rp.tx[k], ty = rp.ty[k], tz = rp.tz[k], c = rp.c[k];
@@ -541,17 +510,11 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
           ay += mj * ty;
           az += mj * tz;
           de += mj * c;
-          const Target to = target_of(j, e, n);
-          if (to == Target::ghost) continue;
-          double* hj = to == Target::own ? nullptr : halo + (j - e) * stride;
-          double& axj = hj ? hj[0] : acc[j].x;
-          double& ayj = hj ? hj[1] : acc[j].y;
-          double& azj = hj ? hj[2] : acc[j].z;
-          double& dej = hj ? hj[3] : des[j];
-          axj -= mass_i * tx;
-          ayj -= mass_i * ty;
-          azj -= mass_i * tz;
-          dej += mass_i * c;
+          if (j >= n) continue;  // a ghost carries no sums
+          acc[j].x -= mass_i * tx;
+          acc[j].y -= mass_i * ty;
+          acc[j].z -= mass_i * tz;
+          des[j] += mass_i * c;
         }
         acc[i].x += ax;
         acc[i].y += ay;
@@ -559,20 +522,6 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
         des[i] += de;
       }
     }
-#pragma omp for schedule(static, 1)
-    for (int t = 0; t < ranges; ++t) {
-      const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
-      for (int u = 0; u < t; ++u) {
-        const std::size_t h0 = sched.begin[u + 1], h1 = h0 + sched.reach[u];
-        const double* halo = sched.halo[u].data();
-        for (std::size_t j = std::max(b, h0); j < std::min(e, h1); ++j) {
-          const double* h = halo + (j - h0) * stride;
-          acc[j].x += h[0];
-          acc[j].y += h[1];
-          acc[j].z += h[2];
-          des[j] += h[3];
-        }
-      }
     }
   }
 }
@@ -586,69 +535,68 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   generation = l.generation;
   owned = n;
   prepared_threads = threads;
-  // The largest owned j of row i, as an offset from i: one past it.
-  auto row_reach = [&](std::size_t i) -> std::size_t {
+  // One past the largest owned j of row i (i itself when the row has none).
+  auto row_end = [&](std::size_t i) -> std::size_t {
     const std::uint32_t* r0 = l.index.data() + l.offset[i];
     const std::uint32_t* r1 = l.index.data() + l.offset[i + 1];
     const std::uint32_t* owned_end = std::lower_bound(r0, r1, static_cast<std::uint32_t>(n));
-    return owned_end != r0 ? std::size_t{owned_end[-1]} + 1 - i : 0;
+    return owned_end != r0 ? std::size_t{owned_end[-1]} + 1 : i;
   };
-  std::size_t bandwidth = 0;
-  for (std::size_t i = 0; i < n; ++i) bandwidth = std::max(bandwidth, row_reach(i));
-  // Up to four ranges per thread, for the balance; fewer where their halos
-  // (each up to `bandwidth` particles) would hold the sums of more than a
-  // quarter of the particles, and never fewer than one per thread.
-  std::size_t count = threads;
-  if (threads > 1) {
-    for (std::size_t k : {std::size_t{4}, std::size_t{2}}) {
-      if (k * threads * bandwidth <= n / 4) {
-        count = k * threads;
-        break;
-      }
-    }
-  }
   // Balance the ranges by pairs, with a few pairs' worth for each row's own
   // work (its loads and, in the gradient, the inverse of M_i).
   constexpr std::size_t row_cost = 8;
   auto cost = [&](std::size_t i) { return std::size_t{l.offset[i]} + row_cost * i; };
-  begin.assign(count + 1, n);
-  begin[0] = 0;
-  for (std::size_t t = 1; t < count; ++t) {
-    const std::size_t goal = cost(n) * t / count;
-    std::size_t lo = begin[t - 1], hi = n;  // the first i with cost(i) >= goal
-    while (lo < hi) {
-      const std::size_t mid = lo + (hi - lo) / 2;
-      if (cost(mid) < goal) lo = mid + 1;
-      else hi = mid;
+  // Cut into `count` ranges and find how far each reaches; true when none
+  // reaches past the next range.
+  auto cut = [&](std::size_t count) {
+    begin.assign(count + 1, n);
+    begin[0] = 0;
+    for (std::size_t t = 1; t < count; ++t) {
+      const std::size_t goal = cost(n) * t / count;
+      std::size_t lo = begin[t - 1], hi = n;  // the first i with cost(i) >= goal
+      while (lo < hi) {
+        const std::size_t mid = lo + (hi - lo) / 2;
+        if (cost(mid) < goal) lo = mid + 1;
+        else hi = mid;
+      }
+      begin[t] = lo;
     }
-    begin[t] = lo;
-  }
+    reach.assign(count, 0);
+    bool apart = true;
+    for (std::size_t t = 0; t < count; ++t) {
+      const std::size_t e = begin[t + 1];
+      std::size_t last = e;
+      for (std::size_t i = begin[t]; i < e; ++i) last = std::max(last, row_end(i));
+      reach[t] = last - e;
+      if (t + 1 < count && last > begin[t + 2]) apart = false;
+    }
+    return apart;
+  };
+  // Eight ranges a thread (four in each pass) where the rows allow; then
+  // four, two, one a thread; then fewer, down to two. One thread takes one.
+  // (Two ranges never overlap: the second pass has nothing to overlap.)
+  auto choose = [&] {
+    if (threads == 1) return cut(1);
+    for (std::size_t k : {std::size_t{8}, std::size_t{4}, std::size_t{2}})
+      if (cut(k * threads)) return true;
+    for (std::size_t c = threads; c > 2; --c)
+      if (cut(c)) return true;
+    return cut(2);
+  };
+  choose();
   longest_row = 0;
   for (std::size_t i = 0; i < n; ++i)
     longest_row = std::max(longest_row, std::size_t{l.offset[i + 1] - l.offset[i]});
-  row.resize(count);
-  row_index.resize(count);
-  for (std::size_t t = 0; t < count; ++t) {
+  row.resize(threads);
+  row_index.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t) {
     row[t].resize(RowPairs::fields * row_stride());
     row_index[t].resize(row_stride());
-  }
-  reach.assign(count, 0);
-  halo.resize(count);
-  for (std::size_t t = 0; t < count; ++t) {
-    const std::size_t e = begin[t + 1];
-    std::size_t last = 0;  // one past the largest owned j in the range's rows
-    for (std::size_t i = begin[t]; i < e; ++i) {
-      const std::size_t r = row_reach(i);
-      if (r > 0) last = std::max(last, i + r);
-    }
-    reach[t] = last > e ? last - e : 0;
-    halo[t].resize(reach[t] * halo_stride);
   }
 }
 
 std::size_t SymmetricSchedule::bytes() const {
   std::size_t b = (begin.capacity() + reach.capacity()) * sizeof(std::size_t);
-  for (const auto& h : halo) b += h.capacity() * sizeof(double);
   for (const auto& r : row) b += r.capacity() * sizeof(double);
   for (const auto& r : row_index) b += r.capacity() * sizeof(std::uint32_t);
   return b;

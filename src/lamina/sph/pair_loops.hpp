@@ -19,12 +19,11 @@
 ///     gradient's sixteen products of a pair are the lanes of two vectors
 ///     (the portable forms stay beside them, pair_loops.cpp).
 /// Threads: the owned particles are cut into contiguous ranges of rows, up
-/// to four per thread, balanced by pairs and taken by the threads as they
-/// come free (SymmetricSchedule). A range adds directly to its own particles and, for
-/// the particles past it that its pairs reach, into a halo buffer of its
-/// own; after a barrier each range adds the halos of the ranges before it,
-/// in order. No two threads write one
-/// value and the sums are taken in one fixed order, so results are
+/// to eight per thread, balanced by pairs, none reaching past the next
+/// (SymmetricSchedule). The even ranges run first, taken by the threads as
+/// they come free, each adding its pairs' shares to its own particles and
+/// to the next range's; after a barrier the odd ones. No two threads write
+/// one value and the sums are taken in one fixed order, so results are
 /// deterministic for a fixed thread count (they differ in the last bits
 /// between thread counts).
 /// The reference operators stay as the readable statement of the equations;
@@ -40,26 +39,27 @@
 
 namespace lamina {
 
-/// Per-particle factors of the pair loops, owned particles and ghosts. Kept
-/// by the caller between steps so that a step allocates nothing.
 /// How the symmetric loops share the rows of a half list among threads:
-/// range t is rows [begin[t], begin[t+1]); its pairs reach `reach[t]` owned
-/// particles past its end, whose sums it gathers in `halo[t]`. Derived from
-/// the list and the thread count, and rederived when either changes.
+/// range t is rows [begin[t], begin[t+1]), and its pairs reach `reach[t]`
+/// owned particles past its end. The ranges are cut so that no range's pairs
+/// reach past the next range (reach[t] <= rows of t + 1). Then the even
+/// ranges can run at the same time, each adding its pairs' shares to its own
+/// particles and to the next range's, and after a barrier the odd ones: no
+/// two threads ever write one value, and no buffer is needed between ranges.
+/// Derived from the list and the thread count, and rederived when either
+/// changes.
 struct SymmetricSchedule {
-  static constexpr std::size_t halo_stride = 16;  ///< doubles per halo particle (G 9, M 6, div 1)
   std::uint64_t generation = 0;
   const NeighbourList* list = nullptr;
   std::size_t owned = 0;
   std::vector<std::size_t> begin;
   std::vector<std::size_t> reach;
-  std::vector<std::vector<double>> halo;
   std::size_t longest_row = 0;
   /// Room past a row's last pair that packing may write into (eight at a time).
   static constexpr std::size_t row_slack = 8;
   /// Doubles from one row array to the next: the longest row and the slack.
   std::size_t row_stride() const { return longest_row + row_slack; }
-  /// Per range: the pairs of the row in hand that lie within the support,
+  /// Per thread: the pairs of the row in hand that lie within the support,
   /// gathered so that their square roots and divisions run as SIMD lanes.
   std::vector<std::vector<double>> row;
   std::vector<std::vector<std::uint32_t>> row_index;
@@ -68,12 +68,14 @@ struct SymmetricSchedule {
 
   std::size_t ranges() const { return reach.size(); }
   /// Recompute for `list` (a half list over `owned` particles) and a thread
-  /// count, unless it is already for them. The ranges: up to four per thread,
-  /// taken dynamically, so that a thread whose rows cost more (tension,
-  /// contact) or whose core is slower does not hold the others at the
-  /// barrier; fewer (never fewer than one per thread) where the halos would
-  /// hold the sums of more than a quarter of the particles. They, and so the
-  /// order of every sum, depend on the list and the thread count only.
+  /// count, unless it is already for them. The ranges: eight per thread
+  /// (four in each of the two passes), taken dynamically, so that a thread
+  /// whose rows cost more (tension, contact) or whose core is slower does not
+  /// hold the others at the barrier; fewer where ranges that small would
+  /// reach past the next one (a list whose j lie far from i: a small or
+  /// badly ordered set of particles), down to one, which runs on one thread.
+  /// They, and so the order of every sum, depend on the list and the thread
+  /// count only.
   void prepare(const NeighbourList& list, std::size_t owned, int threads);
   std::size_t bytes() const;
 };
