@@ -51,7 +51,7 @@ double max_abs(const std::vector<double>& v) {
   return m;
 }
 
-// The symmetric loops cut the rows into up to eight ranges per thread, each
+// The symmetric loops cut the rows into up to sixteen ranges per thread, each
 // reaching into the next: 1 thread (one range), 2 (two ranges in each pass),
 // and 7 (fewer ranges than threads: smaller ones would reach past the next).
 // Each form the settings choose (density, energy, the artificial stress's
@@ -106,7 +106,7 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   const SymmetricSchedule& sched = scratch.schedule;
   const std::size_t ranges = sched.ranges(), owned = ref.owned();
   ASSERT_GE(ranges, 1u);
-  ASSERT_LE(ranges, 8u * static_cast<std::size_t>(threads));
+  ASSERT_LE(ranges, 16u * static_cast<std::size_t>(threads));
   ASSERT_EQ(sched.begin.size(), ranges + 1);
   ASSERT_EQ(sched.begin.front(), 0u);
   ASSERT_EQ(sched.begin.back(), owned);

@@ -1,9 +1,11 @@
 #include "lamina/sph/pair_loops.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <type_traits>
 
 #include <omp.h>
@@ -216,22 +218,20 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   double* ds = s.density_rate.data();
   const std::size_t ranges = sched.ranges();
   std::size_t fallbacks = 0;
+  sched.start();
 #pragma omp parallel reduction(+ : fallbacks)
   {
     RowPairs rp(sched, static_cast<std::size_t>(omp_get_thread_num()));
-    // The even ranges, then (after the loop's barrier) the odd ones. (The
+    // The even ranges, then the odd ones (SymmetricSchedule::take). (A
     // range's work is not a lambda: through its captured references every
     // pointer would be reloaded after each store to the sums.)
-    for (std::size_t pass = 0; pass < 2; ++pass) {
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t k = 0; k < (ranges + 1 - pass) / 2; ++k) {
+    for (std::size_t t; (t = sched.take()) != SymmetricSchedule::none;) {
       // Range t's pairs; then the particles whose sums are complete.
-      const std::size_t t = 2 * k + pass;
       const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
       const std::size_t next_end = sched.begin[std::min(t + 2, ranges)];
       if (t % 2 == 0) {
         // This range's particles and the next one's take sums from its pairs
-        // first (the next range runs in the second pass).
+        // first (the next range runs after it).
         for (std::size_t i = b; i < next_end; ++i) {
           gs[i] = Mat3{};
           ms[i] = Sym3{};
@@ -350,8 +350,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
         ds[i] += div;
       }
       // An odd range's particles, and the next range's, have all their sums
-      // now (the next's own pairs ran in the first pass); the first range's
-      // take sums from no other range.
+      // now (the next's own pairs are done: take waited for them); the first
+      // range's take sums from no other range.
       if (t % 2 == 1 || t == 0) {
         for (std::size_t i = b; i < (t % 2 == 1 ? next_end : e); ++i) {
           const Sym3& m = ms[i];
@@ -360,7 +360,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           fallbacks += finish_velocity_gradient(s, i, gs[i], mm, ds[i], settings);
         }
       }
-    }
+      sched.finish(t);
     }
   }
   return fallbacks;
@@ -405,18 +405,16 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   Vec3* acc = s.acceleration.data();
   double* des = s.energy_rate.data();
   const std::size_t ranges = sched.ranges();
+  sched.start();
 #pragma omp parallel
   {
     RowPairs rp(sched, static_cast<std::size_t>(omp_get_thread_num()));
-    // The even ranges, then (after the loop's barrier) the odd ones.
-    for (std::size_t pass = 0; pass < 2; ++pass) {
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t k = 0; k < (ranges + 1 - pass) / 2; ++k) {
-      const std::size_t t = 2 * k + pass;
+    // The even ranges, then the odd ones (SymmetricSchedule::take).
+    for (std::size_t t; (t = sched.take()) != SymmetricSchedule::none;) {
       const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
       if (t % 2 == 0) {
         // This range's particles and the next one's take sums from its pairs
-        // first (the next range runs in the second pass).
+        // first (the next range runs after it).
         for (std::size_t i = b; i < sched.begin[std::min(t + 2, ranges)]; ++i) {
           acc[i] = Vec3{};
           des[i] = 0.0;
@@ -521,7 +519,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
         acc[i].z += az;
         des[i] += de;
       }
-    }
+      sched.finish(t);
     }
   }
 }
@@ -536,12 +534,14 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   owned = n;
   prepared_threads = threads;
   // One past the largest owned j of row i (i itself when the row has none).
-  auto row_end = [&](std::size_t i) -> std::size_t {
+  // (Kept for the cuts tried below; n fits 32 bits, require_loop_input.)
+  row_end.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t* r0 = l.index.data() + l.offset[i];
     const std::uint32_t* r1 = l.index.data() + l.offset[i + 1];
     const std::uint32_t* owned_end = std::lower_bound(r0, r1, static_cast<std::uint32_t>(n));
-    return owned_end != r0 ? std::size_t{owned_end[-1]} + 1 : i;
-  };
+    row_end[i] = owned_end != r0 ? owned_end[-1] + 1 : static_cast<std::uint32_t>(i);
+  }
   // Balance the ranges by pairs, with a few pairs' worth for each row's own
   // work (its loads and, in the gradient, the inverse of M_i).
   constexpr std::size_t row_cost = 8;
@@ -566,24 +566,26 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
     for (std::size_t t = 0; t < count; ++t) {
       const std::size_t e = begin[t + 1];
       std::size_t last = e;
-      for (std::size_t i = begin[t]; i < e; ++i) last = std::max(last, row_end(i));
+      for (std::size_t i = begin[t]; i < e; ++i) last = std::max(last, std::size_t{row_end[i]});
       reach[t] = last - e;
       if (t + 1 < count && last > begin[t + 2]) apart = false;
     }
     return apart;
   };
-  // Eight ranges a thread (four in each pass) where the rows allow; then
-  // four, two, one a thread; then fewer, down to two. One thread takes one.
-  // (Two ranges never overlap: the second pass has nothing to overlap.)
+  // Sixteen ranges a thread where the rows allow, then fewer; at the least
+  // two, which never overlap (the second runs after the first). One thread
+  // takes one. More ranges balance better: the last ones taken are short.
   auto choose = [&] {
     if (threads == 1) return cut(1);
-    for (std::size_t k : {std::size_t{8}, std::size_t{4}, std::size_t{2}})
+    for (std::size_t k : {16, 12, 8, 6, 4, 3, 2})
       if (cut(k * threads)) return true;
     for (std::size_t c = threads; c > 2; --c)
       if (cut(c)) return true;
     return cut(2);
   };
   choose();
+  finished.assign(ranges(), 0);
+  epoch = 0;
   longest_row = 0;
   for (std::size_t i = 0; i < n; ++i)
     longest_row = std::max(longest_row, std::size_t{l.offset[i + 1] - l.offset[i]});
@@ -595,8 +597,45 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   }
 }
 
+void SymmetricSchedule::start() {
+  ++epoch;
+  next = 0;
+}
+
+std::size_t SymmetricSchedule::take() {
+  const std::size_t count = ranges(), evens = (count + 1) / 2;
+  const std::size_t k = std::atomic_ref<std::size_t>(next).fetch_add(1, std::memory_order_relaxed);
+  if (k >= count) return none;
+  if (k < evens) return 2 * k;
+  const std::size_t t = 2 * (k - evens) + 1;
+  // Every even range was taken before this one, so the waits end.
+  await(t - 1);
+  if (t + 1 < count) await(t + 1);
+  return t;
+}
+
+void SymmetricSchedule::await(std::size_t t) {
+  std::atomic_ref<std::uint64_t> flag(finished[t]);
+  for (unsigned spin = 0; flag.load(std::memory_order_acquire) != epoch; ++spin) {
+    // Spin a while, then give the core away: the range may be on a thread
+    // that shares it (more threads than cores).
+    if (spin < 4096) {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    } else {
+      std::this_thread::yield();
+    }
+  }
+}
+
+void SymmetricSchedule::finish(std::size_t t) {
+  std::atomic_ref<std::uint64_t>(finished[t]).store(epoch, std::memory_order_release);
+}
+
 std::size_t SymmetricSchedule::bytes() const {
-  std::size_t b = (begin.capacity() + reach.capacity()) * sizeof(std::size_t);
+  std::size_t b = (begin.capacity() + reach.capacity()) * sizeof(std::size_t) +
+                  finished.capacity() * sizeof(std::uint64_t) + row_end.capacity() * sizeof(std::uint32_t);
   for (const auto& r : row) b += r.capacity() * sizeof(double);
   for (const auto& r : row_index) b += r.capacity() * sizeof(std::uint32_t);
   return b;

@@ -19,10 +19,11 @@
 ///     gradient's sixteen products of a pair are the lanes of two vectors
 ///     (the portable forms stay beside them, pair_loops.cpp).
 /// Threads: the owned particles are cut into contiguous ranges of rows, up
-/// to eight per thread, balanced by pairs, none reaching past the next
+/// to sixteen per thread, balanced by pairs, none reaching past the next
 /// (SymmetricSchedule). The even ranges run first, taken by the threads as
 /// they come free, each adding its pairs' shares to its own particles and
-/// to the next range's; after a barrier the odd ones. No two threads write
+/// to the next range's; then the odd ones, each once the even ranges on
+/// either side of it are done. No two threads write
 /// one value and the sums are taken in one fixed order, so results are
 /// deterministic for a fixed thread count (they differ in the last bits
 /// between thread counts).
@@ -44,8 +45,9 @@ namespace lamina {
 /// owned particles past its end. The ranges are cut so that no range's pairs
 /// reach past the next range (reach[t] <= rows of t + 1). Then the even
 /// ranges can run at the same time, each adding its pairs' shares to its own
-/// particles and to the next range's, and after a barrier the odd ones: no
-/// two threads ever write one value, and no buffer is needed between ranges.
+/// particles and to the next range's, and an odd range once the even ones
+/// on either side of it are done: no two threads ever write one value, and
+/// no buffer is needed between ranges.
 /// Derived from the list and the thread count, and rederived when either
 /// changes.
 struct SymmetricSchedule {
@@ -65,15 +67,35 @@ struct SymmetricSchedule {
   std::vector<std::vector<std::uint32_t>> row_index;
 
   std::size_t prepared_threads = 0;
+  /// Per range, the loop call (epoch) in which it was last finished.
+  std::vector<std::uint64_t> finished;
+  std::uint64_t epoch = 0;
+  /// Per owned row, one past its largest owned j (the row itself if none).
+  std::vector<std::uint32_t> row_end;
+  std::size_t next = 0;  ///< the next of the call's ranges to hand out
+  void await(std::size_t t);
 
   std::size_t ranges() const { return reach.size(); }
+
+  /// The ranges of one loop call, as the threads take them: start() before
+  /// the parallel region; then each thread calls take() until it returns
+  /// `none`, and finish(t) after range t. take() hands out the even ranges,
+  /// then the odd ones, each odd one only once the even ranges beside it
+  /// are finished (it writes into the next one's particles, and the one
+  /// before it into its own). One counter hands them out in that order, so
+  /// an odd range waits only on ranges already taken, and threads that
+  /// finish early go on to the odd ranges without a barrier between.
+  static constexpr std::size_t none = static_cast<std::size_t>(-1);
+  void start();
+  std::size_t take();
+  void finish(std::size_t t);
   /// Recompute for `list` (a half list over `owned` particles) and a thread
-  /// count, unless it is already for them. The ranges: eight per thread
-  /// (four in each of the two passes), taken dynamically, so that a thread
-  /// whose rows cost more (tension, contact) or whose core is slower does not
-  /// hold the others at the barrier; fewer where ranges that small would
-  /// reach past the next one (a list whose j lie far from i: a small or
-  /// badly ordered set of particles), down to one, which runs on one thread.
+  /// count, unless it is already for them. The ranges: up to sixteen per
+  /// thread, taken dynamically, so that a thread whose rows cost more
+  /// (tension, contact) or whose core is slower does not hold the others
+  /// up; fewer where ranges that small would reach past the next one (a
+  /// list whose j lie far from i: a small or badly ordered set of
+  /// particles), down to two (or one, on one thread).
   /// They, and so the order of every sum, depend on the list and the thread
   /// count only.
   void prepare(const NeighbourList& list, std::size_t owned, int threads);
