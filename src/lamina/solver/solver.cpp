@@ -246,7 +246,9 @@ void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std
   std::visit(
       [&](const auto& eos) {
         const double shear_term = 4.0 / 3.0 * solid.strength.shear_modulus;
-#pragma omp parallel for schedule(static)
+        // Chunks taken as threads come free: a vCPU the host holds back for
+        // a while does not hold the other threads (docs/performance.md).
+#pragma omp parallel for schedule(dynamic, material_chunk)
         for (std::size_t k = 0; k < members.size(); ++k) {
           const std::size_t i = members[k];
           const Mat3& l = store_.velocity_gradient[i];
@@ -290,67 +292,75 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
   const float onset = static_cast<float>(time_ + dt);
   const double g12 = solid.intact.g12;
   const double initial_tangent = nonlinear_shear_tangent(0.0);
-  double released = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : released)
-  for (std::size_t k = 0; k < members.size(); ++k) {
-    const std::size_t i = members[k];
-    const Mat3& l = store_.velocity_gradient[i];
-    const double rho_old = store_.density[i];
-    const double rho = next_density(store_, i, dt, continuity);
-    std::uint8_t flags = store_.damage[i];
-    const Stiffness& c = solid.stiffness[flags];
-    const OrthotropicStep step =
-        orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
-    const Mat3& q_new = step.axes;
-    const Sym3& d = step.strain_rate;
-    Sym3 s_new = step.stress;
-    if (nonlinear) {
-      // Yashiro et al., Appendix (Eq. 7): the in-plane shears 12 and 31 follow
-      // the tangent of Eq. 7 while |gamma| exceeds its largest value so far,
-      // and its initial stiffness below that; the tangent replaces G12 in
-      // proportion, so a matrix degradation still applies.
-      auto& g = store_.shear_strain[i];
-      const double ratio = c[5][5] / g12;
-      for (int comp = 0; comp < 2; ++comp) {
-        const double rate = 2.0 * (comp == 0 ? d.xy : d.xz);  // engineering shear rate
-        g[comp] += dt * rate;
-        const bool loading = std::abs(g[comp]) >= g[2 + comp];
-        if (loading) g[2 + comp] = std::abs(g[comp]);
-        const double tangent = loading ? nonlinear_shear_tangent(g[comp]) : initial_tangent;
-        (comp == 0 ? s_new.xy : s_new.xz) += dt * (ratio * tangent - c[comp == 0 ? 5 : 4][comp == 0 ? 5 : 4]) * rate;
+  // Chunks taken as threads come free (as in update_isotropic); the energy
+  // the chunks release is summed in chunk order, so that it does not depend
+  // on which thread took which.
+  const std::size_t chunks = (members.size() + material_chunk - 1) / material_chunk;
+  chunk_released_.assign(chunks, 0.0);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t q = 0; q < chunks; ++q) {
+    double released = 0.0;
+    for (std::size_t k = q * material_chunk; k < std::min(members.size(), (q + 1) * material_chunk); ++k) {
+      const std::size_t i = members[k];
+      const Mat3& l = store_.velocity_gradient[i];
+      const double rho_old = store_.density[i];
+      const double rho = next_density(store_, i, dt, continuity);
+      std::uint8_t flags = store_.damage[i];
+      const Stiffness& c = solid.stiffness[flags];
+      const OrthotropicStep step =
+          orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
+      const Mat3& q_new = step.axes;
+      const Sym3& d = step.strain_rate;
+      Sym3 s_new = step.stress;
+      if (nonlinear) {
+        // Yashiro et al., Appendix (Eq. 7): the in-plane shears 12 and 31 follow
+        // the tangent of Eq. 7 while |gamma| exceeds its largest value so far,
+        // and its initial stiffness below that; the tangent replaces G12 in
+        // proportion, so a matrix degradation still applies.
+        auto& g = store_.shear_strain[i];
+        const double ratio = c[5][5] / g12;
+        for (int comp = 0; comp < 2; ++comp) {
+          const double rate = 2.0 * (comp == 0 ? d.xy : d.xz);  // engineering shear rate
+          g[comp] += dt * rate;
+          const bool loading = std::abs(g[comp]) >= g[2 + comp];
+          if (loading) g[2 + comp] = std::abs(g[comp]);
+          const double tangent = loading ? nonlinear_shear_tangent(g[comp]) : initial_tangent;
+          (comp == 0 ? s_new.xy : s_new.xz) += dt * (ratio * tangent - c[comp == 0 ? 5 : 4][comp == 0 ? 5 : 4]) * rate;
+        }
       }
-    }
-    if (damage) {
-      float* share = store_.shear_share[i].data();
-      const DamageUpdate u =
-          solid.role == DamageRole::ply
-              ? evaluate_ply(s_new, flags, solid.ply_strengths, solid.intact, solid.degradation, share)
-              : evaluate_interlayer(s_new, flags, solid.delamination, solid.intact, solid.degradation,
-                                    share);
-      if (u.newly_reached) {
-        for (int mode = 0; mode < damage_mode_count; ++mode)
-          if (u.newly_reached & damage_mode_flag(mode)) store_.damage_time[i][mode] = onset;
-        // A fully delaminated layer (factor 0) has no stiffness left and so
-        // cannot hold the in-plane stresses Table 4 leaves either.
-        if ((u.newly_reached & DamageMode::delamination) && solid.degradation.delamination_e == 0.0)
-          s_new = Sym3{};
-        released += u.released_energy_density * store_.mass[i] / rho;
-        store_.damage[i] = flags;
+      if (damage) {
+        float* share = store_.shear_share[i].data();
+        const DamageUpdate u =
+            solid.role == DamageRole::ply
+                ? evaluate_ply(s_new, flags, solid.ply_strengths, solid.intact, solid.degradation, share)
+                : evaluate_interlayer(s_new, flags, solid.delamination, solid.intact, solid.degradation,
+                                      share);
+        if (u.newly_reached) {
+          for (int mode = 0; mode < damage_mode_count; ++mode)
+            if (u.newly_reached & damage_mode_flag(mode)) store_.damage_time[i][mode] = onset;
+          // A fully delaminated layer (factor 0) has no stiffness left and so
+          // cannot hold the in-plane stresses Table 4 leaves either.
+          if ((u.newly_reached & DamageMode::delamination) && solid.degradation.delamination_e == 0.0)
+            s_new = Sym3{};
+          released += u.released_energy_density * store_.mass[i] / rho;
+          store_.damage[i] = flags;
+        }
       }
+      const Sym3 sig = rotate(q_new, s_new);
+      if (strain_rate) {
+        const Sym3 mid = 0.5 * (store_.stress[i] + sig);
+        strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
+      }
+      store_.density[i] = rho;
+      store_.material_axes[i] = q_new;
+      store_.material_stress[i] = s_new;
+      store_.stress[i] = sig;
+      store_.pressure[i] = -trace(sig) / 3.0;
+      store_.sound_speed[i] = mat.wave_speed;
     }
-    const Sym3 sig = rotate(q_new, s_new);
-    if (strain_rate) {
-      const Sym3 mid = 0.5 * (store_.stress[i] + sig);
-      strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
-    }
-    store_.density[i] = rho;
-    store_.material_axes[i] = q_new;
-    store_.material_stress[i] = s_new;
-    store_.stress[i] = sig;
-    store_.pressure[i] = -trace(sig) / 3.0;
-    store_.sound_speed[i] = mat.wave_speed;
+    chunk_released_[q] = released;
   }
-  damage_released_ += released;
+  for (const double r : chunk_released_) damage_released_ += r;
 }
 
 double Solver::stable_time_step() const {

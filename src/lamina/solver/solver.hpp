@@ -177,6 +177,10 @@ class Solver {
   std::vector<Vec3> reference_position_;             ///< positions at the last rebuild
   std::vector<Vec3> half_velocity_;
   std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
+  /// The material updates' particles go to the threads in chunks of this
+  /// many; the orthotropic update's released energy, one sum per chunk.
+  static constexpr std::size_t material_chunk = 512;
+  std::vector<double> chunk_released_;
   double ghost_range_ = 0.0;
   int body_count_ = 0;
   bool uniform_ = false;  ///< one h and one dp for all particles (sph/pair_loops)

@@ -62,7 +62,9 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
   const Sym3* sig = s.stress.data();
   const double* rho = s.density.data();
   Sym3* r = s.artificial_stress.data();
-#pragma omp parallel for schedule(static)
+  // Chunks taken as threads come free, eight at a time (as the material
+  // updates: solver.cpp).
+#pragma omp parallel for schedule(dynamic, 8)
   for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
     const std::size_t m = std::min(n - c0, chunk);
     // The chunk's tensors as six arrays (a Sym3 is six doubles, a stride the
