@@ -10,14 +10,16 @@
 // threads each doing the same work, and N x the first over the second. On a
 // shared virtual machine read both: the ratio falls when the host puts the
 // vCPUs on one core, and one thread's time rises when other work shares its
-// core.
+// core. Then, from 400 short rounds, how often one thread was held back.
 //
 //   lamina_host_check        2 threads
 //   lamina_host_check 4      4 threads
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 namespace {
 
@@ -79,6 +81,35 @@ int main(int argc, char** argv) {
     std::printf("round %d: one thread %.3f s; %d thread%s, the same work each, %.3f s: %.2f cores' worth\n", round,
                 one, threads, threads == 1 ? "" : "s", all, threads * one / all);
     std::fflush(stdout);
+  }
+  if (threads > 1) {
+    // Short rounds, about a millisecond of the same work on every thread,
+    // each thread's time from the round's start to its own end: where the
+    // host holds a vCPU back for a while (it runs another guest's work on
+    // that core), one thread takes several times as long as another in some
+    // rounds, and every static share of a step's work waits for it. The
+    // cores' worth above averages such stalls away; this counts them.
+    constexpr int rounds = 400;
+    constexpr long short_iterations = 500'000;
+    std::vector<double> ratio(rounds);
+    std::vector<double> spent(static_cast<std::size_t>(threads));
+    for (int r = 0; r < rounds; ++r) {
+      double s = 0.0;
+      const double t0 = omp_get_wtime();
+#pragma omp parallel num_threads(threads) reduction(+ : s)
+      {
+        s += chains(short_iterations);
+        spent[static_cast<std::size_t>(omp_get_thread_num())] = omp_get_wtime() - t0;
+      }
+      sink = sink + s;
+      const auto [lo, hi] = std::minmax_element(spent.begin(), spent.end());
+      ratio[static_cast<std::size_t>(r)] = *hi / *lo;
+    }
+    const long held = std::count_if(ratio.begin(), ratio.end(), [](double x) { return x >= 2.0; });
+    std::sort(ratio.begin(), ratio.end());
+    std::printf("short rounds: in %ld of %d (%.0f %%) one thread took twice as long as another or more for the same "
+                "work; slowest over fastest: median %.2f, 9 rounds in 10 below %.2f\n",
+                held, rounds, 100.0 * static_cast<double>(held) / rounds, ratio[rounds / 2], ratio[rounds * 9 / 10]);
   }
   return 0;
 }
