@@ -246,9 +246,10 @@ void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std
   std::visit(
       [&](const auto& eos) {
         const double shear_term = 4.0 / 3.0 * solid.strength.shear_modulus;
-        // Chunks taken as threads come free: a vCPU the host holds back for
-        // a while does not hold the other threads (docs/performance.md).
-#pragma omp parallel for schedule(dynamic, material_chunk)
+        // (A static share: this update is light, and dynamic chunks cost
+        // more in the next loops, which then find the particles in the other
+        // core's cache, than they saved; docs/performance.md.)
+#pragma omp parallel for schedule(static)
         for (std::size_t k = 0; k < members.size(); ++k) {
           const std::size_t i = members[k];
           const Mat3& l = store_.velocity_gradient[i];
@@ -292,7 +293,8 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
   const float onset = static_cast<float>(time_ + dt);
   const double g12 = solid.intact.g12;
   const double initial_tangent = nonlinear_shear_tangent(0.0);
-  // Chunks taken as threads come free (as in update_isotropic); the energy
+  // Chunks taken as threads come free: a vCPU the host holds back for a
+  // while does not hold the other threads (docs/performance.md). The energy
   // the chunks release is summed in chunk order, so that it does not depend
   // on which thread took which.
   const std::size_t chunks = (members.size() + material_chunk - 1) / material_chunk;
