@@ -246,9 +246,8 @@ void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std
   std::visit(
       [&](const auto& eos) {
         const double shear_term = 4.0 / 3.0 * solid.strength.shear_modulus;
-        // (A static share: this update is light, and dynamic chunks cost
-        // more in the next loops, which then find the particles in the other
-        // core's cache, than they saved; docs/performance.md.)
+        // (A static share: with dynamic chunks this light update and the
+        // loops after it took longer on iso-plate; docs/performance.md.)
 #pragma omp parallel for schedule(static)
         for (std::size_t k = 0; k < members.size(); ++k) {
           const std::size_t i = members[k];

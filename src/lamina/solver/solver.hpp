@@ -177,8 +177,8 @@ class Solver {
   std::vector<Vec3> reference_position_;             ///< positions at the last rebuild
   std::vector<Vec3> half_velocity_;
   std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
-  /// The material updates' particles go to the threads in chunks of this
-  /// many; the orthotropic update's released energy, one sum per chunk.
+  /// The orthotropic material update's particles go to the threads in
+  /// chunks of this many; its released energy, one sum per chunk.
   static constexpr std::size_t material_chunk = 512;
   std::vector<double> chunk_released_;
   double ghost_range_ = 0.0;

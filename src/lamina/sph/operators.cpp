@@ -62,8 +62,8 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
   const Sym3* sig = s.stress.data();
   const double* rho = s.density.data();
   Sym3* r = s.artificial_stress.data();
-  // Chunks taken as threads come free, eight at a time (as the material
-  // updates: solver.cpp).
+  // Chunks taken as threads come free, eight at a time (as in the
+  // orthotropic material update: solver.cpp).
 #pragma omp parallel for schedule(dynamic, 8)
   for (std::size_t c0 = 0; c0 < n; c0 += chunk) {
     const std::size_t m = std::min(n - c0, chunk);
