@@ -223,8 +223,9 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   {
     RowPairs rp(sched, static_cast<std::size_t>(omp_get_thread_num()));
     // The even ranges, then the odd ones (SymmetricSchedule::take). (A
-    // range's work is not a lambda: through its captured references every
-    // pointer would be reloaded after each store to the sums.)
+    // range's work written as a lambda was slower, 7.5 against 6.1 ms on one
+    // thread on iso-plate: presumably its captured references make every
+    // pointer a reload after each store to the sums.)
     for (std::size_t t; (t = sched.take()) != SymmetricSchedule::none;) {
       // Range t's pairs; then the particles whose sums are complete.
       const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
