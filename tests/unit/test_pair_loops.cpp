@@ -52,8 +52,9 @@ double max_abs(const std::vector<double>& v) {
 }
 
 // The symmetric loops cut the rows into up to sixteen ranges per thread, each
-// reaching into the next: 1 thread (one range), 2 (two ranges in each pass),
-// and 7 (fewer ranges than threads: smaller ones would reach past the next).
+// reaching into the next: 1 thread (one range), 2 (at least two even and two
+// odd ranges), and 7 (fewer ranges than threads: smaller ones would reach
+// past the next).
 // Each form the settings choose (density, energy, the artificial stress's
 // exponent) takes a path of its own through the loops (with AVX-512, the
 // velocity-gradient density form its own SIMD form of the gradient sums).
@@ -101,8 +102,8 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   force_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   omp_set_num_threads(saved_threads);
   // The schedule: ranges that cover the owned rows in order, none of whose
-  // pairs reach past the next range (or the two passes would race), its
-  // reach as the list has it.
+  // pairs reach past the next range (or two even, or two odd, ranges would
+  // race), its reach as the list has it.
   const SymmetricSchedule& sched = scratch.schedule;
   const std::size_t ranges = sched.ranges(), owned = ref.owned();
   ASSERT_GE(ranges, 1u);
@@ -126,7 +127,7 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
     EXPECT_EQ(ranges, 1u);
   }
   if (threads == 2) {
-    EXPECT_GE(ranges, 4u) << "each pass should have a range for each thread";
+    EXPECT_GE(ranges, 4u) << "the even and the odd ranges should each have one for each thread";
   }
   if (threads == 7) {
     // Ranges this lattice's rows allow: fewer than the threads, more than two.

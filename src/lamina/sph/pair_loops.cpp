@@ -535,7 +535,7 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   owned = n;
   prepared_threads = threads;
   // One past the largest owned j of row i (i itself when the row has none).
-  // (Kept for the cuts tried below; n fits 32 bits, require_loop_input.)
+  // (n fits 32 bits: require_loop_input.)
   row_end.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t* r0 = l.index.data() + l.offset[i];

@@ -67,13 +67,6 @@ struct SymmetricSchedule {
   std::vector<std::vector<std::uint32_t>> row_index;
 
   std::size_t prepared_threads = 0;
-  /// Per range, the loop call (epoch) in which it was last finished.
-  std::vector<std::uint64_t> finished;
-  std::uint64_t epoch = 0;
-  /// Per owned row, one past its largest owned j (the row itself if none).
-  std::vector<std::uint32_t> row_end;
-  std::size_t next = 0;  ///< the next of the call's ranges to hand out
-  void await(std::size_t t);
 
   std::size_t ranges() const { return reach.size(); }
 
@@ -100,6 +93,16 @@ struct SymmetricSchedule {
   /// count only.
   void prepare(const NeighbourList& list, std::size_t owned, int threads);
   std::size_t bytes() const;
+
+ private:
+  /// Per range, the loop call (epoch) in which it was last finished.
+  std::vector<std::uint64_t> finished;
+  std::uint64_t epoch = 0;
+  std::size_t next = 0;  ///< the next of the call's ranges to hand out
+  /// Per owned row, one past its largest owned j (the row itself if none):
+  /// kept between rebuilds so that trying several cuts allocates nothing.
+  std::vector<std::uint32_t> row_end;
+  void await(std::size_t t);
 };
 
 /// Per-particle factors and sums of the pair loops. Kept by the caller
