@@ -198,6 +198,49 @@ TEST(AppTest, BenchRepeatEndsWithTheMedianRun) {
   EXPECT_EQ(run("bench --repeat 0").code, 2);
 }
 
+// lamina bench --threads 1,2: the counts take turns within each round, each
+// count gets its median line, and a last line gives the speedup of the
+// second count over the first from those medians and round by round.
+TEST(AppTest, BenchThreadListTakesTurnsAndGivesTheSpeedup) {
+  const Result r =
+      run("bench --case iso-plate --steps 2 --threads 1,2 --json --repeat 3 --set 'model.spacing=\"0.5 mm\"'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(r.output);
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(lines.size(), 9u) << r.output;  // 3 rounds of 2 runs, 2 medians, 1 speedup
+  std::vector<double> walls[2];
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(lines[k]["run"], k / 2 + 1);
+    EXPECT_EQ(lines[k]["threads"], k % 2 + 1);
+    walls[k % 2].push_back(lines[k]["wall_seconds"]);
+  }
+  for (int c = 0; c < 2; ++c) {
+    EXPECT_EQ(lines[6 + c]["statistic"], "median");
+    EXPECT_EQ(lines[6 + c]["threads"], c + 1);
+    std::vector<double> sorted = walls[c];
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(lines[6 + c]["wall_seconds"].get<double>(), sorted[1]);
+  }
+  const auto& s = lines[8];
+  EXPECT_EQ(s["case"], "iso-plate");
+  EXPECT_EQ(s["statistic"], "speedup");
+  EXPECT_EQ(s["threads"], 2);
+  EXPECT_EQ(s["baseline_threads"], 1);
+  EXPECT_EQ(s["runs"], 3);
+  const double speedup = lines[6]["wall_seconds"].get<double>() / lines[7]["wall_seconds"].get<double>();
+  EXPECT_DOUBLE_EQ(s["speedup"].get<double>(), speedup);
+  EXPECT_DOUBLE_EQ(s["efficiency"].get<double>(), speedup / 2.0);
+  ASSERT_EQ(s["round_speedups"].size(), 3u);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_DOUBLE_EQ(s["round_speedups"][k].get<double>(), walls[0][k] / walls[1][k]);
+
+  const Result twice = run("bench --case iso-plate --steps 1 --threads 2,2");
+  EXPECT_EQ(twice.code, 2);
+  EXPECT_NE(twice.output.find("--threads lists 2 twice"), std::string::npos) << twice.output;
+  EXPECT_EQ(run("bench --steps 1 --threads 1,0").code, 2);
+}
+
 TEST(AppTest, RunWritesEveryOutput) {
   const fs::path d = temp_dir("run");
   const Result r = run("run " + std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml --quiet --threads 2 --out " +

@@ -176,11 +176,31 @@ void print_row(const std::string& label, const nlohmann::ordered_json& j, int th
       j["projected_wall_seconds"].get<double>());
 }
 
+/// The median of runs by wall time (the lower of the middle two for an even
+/// count): one run's line whole, so that its figures stay consistent with
+/// each other, with the range of the wall times beside it.
+nlohmann::ordered_json median_run(const std::vector<nlohmann::ordered_json>& runs) {
+  std::vector<std::size_t> order(runs.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return runs[a]["wall_seconds"].get<double>() < runs[b]["wall_seconds"].get<double>();
+  });
+  auto median = runs[order[(order.size() - 1) / 2]];
+  median["statistic"] = "median";
+  median["runs"] = runs.size();
+  median["wall_seconds_range"] = {runs[order.front()]["wall_seconds"], runs[order.back()]["wall_seconds"]};
+  return median;
+}
+
 }  // namespace
 
 void run_bench(const BenchOptions& options) {
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-  const int threads = omp_get_max_threads();
+  std::vector<int> counts = options.threads;
+  if (counts.empty()) counts = {omp_get_max_threads()};
+  for (std::size_t a = 0; a < counts.size(); ++a)
+    for (std::size_t b = a + 1; b < counts.size(); ++b)
+      if (counts[a] == counts[b])
+        throw InputError(fmt::format("lamina bench: --threads lists {} twice; give each count once", counts[a]));
   std::vector<std::string> names = options.cases;
   if (names.empty()) names = {"iso-plate", "paper-coarse"};
   if (!options.json)
@@ -193,31 +213,63 @@ void run_bench(const BenchOptions& options) {
                                  [&](const BenchCase& c) { return c.name == name; });
     if (it == bench_cases().end())
       throw InputError(fmt::format("lamina bench: unknown case \"{}\"", name));
-    std::vector<nlohmann::ordered_json> runs;
+    // runs[c]: the runs with counts[c] threads. The counts take turns within
+    // each round, so that a change in the machine's speed over the rounds
+    // falls on all of them alike.
+    std::vector<std::vector<nlohmann::ordered_json>> runs(counts.size());
     for (int r = 1; r <= repeat; ++r) {
-      auto j = run_case(*it, options, threads);
-      if (repeat > 1) j["run"] = r;
-      if (options.json) std::printf("%s\n", j.dump().c_str());
-      else print_row(repeat > 1 ? fmt::format("{} #{}", name, r) : name, j, threads);
-      std::fflush(stdout);
-      runs.push_back(std::move(j));
+      for (std::size_t c = 0; c < counts.size(); ++c) {
+        omp_set_num_threads(counts[c]);
+        auto j = run_case(*it, options, counts[c]);
+        if (repeat > 1) j["run"] = r;
+        if (options.json) std::printf("%s\n", j.dump().c_str());
+        else print_row(repeat > 1 ? fmt::format("{} #{}", name, r) : name, j, counts[c]);
+        std::fflush(stdout);
+        runs[c].push_back(std::move(j));
+      }
     }
-    if (repeat == 1) continue;
-    // The median run by wall time (the lower of the middle two for an even
-    // count): one run's figures, so that they stay consistent with each
-    // other, with the range of the wall times beside them.
-    std::vector<std::size_t> order(runs.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return runs[a]["wall_seconds"].get<double>() < runs[b]["wall_seconds"].get<double>();
-    });
-    auto median = runs[order[(order.size() - 1) / 2]];
-    median["statistic"] = "median";
-    median["runs"] = repeat;
-    median["wall_seconds_range"] = {runs[order.front()]["wall_seconds"], runs[order.back()]["wall_seconds"]};
-    if (options.json) std::printf("%s\n", median.dump().c_str());
-    else print_row(fmt::format("{} median", name), median, threads);
-    std::fflush(stdout);
+    std::vector<double> median_wall(counts.size());
+    for (std::size_t c = 0; c < counts.size(); ++c) {
+      median_wall[c] = runs[c].front()["wall_seconds"].get<double>();
+      if (repeat == 1) continue;
+      const auto median = median_run(runs[c]);
+      median_wall[c] = median["wall_seconds"].get<double>();
+      if (options.json) std::printf("%s\n", median.dump().c_str());
+      else print_row(fmt::format("{} median", name), median, counts[c]);
+      std::fflush(stdout);
+    }
+    // Each count's speedup over the first: of the median runs, and of the
+    // runs of each round (which ran next to each other).
+    for (std::size_t c = 1; c < counts.size(); ++c) {
+      const double speedup = median_wall[0] / median_wall[c];
+      std::vector<double> rounds;
+      for (int r = 0; r < repeat; ++r)
+        rounds.push_back(runs[0][static_cast<std::size_t>(r)]["wall_seconds"].get<double>() /
+                         runs[c][static_cast<std::size_t>(r)]["wall_seconds"].get<double>());
+      const double efficiency = speedup * counts[0] / counts[c];
+      if (options.json) {
+        nlohmann::ordered_json j;
+        j["case"] = name;
+        j["statistic"] = "speedup";
+        j["threads"] = counts[c];
+        j["baseline_threads"] = counts[0];
+        j["runs"] = repeat;
+        j["speedup"] = speedup;
+        j["round_speedups"] = rounds;
+        j["efficiency"] = efficiency;
+        std::printf("%s\n", j.dump().c_str());
+      } else {
+        std::string each;
+        for (double x : rounds) each += fmt::format(" {:.2f}", x);
+        std::printf("%s\n", fmt::format("{} speedup, {} threads over {}: {:.2f} x ({}: {:.3g} / {:.3g} s), "
+                                        "efficiency {:.0f} %; by round:{}",
+                                        name, counts[c], counts[0], speedup,
+                                        repeat > 1 ? "median runs" : "runs", median_wall[0], median_wall[c],
+                                        100.0 * efficiency, each)
+                                .c_str());
+      }
+      std::fflush(stdout);
+    }
   }
 }
 

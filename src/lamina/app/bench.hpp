@@ -10,7 +10,10 @@ namespace lamina {
 struct BenchOptions {
   std::vector<std::string> cases;  ///< names: paper, paper-coarse, iso-plate (empty: all but paper)
   long steps = 0;                  ///< 0: each case's default
-  int threads = 0;                 ///< 0: OpenMP's default
+  /// Thread counts (empty: OpenMP's default). With several, each round of
+  /// --repeat runs the case once with each count, in the order given, and
+  /// the lines end with the speedup of each count over the first.
+  std::vector<int> threads;
   bool json = false;               ///< one JSON object per line instead of a table row
   /// Runs of each case (each from a fresh model); above 1, each run's line
   /// carries its number and a last line the median run (docs/performance.md).
@@ -21,7 +24,8 @@ struct BenchOptions {
 /// The names `lamina bench --case` accepts.
 const std::vector<std::string>& bench_case_names();
 
-/// Run the benchmark; prints to stdout. Throws InputError for an unknown case.
+/// Run the benchmark; prints to stdout. Throws InputError for an unknown case
+/// or a thread count listed twice.
 void run_bench(const BenchOptions& options);
 
 }  // namespace lamina

@@ -111,7 +111,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(bench_case_names()));
   bench->add_option("--steps", bench_options.steps, "steps from first contact (default: per case)")
       ->check(CLI::Range(1L, 100000000L));
-  bench->add_option("--threads", bench_options.threads, "OpenMP threads")->check(CLI::Range(1, 4096));
+  bench->add_option("--threads", bench_options.threads,
+                    "OpenMP threads; several (--threads 1,2) run in turn and give the speedup over the first")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 4096));
   bench->add_flag("--json", bench_options.json, "one JSON object per line");
   bench->add_option("--repeat", bench_options.repeat,
                     "runs of each case; the last line is the median run (by wall time)")
