@@ -10,15 +10,21 @@
 // threads each doing the same work, and N x the first over the second. On a
 // shared virtual machine read both: the ratio falls when the host puts the
 // vCPUs on one core, and one thread's time rises when other work shares its
-// core. Then, from 400 short rounds, how often one thread was held back.
+// core. Then, from 400 short rounds, how often one thread was held back;
+// the round trip of a cache line between threads 0 and 1; and how much
+// longer random reads from 16 MB take on N threads at once than on one.
 //
 //   lamina_host_check        2 threads
 //   lamina_host_check 4      4 threads
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <thread>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -38,6 +44,87 @@ double chains(long iterations) {
   for (int k = 0; k < n; ++k)
     for (int l = 0; l < 8; ++l) sum += a[k][l];
   return sum;
+}
+
+constexpr long round_trips = 100'000;
+
+/// Threads 0 and 1 hand a cache line back and forth: the median of five
+/// sets, in ns a round trip. How far apart the two cores are (one shared
+/// L3, or a fabric between them), and, when far more than usual, that the
+/// host runs the two vCPUs in turns. (A waiting thread yields after a while,
+/// so that two threads on one CPU still finish.)
+double round_trip_ns() {
+  alignas(64) std::atomic<long> ball{0};
+  auto wait_for = [&](long value) {
+    for (int spin = 0; ball.load(std::memory_order_acquire) != value; ++spin)
+      if (spin > 10'000) std::this_thread::yield();
+  };
+  std::vector<double> sets;
+  for (int set = 0; set < 5; ++set) {
+    ball.store(0);
+    double seconds = 0.0;
+#pragma omp parallel num_threads(2)
+    {
+      if (omp_get_thread_num() == 0) {
+        const double t0 = omp_get_wtime();
+        for (long k = 0; k < round_trips; ++k) {
+          ball.store(2 * k + 1, std::memory_order_release);
+          wait_for(2 * k + 2);
+        }
+        seconds = omp_get_wtime() - t0;
+      } else {
+        for (long k = 0; k < round_trips; ++k) {
+          wait_for(2 * k + 1);
+          ball.store(2 * k + 2, std::memory_order_release);
+        }
+      }
+    }
+    sets.push_back(seconds / round_trips * 1e9);
+  }
+  std::sort(sets.begin(), sets.end());
+  return sets[2];
+}
+
+/// Independent random reads from a 16 MB array, on one thread and then on
+/// each of N threads from an array of its own: the time of one thread and
+/// of the slowest of N. Reads that one thread's share of the caches holds
+/// but N threads' together do not take longer on N: the caches are shared.
+std::pair<double, double> random_reads(int threads) {
+  constexpr std::size_t doubles = std::size_t{16} << 17;  // 16 MB
+  constexpr std::size_t reads = std::size_t{1} << 25;
+  auto read = [&](std::vector<double>& a, std::uint64_t seed) {
+    // A linear congruential walk: the addresses depend on nothing loaded,
+    // so many reads are in flight at once.
+    double sum = 0.0;
+    std::uint64_t x = seed;
+    for (std::size_t k = 0; k < reads; ++k) {
+      x = x * 6364136223846793005ull + 1442695040888963407ull;
+      sum += a[(x >> 33) % doubles];
+    }
+    return sum;
+  };
+  std::vector<std::vector<double>> arrays(static_cast<std::size_t>(threads));
+  double alone = 0.0, together = 0.0, sink = 0.0;
+#pragma omp parallel num_threads(threads) reduction(+ : sink)
+  {
+    auto& a = arrays[static_cast<std::size_t>(omp_get_thread_num())];
+    a.assign(doubles, 1.0);  // each thread's array in its own first touch
+#pragma omp barrier
+#pragma omp master
+    {
+      const double t0 = omp_get_wtime();
+      sink += read(a, 1);
+      alone = omp_get_wtime() - t0;
+    }
+#pragma omp barrier
+    const double t0 = omp_get_wtime();
+    sink += read(a, 2 + static_cast<std::uint64_t>(omp_get_thread_num()));
+    const double spent = omp_get_wtime() - t0;
+#pragma omp critical
+    together = std::max(together, spent);
+  }
+  if (sink < 0.0) std::printf("%g\n", sink);  // keep the reads
+  return {alone, together};
 }
 
 }  // namespace
@@ -110,6 +197,14 @@ int main(int argc, char** argv) {
     std::printf("short rounds: in %ld of %d (%.0f %%) one thread took twice as long as another or more for the same "
                 "work; slowest over fastest: median %.2f, 9 rounds in 10 below %.2f\n",
                 held, rounds, 100.0 * static_cast<double>(held) / rounds, ratio[rounds / 2], ratio[rounds * 9 / 10]);
+    std::fflush(stdout);
+    std::printf("cache line between threads 0 and 1: %.0f ns a round trip (median of 5 sets of %ld)\n",
+                round_trip_ns(), round_trips);
+    std::fflush(stdout);
+    const auto [alone, together] = random_reads(threads);
+    std::printf("random reads from 16 MB: one thread %.3f s; %d threads, each its own array, %.3f s: %.2f times as "
+                "long\n",
+                alone, threads, together, together / alone);
   }
   return 0;
 }
