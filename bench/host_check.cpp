@@ -72,7 +72,7 @@ double round_trip_ns() {
           wait_for(2 * k + 2);
         }
         seconds = omp_get_wtime() - t0;
-      } else {
+      } else if (omp_get_thread_num() == 1) {
         for (long k = 0; k < round_trips; ++k) {
           wait_for(2 * k + 1);
           ball.store(2 * k + 2, std::memory_order_release);
@@ -144,6 +144,19 @@ int main(int argc, char** argv) {
       return 2;
     }
     threads = static_cast<int>(t);
+  }
+  // Every figure below compares N threads with one: refuse to print them
+  // for fewer (OMP_THREAD_LIMIT, a nested or dynamic team).
+  int team = 0;
+#pragma omp parallel num_threads(threads)
+  {
+#pragma omp master
+    team = omp_get_num_threads();
+  }
+  if (team != threads) {
+    std::fprintf(stderr, "lamina_host_check: OpenMP gives a team of %d, not the %d threads asked for (OMP_THREAD_LIMIT?)\n",
+                 team, threads);
+    return 2;
   }
   volatile double sink = 0.0;
   // A fixed amount of work, not a fixed time, so that one thread's time can
