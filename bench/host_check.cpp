@@ -87,8 +87,9 @@ double round_trip_ns() {
 
 /// Independent random reads from a 16 MB array, on one thread and then on
 /// each of N threads from an array of its own: the time of one thread and
-/// of the slowest of N. Reads that one thread's share of the caches holds
-/// but N threads' together do not take longer on N: the caches are shared.
+/// of the slowest of N. Where the threads share a cache that holds one such
+/// array but not N of them (or share its bandwidth), the reads take longer
+/// on N threads. (N arrays of 16 MB: mind it for large N.)
 std::pair<double, double> random_reads(int threads) {
   constexpr std::size_t doubles = std::size_t{16} << 17;  // 16 MB
   constexpr std::size_t reads = std::size_t{1} << 25;
@@ -154,7 +155,9 @@ int main(int argc, char** argv) {
     team = omp_get_num_threads();
   }
   if (team != threads) {
-    std::fprintf(stderr, "lamina_host_check: OpenMP gives a team of %d, not the %d threads asked for (OMP_THREAD_LIMIT?)\n",
+    std::fprintf(stderr,
+                 "lamina_host_check: OpenMP gives a team of %d, not the %d threads asked for "
+                 "(OMP_THREAD_LIMIT?)\n",
                  team, threads);
     return 2;
   }
