@@ -212,7 +212,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   const std::uint32_t* index = body.index.data();
   const std::uint32_t* offset = body.offset.data();
   // The sums, written in place: G_i into velocity_gradient, M_i into the
-  // scratch, the continuity sum into density_rate; finished after the barrier.
+  // scratch, the continuity sum into density_rate; each particle finished
+  // (L = G M^-1) in the range that completes its sums.
   Mat3* gs = s.velocity_gradient.data();
   Sym3* ms = moment.data();
   double* ds = s.density_rate.data();
@@ -413,10 +414,11 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
     // The even ranges, then the odd ones (SymmetricSchedule::take).
     for (std::size_t t; (t = sched.take()) != SymmetricSchedule::none;) {
       const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
+      const std::size_t next_end = sched.begin[std::min(t + 2, ranges)];
       if (t % 2 == 0) {
         // This range's particles and the next one's take sums from its pairs
         // first (the next range runs after it).
-        for (std::size_t i = b; i < sched.begin[std::min(t + 2, ranges)]; ++i) {
+        for (std::size_t i = b; i < next_end; ++i) {
           acc[i] = Vec3{};
           des[i] = 0.0;
         }
@@ -577,12 +579,15 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   // two, which never overlap (the second runs after the first). One thread
   // takes one. More ranges balance better: the last ones taken are short.
   auto choose = [&] {
-    if (threads == 1) return cut(1);
+    if (threads == 1) {
+      cut(1);
+      return;
+    }
     for (std::size_t k : {16, 12, 8, 6, 4, 3, 2})
-      if (cut(k * threads)) return true;
+      if (cut(k * threads)) return;
     for (std::size_t c = threads; c > 2; --c)
-      if (cut(c)) return true;
-    return cut(2);
+      if (cut(c)) return;
+    cut(2);
   };
   choose();
   finished.assign(ranges(), 0);
