@@ -83,10 +83,11 @@ TEST(NeighbourTest, HalfListIsTheFullListAboveTheDiagonal) {
   EXPECT_LT(cell.body.pairs(), 0.6 * full.body.pairs());
 }
 
-// A rebuild writes its rows into the old lists' storage, each thread in a
-// slot of the old rows' share (neighbour_list.cpp, join_rows). Whether the
-// rows of a range now fit their slot or not, or the whole list its room, the
-// lists are the brute-force lists, for any thread count; and a rebuild whose
+// A rebuild writes its rows into the old lists' storage, each chunk of
+// particles in a slot of the old rows' share (neighbour_list.cpp, join_rows;
+// one chunk on one thread, several on more). Whether the rows of a chunk now
+// fit their slot or not, or the whole list its room, the lists are the
+// brute-force lists, for any thread count; and a rebuild whose
 // lists still fit keeps their storage (no second copy of them). Each stage
 // also checks, by NeighbourList::last_join, the way of joining it was made
 // to take, so that a change to how slots are shared cannot leave a path
@@ -208,6 +209,54 @@ TEST(NeighbourTest, MirrorGhostsCarryMirroredFields) {
   s.refresh_ghosts(planes);
   EXPECT_DOUBLE_EQ(s.position[1].x, -0.15e-3);
   EXPECT_DOUBLE_EQ(s.velocity[1].x, 7.0);
+}
+
+// The threads list a plane's images by ranges, laid end to end: the same
+// ghosts in the same order for any thread count, each an image of what it
+// names, across a plane it lies within range of (before the mirror).
+TEST(NeighbourTest, MirrorGhostsAreTheSameForAnyThreadCount) {
+  const int threads_before = omp_get_max_threads();
+  const auto planes = symmetry_planes(Symmetry::quarter);
+  const double range = 0.2e-3;
+  ParticleStore one;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    ParticleStore s = random_store(3000, 5u);
+    make_mirror_ghosts(s, planes, range);
+    if (threads == 1) {
+      one = s;
+      ASSERT_GT(s.ghosts(), 500u);
+      std::size_t corners = 0;
+      for (std::size_t g = s.owned(); g < s.size(); ++g) {
+        const GhostLink& link = s.ghost_link[g - s.owned()];
+        Vec3 x = s.position[link.source];
+        for (std::size_t k = 0; k < planes.size(); ++k) {
+          if (!(link.planes & (1u << k))) continue;
+          EXPECT_LT(std::abs(x[planes[k].axis] - planes[k].offset), range);
+          x = mirror(x, planes[k]);
+        }
+        EXPECT_TRUE(s.position[g].x == x.x && s.position[g].y == x.y && s.position[g].z == x.z) << g;
+        corners += link.planes == 3u;
+      }
+      EXPECT_GT(corners, 0u);
+      continue;
+    }
+    SCOPED_TRACE(testing::Message() << threads << " threads");
+    ASSERT_EQ(s.size(), one.size());
+    for (std::size_t g = 0; g < s.ghosts(); ++g) {
+      EXPECT_EQ(s.ghost_link[g].source, one.ghost_link[g].source);
+      EXPECT_EQ(s.ghost_link[g].planes, one.ghost_link[g].planes);
+    }
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(s.position[i][a], one.position[i][a]) << i;
+        EXPECT_EQ(s.velocity[i][a], one.velocity[i][a]) << i;
+      }
+      EXPECT_EQ(s.stress[i].xy, one.stress[i].xy) << i;
+    }
+    EXPECT_EQ(s.body, one.body);
+  }
+  omp_set_num_threads(threads_before);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include <omp.h>
+
 namespace lamina {
 namespace {
 
@@ -102,22 +104,50 @@ void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& pl
         count += 1 + self(self, mirror(x, planes[k]), k + 1);
     return count;
   };
+  const std::size_t owned = store.owned();
   std::size_t count = 0;
-  for (std::size_t p = 0; p < store.owned(); ++p) count += images(images, store.position[p], 0);
+#pragma omp parallel for schedule(static) reduction(+ : count)
+  for (std::size_t p = 0; p < owned; ++p) count += images(images, store.position[p], 0);
   store.reserve_ghosts(count);
+  // Plane by plane, the images of everything made so far (owned particles and
+  // the earlier planes' ghosts), in index order whatever the thread count:
+  // each thread lists the images of a contiguous range, and the ranges' lists
+  // are laid end to end. (Serial, this was 8 ms a rebuild on the paper case,
+  // with the second thread idle.)
+  std::vector<GhostLink> links;
+  std::vector<std::size_t> from;  // where each thread's images begin in `links`
   for (std::size_t k = 0; k < planes.size(); ++k) {
     const MirrorPlane& plane = planes[k];
     const std::size_t existing = store.size();
-    for (std::size_t p = 0; p < existing; ++p) {
-      // A particle pushed across the plane keeps its image: in the full model
-      // it and its twin have passed each other, and the image stands for the twin.
-      const double d = std::abs(store.position[p][plane.axis] - plane.offset);
-      if (d >= range) continue;
-      GhostLink link{static_cast<std::uint32_t>(p), 0u};
-      if (p >= store.owned()) link = store.ghost_link[p - store.owned()];
-      link.planes |= 1u << k;
-      store.add_ghost(link, planes);
+    auto near = [&](std::size_t p) { return std::abs(store.position[p][plane.axis] - plane.offset) < range; };
+#pragma omp parallel
+    {
+      const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t begin = existing * t / nt, end = existing * (t + 1) / nt;
+      std::size_t mine = 0;
+      for (std::size_t p = begin; p < end; ++p) mine += near(p);
+#pragma omp single
+      from.assign(nt + 1, 0);
+      from[t + 1] = mine;  // the single's barrier has passed: `from` is sized
+#pragma omp barrier
+#pragma omp single
+      {
+        for (std::size_t u = 0; u < nt; ++u) from[u + 1] += from[u];
+        links.resize(from[nt]);
+      }
+      std::size_t out = from[t];
+      for (std::size_t p = begin; p < end; ++p) {
+        if (!near(p)) continue;
+        // A particle pushed across the plane keeps its image: in the full model
+        // it and its twin have passed each other, and the image stands for the twin.
+        GhostLink link{static_cast<std::uint32_t>(p), 0u};
+        if (p >= owned) link = store.ghost_link[p - owned];
+        link.planes |= 1u << k;
+        links[out++] = link;
+      }
     }
+    store.add_ghosts(links.data(), links.size(), planes);
   }
   assert(store.ghosts() == count);
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include <omp.h>
 
@@ -45,6 +46,12 @@ struct PairTest {
 // iso-plate run); it remains for rows spread wider than the bitmap.
 constexpr std::size_t row_bitmap_words = 512;  // 32,768 indices
 
+// Chunks of a rebuild per thread: enough that the last chunks even out the
+// threads' finishing times, few enough that each holds thousands of rows.
+constexpr std::size_t rebuild_chunks_per_thread = 32;
+// The fewest particles in a chunk, so that taking one costs little beside its rows.
+constexpr std::size_t min_rebuild_chunk = 256;
+
 void sort_row(std::uint32_t* v, std::size_t n, std::vector<std::uint64_t>& bitmap) {
   if (n < 2) return;
   std::uint32_t lo = v[0], hi = v[0];
@@ -73,23 +80,39 @@ void sort_row(std::uint32_t* v, std::size_t n, std::vector<std::uint64_t>& bitma
   assert(out == n);
 }
 
-/// Where one thread's rows go during a rebuild: its slot of the list's own
+/// Where one chunk's rows go during a rebuild: its slot of the list's own
 /// storage while they fit, and a buffer of its own from the first row that
-/// does not. A row is written whole in one or the other (sort_row needs it
-/// contiguous); `open` is given an upper bound on its length (its candidates).
+/// does not. A row is written whole (sort_row needs it contiguous): `open`,
+/// given an upper bound on its length (its candidates), hands out the slot
+/// while that bound fits, and otherwise the caller's `staging` row, which
+/// `close`, knowing the length, copies to the slot if it fits after all (a
+/// first build's counted rows then fill their slots exactly) or to the buffer.
 class RowSink {
  public:
   RowSink() = default;
   RowSink(std::uint32_t* slot, std::size_t room) : slot_(slot), room_(room) {}
 
-  std::uint32_t* open(std::size_t at_most) {
+  std::uint32_t* open(std::size_t at_most, std::uint32_t* staging) {
     if (!spilled_ && used_ + at_most <= room_) return slot_ + used_;
-    spilled_ = true;
-    if (spill_.size() < spill_used_ + at_most)
-      spill_.resize(std::max(2 * spill_.size(), spill_used_ + at_most));
-    return spill_.data() + spill_used_;
+    staged_ = staging;
+    return staging;
   }
-  void close(std::size_t length) { (spilled_ ? spill_used_ : used_) += length; }
+  void close(std::size_t length) {
+    if (staged_ == nullptr) {
+      used_ += length;
+      return;
+    }
+    const std::uint32_t* row = std::exchange(staged_, nullptr);
+    if (!spilled_ && used_ + length <= room_) {
+      std::copy_n(row, length, slot_ + used_);
+      used_ += length;
+      return;
+    }
+    spilled_ = true;
+    if (spill_.size() < spill_used_ + length) spill_.resize(std::max(2 * spill_.size(), spill_used_ + length));
+    std::copy_n(row, length, spill_.data() + spill_used_);
+    spill_used_ += length;
+  }
 
   std::size_t in_slot() const { return used_; }
   std::size_t spilled() const { return spill_used_; }
@@ -99,11 +122,12 @@ class RowSink {
   std::uint32_t* slot_ = nullptr;
   std::size_t room_ = 0, used_ = 0, spill_used_ = 0;
   bool spilled_ = false;
+  const std::uint32_t* staged_ = nullptr;  // the open row, when it is not in the slot
   std::vector<std::uint32_t> spill_;
 };
 
-/// Join the threads' rows, in thread order, into `storage`, in whose slots
-/// (thread t's from slot[t]) they were written. When the list still fits,
+/// Join the chunks' rows, in chunk order, into `storage`, in whose slots
+/// (chunk t's from slot[t]) they were written. When the list still fits,
 /// that is in place: each slot's rows move to where they belong (right-moving
 /// ones from the last, then left-moving ones from the first, so that none
 /// overwrites rows not yet moved), then the spilled rows are copied behind
@@ -114,7 +138,7 @@ NeighbourList::Join join_rows(std::vector<std::uint32_t>& storage, const std::ve
                               const std::vector<RowSink>& sinks) {
   const std::size_t nt = sinks.size();
   NeighbourList::Join join;
-  std::vector<std::size_t> to(nt + 1, 0);  // where thread t's rows begin in the joined list
+  std::vector<std::size_t> to(nt + 1, 0);  // where chunk t's rows begin in the joined list
   for (std::size_t t = 0; t < nt; ++t) {
     to[t + 1] = to[t] + sinks[t].in_slot() + sinks[t].spilled();
     join.spilled += sinks[t].spilled();
@@ -151,16 +175,22 @@ NeighbourList::Join join_rows(std::vector<std::uint32_t>& storage, const std::ve
 void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& criteria,
                            NeighbourLists& lists) {
   const std::size_t n = store.size(), owned = store.owned();
-  // The old rows' share of the list at each thread's first particle: the
-  // new rows are written where the old ones were, in slots of that share.
-  const int max_threads = omp_get_max_threads();
-  const auto range_begin = [owned](std::size_t t, std::size_t nt) { return owned * t / nt; };
+  // The rows are listed in chunks of contiguous particles, which the threads
+  // take as they come free: equal shares of the particles took one thread up
+  // to two thirds longer than the other on the paper case (the particles
+  // near the mirror planes list their ghost neighbours in full). One chunk
+  // when there is one thread.
+  const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
+  const std::size_t chunks = std::max<std::size_t>(
+      1, std::min(owned / min_rebuild_chunk, max_threads > 1 ? rebuild_chunks_per_thread * max_threads : 1));
+  const auto chunk_begin = [owned, chunks](std::size_t c) { return owned * c / chunks; };
+  // The old rows' share of the list at each chunk's first particle: the new
+  // rows are written where the old ones were, in slots of that share.
   auto old_share = [&](const NeighbourList& l) {
     std::vector<double> share;
     if (l.offset.size() == owned + 1 && l.offset[owned] > 0)
-      for (std::size_t t = 0; t <= static_cast<std::size_t>(max_threads); ++t)
-        share.push_back(double(l.offset[range_begin(t, static_cast<std::size_t>(max_threads))]) /
-                        double(l.offset[owned]));
+      for (std::size_t c = 0; c <= chunks; ++c)
+        share.push_back(double(l.offset[chunk_begin(c)]) / double(l.offset[owned]));
     return share;
   };
   const std::vector<double> body_share = old_share(lists.body), contact_share = old_share(lists.contact);
@@ -266,10 +296,10 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   const double max_cut2 = std::max(body_cut2, contact_cut2);
   const PairTest test{store, criteria};
 
-  // Each thread lists a contiguous range of particles; the rows are then
-  // joined in thread order, so the result does not depend on the thread
+  // Each chunk lists a contiguous range of particles; the rows are then
+  // joined in chunk order, so the result does not depend on the thread
   // count. They are written into the old lists' storage, which is free now:
-  // thread t's from where its share of it begins (the old rows' share of its
+  // chunk c's from where its share of it begins (the old rows' share of its
   // range, or its share of the particles), in a buffer of its own only when
   // they outgrow that (join_rows). A rebuild so needs no second copy of the
   // lists (that was 14 MB, a tenth of the paper case's memory). A first
@@ -282,25 +312,23 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   std::size_t ghost_pairs = 0;  // owned-ghost body pairs: listed once in a half list too
 #pragma omp parallel reduction(+ : ghost_pairs)
   {
-    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t begin = range_begin(t, nt), end = range_begin(t + 1, nt);
     std::vector<std::uint32_t> near(512);  // one row's candidates, as sorted positions
-    std::vector<std::uint32_t> counted;    // the counting pass's rows, one at a time
+    std::vector<std::uint32_t> staging;    // the counting pass's rows, and rows that may not fit their slot
     std::vector<std::uint64_t> row_bits(row_bitmap_words, 0);
     for (int pass = count_first ? 0 : 1; pass < 2; ++pass) {
       const bool counting = pass == 0;
 #pragma omp single
       {
-        // Thread u's slot begins at `share` u of the storage.
+        // Chunk u's slot begins at `share` u of the storage.
         auto place = [&](std::vector<std::uint32_t>& index, std::vector<double> share,
                          const std::vector<std::uint32_t>& counts, std::vector<std::size_t>& slot) {
+          const std::size_t nt = chunks;
           if (count_first) {
             // The counted rows' shares, and room for them and 5 % more.
             std::size_t total = 0;
             share.assign(nt + 1, 0.0);
             for (std::size_t u = 0; u < nt; ++u) {
-              for (std::size_t i = range_begin(u, nt); i < range_begin(u + 1, nt); ++i) total += counts[i + 1];
+              for (std::size_t i = chunk_begin(u); i < chunk_begin(u + 1); ++i) total += counts[i + 1];
               share[u + 1] = double(total);
             }
             for (double& x : share) x = total > 0 ? x / double(total) : 0.0;
@@ -318,100 +346,99 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
         if (!counting) {
           place(lists.body.index, body_share, lists.body.offset, body_slot);
           place(lists.contact.index, contact_share, lists.contact.offset, contact_slot);
-          body_sinks.resize(nt);
-          contact_sinks.resize(nt);
+          body_sinks.assign(chunks, RowSink{});
+          contact_sinks.assign(chunks, RowSink{});
         }
       }
-      // The sinks are the thread's own until the end (writing a shared one's
-      // counters would put the threads' stores in one cache line: two threads
-      // took 12 ms each for half the particles that one thread lists in 11 ms).
-      RowSink brow, crow;
-      if (!counting) {
-        brow = RowSink(lists.body.index.data() + body_slot[t], body_slot[t + 1] - body_slot[t]);
-        crow = RowSink(lists.contact.index.data() + contact_slot[t], contact_slot[t + 1] - contact_slot[t]);
-      }
-      for (std::size_t i = begin; i < end; ++i) {
-        const Vec3 x = store.position[i];
-        const int bi = store.body[i];
-        long c[3];
-        coords(x, c);
-        std::size_t m = 0;  // candidates gathered in `near`
-        const long x0 = std::max(c[0] - 2, 0L), x1 = std::min(c[0] + 2, dims[0] - 1);
-        for (long cz = std::max(c[2] - 2, 0L); cz <= std::min(c[2] + 2, dims[2] - 1); ++cz) {
-          for (long cy = std::max(c[1] - 2, 0L); cy <= std::min(c[1] + 2, dims[1] - 1); ++cy) {
-            const long row = (cz * dims[1] + cy) * dims[0];
-            std::uint32_t p0 = cell_start[row + x0], p1 = cell_start[row + x1 + 1];
-            if (half) {
-              // Trim the run's leading and trailing cells that hold only
-              // particles of i's body below i (the cells between are scanned).
-              long a = x0, z = x1;
-              auto skip = [&](long cx) {
-                const std::uint32_t q0 = cell_start[row + cx], q1 = cell_start[row + cx + 1];
-                return q0 == q1 || (sorted[q1 - 1] < i && cell_body[static_cast<std::size_t>(row + cx)] == bi);
-              };
-              while (a <= z && skip(a)) ++a;
-              while (z >= a && skip(z)) --z;
-              if (a > z) continue;
-              p0 = cell_start[row + a];
-              p1 = cell_start[row + z + 1];
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t ch = 0; ch < chunks; ++ch) {
+        // The sinks are the chunk's own until it is done (writing a shared one's
+        // counters would put the threads' stores in one cache line: two threads
+        // took 12 ms each for half the particles that one thread lists in 11 ms).
+        RowSink brow, crow;
+        if (!counting) {
+          brow = RowSink(lists.body.index.data() + body_slot[ch], body_slot[ch + 1] - body_slot[ch]);
+          crow = RowSink(lists.contact.index.data() + contact_slot[ch], contact_slot[ch + 1] - contact_slot[ch]);
+        }
+        for (std::size_t i = chunk_begin(ch); i < chunk_begin(ch + 1); ++i) {
+          const Vec3 x = store.position[i];
+          const int bi = store.body[i];
+          long c[3];
+          coords(x, c);
+          std::size_t m = 0;  // candidates gathered in `near`
+          const long x0 = std::max(c[0] - 2, 0L), x1 = std::min(c[0] + 2, dims[0] - 1);
+          for (long cz = std::max(c[2] - 2, 0L); cz <= std::min(c[2] + 2, dims[2] - 1); ++cz) {
+            for (long cy = std::max(c[1] - 2, 0L); cy <= std::min(c[1] + 2, dims[1] - 1); ++cy) {
+              const long row = (cz * dims[1] + cy) * dims[0];
+              std::uint32_t p0 = cell_start[row + x0], p1 = cell_start[row + x1 + 1];
+              if (half) {
+                // Trim the run's leading and trailing cells that hold only
+                // particles of i's body below i (the cells between are scanned).
+                long a = x0, z = x1;
+                auto skip = [&](long cx) {
+                  const std::uint32_t q0 = cell_start[row + cx], q1 = cell_start[row + cx + 1];
+                  return q0 == q1 || (sorted[q1 - 1] < i && cell_body[static_cast<std::size_t>(row + cx)] == bi);
+                };
+                while (a <= z && skip(a)) ++a;
+                while (z >= a && skip(z)) --z;
+                if (a > z) continue;
+                p0 = cell_start[row + a];
+                p1 = cell_start[row + z + 1];
+              }
+              // Gather the candidates within the larger cutoff branch-free (j
+              // itself and, for a half list, j of i's body below i left out):
+              // once the lattice has been shaken by the impact, which candidate
+              // falls inside is no pattern a branch predictor can learn, and
+              // the branching scan took twice as long late in a run as at its
+              // start (12 to 27 ms a rebuild on iso-plate, one thread).
+              if (near.size() < m + (p1 - p0)) near.resize(2 * (m + (p1 - p0)));
+              for (std::uint32_t p = p0; p < p1; ++p) {
+                const Vec3 d = x - sorted_position[p];
+                const double r2 = dot(d, d);
+                const std::uint32_t j = sorted[p];
+                const bool other_row = half & (j < i) & (sorted_body[p] == bi);  // listed in j's row
+                near[m] = p;
+                m += (r2 < max_cut2) & (j != i) & !other_row;
+              }
             }
-            // Gather the candidates within the larger cutoff branch-free (j
-            // itself and, for a half list, j of i's body below i left out):
-            // once the lattice has been shaken by the impact, which candidate
-            // falls inside is no pattern a branch predictor can learn, and
-            // the branching scan took twice as long late in a run as at its
-            // start (12 to 27 ms a rebuild on iso-plate, one thread).
-            if (near.size() < m + (p1 - p0)) near.resize(2 * (m + (p1 - p0)));
-            for (std::uint32_t p = p0; p < p1; ++p) {
+          }
+          if (staging.size() < 2 * m) staging.resize(2 * m);
+          std::uint32_t* brow_out = counting ? staging.data() : brow.open(m, staging.data());
+          std::uint32_t* crow_out = counting ? staging.data() + m : crow.open(m, staging.data() + m);
+          std::size_t nb = 0, nc = 0;
+          for (std::size_t q = 0; q < m; ++q) {
+            const std::uint32_t p = near[q];
+            const std::uint32_t j = sorted[p];
+            int kind;
+            if (uniform) {
               const Vec3 d = x - sorted_position[p];
               const double r2 = dot(d, d);
-              const std::uint32_t j = sorted[p];
-              const bool other_row = half & (j < i) & (sorted_body[p] == bi);  // listed in j's row
-              near[m] = p;
-              m += (r2 < max_cut2) & (j != i) & !other_row;
+              kind = sorted_body[p] == bi ? (r2 < body_cut2 ? 1 : 0) : (r2 < contact_cut2 ? 2 : 0);
+            } else {
+              kind = test.classify(i, j);
+            }
+            if (kind == 1) {
+              brow_out[nb++] = j;
+              ghost_pairs += !counting & (j >= owned);
+            } else if (kind == 2) {
+              crow_out[nc++] = j;
             }
           }
+          lists.body.offset[i + 1] = static_cast<std::uint32_t>(nb);
+          lists.contact.offset[i + 1] = static_cast<std::uint32_t>(nc);
+          if (counting) continue;
+          // Sorted rows make the result independent of the cell layout (and equal
+          // to the brute-force list, entry by entry).
+          sort_row(brow_out, nb, row_bits);
+          sort_row(crow_out, nc, row_bits);
+          brow.close(nb);
+          crow.close(nc);
         }
-        if (counting && counted.size() < 2 * m) counted.resize(2 * m);
-        std::uint32_t* brow_out = counting ? counted.data() : brow.open(m);
-        std::uint32_t* crow_out = counting ? counted.data() + m : crow.open(m);
-        std::size_t nb = 0, nc = 0;
-        for (std::size_t q = 0; q < m; ++q) {
-          const std::uint32_t p = near[q];
-          const std::uint32_t j = sorted[p];
-          int kind;
-          if (uniform) {
-            const Vec3 d = x - sorted_position[p];
-            const double r2 = dot(d, d);
-            kind = sorted_body[p] == bi ? (r2 < body_cut2 ? 1 : 0) : (r2 < contact_cut2 ? 2 : 0);
-          } else {
-            kind = test.classify(i, j);
-          }
-          if (kind == 1) {
-            brow_out[nb++] = j;
-            ghost_pairs += !counting & (j >= owned);
-          } else if (kind == 2) {
-            crow_out[nc++] = j;
-          }
-        }
-        lists.body.offset[i + 1] = static_cast<std::uint32_t>(nb);
-        lists.contact.offset[i + 1] = static_cast<std::uint32_t>(nc);
         if (counting) continue;
-        // Sorted rows make the result independent of the cell layout (and equal
-        // to the brute-force list, entry by entry).
-        sort_row(brow_out, nb, row_bits);
-        sort_row(crow_out, nc, row_bits);
-        brow.close(nb);
-        crow.close(nc);
-      }
-      if (counting) {
-#pragma omp barrier
-        continue;
-      }
-      body_sinks[t] = std::move(brow);
-      contact_sinks[t] = std::move(crow);
+        body_sinks[ch] = std::move(brow);
+        contact_sinks[ch] = std::move(crow);
+      }  // the loop's barrier: every chunk is listed
     }
-#pragma omp barrier
 #pragma omp single
     {
       for (auto* list : {&lists.body, &lists.contact}) {

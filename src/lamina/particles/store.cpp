@@ -77,6 +77,17 @@ void ParticleStore::add_ghost(const GhostLink& link, const std::vector<MirrorPla
   refresh_ghost(size() - 1, planes);
 }
 
+void ParticleStore::add_ghosts(const GhostLink* links, std::size_t count,
+                               const std::vector<MirrorPlane>& planes) {
+  const std::size_t first = size();
+  // resize() fills the new entries once; refresh_ghost then writes every hot
+  // field of each, in parallel (add_ghost's push_back copies were serial).
+  for_each_hot(*this, [&](auto& v) { v.resize(first + count); });
+  ghost_link.insert(ghost_link.end(), links, links + count);
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < count; ++k) refresh_ghost(first + k, planes);
+}
+
 void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes) {
   const GhostLink link = ghost_link[g - owned_];
   const std::size_t s = link.source;
@@ -106,7 +117,10 @@ void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>&
 
 void ParticleStore::refresh_ghosts(const std::vector<MirrorPlane>& planes) {
   const std::size_t n = ghosts();
-#pragma omp parallel for schedule(static)
+  // Chunks taken as threads come free: the ghosts of one plane took one
+  // thread three times as long as those of the other on the paper case (their
+  // sources lie elsewhere on the curve, and the reads wait on memory).
+#pragma omp parallel for schedule(dynamic, 256)
   for (std::size_t k = 0; k < n; ++k) refresh_ghost(owned_ + k, planes);
 }
 

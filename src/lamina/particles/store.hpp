@@ -89,6 +89,9 @@ class ParticleStore {
   void clear_ghosts();
   /// Append a ghost that mirrors `link.source` across `link.planes`.
   void add_ghost(const GhostLink& link, const std::vector<MirrorPlane>& planes);
+  /// Append `count` ghosts, ghost k mirroring `links[k].source` across
+  /// `links[k].planes`, their fields filled by threads (refresh_ghost).
+  void add_ghosts(const GhostLink* links, std::size_t count, const std::vector<MirrorPlane>& planes);
   /// Copy the hot fields of ghost g from its source, with the mirror transform.
   void refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes);
   /// Copy the hot fields of every ghost from its source, with the mirror
