@@ -176,6 +176,46 @@ TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceInEachForm) {
 }
 
 // Each loop insists on the list it was written for.
+// A chain of n particles, each row listing the next `reach` particles: the
+// schedule of two threads on it, as pairs per range.
+std::vector<std::size_t> chain_range_pairs(std::size_t n, std::size_t reach) {
+  NeighbourList l;
+  l.half = true;
+  l.generation = 1;
+  l.offset.push_back(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j <= std::min(i + reach, n - 1); ++j) l.index.push_back(static_cast<std::uint32_t>(j));
+    l.offset.push_back(static_cast<std::uint32_t>(l.index.size()));
+  }
+  SymmetricSchedule sched;
+  sched.prepare(l, n, 2);
+  std::vector<std::size_t> pairs;
+  for (std::size_t t = 0; t < sched.ranges(); ++t) {
+    pairs.push_back(l.offset[sched.begin[t + 1]] - l.offset[sched.begin[t]]);
+    if (t + 1 < sched.ranges()) {
+      EXPECT_LE(sched.reach[t], sched.begin[t + 2] - sched.begin[t + 1]) << t;
+    }
+  }
+  return pairs;
+}
+
+// The odd ranges are taken last; where the rows' reach allows, each has half
+// an even range's pairs, with as many ranges as equal ones would make. Where
+// it does not, they are equal. (The last two ranges are left out: the
+// chain's last rows are shorter.)
+TEST(PairLoopsTest, OddRangesTakeHalfTheEvenOnesPairsWhereTheReachAllows) {
+  // 32 ranges of weights 1 and 1/2: about 667 and 333 rows, and a reach of 10.
+  const std::size_t n = 16000;
+  const std::vector<std::size_t> short_odd = chain_range_pairs(n, 10);
+  ASSERT_EQ(short_odd.size(), 32u);
+  for (std::size_t t = 0; t + 2 < short_odd.size(); t += 2)
+    EXPECT_NEAR(double(short_odd[t]), 2.0 * double(short_odd[t + 1]), 2.0 * 2 * 10) << t;
+  // A reach of 400 does not fit in 333 rows, but fits in the 500 of equal ranges.
+  const std::vector<std::size_t> equal = chain_range_pairs(n, 400);
+  ASSERT_EQ(equal.size(), 32u);
+  for (std::size_t t = 0; t + 2 < equal.size(); ++t) EXPECT_NEAR(double(equal[t]), double(equal[0]), 2 * 400) << t;
+}
+
 TEST(PairLoopsTest, LoopsRefuseTheWrongKindOfList) {
   ParticleStore s = lattice(false);
   const NeighbourCriteria full{.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0};

@@ -209,19 +209,22 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
 
   double hmin = std::numeric_limits<double>::max(), hmax = 0.0;
   double dpmin = std::numeric_limits<double>::max(), dpmax = 0.0;
-  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-          std::numeric_limits<double>::max()};
-  Vec3 hi = -lo;
+  double box_lo[3], box_hi[3];
+  std::fill_n(box_lo, 3, std::numeric_limits<double>::max());
+  std::fill_n(box_hi, 3, std::numeric_limits<double>::lowest());
+#pragma omp parallel for schedule(static) reduction(min : hmin, dpmin, box_lo[:3]) \
+    reduction(max : hmax, dpmax, box_hi[:3])
   for (std::size_t i = 0; i < n; ++i) {
     hmin = std::min(hmin, store.smoothing[i]);
     hmax = std::max(hmax, store.smoothing[i]);
     dpmin = std::min(dpmin, store.spacing[i]);
     dpmax = std::max(dpmax, store.spacing[i]);
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], store.position[i][a]);
-      hi[a] = std::max(hi[a], store.position[i][a]);
+      box_lo[a] = std::min(box_lo[a], store.position[i][a]);
+      box_hi[a] = std::max(box_hi[a], store.position[i][a]);
     }
   }
+  const Vec3 lo{box_lo[0], box_lo[1], box_lo[2]}, hi{box_hi[0], box_hi[1], box_hi[2]};
   // Cells of half the largest cutoff, searched two cells each way: the 5^3
   // block holds about 40 % fewer candidates than the 3^3 block of full-size
   // cells, and each of its 25 rows along x is one contiguous run of the
@@ -251,12 +254,13 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   // front to back.
   std::vector<std::uint32_t> cell_start(ncell + 1, 0), sorted(n);
   std::vector<std::uint32_t> cell_index(n);
+#pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     long c[3];
     coords(store.position[i], c);
     cell_index[i] = static_cast<std::uint32_t>((c[2] * dims[1] + c[1]) * dims[0] + c[0]);
-    ++cell_start[cell_index[i] + 1];
   }
+  for (std::size_t i = 0; i < n; ++i) ++cell_start[cell_index[i] + 1];
   for (long c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
   std::vector<Vec3> sorted_position(n);
   std::vector<std::int32_t> sorted_body(n);
@@ -278,6 +282,7 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   std::vector<std::int32_t> cell_body;
   if (half) {
     cell_body.assign(static_cast<std::size_t>(ncell), -1);
+#pragma omp parallel for schedule(static)
     for (long c = 0; c < ncell; ++c) {
       const std::uint32_t q0 = cell_start[c], q1 = cell_start[c + 1];
       if (q0 == q1) continue;

@@ -529,6 +529,11 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
 
 }  // namespace
 
+namespace {
+// An odd range's share of the pairs, against an even range's (prepare).
+constexpr double short_odd_ranges = 0.5;
+}  // namespace
+
 void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int thread_count) {
   const std::size_t threads = static_cast<std::size_t>(std::max(thread_count, 1));
   if (list == &l && generation == l.generation && owned == n && prepared_threads == threads) return;
@@ -539,6 +544,7 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   // One past the largest owned j of row i (i itself when the row has none).
   // (n fits 32 bits: require_loop_input.)
   row_end.resize(n);
+#pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t* r0 = l.index.data() + l.offset[i];
     const std::uint32_t* r1 = l.index.data() + l.offset[i + 1];
@@ -549,13 +555,16 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   // work (its loads and, in the gradient, the inverse of M_i).
   constexpr std::size_t row_cost = 8;
   auto cost = [&](std::size_t i) { return std::size_t{l.offset[i]} + row_cost * i; };
-  // Cut into `count` ranges and find how far each reaches; true when none
-  // reaches past the next range.
-  auto cut = [&](std::size_t count) {
+  // Cut into `count` ranges, each odd one with `odd` times an even one's
+  // cost, and find how far each reaches; true when none reaches past the
+  // next range.
+  auto cut = [&](std::size_t count, double odd) {
     begin.assign(count + 1, n);
     begin[0] = 0;
+    const auto weight = [odd](std::size_t t) { return double((t + 1) / 2) + odd * double(t / 2); };  // ranges < t
     for (std::size_t t = 1; t < count; ++t) {
-      const std::size_t goal = cost(n) * t / count;
+      const std::size_t goal = odd == 1.0 ? cost(n) * t / count
+                                          : static_cast<std::size_t>(double(cost(n)) * weight(t) / weight(count));
       std::size_t lo = begin[t - 1], hi = n;  // the first i with cost(i) >= goal
       while (lo < hi) {
         const std::size_t mid = lo + (hi - lo) / 2;
@@ -578,16 +587,20 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   // Sixteen ranges a thread where the rows allow, then fewer; at the least
   // two, which never overlap (the second runs after the first). One thread
   // takes one. More ranges balance better: the last ones taken are short.
+  // The odd ranges, taken last, get half an even one's pairs where the
+  // reach allows: a thread that finds none left waits for the other's last
+  // range, and that wait halves (perf on the paper case, 2 threads: the
+  // force loop's threads idle 1.4-1.7 % of it with equal ranges, 1.0 % so).
   auto choose = [&] {
     if (threads == 1) {
-      cut(1);
+      cut(1, 1.0);
       return;
     }
     for (std::size_t k : {16, 12, 8, 6, 4, 3, 2})
-      if (cut(k * threads)) return;
+      if (cut(k * threads, short_odd_ranges) || cut(k * threads, 1.0)) return;
     for (std::size_t c = threads; c > 2; --c)
-      if (cut(c)) return;
-    cut(2);
+      if (cut(c, 1.0)) return;
+    cut(2, 1.0);
   };
   choose();
   finished.assign(ranges(), 0);

@@ -88,7 +88,9 @@ struct SymmetricSchedule {
   /// (tension, contact) or whose core is slower does not hold the others
   /// up; fewer where ranges that small would reach past the next one (a
   /// list whose j lie far from i: a small or badly ordered set of
-  /// particles), down to two (or one, on one thread).
+  /// particles), down to two (or one, on one thread). Each odd range (they
+  /// are taken last) has half an even one's pairs where the reach allows, so
+  /// that the last ranges, which a free thread waits for, are short.
   /// They, and so the order of every sum, depend on the list and the thread
   /// count only.
   void prepare(const NeighbourList& list, std::size_t owned, int threads);
