@@ -176,10 +176,10 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
                            NeighbourLists& lists) {
   const std::size_t n = store.size(), owned = store.owned();
   // The rows are listed in chunks of contiguous particles, which the threads
-  // take as they come free: equal shares of the particles took one thread up
-  // to two thirds longer than the other on the paper case (the particles
-  // near the mirror planes list their ghost neighbours in full). One chunk
-  // when there is one thread.
+  // take as they come free: with equal shares of the particles, one thread
+  // took up to two thirds longer than the other in some runs of the paper
+  // case (equal shares of the listed pairs did no better, so it is not only
+  // the work that differs). One chunk when there is one thread.
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   const std::size_t chunks = std::max<std::size_t>(
       1, std::min(owned / min_rebuild_chunk, max_threads > 1 ? rebuild_chunks_per_thread * max_threads : 1));

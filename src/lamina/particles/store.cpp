@@ -117,9 +117,9 @@ void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>&
 
 void ParticleStore::refresh_ghosts(const std::vector<MirrorPlane>& planes) {
   const std::size_t n = ghosts();
-  // Chunks taken as threads come free: the ghosts of one plane took one
-  // thread three times as long as those of the other on the paper case (their
-  // sources lie elsewhere on the curve, and the reads wait on memory).
+  // Chunks taken as threads come free: with static halves, the thread with
+  // the first plane's ghosts took about three times as long as the other on
+  // the paper case (perf samples 80 against 28).
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::size_t k = 0; k < n; ++k) refresh_ghost(owned_ + k, planes);
 }
