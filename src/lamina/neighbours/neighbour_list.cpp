@@ -327,12 +327,11 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
         // Chunk u's slot begins at `share` u of the storage.
         auto place = [&](std::vector<std::uint32_t>& index, std::vector<double> share,
                          const std::vector<std::uint32_t>& counts, std::vector<std::size_t>& slot) {
-          const std::size_t nt = chunks;
           if (count_first) {
             // The counted rows' shares, and room for them and 5 % more.
             std::size_t total = 0;
-            share.assign(nt + 1, 0.0);
-            for (std::size_t u = 0; u < nt; ++u) {
+            share.assign(chunks + 1, 0.0);
+            for (std::size_t u = 0; u < chunks; ++u) {
               for (std::size_t i = chunk_begin(u); i < chunk_begin(u + 1); ++i) total += counts[i + 1];
               share[u + 1] = double(total);
             }
@@ -341,12 +340,12 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
             index.reserve(total + total / 20);
           }
           index.resize(index.capacity());
-          slot.resize(nt + 1);
-          for (std::size_t u = 0; u < nt; ++u) {
-            const double from = share.size() == nt + 1 ? share[u] : double(u) / double(nt);
+          slot.resize(chunks + 1);
+          for (std::size_t u = 0; u < chunks; ++u) {
+            const double from = share.size() == chunks + 1 ? share[u] : double(u) / double(chunks);
             slot[u] = std::min(index.size(), static_cast<std::size_t>(from * double(index.size())));
           }
-          slot[nt] = index.size();
+          slot[chunks] = index.size();
         };
         if (!counting) {
           place(lists.body.index, body_share, lists.body.offset, body_slot);

@@ -71,17 +71,14 @@ void ParticleStore::clear_ghosts() {
 }
 
 void ParticleStore::add_ghost(const GhostLink& link, const std::vector<MirrorPlane>& planes) {
-  const std::size_t s = link.source;
-  for_each_hot(*this, [&](auto& v) { v.push_back(v[s]); });
-  ghost_link.push_back(link);
-  refresh_ghost(size() - 1, planes);
+  add_ghosts(&link, 1, planes);
 }
 
 void ParticleStore::add_ghosts(const GhostLink* links, std::size_t count,
                                const std::vector<MirrorPlane>& planes) {
   const std::size_t first = size();
   // resize() fills the new entries once; refresh_ghost then writes every hot
-  // field of each, in parallel (add_ghost's push_back copies were serial).
+  // field of each, in parallel (one push_back copy at a time was serial).
   for_each_hot(*this, [&](auto& v) { v.resize(first + count); });
   ghost_link.insert(ghost_link.end(), links, links + count);
 #pragma omp parallel for schedule(static)

@@ -527,11 +527,9 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   }
 }
 
-}  // namespace
-
-namespace {
 // An odd range's share of the pairs, against an even range's (prepare).
 constexpr double short_odd_ranges = 0.5;
+
 }  // namespace
 
 void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int thread_count) {
@@ -563,8 +561,9 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
     begin[0] = 0;
     const auto weight = [odd](std::size_t t) { return double((t + 1) / 2) + odd * double(t / 2); };  // ranges < t
     for (std::size_t t = 1; t < count; ++t) {
-      const std::size_t goal = odd == 1.0 ? cost(n) * t / count
-                                          : static_cast<std::size_t>(double(cost(n)) * weight(t) / weight(count));
+      // (Exact for equal ranges: cost(n) t / count is far below 2^53, and its
+      // distance from the next integer at least 1 / count.)
+      const auto goal = static_cast<std::size_t>(double(cost(n)) * weight(t) / weight(count));
       std::size_t lo = begin[t - 1], hi = n;  // the first i with cost(i) >= goal
       while (lo < hi) {
         const std::size_t mid = lo + (hi - lo) / 2;
