@@ -157,7 +157,10 @@ class Solver {
 
  private:
   template <class Kernel> void step_impl(double dt);
-  template <class Kernel> void evaluate_forces();
+  /// Artificial stress, ghosts, SPH and contact forces at the current
+  /// state. `pairs`: PairSource::gradient in the step, where the forces
+  /// follow the gradient loop at the same positions.
+  template <class Kernel> void evaluate_forces(PairSource pairs);
   void update_materials(double dt);
   void update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
                         double dt);
