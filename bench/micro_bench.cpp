@@ -183,17 +183,6 @@ void BM_ForcesShaken(benchmark::State& state) {
   state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
-// As the solver's step runs it: after the gradient loop at the same
-// positions, taking the pairs it found (PairSource::gradient).
-void BM_ForcesShakenAfterGradient(benchmark::State& state) {
-  ShakenFixture& f = shaken();
-  compute_artificial_stress(f.store, f.settings);
-  velocity_gradient_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, f.uniform, f.scratch);
-  for (auto _ : state)
-    force_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, f.uniform, f.scratch, PairSource::gradient);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
-}
-
 }  // namespace
 
 BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMillisecond);
@@ -208,5 +197,4 @@ BENCHMARK(BM_NeighbourBuildShaken)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GradientShaken)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArtificialStressShaken)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ForcesShaken)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ForcesShakenAfterGradient)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

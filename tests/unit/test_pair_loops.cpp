@@ -99,44 +99,8 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   const int saved_threads = omp_get_max_threads();
   omp_set_num_threads(threads);
   velocity_gradient_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
-  // The forces as the solver's step takes them, from the pairs the gradient
-  // loop found, and from testing every listed entry again: the same pairs,
-  // so the same bits.
-  ParticleStore tested = opt;
-  force_loop<CubicSplineKernel>(tested, cells.body, settings, !two_spacings, scratch, PairSource::list);
-  force_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch, PairSource::gradient);
+  force_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
   omp_set_num_threads(saved_threads);
-  for (std::size_t i = 0; i < opt.owned(); ++i) {
-    for (int a = 0; a < 3; ++a) ASSERT_EQ(opt.acceleration[i][a], tested.acceleration[i][a]) << i;
-    ASSERT_EQ(opt.energy_rate[i], tested.energy_rate[i]) << i;
-  }
-  // The gradient loop's record: for this list, each row's bits in bytes of
-  // its own, set for exactly the entries within the support.
-  const KeptPairs& kept = scratch.kept;
-  ASSERT_TRUE(kept.for_list(cells.body, opt.owned(), opt.size()));
-  const std::uint32_t* offset = cells.body.offset.data();
-  ASSERT_GE(kept.bits.size(), KeptPairs::bytes_for(offset, opt.owned()));
-  std::size_t kept_entries = 0, listed = 0;
-  for (std::size_t i = 0; i < opt.owned(); ++i) {
-    const std::uint32_t p0 = offset[i], p1 = offset[i + 1];
-    ASSERT_GE(KeptPairs::row_byte(offset, i + 1) - KeptPairs::row_byte(offset, i), (p1 - p0 + 7) / 8) << i;
-    const std::uint8_t* bits = kept.bits.data() + KeptPairs::row_byte(offset, i);
-    for (std::uint32_t p = p0; p < p1; ++p) {
-      const std::uint32_t j = cells.body.index[p], q = p - p0;
-      const double r = norm(opt.position[i] - opt.position[j]);
-      const double support = 2.0 * 0.5 * (opt.smoothing[i] + opt.smoothing[j]);
-      const bool bit = (bits[q / 8] >> (q % 8)) & 1u;
-      // (Away from the edge of the support, where the two sides' rounding
-      // might differ: no entry of this lattice lies that close to it.)
-      ASSERT_GT(std::abs(r - support), 1e-9 * support) << i << " " << j;
-      ASSERT_EQ(bit, r > 0.0 && r < support) << "row " << i << ", entry " << q << " (particle " << j << ")";
-      kept_entries += bit;
-      ++listed;
-    }
-  }
-  // The skin lists entries beyond the support that are not pairs.
-  ASSERT_GT(kept_entries, 0u);
-  ASSERT_LT(kept_entries, listed);
   // The schedule: ranges that cover the owned rows in order, none of whose
   // pairs reach past the next range (or two even, or two odd, ranges would
   // race), its reach as the list has it.
@@ -267,67 +231,6 @@ TEST(PairLoopsTest, LoopsRefuseTheWrongKindOfList) {
   EXPECT_THROW(compute_velocity_gradient<CubicSplineKernel>(s, h.body, settings), std::logic_error);
   EXPECT_THROW(compute_forces<CubicSplineKernel>(s, h.body, settings), std::logic_error);
 }
-
-// The force loop takes the gradient loop's pairs only where they are for the
-// list it is given: after a rebuild (a new list generation), or with no
-// gradient loop before it, it tests every entry, and its forces are those
-// of the positions it is given.
-TEST(PairLoopsTest, ForceLoopTestsTheEntriesWhereTheGradientsPairsAreForAnotherList) {
-  ParticleStore s = lattice(false);
-  SphSettings settings;
-  compute_artificial_stress(s, settings);
-  const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3,
-                            .contact_skin = 0.05e-3, .half_body = true};
-  NeighbourLists lists;
-  build_neighbour_lists(s, c, lists);
-  PairScratch scratch;
-  EXPECT_FALSE(scratch.kept.for_list(lists.body, s.owned(), s.size()));
-  ParticleStore fresh = s, tested = s;
-  PairScratch fresh_scratch;
-  force_loop<CubicSplineKernel>(fresh, lists.body, settings, true, fresh_scratch, PairSource::gradient);
-  force_loop<CubicSplineKernel>(tested, lists.body, settings, true, fresh_scratch, PairSource::list);
-  for (std::size_t i = 0; i < s.owned(); ++i) ASSERT_EQ(fresh.acceleration[i].x, tested.acceleration[i].x) << i;
-
-  velocity_gradient_loop<CubicSplineKernel>(s, lists.body, settings, true, scratch);
-  ASSERT_TRUE(scratch.kept.for_list(lists.body, s.owned(), s.size()));
-  // Move the particles by a fifth of a spacing, so that other entries are
-  // pairs, and list them again.
-  for (std::size_t i = 0; i < s.owned(); ++i) s.position[i].x += 0.2 * 0.1e-3 * std::sin(3.0 * double(i));
-  s.clear_ghosts();
-  make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.4e-3);
-  const std::uint64_t before = lists.body.generation;
-  build_neighbour_lists(s, c, lists);
-  ASSERT_NE(lists.body.generation, before);
-  EXPECT_FALSE(scratch.kept.for_list(lists.body, s.owned(), s.size()));
-  ParticleStore moved = s;
-  force_loop<CubicSplineKernel>(s, lists.body, settings, true, scratch, PairSource::gradient);
-  force_loop<CubicSplineKernel>(moved, lists.body, settings, true, scratch, PairSource::list);
-  for (std::size_t i = 0; i < s.owned(); ++i) {
-    for (int a = 0; a < 3; ++a) ASSERT_EQ(s.acceleration[i][a], moved.acceleration[i][a]) << i;
-    ASSERT_EQ(s.energy_rate[i], moved.energy_rate[i]) << i;
-  }
-}
-
-#ifndef NDEBUG
-// Builds with assertions check PairSource::gradient's premise: a particle
-// moved between the gradient and the force loop, with no rebuild, stops the
-// force loop with a diagnosis.
-TEST(PairLoopsDeathTest, ForceLoopStopsWhereAParticleMovedSinceTheGradientLoop) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
-  ParticleStore s = lattice(false);
-  SphSettings settings;
-  compute_artificial_stress(s, settings);
-  const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3,
-                            .contact_skin = 0.05e-3, .half_body = true};
-  NeighbourLists lists;
-  build_neighbour_lists(s, c, lists);
-  PairScratch scratch;
-  velocity_gradient_loop<CubicSplineKernel>(s, lists.body, settings, true, scratch);
-  for (std::size_t i = 0; i < s.owned(); ++i) s.position[i].x += 0.2 * 0.1e-3 * std::sin(3.0 * double(i));
-  EXPECT_DEATH(force_loop<CubicSplineKernel>(s, lists.body, settings, true, scratch, PairSource::gradient),
-               "a position or smoothing length changed between the loops");
-}
-#endif
 
 // The loops' sums are taken in one fixed order for a given thread count
 // (docs/performance.md): the same thread count gives the same bits, run

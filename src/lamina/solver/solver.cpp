@@ -161,8 +161,8 @@ void Solver::maybe_rebuild() {
 void Solver::refresh_state() {
   update_sound_speed_and_stress();
   switch (setup_.model.kernel) {
-    case KernelKind::cubic_spline: evaluate_forces<CubicSplineKernel>(PairSource::list); break;
-    case KernelKind::wendland_c2: evaluate_forces<WendlandC2Kernel>(PairSource::list); break;
+    case KernelKind::cubic_spline: evaluate_forces<CubicSplineKernel>(); break;
+    case KernelKind::wendland_c2: evaluate_forces<WendlandC2Kernel>(); break;
   }
 }
 
@@ -203,11 +203,11 @@ void Solver::update_sound_speed_and_stress() {
 }
 
 template <class Kernel>
-void Solver::evaluate_forces(PairSource pairs) {
+void Solver::evaluate_forces() {
   compute_artificial_stress(store_, setup_.sph);
   store_.refresh_ghosts(setup_.planes);
   if (setup_.reference_path) compute_forces<Kernel>(store_, lists_.body, setup_.sph);
-  else force_loop<Kernel>(store_, lists_.body, setup_.sph, uniform_, scratch_, pairs);
+  else force_loop<Kernel>(store_, lists_.body, setup_.sph, uniform_, scratch_);
   contact_ = compute_contact_forces(store_, lists_.contact, setup_.contact, plane_wave_modulus_);
   const std::size_t n = store_.owned();
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
@@ -431,9 +431,7 @@ void Solver::step_impl(double dt) {
     if (!s.held[i]) s.velocity[i] = half_velocity_[i] + half * s.acceleration[i];
   }
   lap(phases_.integration);
-  // The particles have not moved since the gradient loop: the force loop
-  // takes the pairs it found.
-  evaluate_forces<Kernel>(PairSource::gradient);
+  evaluate_forces<Kernel>();
   lap(phases_.forces);
 
   // Second kick and the second half of the energy update.

@@ -157,10 +157,7 @@ class Solver {
 
  private:
   template <class Kernel> void step_impl(double dt);
-  /// Artificial stress, ghosts, SPH and contact forces at the current
-  /// state. `pairs`: PairSource::gradient in the step, where the forces
-  /// follow the gradient loop at the same positions.
-  template <class Kernel> void evaluate_forces(PairSource pairs);
+  template <class Kernel> void evaluate_forces();
   void update_materials(double dt);
   void update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
                         double dt);

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -63,45 +61,6 @@ inline bool nonzero(const Sym3& r) {
   return (r.xx != 0.0) | (r.yy != 0.0) | (r.zz != 0.0) | (r.yz != 0.0) | (r.xz != 0.0) | (r.xy != 0.0);
 }
 
-/// How RowPairs::compact finds a row's pairs among its listed entries.
-enum class Packing {
-  test,             ///< test each entry's r^2 against the support
-  test_and_record,  ///< the same, and set the row's KeptPairs bits (the gradient loop)
-  recorded,         ///< take the entries whose bits are set (the force loop, PairSource::gradient)
-};
-
-#ifndef NDEBUG
-/// Builds with assertions: whether the entries of row i whose KeptPairs bits
-/// are set are the pairs that testing them now finds (PairSource::gradient's
-/// premise); if not, says which and stops. The tests are those of the
-/// packing forms in compact, as each contracts them.
-template <class Kernel, bool Uniform>
-void check_recorded(std::size_t i, std::uint32_t p0, std::uint32_t p1, const std::uint32_t* index,
-                    const Vec3* pos, const double* hs, const PairKernel& uniform, const std::uint8_t* bits) {
-  for (std::uint32_t p = p0, q = 0; p < p1; ++p, ++q) {
-    const std::uint32_t jj = index[p];
-    const double ddx = pos[i].x - pos[jj].x, ddy = pos[i].y - pos[jj].y, ddz = pos[i].z - pos[jj].z;
-#if LAMINA_AVX512_PACK
-    const double rr = std::fma(ddz, ddz, std::fma(ddx, ddx, ddy * ddy));
-#else
-    const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
-#endif
-    const double hij = Uniform ? uniform.h : 0.5 * (hs[i] + hs[jj]);
-    const double cut2 = Uniform ? uniform.cut2 : (Kernel::support * hij) * (Kernel::support * hij);
-    const bool pair = (rr < cut2) && (rr != 0.0);
-    const bool recorded = (bits[q / 8] >> (q % 8)) & 1u;
-    if (pair != recorded) {
-      std::fprintf(stderr,
-                   "force_loop (PairSource::gradient): entry %u of row %zu (particle %u) is %s, but the "
-                   "gradient loop found it %s: a position or smoothing length changed between the loops\n",
-                   static_cast<unsigned>(q), i, static_cast<unsigned>(jj), pair ? "a pair" : "not a pair",
-                   recorded ? "a pair" : "not a pair");
-      std::abort();
-    }
-  }
-}
-#endif
-
 /// The pairs of one row within the support, as arrays (structure of arrays
 /// over the row's pairs). Gathering them first, branch-free, lets the square
 /// root, the divisions and the kernel polynomial of every pair run as SIMD
@@ -130,18 +89,14 @@ struct RowPairs {
 
   /// The list entries [p0, p1) of row i that are pairs (0 < r < 2 h_ij),
   /// packed into j, dx, dy, dz, r2 and h in list order; returns their count.
-  /// Packing::test tests every entry; test_and_record also sets the row's
-  /// bits (KeptPairs) to what it found; recorded takes the entries whose bits
-  /// are set, untested. Either way the kept pairs' values are computed by the
-  /// same arithmetic, so they are the same.
   /// The scalar form keeps an entry by advancing the count or not, without a
   /// branch; with AVX-512 eight entries go at a time, their positions
   /// gathered and the pairs packed by compress (the same arithmetic, lane
   /// by lane, so the same values). Each array may be written up to
   /// SymmetricSchedule::row_slack past the count.
-  template <class Kernel, bool Uniform, Packing P>
+  template <class Kernel, bool Uniform>
   std::size_t compact(std::size_t i, std::uint32_t p0, std::uint32_t p1, const std::uint32_t* index,
-                      const Vec3* pos, const double* hs, const PairKernel& uniform, std::uint8_t* bits) {
+                      const Vec3* pos, const double* hs, const PairKernel& uniform) {
     const Vec3 xi = pos[i];
     const double hi = hs[i];
     std::size_t m = 0;
@@ -149,15 +104,17 @@ struct RowPairs {
     const __m512d xix = _mm512_set1_pd(xi.x), xiy = _mm512_set1_pd(xi.y), xiz = _mm512_set1_pd(xi.z);
     const __m512d zero = _mm512_setzero_pd();
     const double* px0 = &pos[0].x;
-    // Positions, r^2 and h_ij of the eight entries jj (lanes `live`).
-    auto measure = [&](__mmask8 live, __m256i jj, __m512d& ddx, __m512d& ddy, __m512d& ddz, __m512d& rr,
-                       __m512d& hij, __m512d& cut2) {
+    for (std::uint32_t p = p0; p < p1; p += 8) {
+      const std::uint32_t left = p1 - p;
+      const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
+      const __m256i jj = _mm256_maskz_loadu_epi32(live, index + p);
       const __m256i j3 = _mm256_add_epi32(jj, _mm256_add_epi32(jj, jj));  // Vec3 = 3 doubles
-      ddx = _mm512_sub_pd(xix, _mm512_mask_i32gather_pd(zero, live, j3, px0, 8));
-      ddy = _mm512_sub_pd(xiy, _mm512_mask_i32gather_pd(zero, live, j3, px0 + 1, 8));
-      ddz = _mm512_sub_pd(xiz, _mm512_mask_i32gather_pd(zero, live, j3, px0 + 2, 8));
+      const __m512d ddx = _mm512_sub_pd(xix, _mm512_mask_i32gather_pd(zero, live, j3, px0, 8));
+      const __m512d ddy = _mm512_sub_pd(xiy, _mm512_mask_i32gather_pd(zero, live, j3, px0 + 1, 8));
+      const __m512d ddz = _mm512_sub_pd(xiz, _mm512_mask_i32gather_pd(zero, live, j3, px0 + 2, 8));
       // As the scalar form contracts it: dy^2, then dx^2 and dz^2 fused in.
-      rr = _mm512_fmadd_pd(ddz, ddz, _mm512_fmadd_pd(ddx, ddx, _mm512_mul_pd(ddy, ddy)));
+      const __m512d rr = _mm512_fmadd_pd(ddz, ddz, _mm512_fmadd_pd(ddx, ddx, _mm512_mul_pd(ddy, ddy)));
+      __m512d hij, cut2;
       if constexpr (Uniform) {
         hij = _mm512_set1_pd(uniform.h);
         cut2 = _mm512_set1_pd(uniform.cut2);
@@ -167,91 +124,41 @@ struct RowPairs {
         const __m512d cut = _mm512_mul_pd(_mm512_set1_pd(Kernel::support), hij);
         cut2 = _mm512_mul_pd(cut, cut);
       }
-    };
-    if constexpr (P == Packing::recorded) {
-      // The kept indices first, then their positions eight at a time: the
-      // entries beyond the support are neither gathered nor tested.
-      const std::uint8_t* kb = bits;
-      for (std::uint32_t p = p0; p < p1; p += 8, ++kb) {
-        const __mmask8 keep = *kb;
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(j + m),
-                            _mm256_maskz_compress_epi32(keep, _mm256_maskz_loadu_epi32(keep, index + p)));
-        m += static_cast<std::size_t>(__builtin_popcount(keep));
-      }
-      for (std::size_t k = 0; k < m; k += 8) {
-        const std::size_t left = m - k;
-        const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
-        const __m256i jj = _mm256_maskz_loadu_epi32(live, j + k);
-        __m512d ddx, ddy, ddz, rr, hij, cut2;
-        measure(live, jj, ddx, ddy, ddz, rr, hij, cut2);
-        _mm512_storeu_pd(dx + k, ddx);
-        _mm512_storeu_pd(dy + k, ddy);
-        _mm512_storeu_pd(dz + k, ddz);
-        _mm512_storeu_pd(r2 + k, rr);
-        _mm512_storeu_pd(h + k, hij);
-      }
-    } else {
-      std::uint8_t* kb = bits;
-      for (std::uint32_t p = p0; p < p1; p += 8) {
-        const std::uint32_t left = p1 - p;
-        const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
-        const __m256i jj = _mm256_maskz_loadu_epi32(live, index + p);
-        __m512d ddx, ddy, ddz, rr, hij, cut2;
-        measure(live, jj, ddx, ddy, ddz, rr, hij, cut2);
-        const __mmask8 keep =
-            _mm512_mask_cmp_pd_mask(live, rr, cut2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(rr, zero, _CMP_NEQ_UQ);
-        if constexpr (P == Packing::test_and_record) *kb++ = static_cast<std::uint8_t>(keep);
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(j + m), _mm256_maskz_compress_epi32(keep, jj));
-        _mm512_storeu_pd(dx + m, _mm512_maskz_compress_pd(keep, ddx));
-        _mm512_storeu_pd(dy + m, _mm512_maskz_compress_pd(keep, ddy));
-        _mm512_storeu_pd(dz + m, _mm512_maskz_compress_pd(keep, ddz));
-        _mm512_storeu_pd(r2 + m, _mm512_maskz_compress_pd(keep, rr));
-        _mm512_storeu_pd(h + m, _mm512_maskz_compress_pd(keep, hij));
-        m += static_cast<std::size_t>(__builtin_popcount(keep));
-      }
+      const __mmask8 keep =
+          _mm512_mask_cmp_pd_mask(live, rr, cut2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(rr, zero, _CMP_NEQ_UQ);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(j + m), _mm256_maskz_compress_epi32(keep, jj));
+      _mm512_storeu_pd(dx + m, _mm512_maskz_compress_pd(keep, ddx));
+      _mm512_storeu_pd(dy + m, _mm512_maskz_compress_pd(keep, ddy));
+      _mm512_storeu_pd(dz + m, _mm512_maskz_compress_pd(keep, ddz));
+      _mm512_storeu_pd(r2 + m, _mm512_maskz_compress_pd(keep, rr));
+      _mm512_storeu_pd(h + m, _mm512_maskz_compress_pd(keep, hij));
+      m += static_cast<std::size_t>(__builtin_popcount(keep));
     }
 #else
-    auto measure = [&](std::size_t k, std::uint32_t jj) {
+    for (std::uint32_t p = p0; p < p1; ++p) {
+      const std::uint32_t jj = index[p];
       const double ddx = xi.x - pos[jj].x, ddy = xi.y - pos[jj].y, ddz = xi.z - pos[jj].z;
-      j[k] = jj;
-      dx[k] = ddx;
-      dy[k] = ddy;
-      dz[k] = ddz;
-      r2[k] = ddx * ddx + ddy * ddy + ddz * ddz;
-      h[k] = Uniform ? uniform.h : 0.5 * (hi + hs[jj]);
-    };
-    if constexpr (P == Packing::recorded) {
-      for (std::uint32_t p = p0, q = 0; p < p1; ++p, ++q) {
-        j[m] = index[p];
-        m += (bits[q / 8] >> (q % 8)) & 1u;
-      }
-      for (std::size_t k = 0; k < m; ++k) measure(k, j[k]);
-    } else {
-      if constexpr (P == Packing::test_and_record) std::fill_n(bits, (p1 - p0 + 7) / 8, std::uint8_t{0});
-      for (std::uint32_t p = p0, q = 0; p < p1; ++p, ++q) {
-        measure(m, index[p]);
-        const double cut2 = Uniform ? uniform.cut2 : (Kernel::support * h[m]) * (Kernel::support * h[m]);
-        const unsigned keep = (r2[m] < cut2) & (r2[m] != 0.0);  // a pair?
-        if constexpr (P == Packing::test_and_record) bits[q / 8] |= static_cast<std::uint8_t>(keep << (q % 8));
-        m += keep;  // keep the entry only if it is a pair
-      }
+      const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
+      const double hij = Uniform ? uniform.h : 0.5 * (hi + hs[jj]);
+      const double cut2 = Uniform ? uniform.cut2 : (Kernel::support * hij) * (Kernel::support * hij);
+      j[m] = jj;
+      dx[m] = ddx;
+      dy[m] = ddy;
+      dz[m] = ddz;
+      r2[m] = rr;
+      h[m] = hij;
+      m += (rr < cut2) & (rr != 0.0);  // keep the entry only if it is a pair
     }
-#endif
-#ifndef NDEBUG
-    if constexpr (P == Packing::recorded) check_recorded<Kernel, Uniform>(i, p0, p1, index, pos, hs, uniform, bits);
 #endif
     return m;
   }
 
   /// Gather row i's pairs with 0 < r < 2 h_ij and compute their f (and, for
   /// the force loop, w, mu_factor and inv_rho, which reads rho).
-  /// `bits`: row i's KeptPairs bits, for Packing::test_and_record and
-  /// recorded.
-  template <class Kernel, bool Uniform, bool ForForces, Packing P>
+  template <class Kernel, bool Uniform, bool ForForces>
   void gather(std::size_t i, const std::uint32_t* offset, const std::uint32_t* index, const Vec3* pos,
-              const double* hs, const PairKernel& uniform, std::uint8_t* bits, const double* rho = nullptr) {
-    const std::size_t m =
-        compact<Kernel, Uniform, P>(i, offset[i], offset[i + 1], index, pos, hs, uniform, bits);
+              const double* hs, const PairKernel& uniform, const double* rho = nullptr) {
+    const std::size_t m = compact<Kernel, Uniform>(i, offset[i], offset[i + 1], index, pos, hs, uniform);
     count = m;
 #pragma omp simd
     for (std::size_t k = 0; k < m; ++k) {
@@ -310,12 +217,6 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   Mat3* gs = s.velocity_gradient.data();
   Sym3* ms = moment.data();
   double* ds = s.density_rate.data();
-  // Which entries are pairs, for the force loop (PairSource::gradient); for
-  // no list until they are all written.
-  KeptPairs& kept = scratch.kept;
-  kept.list = nullptr;
-  kept.bits.resize(KeptPairs::bytes_for(offset, n));
-  std::uint8_t* kept_bits = kept.bits.data();
   const std::size_t ranges = sched.ranges();
   std::size_t fallbacks = 0;
   sched.start();
@@ -345,8 +246,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
         // G_i (nine sums), the symmetric M_i (six) and the continuity sum.
         double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
         double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0, div = 0;
-        rp.template gather<Kernel, Uniform, false, Packing::test_and_record>(
-            i, offset, index, pos, hs, uniform_kernel, kept_bits + KeptPairs::row_byte(offset, i));
+        rp.template gather<Kernel, Uniform, false>(i, offset, index, pos, hs, uniform_kernel);
 #if LAMINA_AVX512_PACK
         if (!continuity) {
           // One pair at a time with its sixteen products as SIMD lanes: lanes
@@ -465,16 +365,12 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
       sched.finish(t);
     }
   }
-  kept.list = &body;
-  kept.generation = body.generation;
-  kept.owned = n;
-  kept.total = total;
   return fallbacks;
 }
 
 template <class Kernel, bool Uniform, bool FourthPower>
 void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                PairScratch& scratch, PairSource pairs) {
+                PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
   if (n == 0) return;
   require_loop_input(body, "force_loop", total);
@@ -510,8 +406,6 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const std::uint32_t* offset = body.offset.data();
   Vec3* acc = s.acceleration.data();
   double* des = s.energy_rate.data();
-  const bool recorded = pairs == PairSource::gradient && scratch.kept.for_list(body, n, total);
-  std::uint8_t* kept_bits = scratch.kept.bits.data();
   const std::size_t ranges = sched.ranges();
   sched.start();
 #pragma omp parallel
@@ -535,12 +429,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
         const Sym3 ai = as[i], ri = rs[i];
         const bool ti = nonzero(ri);
         double ax = 0, ay = 0, az = 0, de = 0;
-        if (recorded)
-          rp.template gather<Kernel, Uniform, true, Packing::recorded>(
-              i, offset, index, pos, hs, uniform_kernel, kept_bits + KeptPairs::row_byte(offset, i), rho);
-        else
-          rp.template gather<Kernel, Uniform, true, Packing::test>(i, offset, index, pos, hs, uniform_kernel,
-                                                                   nullptr, rho);
+        rp.template gather<Kernel, Uniform, true>(i, offset, index, pos, hs, uniform_kernel, rho);
         const std::size_t count = rp.count;
         if (!FourthPower && use_r) {
           // A general exponent: f_ij^n by pow(), for the pairs in tension only
@@ -785,15 +674,15 @@ std::size_t velocity_gradient_loop(ParticleStore& s, const NeighbourList& body,
 
 template <class Kernel>
 void force_loop(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                bool uniform, PairScratch& scratch, PairSource pairs) {
+                bool uniform, PairScratch& scratch) {
   // The default n = 4 is two squares in the SIMD pass, without pow().
   const bool fourth = settings.artificial_stress_exponent == 4.0;
   if (uniform) {
-    if (fourth) force_impl<Kernel, true, true>(s, body, settings, scratch, pairs);
-    else force_impl<Kernel, true, false>(s, body, settings, scratch, pairs);
+    if (fourth) force_impl<Kernel, true, true>(s, body, settings, scratch);
+    else force_impl<Kernel, true, false>(s, body, settings, scratch);
   } else {
-    if (fourth) force_impl<Kernel, false, true>(s, body, settings, scratch, pairs);
-    else force_impl<Kernel, false, false>(s, body, settings, scratch, pairs);
+    if (fourth) force_impl<Kernel, false, true>(s, body, settings, scratch);
+    else force_impl<Kernel, false, false>(s, body, settings, scratch);
   }
 }
 
@@ -802,8 +691,8 @@ template std::size_t velocity_gradient_loop<CubicSplineKernel>(ParticleStore&, c
 template std::size_t velocity_gradient_loop<WendlandC2Kernel>(ParticleStore&, const NeighbourList&,
                                                               const SphSettings&, bool, PairScratch&);
 template void force_loop<CubicSplineKernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
-                                            bool, PairScratch&, PairSource);
+                                            bool, PairScratch&);
 template void force_loop<WendlandC2Kernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
-                                           bool, PairScratch&, PairSource);
+                                           bool, PairScratch&);
 
 }  // namespace lamina

@@ -107,42 +107,6 @@ struct SymmetricSchedule {
   void await(std::size_t t);
 };
 
-/// Which of each row's listed entries the last velocity_gradient_loop found
-/// to be pairs (0 < r < 2 h_ij): one bit per entry, eight entries a byte, row
-/// i's from byte row_byte(offset, i). The force loop that follows at the same
-/// positions packs just those entries (PairSource::gradient) instead of
-/// gathering every listed position and testing it again: with the skin a
-/// third of the listed entries are not pairs.
-struct KeptPairs {
-  std::vector<std::uint8_t> bits;
-  /// What the bits are for; `list` null when none are.
-  const NeighbourList* list = nullptr;
-  std::uint64_t generation = 0;
-  std::size_t owned = 0, total = 0;
-  /// Row i's first byte. Each row's bytes start afresh (a row of L entries
-  /// takes ceil(L / 8) bytes, and offset[i] / 8 + i leaves at least that
-  /// before the next row's), so no two rows, and no two threads, share one.
-  static std::size_t row_byte(const std::uint32_t* offset, std::size_t i) { return offset[i] / 8 + i; }
-  /// The bytes that rows [0, n) of a list with these offsets take.
-  static std::size_t bytes_for(const std::uint32_t* offset, std::size_t n) { return row_byte(offset, n) + 1; }
-  bool for_list(const NeighbourList& l, std::size_t n, std::size_t t) const {
-    return list == &l && generation == l.generation && owned == n && total == t;
-  }
-};
-
-/// Where the force loop takes each row's pairs from.
-enum class PairSource {
-  /// Test every listed entry (0 < r < 2 h_ij).
-  list,
-  /// The entries the last velocity_gradient_loop kept (KeptPairs), where it
-  /// ran over the same list and particle count; otherwise as `list`. The
-  /// caller vouches that no position or smoothing length changed since, as
-  /// in the solver's step, where the forces follow the gradient at the same
-  /// positions. The pairs, and so every value, are then the same as
-  /// `list` gives. (Builds with assertions check each entry again.)
-  gradient,
-};
-
 /// Per-particle factors and sums of the pair loops. Kept by the caller
 /// between steps so that a step allocates nothing.
 struct PairScratch {
@@ -152,10 +116,9 @@ struct PairScratch {
   /// loop fills it afresh, so one array serves both.
   std::vector<Sym3> stress_over_rho2;
   SymmetricSchedule schedule;
-  KeptPairs kept;
   std::size_t bytes() const {
     return volume.capacity() * sizeof(double) + stress_over_rho2.capacity() * sizeof(Sym3) +
-           schedule.bytes() + kept.bits.capacity();
+           schedule.bytes();
   }
 };
 
@@ -164,16 +127,15 @@ struct PairScratch {
 bool uniform_resolution(const ParticleStore& s);
 
 /// As compute_velocity_gradient (sph/operators.hpp), over a half list.
-/// `uniform` must be uniform_resolution(s). Records which listed entries
-/// are pairs in scratch.kept.
+/// `uniform` must be uniform_resolution(s).
 template <class Kernel>
 std::size_t velocity_gradient_loop(ParticleStore& s, const NeighbourList& body,
                                    const SphSettings& settings, bool uniform, PairScratch& scratch);
 
 /// As compute_forces (sph/operators.hpp), over a half list. `uniform` must be
-/// uniform_resolution(s). `pairs`: see PairSource.
+/// uniform_resolution(s).
 template <class Kernel>
 void force_loop(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                bool uniform, PairScratch& scratch, PairSource pairs = PairSource::list);
+                bool uniform, PairScratch& scratch);
 
 }  // namespace lamina
