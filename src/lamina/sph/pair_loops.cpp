@@ -61,6 +61,32 @@ inline bool nonzero(const Sym3& r) {
   return (r.xx != 0.0) | (r.yy != 0.0) | (r.zz != 0.0) | (r.yz != 0.0) | (r.xz != 0.0) | (r.xy != 0.0);
 }
 
+#if LAMINA_AVX512_PACK
+/// The positions of the eight particles jj as three vectors of x, y and z:
+/// eight 256-bit loads and a transpose, instead of three gathers of eight
+/// (perf: the packing's gathers were the pair loops' largest single cost,
+/// and 24 element loads a group against eight). Lanes whose index is 0 (the
+/// masked-off ones) read particle 0, a valid address; the caller drops them.
+inline void load_positions(const Vec3* pos, __m256i jj, __m512d& x, __m512d& y, __m512d& z) {
+  alignas(32) std::uint32_t jv[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(jv), jj);
+  auto two = [&](int a) {  // [x y z 0] of jv[a] and of jv[a + 1]
+    const __m512d lo = _mm512_maskz_loadu_pd(0x07, &pos[jv[a]].x);
+    const __m256d hi = _mm256_maskz_loadu_pd(0x07, &pos[jv[a + 1]].x);
+    return _mm512_maskz_insertf64x4(0xFF, lo, hi, 1);
+  };
+  const __m512d a01 = two(0), a23 = two(2), a45 = two(4), a67 = two(6);
+  const __m512i ixy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);  // x of 4 particles, then y
+  const __m512i iz = _mm512_setr_epi64(2, 6, 10, 14, 2, 6, 10, 14);  // z of 4 particles, twice
+  const __m512d t0 = _mm512_permutex2var_pd(a01, ixy, a23), t1 = _mm512_permutex2var_pd(a45, ixy, a67);
+  const __m512d u0 = _mm512_permutex2var_pd(a01, iz, a23), u1 = _mm512_permutex2var_pd(a45, iz, a67);
+  // (The masked forms, which take no undefined source: GCC 12 would warn.)
+  x = _mm512_maskz_shuffle_f64x2(0xFF, t0, t1, 0x44);  // t0's lanes 0-3, then t1's
+  y = _mm512_maskz_shuffle_f64x2(0xFF, t0, t1, 0xEE);  // t0's lanes 4-7, then t1's
+  z = _mm512_maskz_shuffle_f64x2(0xFF, u0, u1, 0x44);
+}
+#endif
+
 /// The pairs of one row within the support, as arrays (structure of arrays
 /// over the row's pairs). Gathering them first, branch-free, lets the square
 /// root, the divisions and the kernel polynomial of every pair run as SIMD
@@ -103,15 +129,15 @@ struct RowPairs {
 #if LAMINA_AVX512_PACK
     const __m512d xix = _mm512_set1_pd(xi.x), xiy = _mm512_set1_pd(xi.y), xiz = _mm512_set1_pd(xi.z);
     const __m512d zero = _mm512_setzero_pd();
-    const double* px0 = &pos[0].x;
     for (std::uint32_t p = p0; p < p1; p += 8) {
       const std::uint32_t left = p1 - p;
       const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
       const __m256i jj = _mm256_maskz_loadu_epi32(live, index + p);
-      const __m256i j3 = _mm256_add_epi32(jj, _mm256_add_epi32(jj, jj));  // Vec3 = 3 doubles
-      const __m512d ddx = _mm512_sub_pd(xix, _mm512_mask_i32gather_pd(zero, live, j3, px0, 8));
-      const __m512d ddy = _mm512_sub_pd(xiy, _mm512_mask_i32gather_pd(zero, live, j3, px0 + 1, 8));
-      const __m512d ddz = _mm512_sub_pd(xiz, _mm512_mask_i32gather_pd(zero, live, j3, px0 + 2, 8));
+      __m512d xj, yj, zj;
+      load_positions(pos, jj, xj, yj, zj);
+      const __m512d ddx = _mm512_sub_pd(xix, xj);
+      const __m512d ddy = _mm512_sub_pd(xiy, yj);
+      const __m512d ddz = _mm512_sub_pd(xiz, zj);
       // As the scalar form contracts it: dy^2, then dx^2 and dz^2 fused in.
       const __m512d rr = _mm512_fmadd_pd(ddz, ddz, _mm512_fmadd_pd(ddx, ddx, _mm512_mul_pd(ddy, ddy)));
       __m512d hij, cut2;
