@@ -45,15 +45,16 @@ struct PairKernel {
 };
 
 /// What both loops need of their input: a half list, and few enough
-/// particles for the packing's 32-bit gather indices.
+/// particles for the packing's signed 32-bit gather indices.
 void require_loop_input(const NeighbourList& body, const char* loop, std::size_t particles) {
   if (!body.half)
     throw std::logic_error(std::string(loop) + ": the symmetric pair loop needs a half list "
                            "(NeighbourCriteria::half_body)");
-  // The packing gathers a position at 32-bit index 3 j (Vec3 = 3 doubles).
-  if (particles > std::size_t{INT32_MAX} / 3)
+  // The packing gathers h_j at signed 32-bit index j (resolutions that
+  // differ). (Its positions are loaded at 64-bit addresses: no 3 j index.)
+  if (particles > std::size_t{INT32_MAX})
     throw std::length_error(std::string(loop) + ": " + std::to_string(particles) +
-                            " particles; the pair loops take at most " + std::to_string(INT32_MAX / 3));
+                            " particles; the pair loops take at most " + std::to_string(INT32_MAX));
 }
 
 /// True where some component of R is not zero: the particle is in tension.
@@ -117,8 +118,8 @@ struct RowPairs {
   /// packed into j, dx, dy, dz, r2 and h in list order; returns their count.
   /// The scalar form keeps an entry by advancing the count or not, without a
   /// branch; with AVX-512 eight entries go at a time, their positions
-  /// gathered and the pairs packed by compress (the same arithmetic, lane
-  /// by lane, so the same values). Each array may be written up to
+  /// loaded (load_positions) and the pairs packed by compress (the same
+  /// arithmetic, lane by lane, so the same values). Each array may be written up to
   /// SymmetricSchedule::row_slack past the count.
   template <class Kernel, bool Uniform>
   std::size_t compact(std::size_t i, std::uint32_t p0, std::uint32_t p1, const std::uint32_t* index,
