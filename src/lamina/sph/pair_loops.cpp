@@ -119,8 +119,8 @@ struct RowPairs {
   /// The scalar form keeps an entry by advancing the count or not, without a
   /// branch; with AVX-512 eight entries go at a time, their positions
   /// loaded (load_positions) and the pairs packed by compress (the same
-  /// arithmetic, lane by lane, so the same values). Each array may be written up to
-  /// SymmetricSchedule::row_slack past the count.
+  /// arithmetic, lane by lane, so the same values). Each array may be
+  /// written up to SymmetricSchedule::row_slack past the count.
   template <class Kernel, bool Uniform>
   std::size_t compact(std::size_t i, std::uint32_t p0, std::uint32_t p1, const std::uint32_t* index,
                       const Vec3* pos, const double* hs, const PairKernel& uniform) {
