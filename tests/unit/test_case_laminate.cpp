@@ -8,6 +8,7 @@
 #include "lamina/core/error.hpp"
 #include "lamina/io/case_reader.hpp"
 #include "lamina/io/case_writer.hpp"
+#include "lamina/materials/material.hpp"
 
 namespace lamina {
 namespace {
@@ -82,6 +83,25 @@ TEST(CaseLaminateTest, ErrorsNameTheKey) {
                             "youngs_modulus = \"3 GPa\"\npoisson_ratio = 0.3\ndamage = \"ply\"\n")
                 .find("materials.z.damage"),
             std::string::npos);
+}
+
+TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
+  const std::string text = reference_text();
+  EXPECT_FALSE(parse_case(text, "case.toml").laminate.matrix_degrades_e3_g13);
+  const Case wide = parse_case(text, "case.toml", {"laminate.matrix_degrades_e3_g13=true"});
+  EXPECT_TRUE(wide.laminate.matrix_degrades_e3_g13);
+  EXPECT_EQ(parse_case(write_case_toml(wide, "test"), "resolved.toml").laminate, wide.laminate);
+  const std::string bad = error_of(text, {"laminate.matrix_degrades_e3_g13=3"});
+  EXPECT_NE(bad.find("laminate.matrix_degrades_e3_g13"), std::string::npos) << bad;
+  // The material the solver builds takes the choice.
+  const MaterialSpec& ply = wide.materials.at("t700s_2521r");
+  const Material strict = make_material(ply);
+  const Material extended = make_material(ply, {.matrix_degrades_e3_g13 = true});
+  const auto& solid = std::get<OrthotropicSolid>(strict.model);
+  EXPECT_FALSE(solid.degradation.matrix_degrades_e3_g13);
+  const auto& follow = std::get<OrthotropicSolid>(extended.model);
+  EXPECT_TRUE(follow.degradation.matrix_degrades_e3_g13);
+  EXPECT_LT(follow.stiffness[matrix_cracking][2][2], solid.stiffness[matrix_cracking][2][2]);
 }
 
 }  // namespace

@@ -306,8 +306,8 @@ TEST(ChangChangTest, EachModeDegradesOnce) {
   EXPECT_DOUBLE_EQ(mc.e2, 0.2 * intact.e2);
   EXPECT_DOUBLE_EQ(mc.g12, 0.2 * intact.g12);
   EXPECT_DOUBLE_EQ(mc.g23, 0.2 * intact.g23);
-  EXPECT_DOUBLE_EQ(mc.e3, 0.2 * intact.e3);   // choice: E3 follows E2
-  EXPECT_DOUBLE_EQ(mc.g13, 0.2 * intact.g13);  // and G13 follows G12
+  EXPECT_EQ(mc.e3, intact.e3);    // Table 4 as printed: E3 is not listed
+  EXPECT_EQ(mc.g13, intact.g13);  // nor is G13
   const EngineeringConstants mr = degraded(intact, matrix_crushing, d);
   EXPECT_DOUBLE_EQ(mr.e2, 0.4 * intact.e2);
   EXPECT_DOUBLE_EQ(mr.g23, 0.4 * intact.g23);
@@ -316,12 +316,14 @@ TEST(ChangChangTest, EachModeDegradesOnce) {
                    0.07 * 0.14 * intact.e1);
   EXPECT_DOUBLE_EQ(degraded(intact, matrix_cracking | matrix_crushing, d).g12,
                    0.2 * 0.4 * intact.g12);
-  // The strict reading of Table 4 leaves E3 and G13 alone.
-  const EngineeringConstants strict =
-      degraded(intact, matrix_cracking, Degradation{.matrix_degrades_e3_g13 = false});
-  EXPECT_EQ(strict.e3, intact.e3);
-  EXPECT_EQ(strict.g13, intact.g13);
-  EXPECT_DOUBLE_EQ(strict.e2, 0.2 * intact.e2);
+  // The extension (laminate.matrix_degrades_e3_g13) makes E3 follow E2 and
+  // G13 follow G12 in both matrix modes.
+  const Degradation follow{.matrix_degrades_e3_g13 = true};
+  const EngineeringConstants wide = degraded(intact, matrix_cracking, follow);
+  EXPECT_DOUBLE_EQ(wide.e3, 0.2 * intact.e3);
+  EXPECT_DOUBLE_EQ(wide.g13, 0.2 * intact.g13);
+  EXPECT_DOUBLE_EQ(wide.e2, 0.2 * intact.e2);
+  EXPECT_DOUBLE_EQ(degraded(intact, matrix_crushing, follow).e3, 0.4 * intact.e3);
 }
 
 TEST(ChangChangTest, FiberTensionThenCompressionBothCount) {

@@ -190,6 +190,9 @@ struct LaminateSpec {
   bool nonlinear_shear = false;        ///< Appendix, Eq. 7
   DelaminationStrengths delamination_strengths = DelaminationStrengths::interlayer;
   bool delamination_compression = false;  ///< add (s33/FEc)^2 in compression (not in Eq. 6)
+  /// Matrix cracking and crushing also degrade E3 and G13 (not in Table 4,
+  /// which lists E2, G12 and G23; damage/chang_chang.hpp, Degradation).
+  bool matrix_degrades_e3_g13 = false;
 
   bool present() const { return !layup.empty(); }
   bool operator==(const LaminateSpec&) const = default;

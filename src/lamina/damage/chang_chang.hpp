@@ -121,11 +121,13 @@ struct Degradation {
   double matrix_cracking = 0.2;        ///< E2, G12, G23, Table 4
   double matrix_crushing = 0.4;        ///< E2, G12, G23, Table 4
   double delamination_e = 0.0;         ///< interlayer E (hence G), Table 4
-  /// Choice: the matrix modes also degrade E3 with E2 and G13 with G12. The
-  /// paper's compliance (Eq. 2) has no E3 or G13 of its own (S33 = 1/E2,
-  /// S55 = 1/G12), so degrading "E2, G12" there degrades S33 and S55 as well;
-  /// false degrades exactly the three moduli of Table 4.
-  bool matrix_degrades_e3_g13 = true;
+  /// Choice, off by default (case key laminate.matrix_degrades_e3_g13): the
+  /// matrix modes also degrade E3 with E2 and G13 with G12. Table 4 lists
+  /// E2, G12 and G23 only, and false degrades exactly those three. (The
+  /// paper's compliance, Eq. 2, writes S33 = 1/E2 and S55 = 1/G12, so one may
+  /// read "E2, G12" as covering E3 and G13 too; that reading removes the
+  /// crater's through-thickness support and is offered, not the default.)
+  bool matrix_degrades_e3_g13 = false;
 
   /// Empty when every factor is in [0, 1], else what is wrong.
   std::string validate() const;

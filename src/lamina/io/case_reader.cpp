@@ -60,7 +60,8 @@ const std::vector<SectionSchema>& schema() {
       {"laminate",
        false,
        {"layup", "ply_thickness", "ply_material", "interlayer_material", "interlayers", "damage",
-        "nonlinear_shear", "delamination_strengths", "delamination_compression"},
+        "nonlinear_shear", "delamination_strengths", "delamination_compression",
+        "matrix_degrades_e3_g13"},
        {"layup", "ply_thickness"}},
       {"output", false, {"vtk", "history", "maps", "map_times", "deformed_maps"}, {}},
       {"checkpoint", false, {"interval_steps", "interval_wall", "keep", "on_interrupt"}, {}},
@@ -540,6 +541,7 @@ void read_laminate(const Section& s, LaminateSpec& l) {
          s.enumeration("delamination_strengths",
                        {DelaminationStrengths::interlayer, DelaminationStrengths::ply}));
   assign(l.delamination_compression, s.boolean("delamination_compression"));
+  assign(l.matrix_degrades_e3_g13, s.boolean("matrix_degrades_e3_g13"));
 }
 
 void read_output(const Context& ctx, const Section& s, OutputSettings& output) {

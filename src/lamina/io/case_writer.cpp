@@ -211,6 +211,7 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
     w.flag("nonlinear_shear", c.laminate.nonlinear_shear);
     w.text("delamination_strengths", to_string(c.laminate.delamination_strengths));
     w.flag("delamination_compression", c.laminate.delamination_compression);
+    w.flag("matrix_degrades_e3_g13", c.laminate.matrix_degrades_e3_g13);
   }
 
   w.section("output");

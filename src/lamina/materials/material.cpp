@@ -14,8 +14,7 @@ EngineeringConstants engineering_constants(const OrthotropicSpec& s) {
           .nu12 = s.nu12, .nu13 = s.nu12, .nu23 = s.nu23};
 }
 
-Material make_material(const MaterialSpec& spec, DelaminationStrengths delamination,
-                       bool delamination_compression) {
+Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
   Material m;
   m.spec = spec;
   if (spec.model == MaterialModel::isotropic) {
@@ -42,14 +41,15 @@ Material make_material(const MaterialSpec& spec, DelaminationStrengths delaminat
     solid.delamination.interlayer = {.tension = is.tension, .compression = is.compression,
                                      .shear = is.shear};
     solid.delamination.ply = solid.ply_strengths;
-    solid.delamination.strengths = delamination;
-    solid.delamination.compressive_check = delamination_compression;
+    solid.delamination.strengths = options.delamination;
+    solid.delamination.compressive_check = options.delamination_compression;
     const auto& d = spec.degradation;
     solid.degradation.fiber_tension_e1 = d.fiber_tension;
     solid.degradation.fiber_compression_e1 = d.fiber_compression;
     solid.degradation.matrix_cracking = d.matrix_cracking;
     solid.degradation.matrix_crushing = d.matrix_crushing;
     solid.degradation.delamination_e = d.delamination;
+    solid.degradation.matrix_degrades_e3_g13 = options.matrix_degrades_e3_g13;
     solid.stiffness = degraded_stiffness_table(solid.intact, solid.degradation);
     const Stiffness& c = solid.stiffness[0];
     m.plane_wave_modulus = std::max({c[0][0], c[1][1], c[2][2]});

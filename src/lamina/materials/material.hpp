@@ -42,11 +42,16 @@ struct Material {
   double wave_speed = 0.0;
 };
 
+/// The case-wide damage choices a material takes from [laminate] (physics.md 5).
+struct DamageOptions {
+  DelaminationStrengths delamination = DelaminationStrengths::interlayer;
+  bool delamination_compression = false;  ///< add (s33/FEc)^2 in compression
+  bool matrix_degrades_e3_g13 = false;    ///< Degradation::matrix_degrades_e3_g13
+};
+
 /// The solver's material for a spec; throws InputError naming the material
 /// when its constants are unusable (e.g. a compliance that is not positive definite).
-Material make_material(const MaterialSpec& spec,
-                       DelaminationStrengths delamination = DelaminationStrengths::interlayer,
-                       bool delamination_compression = false);
+Material make_material(const MaterialSpec& spec, const DamageOptions& options = {});
 
 /// The engineering constants of a transversely isotropic spec (E3 = E2, G13 = G12, nu13 = nu12).
 EngineeringConstants engineering_constants(const OrthotropicSpec& spec);

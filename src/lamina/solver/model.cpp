@@ -18,8 +18,10 @@ std::int32_t material_index(std::vector<Material>& materials, const Case& c,
     if (materials[k].spec.name == name) return static_cast<std::int32_t>(k);
   MaterialSpec spec = resolve_material(c, name, key);
   spec.name = name;
-  materials.push_back(make_material(spec, c.laminate.delamination_strengths,
-                                    c.laminate.delamination_compression));
+  materials.push_back(make_material(
+      spec, {.delamination = c.laminate.delamination_strengths,
+             .delamination_compression = c.laminate.delamination_compression,
+             .matrix_degrades_e3_g13 = c.laminate.matrix_degrades_e3_g13}));
   return static_cast<std::int32_t>(materials.size() - 1);
 }
 
