@@ -40,6 +40,8 @@ ParticleStore lattice(bool two_spacings) {
                    4e6};
     s.density[i] = 1600.0 * (1.0 + 1e-3 * std::sin(x.z * 6e3));
     s.sound_speed[i] = 4800.0 + 100.0 * std::cos(x.x * 2e3);
+    // Half the particles anisotropic (a ply's wave_axis, turned), half not.
+    if (k % 2 == 0) s.wave_axis[i] = 4000.0 * Vec3{std::cos(0.3 * k), std::sin(0.3 * k), 0.1};
   }
   make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.4e-3);
   return s;

@@ -7,6 +7,7 @@
 #include "lamina/core/case.hpp"
 #include "lamina/materials/library.hpp"
 #include "lamina/materials/material.hpp"
+#include "lamina/materials/orthotropic.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
@@ -141,6 +142,77 @@ TEST(SphChoicesTest, IsolatedPairForcesAreEqualAndOpposite) {
                        dot(s.mass[1] * s.acceleration[1], s.velocity[1]);
   const double heating = s.mass[0] * s.energy_rate[0] + s.mass[1] * s.energy_rate[1];
   EXPECT_NEAR(heating, -power, 1e-10 * std::abs(power));
+}
+
+// The viscosity's wave speed along a pair (docs/numerics.md): for a ply,
+// exact along the fibre and along axes 2 and 3, at most 15 % above the
+// Christoffel quasi-longitudinal speed between the fibre and the 2-3 plane,
+// and at most 1 % below it within that plane (Table 1's own G23 = 3.8 GPa is
+// not (C22 - C23) / 2 = 3.57 GPa, so the 2-3 plane is not quite isotropic:
+// at 45 degrees Gamma's largest eigenvalue is (C22 + C23 + 2 C44) / 2 =
+// 11.86 GPa against C22 = 11.63 GPa); for an isotropic material the one
+// speed, bit for bit.
+TEST(SphChoicesTest, DirectionalWaveSpeedFollowsTheMaterialAxes) {
+  const Material ply = make_material(*library_material("t700s_2521r"));
+  const double rho = ply.spec.density;
+  const Stiffness& c = std::get<OrthotropicSolid>(ply.model).stiffness[0];
+  EXPECT_EQ(ply.fastest_axis, 0);
+  EXPECT_NEAR(ply.axis_excess_speed, std::sqrt((c[0][0] - c[1][1]) / rho), 1e-9);
+  // A ply at 30 degrees, its material axes the columns of q.
+  const Mat3 q = ply_axes(30.0);
+  const Stiffness global = rotate_stiffness(c, q);
+  const Vec3 a = ply.axis_excess_speed * Vec3{q.m[0][0], q.m[1][0], q.m[2][0]};
+  auto speed = [&](const Vec3& d) { return directional_wave_speed(ply.wave_speed, a, d, 1.0 / dot(d, d)); };
+  const Vec3 fibre{q.m[0][0], q.m[1][0], q.m[2][0]}, across{q.m[0][1], q.m[1][1], q.m[2][1]};
+  EXPECT_NEAR(speed(2e-4 * fibre), std::sqrt(c[0][0] / rho), 1e-9 * ply.wave_speed);   // 9.39 km/s
+  EXPECT_NEAR(speed(-3e-5 * across), std::sqrt(c[1][1] / rho), 1e-9 * ply.wave_speed);  // 2.70 km/s
+  EXPECT_NEAR(speed({0, 0, 1e-4}), std::sqrt(c[2][2] / rho), 1e-9 * ply.wave_speed);   // through the thickness
+  EXPECT_NEAR(std::sqrt(c[1][1] / rho), 2696.0, 1.0);
+  double worst = 0.0, lowest = 1.0;
+  for (int t = 0; t <= 36; ++t)
+    for (int p = 0; p <= 36; ++p) {
+      const double theta = M_PI * t / 36.0, phi = 2.0 * M_PI * p / 36.0;
+      const Vec3 d{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+      const double exact = longitudinal_wave_speed(global, rho, d);
+      const double ours = speed(1.7e-4 * d);
+      worst = std::max(worst, ours / exact - 1.0);
+      lowest = std::min(lowest, ours / exact);
+    }
+  EXPECT_LT(worst, 0.15);
+  EXPECT_GT(lowest, 0.99);
+  EXPECT_NEAR(lowest, std::sqrt(c[1][1] / (0.5 * (c[1][1] + c[1][2] + 2.0 * c[3][3]))), 2e-3);
+  EXPECT_GT(worst, 0.10);  // the form is not exact between the axes: the bound above is its error
+  // Isotropic: a = 0 and the one speed, exactly.
+  const double steel_c = make_material(*library_material("steel")).wave_speed;
+  EXPECT_EQ(directional_wave_speed(steel_c, {}, {1e-4, -2e-5, 3e-5}, 1.0 / 1.14e-8), steel_c);
+}
+
+// The viscosity of two ply particles approaching head on scales with the
+// wave speed along their line: C22 across the fibres, C11 along them.
+TEST(SphChoicesTest, ViscosityAcrossTheFibresUsesTheTransverseWaveSpeed) {
+  const Material ply = make_material(*library_material("t700s_2521r"));
+  auto viscous_force = [&](const Vec3& line) {
+    ParticleStore s;
+    const double dp = 1e-4, m = 1600.0 * dp * dp * dp;
+    s.add({0, 0, 0}, 50.0 * line, m, 1600.0, 1.2 * dp, dp, 0, 1);
+    s.add(dp * line, -50.0 * line, m, 1600.0, 1.2 * dp, dp, 0, 1);
+    for (std::size_t i = 0; i < 2; ++i) {
+      s.sound_speed[i] = ply.wave_speed;
+      s.wave_axis[i] = {ply.axis_excess_speed, 0.0, 0.0};  // a 0-degree ply
+    }
+    NeighbourLists lists;
+    build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
+    SphSettings settings;
+    settings.viscosity_beta = 0.0;  // the linear term alone: proportional to c_ij
+    settings.artificial_stress = false;
+    compute_forces<CubicSplineKernel>(s, lists.body, settings);
+    return norm(s.acceleration[0]);
+  };
+  const Stiffness& c = std::get<OrthotropicSolid>(ply.model).stiffness[0];
+  const double along = viscous_force({1, 0, 0}), across = viscous_force({0, 1, 0});
+  const double thickness = viscous_force({0, 0, 1});
+  EXPECT_NEAR(across / along, std::sqrt(c[1][1] / c[0][0]), 1e-9);  // 2.70 / 9.39
+  EXPECT_NEAR(thickness / along, std::sqrt(c[2][2] / c[0][0]), 1e-9);
 }
 
 }  // namespace

@@ -53,6 +53,12 @@ Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
     solid.stiffness = degraded_stiffness_table(solid.intact, solid.degradation);
     const Stiffness& c = solid.stiffness[0];
     m.plane_wave_modulus = std::max({c[0][0], c[1][1], c[2][2]});
+    for (int k = 1; k < 3; ++k)
+      if (c[k][k] > c[m.fastest_axis][m.fastest_axis]) m.fastest_axis = k;
+    double next = 0.0;
+    for (int k = 0; k < 3; ++k)
+      if (k != m.fastest_axis) next = std::max(next, c[k][k]);
+    m.axis_excess_speed = std::sqrt((m.plane_wave_modulus - next) / spec.density);
     m.model = solid;
   }
   m.wave_speed = std::sqrt(m.plane_wave_modulus / spec.density);

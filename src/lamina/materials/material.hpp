@@ -40,6 +40,14 @@ struct Material {
   double plane_wave_modulus = 0.0;
   /// Largest longitudinal wave speed at rest, m/s (physics.md 3: sqrt(C11/rho) for the plies).
   double wave_speed = 0.0;
+  /// The material axis (0, 1, 2) with the largest C_ii, and
+  /// sqrt((C_max - C_next) / rho), m/s, with C_next the larger of the other
+  /// two: zero for isotropic materials, sqrt((C11 - C22) / rho) = 8.99 km/s
+  /// for Table 1. Scaled onto that axis it is the particle's wave_axis
+  /// (particles/store.hpp), from which the viscosity takes the wave speed
+  /// along each pair (docs/numerics.md).
+  int fastest_axis = 0;
+  double axis_excess_speed = 0.0;
 };
 
 /// The case-wide damage choices a material takes from [laminate] (physics.md 5).

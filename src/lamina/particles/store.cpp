@@ -9,7 +9,7 @@ namespace {
 template <class Store, class F>
 void for_each_hot(Store& s, F&& f) {
   f(s.position); f(s.velocity); f(s.mass); f(s.density); f(s.smoothing); f(s.spacing);
-  f(s.sound_speed); f(s.pressure); f(s.stress); f(s.artificial_stress); f(s.material); f(s.body);
+  f(s.sound_speed); f(s.wave_axis); f(s.pressure); f(s.stress); f(s.artificial_stress); f(s.material); f(s.body);
 }
 template <class Store, class F>
 void for_each_owned_only(Store& s, F&& f) {
@@ -40,6 +40,7 @@ std::size_t ParticleStore::add(const Vec3& x, const Vec3& v, double m, double rh
   smoothing.push_back(h);
   spacing.push_back(dp);
   sound_speed.push_back(0.0);
+  wave_axis.push_back({});
   pressure.push_back(0.0);
   stress.push_back({});
   artificial_stress.push_back({});
@@ -88,15 +89,16 @@ void ParticleStore::add_ghosts(const GhostLink* links, std::size_t count,
 void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes) {
   const GhostLink link = ghost_link[g - owned_];
   const std::size_t s = link.source;
-  Vec3 x = position[s], v = velocity[s];
+  Vec3 x = position[s], v = velocity[s], a = wave_axis[s];
   Sym3 sig = stress[s], r = artificial_stress[s];
   for (std::size_t p = 0; p < planes.size(); ++p) {
     if (!(link.planes & (1u << p))) continue;
-    const int a = planes[p].axis;
+    const int axis = planes[p].axis;
     x = mirror(x, planes[p]);
-    v[a] = -v[a];
-    sig = mirror_stress(sig, a);
-    r = mirror_stress(r, a);
+    v[axis] = -v[axis];
+    a[axis] = -a[axis];
+    sig = mirror_stress(sig, axis);
+    r = mirror_stress(r, axis);
   }
   position[g] = x;
   velocity[g] = v;
@@ -107,6 +109,7 @@ void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>&
   smoothing[g] = smoothing[s];
   spacing[g] = spacing[s];
   sound_speed[g] = sound_speed[s];
+  wave_axis[g] = a;
   pressure[g] = pressure[s];
   material[g] = material[s];
   body[g] = body[s];

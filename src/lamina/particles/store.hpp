@@ -43,6 +43,12 @@ class ParticleStore {
   std::vector<double> smoothing;    ///< h, m
   std::vector<double> spacing;      ///< initial lattice spacing dp, m
   std::vector<double> sound_speed;  ///< largest longitudinal wave speed, m/s
+  /// m/s: the material's fastest axis (for a ply the fibre), of length
+  /// sqrt(c_max^2 - c_slow^2), zero for isotropic materials; the
+  /// longitudinal speed along a unit direction n is then
+  /// sqrt(sound_speed^2 - |a|^2 + (a . n)^2) (sph/operators.hpp,
+  /// directional_wave_speed).
+  std::vector<Vec3> wave_axis;
   std::vector<double> pressure;     ///< Pa (EOS materials; 0 otherwise)
   std::vector<Sym3> stress;         ///< Cauchy stress, global frame, tension positive, Pa
   std::vector<Sym3> artificial_stress;  ///< R_i of Monaghan 2000, Pa m6/kg2

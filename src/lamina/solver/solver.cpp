@@ -14,6 +14,18 @@
 #include "lamina/sph/pair_loops.hpp"
 
 namespace lamina {
+namespace {
+
+// The particle's wave_axis (particles/store.hpp): the material's fastest axis
+// in laminate coordinates (a column of Q), scaled to its excess speed.
+Vec3 wave_axis(const Material& mat, const Mat3& q) {
+  const int k = mat.fastest_axis;
+  const double e = mat.axis_excess_speed;
+  return {e * q.m[0][k], e * q.m[1][k], e * q.m[2][k]};
+}
+
+}  // namespace
+
 
 Solver::Solver(SolverSetup setup, ParticleStore store)
     : setup_(std::move(setup)), store_(std::move(store)) {
@@ -197,6 +209,7 @@ void Solver::update_sound_speed_and_stress() {
         store_.stress[i] = sig;
         store_.pressure[i] = -trace(sig) / 3.0;
         store_.sound_speed[i] = mat.wave_speed;
+        store_.wave_axis[i] = wave_axis(mat, store_.material_axes[i]);
       }
     }
   }
@@ -358,6 +371,7 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
       store_.stress[i] = sig;
       store_.pressure[i] = -trace(sig) / 3.0;
       store_.sound_speed[i] = mat.wave_speed;
+      store_.wave_axis[i] = wave_axis(mat, q_new);
     }
     chunk_released_[q] = released;
   }

@@ -81,6 +81,7 @@ void for_each_field(Store& s, F&& f) {
   f("particles/smoothing", s.smoothing);
   f("particles/spacing", s.spacing);
   f("particles/sound_speed", s.sound_speed);
+  f("particles/wave_axis", s.wave_axis);
   f("particles/pressure", s.pressure);
   f("particles/stress", s.stress);
   f("particles/artificial_stress", s.artificial_stress);
@@ -104,7 +105,7 @@ void for_each_field(Store& s, F&& f) {
   f("particles/shear_share", s.shear_share);
   f("particles/shear_strain", s.shear_strain);
 }
-constexpr std::size_t listed_fields = 29;
+constexpr std::size_t listed_fields = 30;
 static_assert(sizeof(ParticleStore) == listed_fields * sizeof(std::vector<double>) +
                                            sizeof(std::vector<GhostLink>) + sizeof(std::size_t),
               "ParticleStore gained or lost a field: list it in for_each_field "

@@ -131,7 +131,11 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       if (vx < 0.0) {
         // Monaghan & Gingold 1983 artificial viscosity (physics.md 3).
         const double mu = h * vx / (r2 + viscosity_eta2_over_h2 * h * h);
-        visc = (-alpha * 0.5 * (ci + s.sound_speed[j]) * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
+        // c_ij: each particle's longitudinal speed along the pair (docs/numerics.md).
+        const double inv_r2 = 1.0 / r2;
+        const double cij = 0.5 * (directional_wave_speed(ci, s.wave_axis[i], dx, inv_r2) +
+                                  directional_wave_speed(s.sound_speed[j], s.wave_axis[j], dx, inv_r2));
+        visc = (-alpha * cij * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
         a.xx -= visc;
         a.yy -= visc;
         a.zz -= visc;

@@ -93,7 +93,7 @@ inline void load_positions(const Vec3* pos, __m256i jj, __m512d& x, __m512d& y, 
 /// root, the divisions and the kernel polynomial of every pair run as SIMD
 /// lanes instead of one long-latency chain per pair.
 struct RowPairs {
-  static constexpr std::size_t fields = 13;
+  static constexpr std::size_t fields = 14;
   std::uint32_t* j;
   double *dx, *dy, *dz, *r2;
   double* f;     ///< grad_i W_ij = f (x_i - x_j)
@@ -101,6 +101,7 @@ struct RowPairs {
   double* h;     ///< h_ij
   double* mu_factor;  ///< h_ij / (r^2 + 0.01 h_ij^2): the viscosity's mu_ij = mu_factor v_ij . x_ij
   double* inv_rho;    ///< 1 / rho_ij, rho_ij = (rho_i + rho_j) / 2
+  double* inv_r2;     ///< 1 / r^2: the viscosity's directional wave speeds
   /// The force loop's pair products: T = [..] . grad_i W_ij and the energy
   /// product c, computed as SIMD lanes and then summed in row order.
   double *tx, *ty, *tz, *c;
@@ -110,7 +111,8 @@ struct RowPairs {
     const std::size_t m = sched.row_stride();
     double* b = sched.row[t].data();
     j = sched.row_index[t].data();
-    double** arrays[fields] = {&dx, &dy, &dz, &r2, &f, &w, &h, &mu_factor, &inv_rho, &tx, &ty, &tz, &c};
+    double** arrays[fields] = {&dx, &dy, &dz, &r2, &f, &w, &h, &mu_factor, &inv_rho, &inv_r2,
+                               &tx, &ty, &tz, &c};
     for (std::size_t a = 0; a < fields; ++a) *arrays[a] = b + a * m;
   }
 
@@ -203,7 +205,9 @@ struct RowPairs {
         const double hk = Uniform ? uniform.h : h[k];
         const double a = r, b = r2[k] + viscosity_eta2_over_h2 * hk * hk, c = rho[i] + rho[j[k]];
         const double inv_abc = 1.0 / (a * b * c);
-        f[k] = slope_factor * Kernel::shape_slope(q) * (inv_abc * (b * c));
+        const double inv_r = inv_abc * (b * c);
+        f[k] = slope_factor * Kernel::shape_slope(q) * inv_r;
+        inv_r2[k] = inv_r * inv_r;
         w[k] = Kernel::shape(q);
         mu_factor[k] = hk * (inv_abc * (a * c));
         inv_rho[k] = 2.0 * (inv_abc * (a * b));
@@ -427,6 +431,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const double* mass = s.mass.data();
   const double* rho = s.density.data();
   const double* cs = s.sound_speed.data();
+  const Vec3* wa = s.wave_axis.data();
   const Sym3* as = a.data();
   const Sym3* rs = s.artificial_stress.data();
   const std::uint32_t* index = body.index.data();
@@ -452,7 +457,10 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
       }
       for (std::size_t i = b; i < e; ++i) {
         const Vec3 vi = vel[i];
-        const double ci = cs[i], dpi = dps[i], mass_i = mass[i];
+        const double dpi = dps[i], mass_i = mass[i];
+        // c_i^2 - |a_i|^2: the row's part of its directional wave speed.
+        const Vec3 ai_axis = wa[i];
+        const double bi = cs[i] * cs[i] - dot(ai_axis, ai_axis);
         const Sym3 ai = as[i], ri = rs[i];
         const bool ti = nonzero(ri);
         double ax = 0, ay = 0, az = 0, de = 0;
@@ -508,7 +516,16 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             // Monaghan & Gingold 1983 artificial viscosity (physics.md 3), for
             // approaching pairs only: mu = 0, and so visc = 0, where vx >= 0.
             const double mu = rp.mu_factor[k] * std::min(vx, 0.0);
-            const double visc = (-alpha * 0.5 * (ci + cs[j]) * mu + beta * mu * mu) * rp.inv_rho[k];
+            // c_ij: the mean of both particles' longitudinal speeds along the
+            // pair (directional_wave_speed, sph/operators.hpp).
+            const Vec3& aj_axis = wa[j];
+            const double adi = ai_axis.x * dx + ai_axis.y * dy + ai_axis.z * dz;
+            const double adj = aj_axis.x * dx + aj_axis.y * dy + aj_axis.z * dz;
+            const double cj = cs[j];
+            const double bj = cj * cj - (aj_axis.x * aj_axis.x + aj_axis.y * aj_axis.y + aj_axis.z * aj_axis.z);
+            const double cij = 0.5 * (std::sqrt(bi + adi * adi * rp.inv_r2[k]) +
+                                      std::sqrt(bj + adj * adj * rp.inv_r2[k]));
+            const double visc = (-alpha * cij * mu + beta * mu * mu) * rp.inv_rho[k];
             sxx -= visc;
             syy -= visc;
             szz -= visc;
