@@ -104,5 +104,15 @@ TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
   EXPECT_LT(follow.stiffness[matrix_cracking][2][2], solid.stiffness[matrix_cracking][2][2]);
 }
 
+TEST(CaseLaminateTest, DelaminationOpensByDefaultAndCanBeTurnedOff) {
+  const std::string text = reference_text();
+  EXPECT_TRUE(parse_case(text, "case.toml").laminate.delamination_opens);
+  const Case closed = parse_case(text, "case.toml", {"laminate.delamination_opens=false"});
+  EXPECT_FALSE(closed.laminate.delamination_opens);
+  EXPECT_EQ(parse_case(write_case_toml(closed, "test"), "resolved.toml").laminate, closed.laminate);
+  const std::string bad = error_of(text, {"laminate.delamination_opens=\"yes\""});
+  EXPECT_NE(bad.find("laminate.delamination_opens"), std::string::npos) << bad;
+}
+
 }  // namespace
 }  // namespace lamina

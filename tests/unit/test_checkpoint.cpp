@@ -176,8 +176,8 @@ TEST(CheckpointTest, StateHoldsEveryParticleField) {
       ++particle_arrays;
     }
   EXPECT_EQ(saved, copy.bytes());
-  EXPECT_EQ(particle_arrays, 29u);
-  EXPECT_EQ(s.arrays.size(), 30u);  // and the reference positions
+  EXPECT_EQ(particle_arrays, 31u);
+  EXPECT_EQ(s.arrays.size(), 32u);  // and the reference positions
 }
 
 TEST(CheckpointTest, SavingAgainAllocatesNothing) {

@@ -25,7 +25,7 @@ namespace {
 // A jittered quarter-plate lattice with its mirror ghosts and smooth velocity
 // and stress fields, so that pairs approach and recede, some particles are in
 // tension (artificial stress on) and pairs reach ghosts.
-ParticleStore lattice(bool two_spacings) {
+ParticleStore lattice(bool two_spacings, bool opened = false) {
   ParticleStore s;
   const double dp = 0.1e-3;
   int k = 0;
@@ -42,6 +42,19 @@ ParticleStore lattice(bool two_spacings) {
     s.sound_speed[i] = 4800.0 + 100.0 * std::cos(x.x * 2e3);
     // Half the particles anisotropic (a ply's wave_axis, turned), half not.
     if (k % 2 == 0) s.wave_axis[i] = 4000.0 * Vec3{std::cos(0.3 * k), std::sin(0.3 * k), 0.1};
+    if (opened) {
+      // A laminate: plies above and below an interlayer in the fourth
+      // layer, its columns at x < 1.2 mm delaminated (laminate_tag).
+      const long layer = std::lround(-x0.z / dp - 0.5);
+      const std::uint32_t level = layer < 3 ? 0 : layer == 3 ? 1 : 2;
+      std::uint32_t tag = level;
+      if (x0.x < 1.2e-3) {
+        if (level == 0 && layer == 2) tag |= laminate_open_below;
+        if (level == 1) tag |= laminate_open_below | laminate_open_above;
+        if (level == 2 && layer <= 5) tag |= laminate_open_above;
+      }
+      s.laminate_tag[i] = tag;
+    }
   }
   make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.4e-3);
   return s;
@@ -64,13 +77,14 @@ struct Forms {
   DensityForm density = DensityForm::continuity;  // also exercise the continuity sum
   EnergyForm energy = EnergyForm::pair;
   double exponent = 4.0;
+  bool opened = false;  ///< some pairs cut by an opened interface
 };
 
 void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   SCOPED_TRACE(testing::Message() << threads << " threads, density form " << static_cast<int>(forms.density)
                                   << ", energy form " << static_cast<int>(forms.energy) << ", exponent "
                                   << forms.exponent);
-  ParticleStore ref = lattice(two_spacings);
+  ParticleStore ref = lattice(two_spacings, forms.opened);
   ASSERT_GT(ref.ghosts(), 0u);
   ASSERT_EQ(uniform_resolution(ref), !two_spacings);
   SphSettings settings;
@@ -95,9 +109,10 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   ASSERT_EQ(brute_half.body.index, cells.body.index);
   ASSERT_TRUE(cells.body.half);
 
-  compute_velocity_gradient<CubicSplineKernel>(ref, brute.body, settings);
-  compute_forces<CubicSplineKernel>(ref, brute.body, settings);
+  compute_velocity_gradient<CubicSplineKernel>(ref, brute.body, settings, forms.opened);
+  compute_forces<CubicSplineKernel>(ref, brute.body, settings, forms.opened);
   PairScratch scratch;
+  scratch.cut_open_pairs = forms.opened;
   const int saved_threads = omp_get_max_threads();
   omp_set_num_threads(threads);
   velocity_gradient_loop<CubicSplineKernel>(opt, cells.body, settings, !two_spacings, scratch);
@@ -125,6 +140,14 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
       EXPECT_LE(last, sched.begin[t + 2]) << "range " << t << " reaches past the next";
     }
   }
+  // The force loop's cut pairs, range after range, are the reference's.
+  std::vector<std::uint32_t> recorded, expected;
+  for (const auto& r : scratch.cut_pairs) recorded.insert(recorded.end(), r.begin(), r.end());
+  if (forms.opened) {
+    collect_cut_pairs<CubicSplineKernel>(ref, brute.body, expected);
+    EXPECT_GT(expected.size(), 100u);
+  }
+  EXPECT_EQ(recorded, expected);
   if (threads == 1) {
     EXPECT_EQ(ranges, 1u);
   }
@@ -164,6 +187,11 @@ TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOneSpacing) {
 }
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTwoSpacings) {
   for (int threads : {1, 2, 7}) expect_loops_agree(true, threads);
+}
+
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceAcrossAnOpenedInterface) {
+  for (bool two_spacings : {false, true})
+    for (int threads : {1, 2}) expect_loops_agree(two_spacings, threads, {.opened = true});
 }
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceInEachForm) {
   for (bool two_spacings : {false, true}) {

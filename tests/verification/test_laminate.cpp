@@ -183,6 +183,18 @@ TEST(LaminateModelTest, PaperLatticeAt0089And016) {
       const int ply = m.store.ply[i];
       EXPECT_EQ(m.store.ply_angle[i], (ply >= 4 && ply < 12) ? 90.0f : 0.0f) << ply;
     }
+    // Laminate levels (delamination that opens): blocks 0, 2, 4 and the
+    // two interlayers 1 and 3, top to bottom; no open bits before damage.
+    for (std::size_t i = 0; i < m.store.owned(); ++i) {
+      const std::uint32_t tag = m.store.laminate_tag[i];
+      if (m.store.body[i] != 1) {
+        EXPECT_EQ(tag, 0u);
+        continue;
+      }
+      const long k = std::lround(-m.store.position[i].z / 0.089e-3 - 0.5);
+      const std::uint32_t expected = k < 4 ? 0 : k == 4 ? 1 : k < 13 ? 2 : k == 13 ? 3 : 4;
+      ASSERT_EQ(tag, expected) << "layer " << k;
+    }
     EXPECT_EQ(plate, 183618u);
     EXPECT_EQ(interlayer, 2u * 101u * 101u);
     EXPECT_TRUE(m.laminate->layers[4].interlayer);

@@ -193,6 +193,10 @@ struct LaminateSpec {
   /// Matrix cracking and crushing also degrade E3 and G13 (not in Table 4,
   /// which lists E2, G12 and G23; damage/chang_chang.hpp, Degradation).
   bool matrix_degrades_e3_g13 = false;
+  /// A delaminated interlayer cuts the pairs that couple the plies across it
+  /// from tension and shear, and carries compression as contact
+  /// (docs/laminate.md, "Delamination that opens").
+  bool delamination_opens = true;
 
   bool present() const { return !layup.empty(); }
   bool operator==(const LaminateSpec&) const = default;

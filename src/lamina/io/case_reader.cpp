@@ -61,7 +61,7 @@ const std::vector<SectionSchema>& schema() {
        false,
        {"layup", "ply_thickness", "ply_material", "interlayer_material", "interlayers", "damage",
         "nonlinear_shear", "delamination_strengths", "delamination_compression",
-        "matrix_degrades_e3_g13"},
+        "matrix_degrades_e3_g13", "delamination_opens"},
        {"layup", "ply_thickness"}},
       {"output", false, {"vtk", "history", "maps", "map_times", "deformed_maps"}, {}},
       {"checkpoint", false, {"interval_steps", "interval_wall", "keep", "on_interrupt"}, {}},
@@ -542,6 +542,7 @@ void read_laminate(const Section& s, LaminateSpec& l) {
                        {DelaminationStrengths::interlayer, DelaminationStrengths::ply}));
   assign(l.delamination_compression, s.boolean("delamination_compression"));
   assign(l.matrix_degrades_e3_g13, s.boolean("matrix_degrades_e3_g13"));
+  assign(l.delamination_opens, s.boolean("delamination_opens"));
 }
 
 void read_output(const Context& ctx, const Section& s, OutputSettings& output) {

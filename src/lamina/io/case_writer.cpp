@@ -212,6 +212,7 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
     w.text("delamination_strengths", to_string(c.laminate.delamination_strengths));
     w.flag("delamination_compression", c.laminate.delamination_compression);
     w.flag("matrix_degrades_e3_g13", c.laminate.matrix_degrades_e3_g13);
+    w.flag("delamination_opens", c.laminate.delamination_opens);
   }
 
   w.section("output");

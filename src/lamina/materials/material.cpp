@@ -21,6 +21,7 @@ Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
     IsotropicSolid solid{make_eos(spec.eos, spec.density),
                          IsotropicElastic{.shear_modulus = spec.shear_modulus}};
     m.plane_wave_modulus = reference_bulk_modulus(solid.eos) + 4.0 / 3.0 * spec.shear_modulus;
+    m.through_thickness_modulus = m.plane_wave_modulus;
     m.model = solid;
   } else {
     OrthotropicSolid solid;
@@ -51,8 +52,15 @@ Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
     solid.degradation.delamination_e = d.delamination;
     solid.degradation.matrix_degrades_e3_g13 = options.matrix_degrades_e3_g13;
     solid.stiffness = degraded_stiffness_table(solid.intact, solid.degradation);
+    for (std::size_t f = 0; f < solid.stiffness.size(); ++f) {
+      bool zero = true;
+      for (const auto& row : solid.stiffness[f])
+        for (const double v : row) zero = zero && v == 0.0;
+      solid.stiffless[f] = zero;
+    }
     const Stiffness& c = solid.stiffness[0];
     m.plane_wave_modulus = std::max({c[0][0], c[1][1], c[2][2]});
+    m.through_thickness_modulus = c[2][2];
     for (int k = 1; k < 3; ++k)
       if (c[k][k] > c[m.fastest_axis][m.fastest_axis]) m.fastest_axis = k;
     double next = 0.0;

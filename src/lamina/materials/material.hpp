@@ -27,6 +27,10 @@ struct OrthotropicSolid {
   EngineeringConstants intact;
   /// The stiffness for every combination of damage flags (Table 4), built once.
   std::array<Stiffness, 32> stiffness;
+  /// Per flag combination: the stiffness is zero (a delaminated interlayer,
+  /// Table 4: E x 0). Such a particle holds no stress and keeps its density
+  /// (solver.cpp, update_orthotropic).
+  std::array<bool, 32> stiffless{};
   DamageRole role = DamageRole::none;
   PlyStrengths ply_strengths;
   DelaminationSettings delamination;
@@ -38,6 +42,9 @@ struct Material {
   std::variant<IsotropicSolid, OrthotropicSolid> model;
   /// Largest plane-wave modulus at rest, Pa (K + 4G/3, or max C_ii): the contact stiffness scale.
   double plane_wave_modulus = 0.0;
+  /// Plane-wave modulus along material axis 3 (the laminate's thickness), Pa:
+  /// C33, or K + 4G/3 for an isotropic solid; the interface contact's scale.
+  double through_thickness_modulus = 0.0;
   /// Largest longitudinal wave speed at rest, m/s (physics.md 3: sqrt(C11/rho) for the plies).
   double wave_speed = 0.0;
   /// The material axis (0, 1, 2) with the largest C_ii, and

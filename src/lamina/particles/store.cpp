@@ -10,6 +10,7 @@ template <class Store, class F>
 void for_each_hot(Store& s, F&& f) {
   f(s.position); f(s.velocity); f(s.mass); f(s.density); f(s.smoothing); f(s.spacing);
   f(s.sound_speed); f(s.wave_axis); f(s.pressure); f(s.stress); f(s.artificial_stress); f(s.material); f(s.body);
+  f(s.laminate_tag);
 }
 template <class Store, class F>
 void for_each_owned_only(Store& s, F&& f) {
@@ -46,6 +47,7 @@ std::size_t ParticleStore::add(const Vec3& x, const Vec3& v, double m, double rh
   artificial_stress.push_back({});
   material.push_back(mat);
   body.push_back(b);
+  laminate_tag.push_back(0);
   acceleration.push_back({});
   internal_energy.push_back(0.0);
   energy_rate.push_back(0.0);
@@ -113,6 +115,7 @@ void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>&
   pressure[g] = pressure[s];
   material[g] = material[s];
   body[g] = body[s];
+  laminate_tag[g] = laminate_tag[s];
 }
 
 void ParticleStore::refresh_ghosts(const std::vector<MirrorPlane>& planes) {

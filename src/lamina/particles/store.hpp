@@ -54,6 +54,18 @@ class ParticleStore {
   std::vector<Sym3> artificial_stress;  ///< R_i of Monaghan 2000, Pa m6/kg2
   std::vector<std::int32_t> material;   ///< index into the solver's material table
   std::vector<std::int32_t> body;       ///< 0: projectile, 1: target, ...
+  /// Where a particle lies in a laminate and whether the interfaces beside
+  /// it have opened (docs/laminate.md, "Delamination that opens"): the
+  /// level in the bits of laminate_level_mask (2b for a ply particle of the
+  /// b-th block between interlayers, counted from the top; 2k + 1 for an
+  /// interlayer particle of interface k; 0 outside a laminate), and
+  /// laminate_open_below / laminate_open_above where the interlayer of its
+  /// own lattice column below / above it has delaminated; the same two as
+  /// they were one step before (laminate_was_open_*, so that a pair's first
+  /// step as a cut pair can be told); in the bits of laminate_rest_mask, the
+  /// rest distance of its interface contact springs as a share of d0 (0: d0
+  /// itself; sph/operators.hpp, compute_interface_contact).
+  std::vector<std::uint32_t> laminate_tag;
 
   // --- owned-only fields, owned entries ---
   std::vector<Vec3> acceleration;        ///< m/s2
@@ -124,6 +136,41 @@ class ParticleStore {
  private:
   std::size_t owned_ = 0;
 };
+
+/// The bits of ParticleStore::laminate_tag.
+inline constexpr std::uint32_t laminate_level_mask = 0xFFu;
+inline constexpr std::uint32_t laminate_open_below = 0x100u;
+inline constexpr std::uint32_t laminate_open_above = 0x200u;
+inline constexpr std::uint32_t laminate_was_open_below = 0x400u;
+inline constexpr std::uint32_t laminate_was_open_above = 0x800u;
+inline constexpr std::uint32_t laminate_rest_mask = 0xFFFF0000u;
+inline constexpr int laminate_rest_shift = 16;
+inline constexpr double laminate_rest_unit = 65535.0;  ///< laminate_rest_mask >> shift
+
+/// The rest share (0, 1] a tag holds (1 where unset).
+inline double laminate_rest_share(std::uint32_t tag) {
+  const std::uint32_t q = tag >> laminate_rest_shift;
+  return q == 0 ? 1.0 : q / laminate_rest_unit;
+}
+
+/// True when the pair of particles with laminate tags ti and tj couples two
+/// sides of an opened interface (docs/laminate.md): their levels differ and
+/// the upper one's column is open below it or the lower one's open above
+/// it. An interlayer particle that has delaminated carries both bits, so it
+/// is cut from both sides. Particles of one level are never cut.
+inline bool laminate_pair_cut(std::uint32_t ti, std::uint32_t tj) {
+  const std::uint32_t li = ti & laminate_level_mask, lj = tj & laminate_level_mask;
+  if (li == lj) return false;
+  const std::uint32_t upper = li < lj ? ti : tj, lower = li < lj ? tj : ti;
+  return ((upper & laminate_open_below) | (lower & laminate_open_above)) != 0;
+}
+
+/// laminate_pair_cut() as the tags stood one step before.
+inline bool laminate_pair_was_cut(std::uint32_t ti, std::uint32_t tj) {
+  const std::uint32_t keep = laminate_level_mask;
+  return laminate_pair_cut((ti & keep) | ((ti >> 2) & (laminate_open_below | laminate_open_above)),
+                           (tj & keep) | ((tj >> 2) & (laminate_open_below | laminate_open_above)));
+}
 
 /// The mirror image of a point across a plane.
 inline Vec3 mirror(const Vec3& x, const MirrorPlane& p) {

@@ -44,6 +44,17 @@ void build_laminate(const Case& c, Model& model, const std::vector<Vec3>& plate,
       material_index(materials, c, c.laminate.ply_material, "laminate.ply_material");
   const std::int32_t interlayer_material =
       material_index(materials, c, c.laminate.interlayer_material, "laminate.interlayer_material");
+  // Each layer's laminate level (particles/store.hpp, laminate_tag): 2b in
+  // the b-th block of plies between interlayers, 2k + 1 in interface k's
+  // interlayer.
+  if (plan.interfaces.size() > (laminate_level_mask - 1) / 2)
+    throw InputError(fmt::format("{}laminate.layup: {} interfaces with interlayers; lamina takes at "
+                                 "most {}", where, plan.interfaces.size(), (laminate_level_mask - 1) / 2));
+  std::vector<std::uint32_t> level(plan.layers.size());
+  for (std::size_t k = 0, above = 0; k < plan.layers.size(); ++k) {
+    if (plan.layers[k].interlayer) level[k] = static_cast<std::uint32_t>(2 * above++ + 1);
+    else level[k] = static_cast<std::uint32_t>(2 * above);
+  }
   for (const auto& x : plate) {
     const long k = std::lround(-x.z / dp - 0.5);
     const LaminateLayer& layer = plan.layers.at(static_cast<std::size_t>(k));
@@ -53,6 +64,7 @@ void build_laminate(const Case& c, Model& model, const std::vector<Vec3>& plate,
     s.interface[i] = layer.interlayer ? layer.interface : -1;
     s.material_axes[i] = ply_axes(layer.angle);
     s.ply_angle[i] = static_cast<float>(layer.angle);
+    s.laminate_tag[i] = level[static_cast<std::size_t>(k)];
   }
   model.laminate = std::move(plan);
   model.layup = layup;
@@ -78,7 +90,9 @@ Model build_model(const Case& c) {
   const double h = c.model.smoothing_ratio * dp;
 
   const std::int32_t pm = material_index(setup.materials, c, c.projectile.material, "projectile.material");
-  setup.damage = {.enabled = c.laminate.damage, .nonlinear_shear = c.laminate.nonlinear_shear};
+  setup.damage = {.enabled = c.laminate.damage,
+                  .nonlinear_shear = c.laminate.nonlinear_shear,
+                  .delamination_opens = c.laminate.delamination_opens};
 
   // Body 0: the projectile, moving along -z (physics.md 1).
   const auto ball = sphere_lattice(c.projectile.diameter, dp, c.projectile.gap, c.model.symmetry);

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <tuple>
 
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
@@ -40,7 +42,10 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
                                    setup_.materials.size()));
     groups_[m].push_back(static_cast<std::uint32_t>(i));
   }
-  for (const auto& mat : setup_.materials) plane_wave_modulus_.push_back(mat.plane_wave_modulus);
+  for (const auto& mat : setup_.materials) {
+    plane_wave_modulus_.push_back(mat.plane_wave_modulus);
+    through_thickness_modulus_.push_back(mat.through_thickness_modulus);
+  }
 
   double hmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) hmax = std::max(hmax, store_.smoothing[i]);
@@ -65,10 +70,90 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   half_velocity_.resize(n);
   if (setup_.sph.energy == EnergyForm::strain_rate) strain_power_.assign(n, 0.0);
   contact_dt_ = contact_time_step();
+  if (setup_.damage.delamination_opens) build_opening_columns();
+  update_openings();
 
   rebuild_neighbours();
   refresh_state();
   first_dt_ = stable_time_step();
+}
+
+void Solver::build_opening_columns() {
+  // Lattice columns by the initial x, y (to a quarter spacing), and each
+  // interlayer particle by its column and interface.
+  const std::size_t n = store_.owned();
+  auto column = [&](std::size_t i) {
+    const double dp = store_.spacing[i];
+    const Vec3& x = store_.initial_position[i];
+    const auto cx = static_cast<std::int64_t>(std::llround(4.0 * x.x / dp));
+    const auto cy = static_cast<std::int64_t>(std::llround(4.0 * x.y / dp));
+    return std::pair{cx, cy};
+  };
+  std::map<std::tuple<std::int64_t, std::int64_t, std::uint32_t>, std::uint32_t> interlayer_at;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t level = store_.laminate_tag[i] & laminate_level_mask;
+    if (level % 2 == 1) {
+      const auto [cx, cy] = column(i);
+      interlayer_at[{cx, cy, level}] = static_cast<std::uint32_t>(i);
+      opening_interlayer_.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  if (opening_interlayer_.empty()) return;
+  // A ply particle of level 2b has interface b - 1 (level 2b - 1) above it
+  // and interface b (level 2b + 1) below; it joins a column where it lies
+  // within the kernel's support of that column's interlayer particle.
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> members(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t level = store_.laminate_tag[i] & laminate_level_mask;
+    if (level % 2 == 1 || store_.body[i] != store_.body[opening_interlayer_[0]]) continue;
+    const auto [cx, cy] = column(i);
+    for (const auto& [neighbour, bit] :
+         {std::pair{level + 1, laminate_open_below}, std::pair{level - 1, laminate_open_above}}) {
+      if (level == 0 && bit == laminate_open_above) continue;
+      const auto it = interlayer_at.find({cx, cy, neighbour});
+      if (it == interlayer_at.end()) continue;
+      const std::uint32_t p = it->second;
+      const double reach = 2.0 * std::max(store_.smoothing[i], store_.smoothing[p]);  // support 2h
+      if (std::abs(store_.initial_position[i].z - store_.initial_position[p].z) < reach)
+        members[p].push_back({static_cast<std::uint32_t>(i), bit});
+    }
+  }
+  opening_offset_.assign(1, 0);
+  for (const std::uint32_t p : opening_interlayer_) {
+    for (const auto& [i, bit] : members[p]) {
+      opening_member_.push_back(i);
+      opening_bit_.push_back(bit);
+    }
+    opening_offset_.push_back(static_cast<std::uint32_t>(opening_member_.size()));
+  }
+}
+
+void Solver::update_openings() {
+  const std::uint32_t both = laminate_open_below | laminate_open_above;
+  // Last step's new bits become "was open" (laminate_pair_was_cut).
+  for (const std::uint32_t i : fresh_) {
+    std::uint32_t& t = store_.laminate_tag[i];
+    t = (t & ~(both << 2)) | ((t & both) << 2);
+  }
+  fresh_.clear();
+  std::size_t open = 0;
+  for (std::size_t k = 0; k < opening_interlayer_.size(); ++k) {
+    const std::uint32_t p = opening_interlayer_[k];
+    std::uint32_t& tag = store_.laminate_tag[p];
+    if (!(tag & both)) {
+      if (!(store_.damage[p] & DamageMode::delamination)) continue;
+      // Delamination is permanent (physics.md 5): the bits are set once.
+      tag |= both;
+      for (std::uint32_t q = opening_offset_[k]; q < opening_offset_[k + 1]; ++q) {
+        store_.laminate_tag[opening_member_[q]] |= opening_bit_[q];
+        fresh_.push_back(opening_member_[q]);
+      }
+      fresh_.push_back(p);
+    }
+    ++open;
+  }
+  open_interlayers_ = open;
+  scratch_.cut_open_pairs = open > 0;
 }
 
 std::size_t Solver::bytes() const {
@@ -91,7 +176,8 @@ double Solver::contact_time_step() const {
     if (std::find(bodies.begin(), bodies.end(), store_.body[i]) == bodies.end())
       bodies.push_back(store_.body[i]);
   }
-  if (bodies.size() < 2) return std::numeric_limits<double>::max();
+  // (Springs act between bodies, and across opened interfaces within one.)
+  if (bodies.size() < 2 && !setup_.damage.delamination_opens) return std::numeric_limits<double>::max();
   for (double m : plane_wave_modulus_) mod = std::max(mod, m);
   const double k = setup_.contact.stiffness * mod * setup_.contact.distance_ratio * dpmax;
   return 0.5 * 2.0 / std::sqrt(2.0 * k / mmin);
@@ -219,9 +305,26 @@ template <class Kernel>
 void Solver::evaluate_forces() {
   compute_artificial_stress(store_, setup_.sph);
   store_.refresh_ghosts(setup_.planes);
-  if (setup_.reference_path) compute_forces<Kernel>(store_, lists_.body, setup_.sph);
-  else force_loop<Kernel>(store_, lists_.body, setup_.sph, uniform_, scratch_);
+  const bool cut = scratch_.cut_open_pairs;
+  if (setup_.reference_path) {
+    compute_forces<Kernel>(store_, lists_.body, setup_.sph, cut);
+    if (cut) collect_cut_pairs<Kernel>(store_, lists_.body, cut_pairs_);
+  } else {
+    force_loop<Kernel>(store_, lists_.body, setup_.sph, uniform_, scratch_);
+    if (cut) {
+      // The force loop's cut pairs, range after range: row order.
+      cut_pairs_.clear();
+      for (const auto& range : scratch_.cut_pairs) cut_pairs_.insert(cut_pairs_.end(), range.begin(), range.end());
+    }
+  }
   contact_ = compute_contact_forces(store_, lists_.contact, setup_.contact, plane_wave_modulus_);
+  if (cut) {
+    // Compression across the opened interfaces (docs/laminate.md).
+    const ContactResult across =
+        compute_interface_contact(store_, cut_pairs_, setup_.contact, through_thickness_modulus_);
+    contact_.energy += across.energy;
+    contact_.active_pairs += across.active_pairs;
+  }
   const std::size_t n = store_.owned();
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
 #pragma omp parallel for schedule(static)
@@ -318,8 +421,13 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
       const std::size_t i = members[k];
       const Mat3& l = store_.velocity_gradient[i];
       const double rho_old = store_.density[i];
-      const double rho = next_density(store_, i, dt, continuity);
       std::uint8_t flags = store_.damage[i];
+      // A particle with no stiffness left (a delaminated interlayer, Table 4:
+      // E x 0) holds no stress and has no use for its density, while its
+      // velocity gradient, from the few neighbours debris keeps, is no
+      // measure of a volume change: its density stays (a floating interlayer
+      // particle went to a negative density in the coarse 885 m/s case).
+      const double rho = solid.stiffless[flags] ? rho_old : next_density(store_, i, dt, continuity);
       const Stiffness& c = solid.stiffness[flags];
       const OrthotropicStep step =
           orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
@@ -430,10 +538,11 @@ void Solver::step_impl(double dt) {
 
   // Rates at mid-step velocity, state to n+1.
   fallbacks_ = setup_.reference_path
-                   ? compute_velocity_gradient<Kernel>(s, lists_.body, setup_.sph)
+                   ? compute_velocity_gradient<Kernel>(s, lists_.body, setup_.sph, scratch_.cut_open_pairs)
                    : velocity_gradient_loop<Kernel>(s, lists_.body, setup_.sph, uniform_, scratch_);
   lap(phases_.gradient);
   update_materials(dt);
+  update_openings();
   lap(phases_.material);
 
   // Forces at n+1, with the velocity predicted to n+1 for viscosity and

@@ -31,6 +31,11 @@ namespace lamina {
 struct DamageSettings {
   bool enabled = true;           ///< judge the criteria of every material with a damage role
   bool nonlinear_shear = false;  ///< Yashiro et al., Appendix, Eq. 7, for the plies
+  /// A delaminated interlayer particle cuts the pairs that couple the plies
+  /// across its column from the gradient and the momentum equation, and
+  /// the cut pairs push as contact (docs/laminate.md, "Delamination that
+  /// opens"; particles/store.hpp, laminate_tag).
+  bool delamination_opens = false;
 };
 
 /// Everything the solver needs besides the particles.
@@ -164,6 +169,13 @@ class Solver {
   void update_orthotropic(const OrthotropicSolid& solid, const Material& mat,
                           const std::vector<std::uint32_t>& members, double dt);
   void update_sound_speed_and_stress();
+  /// For delamination_opens: link each interlayer particle to the ply
+  /// particles of its lattice column within the kernel's reach (once).
+  void build_opening_columns();
+  /// Set the laminate_tag bits of every newly delaminated interlayer
+  /// particle and of its column (particles/store.hpp), and whether the pair
+  /// loops must cut pairs.
+  void update_openings();
   void maybe_rebuild();
   void check_finite() const;
   double contact_time_step() const;
@@ -174,6 +186,7 @@ class Solver {
   NeighbourCriteria criteria_;
   std::vector<std::vector<std::uint32_t>> groups_;  ///< owned particles per material
   std::vector<double> plane_wave_modulus_;           ///< per material, for contact
+  std::vector<double> through_thickness_modulus_;    ///< per material, for interface contact
   std::vector<Vec3> reference_position_;             ///< positions at the last rebuild
   std::vector<Vec3> half_velocity_;
   std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
@@ -193,6 +206,17 @@ class Solver {
   std::size_t fallbacks_ = 0;
   std::size_t rebuilds_ = 0;
   ContactResult contact_;
+  // Delamination that opens (docs/laminate.md): the interlayer particles,
+  // each one's column members (CSR, offsets per interlayer particle) and the
+  // tag bit each member takes when it opens; the cut pairs of the last force
+  // evaluation in order.
+  std::vector<std::uint32_t> opening_interlayer_;
+  std::vector<std::uint32_t> opening_offset_;
+  std::vector<std::uint32_t> opening_member_;
+  std::vector<std::uint32_t> opening_bit_;
+  std::size_t open_interlayers_ = 0;
+  std::vector<std::uint32_t> fresh_;  ///< particles whose open bits the last update set
+  std::vector<std::uint32_t> cut_pairs_;
   double damage_released_ = 0.0;  ///< J, complementary energy removed by stress zeroing
   PhaseTimes phases_;
 };

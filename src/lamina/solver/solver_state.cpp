@@ -87,6 +87,7 @@ void for_each_field(Store& s, F&& f) {
   f("particles/artificial_stress", s.artificial_stress);
   f("particles/material", s.material);
   f("particles/body", s.body);
+  f("particles/laminate_tag", s.laminate_tag);
   f("particles/acceleration", s.acceleration);
   f("particles/internal_energy", s.internal_energy);
   f("particles/energy_rate", s.energy_rate);
@@ -105,7 +106,7 @@ void for_each_field(Store& s, F&& f) {
   f("particles/shear_share", s.shear_share);
   f("particles/shear_strain", s.shear_strain);
 }
-constexpr std::size_t listed_fields = 30;
+constexpr std::size_t listed_fields = 31;
 static_assert(sizeof(ParticleStore) == listed_fields * sizeof(std::vector<double>) +
                                            sizeof(std::vector<GhostLink>) + sizeof(std::size_t),
               "ParticleStore gained or lost a field: list it in for_each_field "
@@ -242,6 +243,19 @@ void Solver::restore_state(const SolverState& state) {
   rebuilds_ = state.rebuilds;
   fallbacks_ = state.fallbacks;
   contact_ = state.contact;
+  // The tags came back with the particles: the particles whose open bits the
+  // saving solver's last update set (they differ from the "was open" ones),
+  // and the open interlayers.
+  fresh_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t t = store_.laminate_tag[i];
+    if (((t >> 2) ^ t) & (laminate_open_below | laminate_open_above)) fresh_.push_back(static_cast<std::uint32_t>(i));
+  }
+  std::size_t open = 0;
+  for (const std::uint32_t p : opening_interlayer_)
+    open += (store_.laminate_tag[p] & laminate_open_below) != 0;
+  open_interlayers_ = open;
+  scratch_.cut_open_pairs = open > 0;
 }
 
 }  // namespace lamina

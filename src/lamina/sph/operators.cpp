@@ -18,7 +18,7 @@ void require_full(const NeighbourList& body, const char* op) {
 
 template <class Kernel>
 std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& body,
-                                      const SphSettings& settings) {
+                                      const SphSettings& settings, bool cut_open_pairs) {
   require_full(body, "compute_velocity_gradient");
   const std::size_t n = s.owned();
   std::size_t fallbacks = 0;
@@ -34,6 +34,7 @@ std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& bod
       const double r = norm(dx);
       const double h = 0.5 * (hi + s.smoothing[j]);
       if (r >= Kernel::support * h || r == 0.0) continue;
+      if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
       const double dw = Kernel::derivative(r, h);
       const Vec3 grad = (dw / r) * dx;  // grad_i W_ij
       const double vj = s.mass[j] / s.density[j];
@@ -90,7 +91,8 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
 }
 
 template <class Kernel>
-void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings) {
+void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
+                    bool cut_open_pairs) {
   require_full(body, "compute_forces");
   const std::size_t n = s.owned();
   const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;
@@ -114,6 +116,7 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       const double h = 0.5 * (hi + s.smoothing[j]);
       const double r = std::sqrt(r2);
       if (r >= Kernel::support * h || r == 0.0) continue;
+      if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
       const Vec3 grad = (Kernel::derivative(r, h) / r) * dx;
       const double rhoj = s.density[j];
       Sym3 a = ai + (1.0 / (rhoj * rhoj)) * s.stress[j];
@@ -205,11 +208,94 @@ ContactResult compute_contact_forces(ParticleStore& s, const NeighbourList& cont
   return {energy, {fx, fy, fz}, active / 2};
 }
 
+template <class Kernel>
+void collect_cut_pairs(const ParticleStore& s, const NeighbourList& body,
+                       std::vector<std::uint32_t>& out) {
+  out.clear();
+  const std::size_t n = s.owned();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
+      const std::uint32_t j = body.index[p];
+      if (j <= i) continue;  // each pair once (a half list has only these)
+      const Vec3 dx = s.position[i] - s.position[j];
+      const double r = norm(dx);
+      const double h = 0.5 * (s.smoothing[i] + s.smoothing[j]);
+      if (r >= Kernel::support * h || r == 0.0) continue;
+      if (!laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+      out.push_back(static_cast<std::uint32_t>(i));
+      out.push_back(j);
+    }
+  }
+}
+
+ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
+                                        const ContactSettings& settings,
+                                        const std::vector<double>& through_thickness_modulus) {
+  const std::size_t n = s.owned();
+  double energy = 0.0;
+  std::size_t active = 0;
+  const double ratio = settings.distance_ratio, stiffness = settings.stiffness;
+  // Serial, in the pairs' order: the sums do not depend on the thread count,
+  // and the cut pairs are a small share of all pairs.
+  for (std::size_t q = 0; q + 1 < pairs.size(); q += 2) {
+    const std::size_t i = pairs[q], j = pairs[q + 1];
+    const Vec3 dx = s.position[i] - s.position[j];
+    const double r = norm(dx);
+    const double full = ratio * 0.5 * (s.spacing[i] + s.spacing[j]);
+    std::uint32_t &ti = s.laminate_tag[i], &tj = s.laminate_tag[j];
+    if (r < full && !laminate_pair_was_cut(ti, tj)) {
+      // The pair's first step as a cut pair, closer than d0: both particles'
+      // rest share shrinks to r / d0 (it never grows), so that the spring
+      // starts unloaded and takes over only the compression that follows,
+      // instead of adding 1/2 k (d0 - r)^2 of energy that the stresses on
+      // both sides already hold.
+      const auto q = static_cast<std::uint32_t>(std::max(1.0, std::floor(r / full * laminate_rest_unit)));
+      for (std::uint32_t* t : {&ti, &tj}) {
+        const std::uint32_t held = *t >> laminate_rest_shift;
+        if (held == 0 || q < held) *t = (*t & ~laminate_rest_mask) | (q << laminate_rest_shift);
+      }
+    }
+    // d0 shortened by the larger of the two rest shares.
+    const double d0 = std::max(laminate_rest_share(ti), laminate_rest_share(tj)) * full;
+    if (r >= d0 || r == 0.0) continue;
+    // A stiffness constant in time (not one that turns with the pair: then
+    // the force would not be the gradient of the spring energy, and the
+    // books would drift while the spring is loaded).
+    const double k = stiffness *
+                     std::max(through_thickness_modulus[static_cast<std::size_t>(s.material[i])],
+                              through_thickness_modulus[static_cast<std::size_t>(s.material[j])]) *
+                     d0;
+    const double overlap = d0 - r;
+    const Vec3 normal = (1.0 / r) * dx;  // from j towards i
+    const double vn = dot(s.velocity[i] - s.velocity[j], normal);
+    const double mi = s.mass[i], mj = s.mass[j];
+    const double c = settings.damping * 2.0 * std::sqrt(k * mi * mj / (mi + mj));
+    const double f = std::max(k * overlap - c * vn, 0.0);  // pushes, never pulls
+    const double heat = -0.5 * (f - k * overlap) * vn;     // the dashpot's, half each
+    const bool ghost = j >= n;
+    s.acceleration[i] += (f / mi) * normal;
+    s.energy_rate[i] += heat / mi;
+    if (!ghost) {
+      s.acceleration[j] -= (f / mj) * normal;
+      s.energy_rate[j] += heat / mj;
+    }
+    energy += (ghost ? 0.25 : 0.5) * k * overlap * overlap;
+    ++active;
+  }
+  return {energy, {}, active};
+}
+
 template std::size_t compute_velocity_gradient<CubicSplineKernel>(ParticleStore&, const NeighbourList&,
-                                                                  const SphSettings&);
+                                                                  const SphSettings&, bool);
 template std::size_t compute_velocity_gradient<WendlandC2Kernel>(ParticleStore&, const NeighbourList&,
-                                                                 const SphSettings&);
-template void compute_forces<CubicSplineKernel>(ParticleStore&, const NeighbourList&, const SphSettings&);
-template void compute_forces<WendlandC2Kernel>(ParticleStore&, const NeighbourList&, const SphSettings&);
+                                                                 const SphSettings&, bool);
+template void compute_forces<CubicSplineKernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
+                                                bool);
+template void compute_forces<WendlandC2Kernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
+                                               bool);
+template void collect_cut_pairs<CubicSplineKernel>(const ParticleStore&, const NeighbourList&,
+                                                   std::vector<std::uint32_t>&);
+template void collect_cut_pairs<WendlandC2Kernel>(const ParticleStore&, const NeighbourList&,
+                                                  std::vector<std::uint32_t>&);
 
 }  // namespace lamina

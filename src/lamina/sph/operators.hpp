@@ -39,10 +39,12 @@ inline double directional_wave_speed(double c_max, const Vec3& a, const Vec3& d,
 /// L_i = G_i M_i^-1, with M_i = I where det(M_i) < settings.correction_min_determinant.
 /// Also the density rate: -rho_i tr(L_i), or the continuity sum
 /// sum_j m_j v_ij . grad_i W_ij (physics.md 3, choice).
-/// Returns the number of particles that fell back to M = I.
+/// Returns the number of particles that fell back to M = I. With
+/// `cut_open_pairs`, the pairs laminate_pair_cut() cuts are left out
+/// (particles/store.hpp).
 template <class Kernel>
 std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& body,
-                                      const SphSettings& settings);
+                                      const SphSettings& settings, bool cut_open_pairs = false);
 
 /// The end of compute_velocity_gradient for particle i, given its sums G_i,
 /// M_i and the continuity sum: writes L_i = G_i M_i^-1 (or G_i where M_i is
@@ -75,9 +77,18 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings);
 /// acceleration; writes energy_rate with the pair form
 /// -1/2 sum_j m_j [..] : (v_ij (x) grad_i W_ij) when settings.energy is pair,
 /// or with the viscous heating 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij only
-/// (the caller adds sigma : D / rho) when it is strain_rate.
+/// (the caller adds sigma : D / rho) when it is strain_rate. With
+/// `cut_open_pairs`, the pairs laminate_pair_cut() cuts are left out.
 template <class Kernel>
-void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings);
+void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
+                    bool cut_open_pairs = false);
+
+/// The pairs of `body` (full or half list) within the support that
+/// laminate_pair_cut() cuts, each once, as (i, j) with j > i, in row order:
+/// what the optimised force loop records (PairScratch::cut_pairs).
+template <class Kernel>
+void collect_cut_pairs(const ParticleStore& s, const NeighbourList& body,
+                       std::vector<std::uint32_t>& out);
 
 /// What the contact loop measured.
 struct ContactResult {
@@ -97,5 +108,20 @@ struct ContactResult {
 ContactResult compute_contact_forces(ParticleStore& s, const NeighbourList& contact,
                                      const ContactSettings& settings,
                                      const std::vector<double>& plane_wave_modulus);
+
+/// Contact across an opened interface (docs/laminate.md, "Delamination that
+/// opens"): each cut pair (i, j) of `pairs` (flat: i0, j0, i1, j1, ...)
+/// closer than d0 = ratio (dp_i + dp_j)/2 pushes as compute_contact_forces'
+/// spring and dashpot do, with k = stiffness M d0 and M the larger of the two
+/// materials' plane-wave moduli through the thickness (material axis 3:
+/// C33 of a ply, not the fibre's C11), by material index. d0 is shortened to
+/// the pair's distance where the pair was closer than d0 on its first step
+/// as a cut pair (the rest share of laminate_tag, which this call sets). A pair with a ghost
+/// moves only its owned particle and counts half its spring energy (the
+/// other half is the mirror image's). Sums in the pairs' order. Adds to
+/// acceleration and energy_rate.
+ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
+                                        const ContactSettings& settings,
+                                        const std::vector<double>& through_thickness_modulus);
 
 }  // namespace lamina

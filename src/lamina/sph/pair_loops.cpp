@@ -118,6 +118,9 @@ struct RowPairs {
 
   /// The list entries [p0, p1) of row i that are pairs (0 < r < 2 h_ij),
   /// packed into j, dx, dy, dz, r2 and h in list order; returns their count.
+  /// With `tags` (laminate tags, when some interface has opened), pairs that
+  /// laminate_pair_cut() cuts are left out, and appended to `cut` as (i, j)
+  /// when it is given.
   /// The scalar form keeps an entry by advancing the count or not, without a
   /// branch; with AVX-512 eight entries go at a time, their positions
   /// loaded (load_positions) and the pairs packed by compress (the same
@@ -125,9 +128,11 @@ struct RowPairs {
   /// written up to SymmetricSchedule::row_slack past the count.
   template <class Kernel, bool Uniform>
   std::size_t compact(std::size_t i, std::uint32_t p0, std::uint32_t p1, const std::uint32_t* index,
-                      const Vec3* pos, const double* hs, const PairKernel& uniform) {
+                      const Vec3* pos, const double* hs, const PairKernel& uniform,
+                      const std::uint32_t* tags, std::vector<std::uint32_t>* cut) {
     const Vec3 xi = pos[i];
     const double hi = hs[i];
+    const std::uint32_t ti = tags ? tags[i] : 0;
     std::size_t m = 0;
 #if LAMINA_AVX512_PACK
     const __m512d xix = _mm512_set1_pd(xi.x), xiy = _mm512_set1_pd(xi.y), xiz = _mm512_set1_pd(xi.z);
@@ -153,8 +158,36 @@ struct RowPairs {
         const __m512d cut = _mm512_mul_pd(_mm512_set1_pd(Kernel::support), hij);
         cut2 = _mm512_mul_pd(cut, cut);
       }
-      const __mmask8 keep =
+      __mmask8 keep =
           _mm512_mask_cmp_pd_mask(live, rr, cut2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(rr, zero, _CMP_NEQ_UQ);
+      if (tags) {
+        // laminate_pair_cut() on eight lanes: j below i (a higher level) is
+        // cut where i is open below or j open above; j above i where j is
+        // open below or i open above.
+        const __m256i tj = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), keep, jj, tags, 4);
+        const __m256i lj = _mm256_and_si256(tj, _mm256_set1_epi32(int(laminate_level_mask)));
+        const __m256i li = _mm256_set1_epi32(int(ti & laminate_level_mask));
+        const __mmask8 below = _mm256_mask_cmpgt_epi32_mask(keep, lj, li);
+        const __mmask8 above = _mm256_mask_cmpgt_epi32_mask(keep, li, lj);
+        const __mmask8 cut_below =
+            (ti & laminate_open_below) ? below
+                                       : _mm256_mask_test_epi32_mask(below, tj, _mm256_set1_epi32(int(laminate_open_above)));
+        const __mmask8 cut_above =
+            (ti & laminate_open_above) ? above
+                                       : _mm256_mask_test_epi32_mask(above, tj, _mm256_set1_epi32(int(laminate_open_below)));
+        const __mmask8 gone = cut_below | cut_above;
+        if (gone) {
+          if (cut) {
+            alignas(32) std::uint32_t jv[8];
+            _mm256_store_si256(reinterpret_cast<__m256i*>(jv), jj);
+            for (unsigned lanes = gone; lanes; lanes &= lanes - 1) {
+              cut->push_back(static_cast<std::uint32_t>(i));
+              cut->push_back(jv[__builtin_ctz(lanes)]);
+            }
+          }
+          keep &= static_cast<__mmask8>(~gone);
+        }
+      }
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(j + m), _mm256_maskz_compress_epi32(keep, jj));
       _mm512_storeu_pd(dx + m, _mm512_maskz_compress_pd(keep, ddx));
       _mm512_storeu_pd(dy + m, _mm512_maskz_compress_pd(keep, ddy));
@@ -176,7 +209,17 @@ struct RowPairs {
       dz[m] = ddz;
       r2[m] = rr;
       h[m] = hij;
-      m += (rr < cut2) & (rr != 0.0);  // keep the entry only if it is a pair
+      // Keep the entry only if it is a pair, and not one an opened
+      // interface has cut.
+      bool keep = (rr < cut2) & (rr != 0.0);
+      if (tags && keep && laminate_pair_cut(ti, tags[jj])) {
+        if (cut) {
+          cut->push_back(static_cast<std::uint32_t>(i));
+          cut->push_back(jj);
+        }
+        keep = false;
+      }
+      m += keep;
     }
 #endif
     return m;
@@ -186,8 +229,10 @@ struct RowPairs {
   /// the force loop, w, mu_factor and inv_rho, which reads rho).
   template <class Kernel, bool Uniform, bool ForForces>
   void gather(std::size_t i, const std::uint32_t* offset, const std::uint32_t* index, const Vec3* pos,
-              const double* hs, const PairKernel& uniform, const double* rho = nullptr) {
-    const std::size_t m = compact<Kernel, Uniform>(i, offset[i], offset[i + 1], index, pos, hs, uniform);
+              const double* hs, const PairKernel& uniform, const std::uint32_t* tags,
+              std::vector<std::uint32_t>* cut, const double* rho = nullptr) {
+    const std::size_t m =
+        compact<Kernel, Uniform>(i, offset[i], offset[i + 1], index, pos, hs, uniform, tags, cut);
     count = m;
 #pragma omp simd
     for (std::size_t k = 0; k < m; ++k) {
@@ -240,6 +285,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   const double* hs = s.smoothing.data();
   const double* mass = s.mass.data();
   const double* vol = volume.data();
+  const std::uint32_t* tags = scratch.cut_open_pairs ? s.laminate_tag.data() : nullptr;
   const std::uint32_t* index = body.index.data();
   const std::uint32_t* offset = body.offset.data();
   // The sums, written in place: G_i into velocity_gradient, M_i into the
@@ -277,7 +323,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
         // G_i (nine sums), the symmetric M_i (six) and the continuity sum.
         double g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
         double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0, div = 0;
-        rp.template gather<Kernel, Uniform, false>(i, offset, index, pos, hs, uniform_kernel);
+        rp.template gather<Kernel, Uniform, false>(i, offset, index, pos, hs, uniform_kernel, tags,
+                                                   nullptr);
 #if LAMINA_AVX512_PACK
         if (!continuity) {
           // One pair at a time with its sixteen products as SIMD lanes: lanes
@@ -434,6 +481,10 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const Vec3* wa = s.wave_axis.data();
   const Sym3* as = a.data();
   const Sym3* rs = s.artificial_stress.data();
+  const std::uint32_t* tags = scratch.cut_open_pairs ? s.laminate_tag.data() : nullptr;
+  auto& cut_pairs = scratch.cut_pairs;
+  cut_pairs.resize(sched.ranges());
+  for (auto& c : cut_pairs) c.clear();
   const std::uint32_t* index = body.index.data();
   const std::uint32_t* offset = body.offset.data();
   Vec3* acc = s.acceleration.data();
@@ -464,7 +515,8 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
         const Sym3 ai = as[i], ri = rs[i];
         const bool ti = nonzero(ri);
         double ax = 0, ay = 0, az = 0, de = 0;
-        rp.template gather<Kernel, Uniform, true>(i, offset, index, pos, hs, uniform_kernel, rho);
+        rp.template gather<Kernel, Uniform, true>(i, offset, index, pos, hs, uniform_kernel, tags,
+                                                  &cut_pairs[t], rho);
         const std::size_t count = rp.count;
         if (!FourthPower && use_r) {
           // A general exponent: f_ij^n by pow(), for the pairs in tension only

@@ -116,9 +116,19 @@ struct PairScratch {
   /// loop fills it afresh, so one array serves both.
   std::vector<Sym3> stress_over_rho2;
   SymmetricSchedule schedule;
+  /// Leave out the pairs an opened interface cuts (laminate_pair_cut,
+  /// particles/store.hpp); set by the solver once an interlayer has
+  /// delaminated with DamageSettings::delamination_opens.
+  bool cut_open_pairs = false;
+  /// The force loop's cut pairs within the support, per range of the
+  /// schedule, as (i, j) in row order: the interface contact reads them
+  /// (compute_interface_contact, sph/operators.hpp) in range order.
+  std::vector<std::vector<std::uint32_t>> cut_pairs;
   std::size_t bytes() const {
+    std::size_t cut = 0;
+    for (const auto& c : cut_pairs) cut += c.capacity() * sizeof(std::uint32_t);
     return volume.capacity() * sizeof(double) + stress_over_rho2.capacity() * sizeof(Sym3) +
-           schedule.bytes();
+           schedule.bytes() + cut;
   }
 };
 
