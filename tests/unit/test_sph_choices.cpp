@@ -105,7 +105,7 @@ TEST(SphChoicesTest, ArtificialStressActsOnTensionOnly) {
   SphSettings settings;
   compute_artificial_stress(s, settings);
   // Monaghan 2000: R_a = -eps sigma_a / rho^2 for tensile principal stresses.
-  EXPECT_NEAR(s.artificial_stress[0].xx, -0.3 * 100e6 / (2000.0 * 2000.0), 1e-9);
+  EXPECT_NEAR(s.artificial_stress[0].xx, -settings.artificial_stress_epsilon * 100e6 / (2000.0 * 2000.0), 1e-9);
   EXPECT_NEAR(s.artificial_stress[0].yy, 0.0, 1e-9);
   EXPECT_EQ(s.artificial_stress[1].xx, 0.0);
   // A rotated tensile state gives the rotated R (frame independence).
