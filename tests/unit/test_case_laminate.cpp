@@ -104,6 +104,15 @@ TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
   EXPECT_LT(follow.stiffness[matrix_cracking][2][2], solid.stiffness[matrix_cracking][2][2]);
 }
 
+TEST(CaseLaminateTest, ViscositySpeedIsDirectionalUnlessAskedOtherwise) {
+  const std::string text = reference_text();
+  const Case largest = parse_case(text, "case.toml", {"sph.viscosity_speed=\"largest\""});
+  EXPECT_EQ(largest.sph.viscosity_speed, ViscositySpeed::largest);
+  EXPECT_EQ(parse_case(write_case_toml(largest, "test"), "resolved.toml").sph, largest.sph);
+  const std::string bad = error_of(text, {"sph.viscosity_speed=\"fast\""});
+  EXPECT_NE(bad.find("sph.viscosity_speed"), std::string::npos) << bad;
+}
+
 TEST(CaseLaminateTest, DelaminationOpensByDefaultAndCanBeTurnedOff) {
   const std::string text = reference_text();
   EXPECT_TRUE(parse_case(text, "case.toml").laminate.delamination_opens);

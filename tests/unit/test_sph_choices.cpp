@@ -22,6 +22,7 @@ TEST(SphChoicesTest, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(c.sph.density, DensityForm::velocity_gradient);
   EXPECT_EQ(c.sph.energy, EnergyForm::pair);
   EXPECT_EQ(c.sph.integrator, Integrator::leapfrog);
+  EXPECT_EQ(c.sph.viscosity_speed, ViscositySpeed::directional);
   EXPECT_DOUBLE_EQ(c.sph.viscosity_alpha, 1.0);
   EXPECT_DOUBLE_EQ(c.sph.viscosity_beta, 2.0);
   EXPECT_TRUE(c.sph.artificial_stress);

@@ -21,6 +21,10 @@ enum class DensityForm { velocity_gradient, continuity };
 /// physics.md 3: internal energy from the exact pair form (default) or from
 /// sigma : D with the corrected velocity gradient.
 enum class EnergyForm { pair, strain_rate };
+/// The wave speed in the artificial viscosity's c_ij (docs/numerics.md):
+/// each particle's longitudinal speed along the pair (default), or its
+/// largest speed for every pair (the form before issue 19; for ablations).
+enum class ViscositySpeed { directional, largest };
 /// physics.md 3: leapfrog kick-drift-kick is the integrator.
 enum class Integrator { leapfrog };
 
@@ -71,6 +75,7 @@ struct SphSettings {
   DensityForm density = DensityForm::velocity_gradient;
   EnergyForm energy = EnergyForm::pair;
   Integrator integrator = Integrator::leapfrog;
+  ViscositySpeed viscosity_speed = ViscositySpeed::directional;
 
   bool operator==(const SphSettings&) const = default;
 };
@@ -269,6 +274,7 @@ std::string to_string(Symmetry s);
 std::string to_string(KernelKind k);
 std::string to_string(DensityForm f);
 std::string to_string(EnergyForm f);
+std::string to_string(ViscositySpeed v);
 std::string to_string(Integrator i);
 std::string to_string(MaterialModel m);
 std::string to_string(DamageRole r);

@@ -49,7 +49,7 @@ const std::vector<SectionSchema>& schema() {
        false,
        {"viscosity_alpha", "viscosity_beta", "artificial_stress", "artificial_stress_epsilon",
         "artificial_stress_exponent", "gradient_correction", "correction_min_determinant",
-        "density", "energy", "integrator"},
+        "density", "energy", "integrator", "viscosity_speed"},
        {}},
       {"contact", false, {"stiffness", "distance_ratio", "damping"}, {}},
       {"projectile",
@@ -484,6 +484,8 @@ void read_sph(const Section& s, SphSettings& sph) {
   assign(sph.density,
          s.enumeration("density", {DensityForm::velocity_gradient, DensityForm::continuity}));
   assign(sph.energy, s.enumeration("energy", {EnergyForm::pair, EnergyForm::strain_rate}));
+  assign(sph.viscosity_speed,
+         s.enumeration("viscosity_speed", {ViscositySpeed::directional, ViscositySpeed::largest}));
   assign(sph.integrator, s.enumeration("integrator", {Integrator::leapfrog}));
 }
 

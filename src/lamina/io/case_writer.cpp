@@ -174,6 +174,7 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
   w.number("correction_min_determinant", c.sph.correction_min_determinant);
   w.text("density", to_string(c.sph.density));
   w.text("energy", to_string(c.sph.energy));
+  w.text("viscosity_speed", to_string(c.sph.viscosity_speed));
   w.text("integrator", to_string(c.sph.integrator));
 
   w.section("contact");

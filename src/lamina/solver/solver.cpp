@@ -265,6 +265,8 @@ void Solver::refresh_state() {
 }
 
 void Solver::update_sound_speed_and_stress() {
+  // (With viscosity_speed = largest, wave_axis stays zero: c(n) = c_max.)
+  const bool directional = setup_.sph.viscosity_speed == ViscositySpeed::directional;
   for (std::size_t m = 0; m < groups_.size(); ++m) {
     const Material& mat = setup_.materials[m];
     const auto& members = groups_[m];
@@ -295,7 +297,7 @@ void Solver::update_sound_speed_and_stress() {
         store_.stress[i] = sig;
         store_.pressure[i] = -trace(sig) / 3.0;
         store_.sound_speed[i] = mat.wave_speed;
-        store_.wave_axis[i] = wave_axis(mat, store_.material_axes[i]);
+        if (directional) store_.wave_axis[i] = wave_axis(mat, store_.material_axes[i]);
       }
     }
   }
@@ -404,6 +406,7 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
   const bool continuity = setup_.sph.density == DensityForm::continuity;
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
   const bool damage = setup_.damage.enabled && solid.role != DamageRole::none;
+  const bool directional = setup_.sph.viscosity_speed == ViscositySpeed::directional;
   const bool nonlinear = setup_.damage.nonlinear_shear && solid.role == DamageRole::ply;
   const float onset = static_cast<float>(time_ + dt);
   const double g12 = solid.intact.g12;
@@ -479,7 +482,7 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
       store_.stress[i] = sig;
       store_.pressure[i] = -trace(sig) / 3.0;
       store_.sound_speed[i] = mat.wave_speed;
-      store_.wave_axis[i] = wave_axis(mat, q_new);
+      if (directional) store_.wave_axis[i] = wave_axis(mat, q_new);
     }
     chunk_released_[q] = released;
   }
