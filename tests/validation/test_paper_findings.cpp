@@ -42,10 +42,12 @@ TEST(PaperFindingsTest, CoarseSeriesReportsEveryFindingAndTheOnesThatHold) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), all ? 0 : 1);  // exit 0 only if all pass
   for (const char* finding :
-       {"lower (90/0) delamination longer along x than along y at 600 m/s",
+       {"upper (0/90) delamination longer along y than along x at 600 m/s",
+        "lower (90/0) delamination longer along x than along y at 600 m/s",
         "delamination at both interfaces at 600 m/s",
         "delamination larger in the P-section (y = 0) than in the N-section (x = 0) at 600 m/s",
-        "back-face fibre breaks at 618 m/s and above"}) {
+        "back-face fibre breaks at 618 m/s and above",
+        "delaminated area growing with velocity (344 < 600 < 885 m/s)"}) {
     ASSERT_TRUE(verdict.count(finding)) << finding;
     EXPECT_TRUE(verdict[finding]) << finding;
   }
