@@ -85,14 +85,23 @@ TEST(CaseLaminateTest, ErrorsNameTheKey) {
             std::string::npos);
 }
 
-TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
+// A key of issue 19: `set` changes the case (the resolved case reads back
+// the same), and `bad` is refused with a message that names the key.
+Case expect_key_reads_back(const std::string& key, const std::string& set, const std::string& bad) {
   const std::string text = reference_text();
-  EXPECT_FALSE(parse_case(text, "case.toml").laminate.matrix_degrades_e3_g13);
-  const Case wide = parse_case(text, "case.toml", {"laminate.matrix_degrades_e3_g13=true"});
+  const Case c = parse_case(text, "case.toml", {key + "=" + set});
+  const Case again = parse_case(write_case_toml(c, "test"), "resolved.toml");
+  EXPECT_EQ(again.laminate, c.laminate) << key;
+  EXPECT_EQ(again.sph, c.sph) << key;
+  const std::string error = error_of(text, {key + "=" + bad});
+  EXPECT_NE(error.find(key), std::string::npos) << error;
+  return c;
+}
+
+TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
+  EXPECT_FALSE(parse_case(reference_text(), "case.toml").laminate.matrix_degrades_e3_g13);
+  const Case wide = expect_key_reads_back("laminate.matrix_degrades_e3_g13", "true", "3");
   EXPECT_TRUE(wide.laminate.matrix_degrades_e3_g13);
-  EXPECT_EQ(parse_case(write_case_toml(wide, "test"), "resolved.toml").laminate, wide.laminate);
-  const std::string bad = error_of(text, {"laminate.matrix_degrades_e3_g13=3"});
-  EXPECT_NE(bad.find("laminate.matrix_degrades_e3_g13"), std::string::npos) << bad;
   // The material the solver builds takes the choice.
   const MaterialSpec& ply = wide.materials.at("t700s_2521r");
   const Material strict = make_material(ply);
@@ -105,22 +114,15 @@ TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
 }
 
 TEST(CaseLaminateTest, ViscositySpeedIsDirectionalUnlessAskedOtherwise) {
-  const std::string text = reference_text();
-  const Case largest = parse_case(text, "case.toml", {"sph.viscosity_speed=\"largest\""});
+  EXPECT_EQ(parse_case(reference_text(), "case.toml").sph.viscosity_speed, ViscositySpeed::directional);
+  const Case largest = expect_key_reads_back("sph.viscosity_speed", "\"largest\"", "\"fast\"");
   EXPECT_EQ(largest.sph.viscosity_speed, ViscositySpeed::largest);
-  EXPECT_EQ(parse_case(write_case_toml(largest, "test"), "resolved.toml").sph, largest.sph);
-  const std::string bad = error_of(text, {"sph.viscosity_speed=\"fast\""});
-  EXPECT_NE(bad.find("sph.viscosity_speed"), std::string::npos) << bad;
 }
 
 TEST(CaseLaminateTest, DelaminationOpensByDefaultAndCanBeTurnedOff) {
-  const std::string text = reference_text();
-  EXPECT_TRUE(parse_case(text, "case.toml").laminate.delamination_opens);
-  const Case closed = parse_case(text, "case.toml", {"laminate.delamination_opens=false"});
+  EXPECT_TRUE(parse_case(reference_text(), "case.toml").laminate.delamination_opens);
+  const Case closed = expect_key_reads_back("laminate.delamination_opens", "false", "\"yes\"");
   EXPECT_FALSE(closed.laminate.delamination_opens);
-  EXPECT_EQ(parse_case(write_case_toml(closed, "test"), "resolved.toml").laminate, closed.laminate);
-  const std::string bad = error_of(text, {"laminate.delamination_opens=\"yes\""});
-  EXPECT_NE(bad.find("laminate.delamination_opens"), std::string::npos) << bad;
 }
 
 }  // namespace

@@ -89,6 +89,7 @@ TEST(CaseReaderTest, ResolvesEveryDefault) {
   EXPECT_EQ(c.sph.viscosity_beta, 2.0);
   EXPECT_TRUE(c.sph.artificial_stress);
   EXPECT_EQ(c.sph.artificial_stress_epsilon, 0.3);
+  EXPECT_EQ(c.sph.artificial_stress_mean, ArtificialStressMean::none);
   EXPECT_EQ(c.sph.artificial_stress_exponent, 4.0);
   EXPECT_TRUE(c.sph.gradient_correction);
   EXPECT_EQ(c.sph.correction_min_determinant, 1e-3);
@@ -116,6 +117,7 @@ viscosity_beta = 2.5
 artificial_stress = false
 artificial_stress_epsilon = 0.2
 artificial_stress_exponent = 3
+artificial_stress_mean = "particle"
 gradient_correction = false
 correction_min_determinant = 0.01
 density = "continuity"
@@ -148,6 +150,7 @@ history = false
   EXPECT_FALSE(c.sph.artificial_stress);
   EXPECT_EQ(c.sph.artificial_stress_epsilon, 0.2);
   EXPECT_EQ(c.sph.artificial_stress_exponent, 3.0);
+  EXPECT_EQ(c.sph.artificial_stress_mean, ArtificialStressMean::particle);
   EXPECT_FALSE(c.sph.gradient_correction);
   EXPECT_EQ(c.sph.correction_min_determinant, 0.01);
   EXPECT_EQ(c.sph.density, DensityForm::continuity);

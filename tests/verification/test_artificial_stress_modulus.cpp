@@ -4,9 +4,12 @@
 //
 // The failure criteria read the stress C:eps, but the momentum equation sees
 // sigma_i/rho_i^2 + sigma_j/rho_j^2 + f_ij^n (R_i + R_j) with
-// R = -eps sigma+ / rho^2: in tension the R term takes part of the mean
-// stress back, so the structure is softer than C while its stress is judged
-// at C:eps. This file measures that softening.
+// R = -eps sigma+ / rho^2: in tension Monaghan's R term takes part of the
+// mean stress back, so the structure is softer than C while its stress is
+// judged at C:eps. This file measures that softening, and src/'s default
+// form, the term less its per-particle mean, (R_i + R_j) f^n - <f^n>_i R_i -
+// <f^n>_j R_j (sph.artificial_stress_mean = "particle", docs/numerics.md),
+// which removes it.
 //
 // How (the traction measurement). A block on the cubic lattice (h = 1.2 dp,
 // cubic spline) is stretched affinely by the strain along the load axis a
@@ -34,14 +37,15 @@
 //
 // Ratios (this file's measurements, the cubic spline at h = 1.2 dp): with the
 // term off 0.9817 at strain 1e-3, 0.9815 at 1e-2 (the lattice's M0, 1.8 %
-// soft, the floor of test_wave_speed.cpp too); with the defaults (eps 0.3,
+// soft, the floor of test_wave_speed.cpp too); with Monaghan's term (eps 0.3,
 // n 4) 0.8938 at 1e-3 and 0.8988 at 1e-2 (0.9105 and 0.9158 of the ratio
 // off; 0.8933 on the undeformed lattice), fibre and transverse alike (the
 // lattice is cubic, R is proportional to sigma; what changes with the strain
-// is f^n on the stretched lattice). The sub-tests with the term on are
-// skipped with the measured number rather than passed
-// (ArtificialStressOnInTension*). The standing wave gives 0.9111 of the
-// ratio off in tension and 1.0002 in compression.
+// is f^n on the stretched lattice); the standing wave gave 0.9111 of the
+// ratio off in tension. With src/'s default (the per-particle mean, eps
+// 0.33) 0.9821 at 1e-3 and 0.9862 at 1e-2 (0.9858 at eps 0.3), asserted
+// within 2 % of C (ArtificialStressOnInTension*); the standing wave 1.0010
+// of the ratio off in tension, 1.0002 in compression.
 //
 // The candidate corrections (CandidateCorrections) are measured with the
 // reference operators of sph/operators.hpp, R and stress modified between
@@ -52,8 +56,9 @@
 // of that hold; (b) R only above a fraction of the strength leaves all of the
 // softening where the criteria are near failure, and no hold below it; (c)
 // (R_i + R_j)(f^n - <f^n>) transmits no mean R traction (0.9822 at 1e-3,
-// 0.9872 at 1e-2) and keeps the short-range term, at eps 0.332 with the hold
-// of today's term on its softest mode.
+// 0.9872 at 1e-2 with the lattice's constant mean; 0.9821 and 0.9858 with
+// the per-particle one, src/'s default now) and keeps the short-range term,
+// at eps 0.332 with the hold of Monaghan's term at 0.3 on its softest mode.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -135,9 +140,22 @@ Block stressed_block(int axis, double strain, int n_load, int n_lat, bool free_e
   return b;
 }
 
+/// Monaghan's term as published, (R_i + R_j) f^n (artificial_stress_mean =
+/// none): the term the candidates below change.
 SphSettings artificial_stress(bool on, double eps = 0.3) {
   SphSettings s;
   s.artificial_stress = on;
+  s.artificial_stress_epsilon = eps;
+  s.artificial_stress_mean = ArtificialStressMean::none;
+  return s;
+}
+
+/// The mean-free term (sph.artificial_stress_mean = "particle"):
+/// (R_i + R_j)(f^n - <f^n>_i...), the per-particle mean
+/// (compute_artificial_stress_mean), at eps 0.33 unless given.
+SphSettings mean_free(double eps = 0.33) {
+  SphSettings s;
+  s.artificial_stress_mean = ArtificialStressMean::particle;
   s.artificial_stress_epsilon = eps;
   return s;
 }
@@ -390,19 +408,22 @@ TEST(ArtificialStressModulusTest, TractionWithoutArtificialStressIsC11AndC22) {
   EXPECT_NEAR(lattice_moment(0, 0.0, false), 0.9817, 1e-4);  // test_wave_speed.cpp's M0
 }
 
-// On (defaults eps = 0.3, n = 4): the ratio is measured and printed; it is
-// asserted only if it is within 2 % of C (it is not: 0.893, so the sub-test
-// is skipped with the number, for the lead to decide the correction).
+// On (src/'s default, the per-particle mean, at its eps 0.33 and at 0.3):
+// within 2 % of C (measured 0.9821 at 1e-3, 0.9862 / 0.9858 at 1e-2;
+// Monaghan's term without the mean gave 0.894).
 void check_artificial_stress_on(int axis) {
-  const SphSettings on = artificial_stress(true);
+  for (const double eps : {SphSettings{}.artificial_stress_epsilon, 0.3}) {
+  const SphSettings on = mean_free(eps);
   double worst = 1.0;
   std::string report;
   for (double strain : strains) {
     const double ratio = solver_ratio(axis, strain, on);
     const double off = solver_ratio(axis, strain, artificial_stress(false));
-    std::printf("artificial stress on,  %-15s strain %.0e: traction / sigma = %.4f (%.4f of the ratio off)\n",
-                axis_name[axis], strain, ratio, ratio / off);
-    ::testing::Test::RecordProperty(std::string("on_") + (axis == 0 ? "x_" : "y_") + (strain < 5e-3 ? "1e-3" : "1e-2"),
+    std::printf("artificial stress on (eps %.4f), %-15s strain %.0e: traction / sigma = %.4f (%.4f of the ratio "
+                "off)\n",
+                eps, axis_name[axis], strain, ratio, ratio / off);
+    ::testing::Test::RecordProperty(std::string("on_") + (eps == 0.3 ? "eps_0_3_" : "") + (axis == 0 ? "x_" : "y_") +
+                                        (strain < 5e-3 ? "1e-3" : "1e-2"),
                                     std::to_string(ratio));
     // A check of the measurement itself: both paths give it.
     EXPECT_NEAR(solver_ratio(axis, strain, on, true), ratio, 1e-9);
@@ -412,11 +433,9 @@ void check_artificial_stress_on(int axis) {
     report += line;
     if (std::abs(ratio - 1.0) > std::abs(worst - 1.0)) worst = ratio;
   }
-  if (std::abs(worst - 1.0) > 0.02)
-    GTEST_SKIP() << "artificial stress on (eps 0.3, n 4), " << axis_name[axis]
-                 << ": effective tensile modulus / C = " << report
-                 << " -- more than 2 % soft; not asserted, for the lead to decide the correction";
-  EXPECT_NEAR(worst, 1.0, 0.02);
+  EXPECT_NEAR(worst, 1.0, 0.02) << "artificial stress on (eps " << eps << ", n 4), " << axis_name[axis]
+                                 << ": effective tensile modulus / C = " << report;
+  }
 }
 
 TEST(ArtificialStressModulusTest, ArtificialStressOnInTensionFibre) { check_artificial_stress_on(0); }
@@ -430,9 +449,9 @@ TEST(ArtificialStressModulusTest, ArtificialStressOnInTensionTransverse) { check
 TEST(ArtificialStressModulusTest, StandingWaveShowsTheSameSoftening) {
   for (int axis : axes) {
     const double off = standing_wave_ratio(axis, 1e-3, artificial_stress(false));
-    const double on = standing_wave_ratio(axis, 1e-3, artificial_stress(true));
-    const double compression = standing_wave_ratio(axis, -1e-3, artificial_stress(true));
-    const double traction = solver_ratio(axis, 1e-3, artificial_stress(true)) /
+    const double on = standing_wave_ratio(axis, 1e-3, mean_free());
+    const double compression = standing_wave_ratio(axis, -1e-3, mean_free());
+    const double traction = solver_ratio(axis, 1e-3, mean_free()) /
                             solver_ratio(axis, 1e-3, artificial_stress(false));
     std::printf("standing wave, %-15s: modulus / C off %.4f, on in tension %.4f (%.4f of off; traction "
                 "measurement %.4f), on in compression %.4f\n",
@@ -454,11 +473,12 @@ std::string key(const std::string& name) {
 // The zero-energy modes under tension (mode_stiffness), fibre and
 // transverse: without the term the shortest longitudinal wave grows (the
 // tensile instability); the term is there to hold it. Measured (fibre
-// tension 1e-3; transverse the same, axes exchanged): the default term takes
-// the longitudinal mode (u along x, alternating along x) from -3.27 to -0.22
-// sigma_aa / (rho dp^2), not to zero, and the shear-pattern modes (u along
-// x, alternating along y or z) from +0.19 to -0.12: no eps holds all of them
-// (more eps stiffens the first and softens the second). So the last check
+// tension 1e-3; transverse the same, axes exchanged): Monaghan's term at eps
+// 0.3 takes the longitudinal mode (u along x, alternating along x) from
+// -3.27 to -0.22 sigma_aa / (rho dp^2), not to zero, src/'s default
+// (per-particle mean, eps 0.33) to -0.24, and the shear-pattern modes (u
+// along x, alternating along y or z) from +0.19 to -0.12 / -0.13: no eps
+// holds all of them (more eps stiffens the first and softens the second). So the last check
 // is skipped with the numbers rather than passed. (In a run the artificial
 // viscosity overdamps the mode, which then grows slowly: LongitudinalModeInARun.)
 TEST(ArtificialStressModulusTest, ZeroEnergyModesUnderTension) {
@@ -466,7 +486,7 @@ TEST(ArtificialStressModulusTest, ZeroEnergyModesUnderTension) {
   bool held = true;
   for (int axis : axes) {
     const auto off = zero_energy_modes(axis, 1e-3, {"off", artificial_stress(false)});
-    const auto on = zero_energy_modes(axis, 1e-3, {"on"});
+    const auto on = zero_energy_modes(axis, 1e-3, {"on", mean_free()});
     std::printf("zero-energy modes under %s tension, k rho dp^2 / sigma, off / on:\n", axis_name[axis]);
     for (std::size_t m = 0; m < off.size(); ++m)
       std::printf("  %-30s %+.4f %+.4f\n", off[m].second.c_str(), off[m].first, on[m].first);
@@ -527,21 +547,23 @@ std::pair<double, double> mode_growth_in_a_run(const SphSettings& sph, int steps
 // from rest as cosh(lambda t), lambda = sqrt(-k sigma_11 / rho) / dp from the
 // stiffness k that ZeroEnergyModesUnderTension measures (a check of that
 // measurement: 1.4e6 1/s at sigma_11 = 141 MPa, x110 over 1000 steps,
-// 3.8 us). With the viscosity (the defaults) the mode is overdamped and grows
-// far more slowly, but it still grows (measured: x1.15 over those steps, an
-// e-folding time of about 27 us at this stress). A run with eps 0.271 (of
-// the term as src/ has it now, without a mean) stands for (c) at eps 0.3:
-// the mode's dynamics are linear and that eps gives it (c)'s stiffness,
-// -0.52 (CandidateCorrections); measured x1.38.
+// 3.8 us, with Monaghan's term at 0.3; x137 with src/'s default, -0.24).
+// With the viscosity (the defaults) the mode is overdamped and grows far
+// more slowly, but it still grows (measured: x1.15 over those steps with
+// Monaghan's term, x1.16 with src/'s default, an e-folding time of about
+// 27 us at this stress). A run with Monaghan's term at eps 0.271 stands for
+// the per-particle mean at eps 0.3: the mode's dynamics are linear and that
+// eps gives it the same stiffness, -0.52 (CandidateCorrections); measured
+// x1.38.
 TEST(ArtificialStressModulusTest, LongitudinalModeInARun) {
-  SphSettings inviscid = artificial_stress(true);
+  SphSettings inviscid = mean_free();
   inviscid.viscosity_alpha = inviscid.viscosity_beta = 0.0;
   const int steps = 1000;
-  const auto [defaults, time] = mode_growth_in_a_run(artificial_stress(true), steps);
+  const auto [defaults, time] = mode_growth_in_a_run(mean_free(), steps);
   const double without_viscosity = mode_growth_in_a_run(inviscid, steps).first;
   const double as_c = mode_growth_in_a_run(artificial_stress(true, 0.271), steps).first;
   const double off = mode_growth_in_a_run(artificial_stress(false), steps).first;
-  const double k = mode_stiffness(0, 1e-3, {"on"}, 0, 0);
+  const double k = mode_stiffness(0, 1e-3, {"on", mean_free()}, 0, 0);
   const double lambda = std::sqrt(-k * uniaxial_strain_stress(0, 1e-3).xx / ply().spec.density) / dp;
   const double predicted = std::cosh(lambda * time);
   std::printf("longitudinal zero-energy mode after %d steps (%.3g s) under fibre tension, amplitude / initial: "
@@ -565,14 +587,11 @@ TEST(ArtificialStressModulusTest, LongitudinalModeInARun) {
 // there to hold, so that a correction's cost in stability shows beside its
 // gain in stiffness.
 TEST(ArtificialStressModulusTest, CandidateCorrections) {
-  // The candidates are changes to the term as src/ has it now (Monaghan's,
-  // f^n without a mean): once src/ carries a correction they would stack on
-  // it, so they are measured only while the term still softens the lattice.
+  // The candidates are changes to Monaghan's term as published (f^n without
+  // a mean: artificial_stress_mean = none); src/'s default, (c) with the
+  // per-particle mean, is measured through the solver beside them.
   const double solver_on = solver_ratio(0, 1e-3, artificial_stress(true));
   const double solver_off = solver_ratio(0, 1e-3, artificial_stress(false));
-  if (std::abs(solver_on - solver_off) < 0.01)
-    GTEST_SKIP() << "the artificial stress of src/ no longer softens the lattice (on " << solver_on << ", off "
-                 << solver_off << "): the candidates were changes to the uncorrected term";
   // That term's ratio is the lattice sum M0 - eps Mf (the file comment).
   EXPECT_NEAR(solver_on, lattice_moment(0, 1e-3, false) - 0.3 * lattice_moment(0, 1e-3, true), 1e-9);
   const double m0 = lattice_moment(0, 0.0, false), mf = lattice_moment(0, 0.0, true);
@@ -613,7 +632,7 @@ TEST(ArtificialStressModulusTest, CandidateCorrections) {
     return std::string(s);
   };
   const Measured off = measure({"off", artificial_stress(false)});
-  const Measured on = measure({"on (eps 0.3, n 4)"});
+  const Measured on = measure({"published (eps 0.3, n 4)"});
   const Measured a_off = measure({eps_name("(a)", eps_of_off), artificial_stress(true, eps_of_off)});
   const Measured a_c = measure({eps_name("(a)", eps_of_c), artificial_stress(true, eps_of_c)});
   const Measured b5 = measure({"(b) R where index >= 0.5", artificial_stress(true), 0.5});
@@ -632,6 +651,23 @@ TEST(ArtificialStressModulusTest, CandidateCorrections) {
       measure({eps_name("(c) constant <f^n>, x-mode held,", eps_held), artificial_stress(true, eps_held), 0.0, 1});
   RecordProperty("c_eps_same_stability", std::to_string(eps_same));
   RecordProperty("c_eps_mode_held", std::to_string(eps_held));
+  // The same for the per-particle mean (src/'s default form): its modes
+  // move linearly in eps too.
+  const double slope2 = (c2.mode - off.mode) / 0.3;
+  const double eps_same2 = (on.mode - off.mode) / slope2;
+  RecordProperty("c2_eps_same_stability", std::to_string(eps_same2));
+  std::printf("per-particle mean: eps for the published term's softest mode %.4f\n", eps_same2);
+  const Measured c2_same = measure({eps_name("(c) per-particle <f^n>_i, as stable,", eps_same2),
+                                    artificial_stress(true, eps_same2), 0.0, 2});
+  // src/'s default (eps SphSettings{}), through its own operators: the
+  // candidate (c) per particle, made there.
+  const double eps_default = SphSettings{}.artificial_stress_epsilon;
+  const Measured src_default = measure({eps_name("src/ default: per-particle <f^n>_i,", eps_default), mean_free()});
+  const Measured src_03 = measure({"src/ per-particle <f^n>_i, eps 0.3", mean_free(0.3)});
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(src_03.ratio[k], c2.ratio[k], 1e-9);
+  EXPECT_NEAR(src_03.mode, c2.mode, 1e-6);
+  EXPECT_NEAR(src_default.ratio[0], solver_ratio(0, 1e-3, mean_free()), 1e-9);
+  EXPECT_NEAR(src_default.ratio[3], solver_ratio(1, 1e-2, mean_free(), true), 1e-9);
 
   // The emulation reproduces the solver's off and on.
   EXPECT_NEAR(off.ratio[0], solver_off, 1e-9);
@@ -651,7 +687,7 @@ TEST(ArtificialStressModulusTest, CandidateCorrections) {
   // (c): no mean R traction, exactly on the undeformed lattice; on the lattice
   // stretched by 1e-2 f^n is smaller than on the undeformed one and the
   // constant mean over-corrects by about 0.5 %. Within 2 % of C everywhere.
-  for (const Measured* m : {&c1, &c2, &c_same, &c_held})
+  for (const Measured* m : {&c1, &c2, &c_same, &c_held, &c2_same, &src_default})
     for (std::size_t k = 0; k < 4; ++k) {
       EXPECT_NEAR(m->ratio[k], 1.0, 0.02);
       EXPECT_NEAR(m->ratio[k], off.ratio[k], k % 2 == 0 ? 1e-3 : 1e-2);

@@ -19,6 +19,7 @@ std::string to_string(DensityForm f) {
 std::string to_string(EnergyForm f) { return f == EnergyForm::pair ? "pair" : "strain_rate"; }
 std::string to_string(Integrator) { return "leapfrog"; }
 std::string to_string(ViscositySpeed v) { return v == ViscositySpeed::directional ? "directional" : "largest"; }
+std::string to_string(ArtificialStressMean m) { return m == ArtificialStressMean::particle ? "particle" : "none"; }
 std::string to_string(MaterialModel m) {
   return m == MaterialModel::isotropic ? "isotropic" : "orthotropic";
 }

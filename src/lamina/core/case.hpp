@@ -25,6 +25,11 @@ enum class EnergyForm { pair, strain_rate };
 /// each particle's longitudinal speed along the pair (default), or its
 /// largest speed for every pair (the form before issue 19; for ablations).
 enum class ViscositySpeed { directional, largest };
+/// The artificial stress's pair term (docs/numerics.md): (R_i + R_j)(f^n -
+/// <f^n>) with each particle's own kernel-gradient-weighted mean of f^n over
+/// its neighbours (default), or Monaghan's (R_i + R_j) f^n (`none`, the form
+/// before; for ablations).
+enum class ArtificialStressMean { particle, none };
 /// physics.md 3: leapfrog kick-drift-kick is the integrator.
 enum class Integrator { leapfrog };
 
@@ -68,8 +73,13 @@ struct SphSettings {
   double viscosity_alpha = 1.0;   ///< physics.md 3, Monaghan-Gingold alpha
   double viscosity_beta = 2.0;    ///< physics.md 3, Monaghan-Gingold beta
   bool artificial_stress = true;  ///< Monaghan 2000; Gray, Monaghan & Swift 2001
+  /// Monaghan's 0.3; with artificial_stress_mean = particle take 0.33, which
+  /// holds the softest zero-energy mode as 0.3 does without (docs/numerics.md).
   double artificial_stress_epsilon = 0.3;
   double artificial_stress_exponent = 4.0;
+  /// none (the published term) by default while the per-particle mean costs
+  /// its own pass over the pairs (docs/numerics.md).
+  ArtificialStressMean artificial_stress_mean = ArtificialStressMean::none;
   bool gradient_correction = true;  ///< Randles-Libersky / Bonet-Lok L = G M^-1
   double correction_min_determinant = 1e-3;  ///< det(M) below this: fall back to M = I
   DensityForm density = DensityForm::velocity_gradient;
@@ -275,6 +285,7 @@ std::string to_string(KernelKind k);
 std::string to_string(DensityForm f);
 std::string to_string(EnergyForm f);
 std::string to_string(ViscositySpeed v);
+std::string to_string(ArtificialStressMean m);
 std::string to_string(Integrator i);
 std::string to_string(MaterialModel m);
 std::string to_string(DamageRole r);

@@ -48,7 +48,7 @@ const std::vector<SectionSchema>& schema() {
       {"sph",
        false,
        {"viscosity_alpha", "viscosity_beta", "artificial_stress", "artificial_stress_epsilon",
-        "artificial_stress_exponent", "gradient_correction", "correction_min_determinant",
+        "artificial_stress_exponent", "artificial_stress_mean", "gradient_correction", "correction_min_determinant",
         "density", "energy", "integrator", "viscosity_speed"},
        {}},
       {"contact", false, {"stiffness", "distance_ratio", "damping"}, {}},
@@ -479,6 +479,8 @@ void read_sph(const Section& s, SphSettings& sph) {
   assign(sph.artificial_stress, s.boolean("artificial_stress"));
   assign(sph.artificial_stress_epsilon, s.number("artificial_stress_epsilon", plain, non_negative));
   assign(sph.artificial_stress_exponent, s.number("artificial_stress_exponent", plain, positive));
+  assign(sph.artificial_stress_mean, s.enumeration("artificial_stress_mean", {ArtificialStressMean::particle,
+                                                                             ArtificialStressMean::none}));
   assign(sph.gradient_correction, s.boolean("gradient_correction"));
   assign(sph.correction_min_determinant, s.number("correction_min_determinant", plain, positive));
   assign(sph.density,

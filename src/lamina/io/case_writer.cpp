@@ -170,6 +170,7 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
   w.flag("artificial_stress", c.sph.artificial_stress);
   w.number("artificial_stress_epsilon", c.sph.artificial_stress_epsilon);
   w.number("artificial_stress_exponent", c.sph.artificial_stress_exponent);
+  w.text("artificial_stress_mean", to_string(c.sph.artificial_stress_mean));
   w.flag("gradient_correction", c.sph.gradient_correction);
   w.number("correction_min_determinant", c.sph.correction_min_determinant);
   w.text("density", to_string(c.sph.density));

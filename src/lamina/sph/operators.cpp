@@ -91,6 +91,39 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
 }
 
 template <class Kernel>
+void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
+                                    bool cut_open_pairs, std::vector<double>& mean) {
+  require_full(body, "compute_artificial_stress_mean");
+  const std::size_t n = s.owned(), total = s.size();
+  mean.assign(total, 0.0);
+  const double exponent = settings.artificial_stress_exponent;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 xi = s.position[i];
+    const double hi = s.smoothing[i], dpi = s.spacing[i];
+    double weighted = 0.0, plain = 0.0;
+    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
+      const std::uint32_t j = body.index[p];
+      const Vec3 dx = xi - s.position[j];
+      const double r = norm(dx);
+      const double h = 0.5 * (hi + s.smoothing[j]);
+      if (r >= Kernel::support * h || r == 0.0) continue;
+      if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+      const double dp = 0.5 * (dpi + s.spacing[j]);
+      const double w = Kernel::value(r, h) / Kernel::value(dp, h);
+      const double f = exponent == 4.0 ? (w * w) * (w * w) : std::pow(w, exponent);
+      // V_j (x_j - x_i) . (-grad_i W_ij) = -V_j r W'(r) >= 0
+      const double term = -(s.mass[j] / s.density[j]) * r * Kernel::derivative(r, h);
+      weighted += f * term;
+      plain += term;
+    }
+    mean[i] = plain > 0.0 ? weighted / plain : 0.0;
+  }
+#pragma omp parallel for schedule(static)
+  for (std::size_t g = n; g < total; ++g) mean[g] = mean[s.ghost_link[g - n].source];
+}
+
+template <class Kernel>
 void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                     bool cut_open_pairs) {
   require_full(body, "compute_forces");
@@ -100,12 +133,23 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
   const double exponent = settings.artificial_stress_exponent;
   const bool fourth_power = exponent == 4.0;  // the default n = 4: no pow() per pair
   const bool pair_energy = settings.energy == EnergyForm::pair;
+  // The mean-free pair term (R_i + R_j)(f^n - <f^n>) as Monaghan's plus
+  // -(<f^n>_i R_i + <f^n>_j R_j): a shift of each particle's sigma / rho^2.
+  std::vector<double> mean;
+  const bool mean_free = artificial_stress_mean_free(settings);
+  if (mean_free) compute_artificial_stress_mean<Kernel>(s, body, settings, cut_open_pairs, mean);
+  auto stress_over_rho2 = [&](std::size_t k) {
+    const double rho = s.density[k];
+    Sym3 a = (1.0 / (rho * rho)) * s.stress[k];
+    if (mean_free) a += (-mean[k]) * s.artificial_stress[k];
+    return a;
+  };
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 xi = s.position[i], vi = s.velocity[i];
     const double rhoi = s.density[i], hi = s.smoothing[i], ci = s.sound_speed[i];
     const double dpi = s.spacing[i];
-    const Sym3 ai = (1.0 / (rhoi * rhoi)) * s.stress[i];
+    const Sym3 ai = stress_over_rho2(i);
     const Sym3 ri = s.artificial_stress[i];
     Vec3 acc;
     double de = 0.0;
@@ -119,7 +163,7 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
       const Vec3 grad = (Kernel::derivative(r, h) / r) * dx;
       const double rhoj = s.density[j];
-      Sym3 a = ai + (1.0 / (rhoj * rhoj)) * s.stress[j];
+      Sym3 a = ai + stress_over_rho2(j);
       if (use_r) {
         // f_ij = W(r)/W(dp), to the power n (Monaghan 2000; Gray, Monaghan &
         // Swift 2001; physics.md 3).
@@ -289,6 +333,10 @@ template std::size_t compute_velocity_gradient<CubicSplineKernel>(ParticleStore&
                                                                   const SphSettings&, bool);
 template std::size_t compute_velocity_gradient<WendlandC2Kernel>(ParticleStore&, const NeighbourList&,
                                                                  const SphSettings&, bool);
+template void compute_artificial_stress_mean<CubicSplineKernel>(const ParticleStore&, const NeighbourList&,
+                                                               const SphSettings&, bool, std::vector<double>&);
+template void compute_artificial_stress_mean<WendlandC2Kernel>(const ParticleStore&, const NeighbourList&,
+                                                              const SphSettings&, bool, std::vector<double>&);
 template void compute_forces<CubicSplineKernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
                                                 bool);
 template void compute_forces<WendlandC2Kernel>(ParticleStore&, const NeighbourList&, const SphSettings&,

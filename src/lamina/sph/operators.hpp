@@ -70,8 +70,29 @@ inline bool finish_velocity_gradient(ParticleStore& s, std::size_t i, const Mat3
 /// sigma'_a > 0, else 0; rotated back. Owned particles only.
 void compute_artificial_stress(ParticleStore& s, const SphSettings& settings);
 
+/// True when the pair term of the artificial stress is (R_i + R_j)(f^n - <f^n>)
+/// with the per-particle mean (SphSettings::artificial_stress_mean).
+inline bool artificial_stress_mean_free(const SphSettings& settings) {
+  return settings.artificial_stress && settings.artificial_stress_epsilon != 0.0 &&
+         settings.artificial_stress_mean == ArtificialStressMean::particle;
+}
+
+/// Each particle's mean of f^n over its own neighbours (docs/numerics.md,
+/// "The artificial stress and the tensile stiffness"):
+/// <f^n>_i = sum_j V_j f_ij^n (x_j - x_i) . (-grad_i W_ij) / sum_j V_j (x_j - x_i) . (-grad_i W_ij)
+/// over the pairs of `body` (a full list) within the support, without the
+/// ones laminate_pair_cut() cuts when `cut_open_pairs`; 0 for a particle with
+/// none. Written for owned particles and ghosts (a ghost takes its source's:
+/// the mean is a scalar of the neighbourhood's geometry, mirror-invariant);
+/// `mean` gets size() entries.
+template <class Kernel>
+void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
+                                    bool cut_open_pairs, std::vector<double>& mean);
+
 /// Momentum and energy (physics.md 3):
 /// dv_i/dt = sum_j m_j [sigma_i/rho_i^2 + sigma_j/rho_j^2 + (R_i + R_j) f_ij^n - Pi_ij I] . grad_i W_ij
+/// (with artificial_stress_mean_free, f_ij^n (R_i + R_j) - <f^n>_i R_i - <f^n>_j R_j
+/// in place of the R term: compute_artificial_stress_mean)
 /// with the Monaghan-Gingold viscosity Pi_ij for approaching pairs, c_ij the
 /// mean of both particles' directional_wave_speed along x_ij. Writes
 /// acceleration; writes energy_rate with the pair form

@@ -446,6 +446,83 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   return fallbacks;
 }
 
+/// <f^n>_i of the mean-free artificial stress (compute_artificial_stress_mean,
+/// sph/operators.hpp) over the half list, into scratch.stress_mean (owned
+/// particles and ghosts): each pair's two terms added to both particles, in
+/// the force loop's schedule (so the sums do not depend on the threads'
+/// timing). Only where R_i or R_j is not zero: the mean of a particle with
+/// R = 0 is never read, and every pair of one with R != 0 is summed.
+template <class Kernel, bool Uniform, bool FourthPower>
+void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
+                                 PairScratch& scratch) {
+  const std::size_t n = s.owned(), total = s.size();
+  auto& sched = scratch.schedule;
+  auto& volume = scratch.volume;
+  volume.resize(total);
+  auto& weighted = scratch.stress_mean;
+  weighted.resize(total);
+  auto& plain = scratch.stress_mean_norm;
+  plain.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t j = 0; j < total; ++j) volume[j] = s.mass[j] / s.density[j];
+  const double exponent = settings.artificial_stress_exponent;
+  const PairKernel uniform_kernel = PairKernel::of<Kernel>(s.smoothing[0]);
+  const double uniform_inv_wdp = 1.0 / Kernel::shape(s.spacing[0] * uniform_kernel.inv_h);
+  const Vec3* pos = s.position.data();
+  const double* hs = s.smoothing.data();
+  const double* dps = s.spacing.data();
+  const double* vol = volume.data();
+  const Sym3* rs = s.artificial_stress.data();
+  const std::uint32_t* tags = scratch.cut_open_pairs ? s.laminate_tag.data() : nullptr;
+  const std::uint32_t* index = body.index.data();
+  const std::uint32_t* offset = body.offset.data();
+  double* ws = weighted.data();
+  double* ps = plain.data();
+  const std::size_t ranges = sched.ranges();
+  sched.start();
+#pragma omp parallel
+  {
+    RowPairs rp(sched, static_cast<std::size_t>(omp_get_thread_num()));
+    for (std::size_t t; (t = sched.take()) != SymmetricSchedule::none;) {
+      const std::size_t b = sched.begin[t], e = sched.begin[t + 1];
+      const std::size_t next_end = sched.begin[std::min(t + 2, ranges)];
+      if (t % 2 == 0) {
+        for (std::size_t i = b; i < next_end; ++i) ws[i] = ps[i] = 0.0;
+      }
+      for (std::size_t i = b; i < e; ++i) {
+        const bool ti = nonzero(rs[i]);
+        const double vol_i = vol[i], dpi = dps[i];
+        rp.template gather<Kernel, Uniform, false>(i, offset, index, pos, hs, uniform_kernel, tags, nullptr);
+        double wi = 0.0, pi = 0.0;
+        for (std::size_t k = 0; k < rp.count; ++k) {
+          const std::uint32_t j = rp.j[k];
+          if (!ti && !nonzero(rs[j])) continue;
+          const double hk = Uniform ? uniform_kernel.h : rp.h[k];
+          const double inv_h = Uniform ? uniform_kernel.inv_h : 1.0 / hk;
+          const double inv_wdp = Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) * inv_h);
+          const double w = Kernel::shape(std::sqrt(rp.r2[k]) * inv_h) * inv_wdp;
+          const double fn = FourthPower ? (w * w) * (w * w) : std::pow(w, exponent);
+          // (x_j - x_i) . (-grad_i W_ij) = -f r^2 (grad_i W_ij = f (x_i - x_j))
+          const double g = -rp.f[k] * rp.r2[k];
+          wi += vol[j] * (fn * g);
+          pi += vol[j] * g;
+          if (j >= n) continue;  // a ghost carries no sums
+          ws[j] += vol_i * (fn * g);
+          ps[j] += vol_i * g;
+        }
+        ws[i] += wi;
+        ps[i] += pi;
+      }
+      sched.finish(t);
+    }
+  }
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) ws[i] = ps[i] > 0.0 ? ws[i] / ps[i] : 0.0;
+  // A ghost's mean is its source's (mirror-invariant).
+#pragma omp parallel for schedule(static)
+  for (std::size_t g = n; g < total; ++g) ws[g] = ws[s.ghost_link[g - n].source];
+}
+
 template <class Kernel, bool Uniform, bool FourthPower>
 void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                 PairScratch& scratch) {
@@ -456,10 +533,18 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   a.resize(total);
   auto& sched = scratch.schedule;
   sched.prepare(body, n, omp_get_max_threads());
+  // The mean-free pair term (R_i + R_j)(f^n - <f^n>) is Monaghan's plus
+  // -(<f^n>_i R_i + <f^n>_j R_j): a shift of each particle's sigma / rho^2,
+  // so the loop below is the same for both forms (and the energy rate, the
+  // same bracket, stays consistent with the momentum).
+  const bool mean_free = artificial_stress_mean_free(settings);
+  if (mean_free) artificial_stress_mean_impl<Kernel, Uniform, FourthPower>(s, body, settings, scratch);
+  const double* mean = scratch.stress_mean.data();
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) {
     const double inv_rho = 1.0 / s.density[j];
     a[j] = (inv_rho * inv_rho) * s.stress[j];
+    if (mean_free) a[j] += (-mean[j]) * s.artificial_stress[j];
   }
 
   const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;

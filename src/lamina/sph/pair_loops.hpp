@@ -115,6 +115,10 @@ struct PairScratch {
   /// it, the gradient loop's M_i as it is summed (owned particles): the force
   /// loop fills it afresh, so one array serves both.
   std::vector<Sym3> stress_over_rho2;
+  /// The force loop's <f^n>_j of the mean-free artificial stress (owned
+  /// particles and ghosts; compute_artificial_stress_mean, sph/operators.hpp),
+  /// and the sum of its denominator while it is summed (owned particles).
+  std::vector<double> stress_mean, stress_mean_norm;
   SymmetricSchedule schedule;
   /// Leave out the pairs an opened interface cuts (laminate_pair_cut,
   /// particles/store.hpp); set by the solver once an interlayer has
@@ -127,7 +131,8 @@ struct PairScratch {
   std::size_t bytes() const {
     std::size_t cut = 0;
     for (const auto& c : cut_pairs) cut += c.capacity() * sizeof(std::uint32_t);
-    return volume.capacity() * sizeof(double) + stress_over_rho2.capacity() * sizeof(Sym3) +
+    return (volume.capacity() + stress_mean.capacity() + stress_mean_norm.capacity()) * sizeof(double) +
+           stress_over_rho2.capacity() * sizeof(Sym3) +
            schedule.bytes() + cut;
   }
 };
