@@ -217,5 +217,47 @@ TEST(SphChoicesTest, ViscosityAcrossTheFibresUsesTheTransverseWaveSpeed) {
   EXPECT_NEAR(thickness / along, std::sqrt(c[2][2] / c[0][0]), 1e-9);
 }
 
+// Contact across an opened interface (docs/laminate.md): a pair closer than
+// d0 on its first step as a cut pair gets its distance as rest distance (its
+// spring starts unloaded: no energy from nothing), and pushes for what it is
+// compressed after that; a pair already cut before, at the same distance,
+// pushes from the full d0. Never pulls.
+TEST(SphChoicesTest, InterfaceContactStartsUnloadedAndOnlyPushes) {
+  const double dp = 1e-4, m = 1600.0 * dp * dp * dp, modulus = 1.2e10;
+  auto pair = [&](double r, bool cut_before) {
+    ParticleStore s;
+    s.add({0, 0, 0}, {}, m, 1600.0, 1.2 * dp, dp, 0, 1);
+    s.add({0, 0, -r}, {}, m, 1600.0, 1.2 * dp, dp, 0, 1);
+    s.laminate_tag[0] = 0u | laminate_open_below | (cut_before ? laminate_was_open_below : 0u);
+    s.laminate_tag[1] = 2u | laminate_open_above | (cut_before ? laminate_was_open_above : 0u);
+    return s;
+  };
+  const std::vector<std::uint32_t> pairs = {0, 1};
+  const ContactSettings settings;  // stiffness 1, d0 = 1 x the spacing, no damping
+  ParticleStore fresh = pair(0.9 * dp, false);
+  ContactResult first = compute_interface_contact(fresh, pairs, settings, {modulus});
+  EXPECT_EQ(first.active_pairs, 0u);  // unloaded at its own distance
+  EXPECT_EQ(norm(fresh.acceleration[0]), 0.0);
+  EXPECT_NEAR(laminate_rest_share(fresh.laminate_tag[0]), 0.9, 1e-4);
+  // Closer by 0.1 dp afterwards: k (0.9 dp - 0.8 dp), k = modulus x d0.
+  fresh.position[1].z = -0.8 * dp;
+  for (auto& t : fresh.laminate_tag) t |= (t & (laminate_open_below | laminate_open_above)) << 2;
+  fresh.acceleration.assign(2, Vec3{});
+  const ContactResult second = compute_interface_contact(fresh, pairs, settings, {modulus});
+  const double rest = laminate_rest_share(fresh.laminate_tag[0]) * dp;
+  EXPECT_NEAR(m * fresh.acceleration[0].z, modulus * rest * (rest - 0.8 * dp), 1e-9 * modulus * dp * dp);
+  EXPECT_NEAR(m * (fresh.acceleration[0].z + fresh.acceleration[1].z), 0.0, 1e-12 * modulus * dp * dp);
+  EXPECT_NEAR(second.energy, 0.5 * modulus * rest * (rest - 0.8 * dp) * (rest - 0.8 * dp),
+              1e-9 * modulus * dp * dp * dp);
+  // Cut before and now at 0.9 dp: it pushes from d0 = dp.
+  ParticleStore old = pair(0.9 * dp, true);
+  compute_interface_contact(old, pairs, settings, {modulus});
+  EXPECT_NEAR(m * old.acceleration[0].z, modulus * dp * 0.1 * dp, 1e-9 * modulus * dp * dp);
+  // Apart beyond d0: nothing.
+  ParticleStore apart = pair(1.1 * dp, true);
+  EXPECT_EQ(compute_interface_contact(apart, pairs, settings, {modulus}).active_pairs, 0u);
+  EXPECT_EQ(norm(apart.acceleration[0]), 0.0);
+}
+
 }  // namespace
 }  // namespace lamina

@@ -84,6 +84,7 @@ struct Flatwise {
   double momentum_left;  ///< upper plies' z-momentum after the run / at the start
   double gap_mm;         ///< mean distance of the facing ply layers, mm
   double energy_error;   ///< |E - E0| / E0
+  double interlayer_density_change;  ///< largest |rho - rho0| / rho0 of the interlayer particles
 };
 
 Flatwise flatwise(bool delaminated, double direction) {
@@ -109,8 +110,12 @@ Flatwise flatwise(bool delaminated, double direction) {
     if (std::abs(z0 + (above - 0.5) * dp) < 0.1 * dp) z_up += s.position[i].z, ++up;
     if (std::abs(z0 + (above + 1.5) * dp) < 0.1 * dp) z_down += s.position[i].z, ++down;
   }
+  double drho = 0.0;
+  for (std::size_t i = 0; i < s.owned(); ++i)
+    if ((s.laminate_tag[i] & laminate_level_mask) == 1)
+      drho = std::max(drho, std::abs(s.density[i] / epoxy.spec.density - 1.0));
   const Flatwise r{momentum_z(s, 0) / p0, 1e3 * (z_up / up - z_down / down),
-                   std::abs(total_energy(solver) - e0) / e0};
+                   std::abs(total_energy(solver) - e0) / e0, drho};
   std::cout << (delaminated ? "delaminated" : "intact") << (direction > 0 ? " tension" : " compression")
             << ": momentum kept " << r.momentum_left << ", gap " << r.gap_mm << " mm, energy error "
             << r.energy_error << "\n";
@@ -131,6 +136,11 @@ TEST(DelaminationOpensTest, FlatwiseTensionSeparatesWithZeroTraction) {
   EXPECT_LT(intact.gap_mm, open.gap_mm);
   EXPECT_LT(intact.energy_error, 1e-3);
   EXPECT_LT(open.energy_error, 1e-3);
+  // A delaminated interlayer particle has no stiffness (Table 4: E x 0) and
+  // keeps its density (solver.cpp): loose debris between the plies. The
+  // intact one is stretched by the tension.
+  EXPECT_EQ(open.interlayer_density_change, 0.0);
+  EXPECT_GT(intact.interlayer_density_change, 1e-5);
 }
 
 TEST(DelaminationOpensTest, CompressionIsStillCarriedAsContact) {

@@ -69,8 +69,8 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   for (const auto& plane : setup_.planes) mirrored_axis_[static_cast<std::size_t>(plane.axis)] = true;
   half_velocity_.resize(n);
   if (setup_.sph.energy == EnergyForm::strain_rate) strain_power_.assign(n, 0.0);
-  contact_dt_ = contact_time_step();
   if (setup_.damage.delamination_opens) build_opening_columns();
+  contact_dt_ = contact_time_step();
   update_openings();
 
   rebuild_neighbours();
@@ -177,7 +177,7 @@ double Solver::contact_time_step() const {
       bodies.push_back(store_.body[i]);
   }
   // (Springs act between bodies, and across opened interfaces within one.)
-  if (bodies.size() < 2 && !setup_.damage.delamination_opens) return std::numeric_limits<double>::max();
+  if (bodies.size() < 2 && opening_interlayer_.empty()) return std::numeric_limits<double>::max();
   for (double m : plane_wave_modulus_) mod = std::max(mod, m);
   const double k = setup_.contact.stiffness * mod * setup_.contact.distance_ratio * dpmax;
   return 0.5 * 2.0 / std::sqrt(2.0 * k / mmin);

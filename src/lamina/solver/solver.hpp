@@ -35,7 +35,7 @@ struct DamageSettings {
   /// across its column from the gradient and the momentum equation, and
   /// the cut pairs push as contact (docs/laminate.md, "Delamination that
   /// opens"; particles/store.hpp, laminate_tag).
-  bool delamination_opens = false;
+  bool delamination_opens = LaminateSpec{}.delamination_opens;  ///< the case's default, in one place
 };
 
 /// Everything the solver needs besides the particles.
