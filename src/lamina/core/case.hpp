@@ -193,6 +193,17 @@ enum class DelaminationStrengths {
   ply,         ///< FTt, FTTs, FLTs as printed in Eq. 6 (Table 3a)
 };
 
+/// The stress the failure criteria (Eqs. 3-6) are judged on (docs/numerics.md,
+/// "The stress failure is judged on"): each particle's own (the paper's,
+/// default), or the Shepard average of the trial stress over its neighbours
+/// of the same material (for the ablation and convergence study; the
+/// degradation still acts on the particle's own stress).
+enum class FailureStress { particle, kernel_average };
+/// (Here rather than in case.cpp beside the others: one enum, one line.)
+inline std::string to_string(FailureStress f) {
+  return f == FailureStress::particle ? "particle" : "kernel_average";
+}
+
 /// A laminated target (physics.md 1, 4.1, 4.2, 5): plies of the ply material
 /// at the lay-up's angles, with interlaminar layers between them.
 struct LaminateSpec {
@@ -212,6 +223,8 @@ struct LaminateSpec {
   /// from tension and shear, and carries compression as contact
   /// (docs/laminate.md, "Delamination that opens").
   bool delamination_opens = true;
+  /// The stress the criteria are judged on (FailureStress); the one default.
+  FailureStress failure_stress = FailureStress::particle;
 
   bool present() const { return !layup.empty(); }
   bool operator==(const LaminateSpec&) const = default;

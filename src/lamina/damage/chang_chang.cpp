@@ -256,11 +256,8 @@ double complementary_energy(const Sym3& s, const EngineeringConstants& intact,
   return 0.5 * w;
 }
 
-namespace {
-
-/// Zero the stresses of the modes newly reached and report the energy released.
-DamageUpdate apply(Sym3& stress, std::uint8_t& flags, std::uint8_t newly,
-                   const EngineeringConstants& intact, const Degradation& degradation) {
+DamageUpdate apply_damage(Sym3& stress, std::uint8_t& flags, std::uint8_t newly,
+                          const EngineeringConstants& intact, const Degradation& degradation) {
   DamageUpdate update;
   if (newly == 0) return update;
   const Sym3 zeroed = zero_stresses(stress, newly);
@@ -273,18 +270,14 @@ DamageUpdate apply(Sym3& stress, std::uint8_t& flags, std::uint8_t newly,
   return update;
 }
 
-}  // namespace
-
-DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags,
-                          const PlyStrengths& strengths, const EngineeringConstants& intact,
-                          const Degradation& degradation,
-                          float shear_share_out[damage_mode_count]) {
+std::uint8_t judge_ply(const Sym3& judged, std::uint8_t flags, const PlyStrengths& strengths,
+                       float shear_share_out[damage_mode_count]) {
   constexpr std::uint8_t ply_modes =
       fiber_tension | fiber_compression | matrix_cracking | matrix_crushing;
-  if ((flags & ply_modes) == ply_modes) return {};
+  if ((flags & ply_modes) == ply_modes) return 0;
 
-  // All modes are judged on the incoming stress, then zeroed together.
-  const PlyCriteria c = ply_criteria(material_stress, strengths);
+  // All modes are judged on the incoming stress (and then zeroed together).
+  const PlyCriteria c = ply_criteria(judged, strengths);
   std::uint8_t newly = 0;
   if (c.fiber.value >= 1.0) {
     const int index = c.fiber_tension_side ? fiber_tension_index : fiber_compression_index;
@@ -302,7 +295,24 @@ DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags,
       shear_share_out[index] = static_cast<float>(c.matrix.shear / c.matrix.value);
     }
   }
-  return apply(material_stress, flags, newly, intact, degradation);
+  return newly;
+}
+
+std::uint8_t judge_interlayer(const Sym3& judged, std::uint8_t flags, const DelaminationSettings& settings,
+                              float shear_share_out[damage_mode_count]) {
+  if (flags & delamination) return 0;
+  const CriterionValue c = delamination_criterion(judged, settings);
+  if (!(c.value >= 1.0)) return 0;
+  shear_share_out[delamination_index] = static_cast<float>(c.shear / c.value);
+  return delamination;
+}
+
+DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags,
+                          const PlyStrengths& strengths, const EngineeringConstants& intact,
+                          const Degradation& degradation,
+                          float shear_share_out[damage_mode_count]) {
+  const std::uint8_t newly = judge_ply(material_stress, flags, strengths, shear_share_out);
+  return apply_damage(material_stress, flags, newly, intact, degradation);
 }
 
 DamageUpdate evaluate_interlayer(Sym3& stress, std::uint8_t& flags,
@@ -310,11 +320,8 @@ DamageUpdate evaluate_interlayer(Sym3& stress, std::uint8_t& flags,
                                  const EngineeringConstants& intact,
                                  const Degradation& degradation,
                                  float shear_share_out[damage_mode_count]) {
-  if (flags & delamination) return {};
-  const CriterionValue c = delamination_criterion(stress, settings);
-  if (!(c.value >= 1.0)) return {};
-  shear_share_out[delamination_index] = static_cast<float>(c.shear / c.value);
-  return apply(stress, flags, delamination, intact, degradation);
+  const std::uint8_t newly = judge_interlayer(stress, flags, settings, shear_share_out);
+  return apply_damage(stress, flags, newly, intact, degradation);
 }
 
 }  // namespace lamina

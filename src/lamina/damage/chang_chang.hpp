@@ -181,6 +181,28 @@ struct DamageUpdate {
   double released_energy_density = 0.0;
 };
 
+/// The judging half of evaluate_ply: the modes not yet in `flags` that the
+/// material-frame stress `judged` reaches (Eqs. 3-5, as evaluate_ply judges
+/// them), with shear_share_out[mode index] written for each; nothing else
+/// changes. The solver judges on a stress other than the one it degrades
+/// with laminate.failure_stress = "kernel_average" (solver/failure_stress.hpp).
+std::uint8_t judge_ply(const Sym3& judged, std::uint8_t flags, const PlyStrengths& strengths,
+                       float shear_share_out[damage_mode_count]);
+
+/// The judging half of evaluate_interlayer: DamageMode::delamination where
+/// `flags` lacks it and `judged` reaches Eq. 6 (shear_share_out[4] written),
+/// else 0.
+std::uint8_t judge_interlayer(const Sym3& judged, std::uint8_t flags, const DelaminationSettings& settings,
+                              float shear_share_out[damage_mode_count]);
+
+/// The applying half of evaluate_ply and evaluate_interlayer: zero the
+/// Table 4 components of the modes in `newly` (zero_stresses) in `stress`,
+/// add them to `flags`, and report the complementary energy the zeroing
+/// released, with the compliance before this degradation. Nothing for
+/// newly = 0.
+DamageUpdate apply_damage(Sym3& stress, std::uint8_t& flags, std::uint8_t newly,
+                          const EngineeringConstants& intact, const Degradation& degradation);
+
 /// One ply particle's damage step, called every step on its material-frame
 /// stress (physics.md 5). Every mode not yet in `flags` is judged on the
 /// stress as it comes in (Eqs. 3-5; fibre tension or compression by the sign

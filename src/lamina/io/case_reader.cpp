@@ -61,7 +61,7 @@ const std::vector<SectionSchema>& schema() {
        false,
        {"layup", "ply_thickness", "ply_material", "interlayer_material", "interlayers", "damage",
         "nonlinear_shear", "delamination_strengths", "delamination_compression",
-        "matrix_degrades_e3_g13", "delamination_opens"},
+        "matrix_degrades_e3_g13", "delamination_opens", "failure_stress"},
        {"layup", "ply_thickness"}},
       {"output", false, {"vtk", "history", "maps", "map_times", "deformed_maps"}, {}},
       {"checkpoint", false, {"interval_steps", "interval_wall", "keep", "on_interrupt"}, {}},
@@ -547,6 +547,8 @@ void read_laminate(const Section& s, LaminateSpec& l) {
   assign(l.delamination_compression, s.boolean("delamination_compression"));
   assign(l.matrix_degrades_e3_g13, s.boolean("matrix_degrades_e3_g13"));
   assign(l.delamination_opens, s.boolean("delamination_opens"));
+  assign(l.failure_stress,
+         s.enumeration("failure_stress", {FailureStress::particle, FailureStress::kernel_average}));
 }
 
 void read_output(const Context& ctx, const Section& s, OutputSettings& output) {

@@ -92,7 +92,8 @@ Model build_model(const Case& c) {
   const std::int32_t pm = material_index(setup.materials, c, c.projectile.material, "projectile.material");
   setup.damage = {.enabled = c.laminate.damage,
                   .nonlinear_shear = c.laminate.nonlinear_shear,
-                  .delamination_opens = c.laminate.delamination_opens};
+                  .delamination_opens = c.laminate.delamination_opens,
+                  .failure_stress = c.laminate.failure_stress};
 
   // Body 0: the projectile, moving along -z (physics.md 1).
   const auto ball = sphere_lattice(c.projectile.diameter, dp, c.projectile.gap, c.model.symmetry);

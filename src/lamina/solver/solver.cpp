@@ -46,6 +46,18 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
     plane_wave_modulus_.push_back(mat.plane_wave_modulus);
     through_thickness_modulus_.push_back(mat.through_thickness_modulus);
   }
+  // The materials whose criteria are judged on the kernel average
+  // (FailureStress::kernel_average): those that judge criteria at all.
+  averaged_material_.assign(setup_.materials.size(), 0);
+  if (setup_.damage.enabled && setup_.damage.failure_stress == FailureStress::kernel_average) {
+    for (std::size_t m = 0; m < setup_.materials.size(); ++m) {
+      const auto* solid = std::get_if<OrthotropicSolid>(&setup_.materials[m].model);
+      if (solid && solid->role != DamageRole::none) averaged_material_[m] = 1;
+    }
+  }
+  average_failure_stress_ =
+      std::find(averaged_material_.begin(), averaged_material_.end(), 1) != averaged_material_.end();
+  if (average_failure_stress_) trial_old_density_.resize(n);
 
   double hmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) hmax = std::max(hmax, store_.smoothing[i]);
@@ -161,6 +173,7 @@ std::size_t Solver::bytes() const {
   std::size_t total = store_.bytes() + scratch_.bytes();
   for (const NeighbourList* l : {&lists_.body, &lists_.contact}) total += b(l->offset) + b(l->index);
   total += b(reference_position_) + b(half_velocity_) + b(strain_power_);
+  total += b(trial_stress_) + b(trial_volume_) + b(trial_old_density_) + b(judged_stress_) + b(judged_weight_);
   for (const auto& g : groups_) total += b(g);
   return total;
 }
@@ -348,13 +361,36 @@ double next_density(const ParticleStore& s, std::size_t i, double dt, bool conti
 }  // namespace
 
 void Solver::update_materials(double dt) {
+  if (!average_failure_stress_) {
+    for (std::size_t m = 0; m < groups_.size(); ++m) {
+      const Material& mat = setup_.materials[m];
+      if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
+        update_isotropic(*iso, groups_[m], dt);
+      else
+        update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat, groups_[m], dt);
+    }
+    return;
+  }
+  // FailureStress::kernel_average: a particle's average reads its
+  // neighbours' trial stress, so every averaged group takes its trial step
+  // first, then the average is summed in one pass over the pairs, then each
+  // group is judged and degraded.
+  trial_stress_.resize(store_.size());
+  trial_volume_.resize(store_.size());
   for (std::size_t m = 0; m < groups_.size(); ++m) {
     const Material& mat = setup_.materials[m];
     if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
       update_isotropic(*iso, groups_[m], dt);
+    else if (averaged_material_[m])
+      update_orthotropic<MaterialPass::trial>(std::get<OrthotropicSolid>(mat.model), mat, groups_[m], dt);
     else
-      update_orthotropic(std::get<OrthotropicSolid>(mat.model), mat, groups_[m], dt);
+      update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat, groups_[m], dt);
   }
+  average_trial_stress();
+  for (std::size_t m = 0; m < groups_.size(); ++m)
+    if (averaged_material_[m])
+      update_orthotropic<MaterialPass::judge>(std::get<OrthotropicSolid>(setup_.materials[m].model),
+                                              setup_.materials[m], groups_[m], dt);
 }
 
 void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
@@ -401,8 +437,10 @@ void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std
       solid.eos);
 }
 
+template <Solver::MaterialPass Pass>
 void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& mat,
                                 const std::vector<std::uint32_t>& members, double dt) {
+  constexpr bool trial = Pass == MaterialPass::trial, judge = Pass == MaterialPass::judge;
   const bool continuity = setup_.sph.density == DensityForm::continuity;
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
   const bool damage = setup_.damage.enabled && solid.role != DamageRole::none;
@@ -423,43 +461,75 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
     for (std::size_t k = q * material_chunk; k < std::min(members.size(), (q + 1) * material_chunk); ++k) {
       const std::size_t i = members[k];
       const Mat3& l = store_.velocity_gradient[i];
-      const double rho_old = store_.density[i];
       std::uint8_t flags = store_.damage[i];
-      // A particle with no stiffness left (a delaminated interlayer, Table 4:
-      // E x 0) holds no stress and has no use for its density, while its
-      // velocity gradient, from the few neighbours debris keeps, is no
-      // measure of a volume change: its density stays (a floating interlayer
-      // particle went to a negative density in the coarse 885 m/s case).
-      const double rho = solid.stiffless[flags] ? rho_old : next_density(store_, i, dt, continuity);
-      const Stiffness& c = solid.stiffness[flags];
-      const OrthotropicStep step =
-          orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
-      const Mat3& q_new = step.axes;
-      const Sym3& d = step.strain_rate;
-      Sym3 s_new = step.stress;
-      if (nonlinear) {
-        // Yashiro et al., Appendix (Eq. 7): the in-plane shears 12 and 31 follow
-        // the tangent of Eq. 7 while |gamma| exceeds its largest value so far,
-        // and its initial stiffness below that; the tangent replaces G12 in
-        // proportion, so a matrix degradation still applies.
-        auto& g = store_.shear_strain[i];
-        const double ratio = c[5][5] / g12;
-        for (int comp = 0; comp < 2; ++comp) {
-          const double rate = 2.0 * (comp == 0 ? d.xy : d.xz);  // engineering shear rate
-          g[comp] += dt * rate;
-          const bool loading = std::abs(g[comp]) >= g[2 + comp];
-          if (loading) g[2 + comp] = std::abs(g[comp]);
-          const double tangent = loading ? nonlinear_shear_tangent(g[comp]) : initial_tangent;
-          (comp == 0 ? s_new.xy : s_new.xz) += dt * (ratio * tangent - c[comp == 0 ? 5 : 4][comp == 0 ? 5 : 4]) * rate;
+      double rho_old, rho;
+      Mat3 q_new;
+      Sym3 s_new;
+      if constexpr (judge) {
+        // The trial pass took density, axes and stress to n+1.
+        rho_old = trial_old_density_[i];
+        rho = store_.density[i];
+        q_new = store_.material_axes[i];
+        s_new = store_.material_stress[i];
+      } else {
+        rho_old = store_.density[i];
+        // A particle with no stiffness left (a delaminated interlayer, Table 4:
+        // E x 0) holds no stress and has no use for its density, while its
+        // velocity gradient, from the few neighbours debris keeps, is no
+        // measure of a volume change: its density stays (a floating interlayer
+        // particle went to a negative density in the coarse 885 m/s case).
+        rho = solid.stiffless[flags] ? rho_old : next_density(store_, i, dt, continuity);
+        const Stiffness& c = solid.stiffness[flags];
+        const OrthotropicStep step =
+            orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
+        q_new = step.axes;
+        const Sym3& d = step.strain_rate;
+        s_new = step.stress;
+        if (nonlinear) {
+          // Yashiro et al., Appendix (Eq. 7): the in-plane shears 12 and 31 follow
+          // the tangent of Eq. 7 while |gamma| exceeds its largest value so far,
+          // and its initial stiffness below that; the tangent replaces G12 in
+          // proportion, so a matrix degradation still applies.
+          auto& g = store_.shear_strain[i];
+          const double ratio = c[5][5] / g12;
+          for (int comp = 0; comp < 2; ++comp) {
+            const double rate = 2.0 * (comp == 0 ? d.xy : d.xz);  // engineering shear rate
+            g[comp] += dt * rate;
+            const bool loading = std::abs(g[comp]) >= g[2 + comp];
+            if (loading) g[2 + comp] = std::abs(g[comp]);
+            const double tangent = loading ? nonlinear_shear_tangent(g[comp]) : initial_tangent;
+            (comp == 0 ? s_new.xy : s_new.xz) += dt * (ratio * tangent - c[comp == 0 ? 5 : 4][comp == 0 ? 5 : 4]) * rate;
+          }
+        }
+        if constexpr (trial) {
+          // Kept for the average (global frame: the neighbours' axes differ);
+          // the judging pass goes on from the stored state.
+          trial_old_density_[i] = rho_old;
+          store_.density[i] = rho;
+          store_.material_axes[i] = q_new;
+          store_.material_stress[i] = s_new;
+          trial_stress_[i] = rotate(q_new, s_new);
+          trial_volume_[i] = store_.mass[i] / rho;
+          continue;
         }
       }
       if (damage) {
         float* share = store_.shear_share[i].data();
-        const DamageUpdate u =
-            solid.role == DamageRole::ply
-                ? evaluate_ply(s_new, flags, solid.ply_strengths, solid.intact, solid.degradation, share)
-                : evaluate_interlayer(s_new, flags, solid.delamination, solid.intact, solid.degradation,
-                                      share);
+        DamageUpdate u;
+        if constexpr (judge) {
+          // The criteria on the average in i's material frame; Table 4 on i's own stress.
+          const Sym3 judged = rotate_back(q_new, judged_stress_[i]);
+          const std::uint8_t newly =
+              solid.role == DamageRole::ply
+                  ? judge_ply(judged, flags, solid.ply_strengths, share)
+                  : judge_interlayer(judged, flags, solid.delamination, share);
+          u = apply_damage(s_new, flags, newly, solid.intact, solid.degradation);
+        } else {
+          u = solid.role == DamageRole::ply
+                  ? evaluate_ply(s_new, flags, solid.ply_strengths, solid.intact, solid.degradation, share)
+                  : evaluate_interlayer(s_new, flags, solid.delamination, solid.intact, solid.degradation,
+                                        share);
+        }
         if (u.newly_reached) {
           for (int mode = 0; mode < damage_mode_count; ++mode)
             if (u.newly_reached & damage_mode_flag(mode)) store_.damage_time[i][mode] = onset;

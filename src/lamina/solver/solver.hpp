@@ -36,6 +36,11 @@ struct DamageSettings {
   /// the cut pairs push as contact (docs/laminate.md, "Delamination that
   /// opens"; particles/store.hpp, laminate_tag).
   bool delamination_opens = LaminateSpec{}.delamination_opens;  ///< the case's default, in one place
+  /// The stress the criteria are judged on: the particle's own, or the
+  /// Shepard average of the trial stress over its same-material neighbours
+  /// (solver/failure_stress.hpp); the degradation acts on the particle's own
+  /// stress either way.
+  FailureStress failure_stress = LaminateSpec{}.failure_stress;  ///< the case's default, in one place
 };
 
 /// Everything the solver needs besides the particles.
@@ -139,6 +144,10 @@ class Solver {
   std::size_t bytes() const;
   /// Time spent per phase in step() since construction.
   const PhaseTimes& phase_times() const { return phases_; }
+  /// With DamageSettings::failure_stress = kernel_average: the global-frame
+  /// stress the criteria were judged on in the last step (owned entries;
+  /// those of materials without a damage role are zero). Empty otherwise.
+  const std::vector<Sym3>& judged_stress() const { return judged_stress_; }
 
   /// Rebuild ghosts and neighbour lists now (after particles were moved by hand).
   void rebuild_neighbours();
@@ -166,8 +175,18 @@ class Solver {
   void update_materials(double dt);
   void update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
                         double dt);
+  /// The orthotropic update of one material group, whole (the criteria on
+  /// each particle's own stress), or in the two passes that
+  /// FailureStress::kernel_average puts the average between: `trial` takes
+  /// density, axes and stress to n+1 before damage and keeps the trial
+  /// stress for the average; `judge` judges the criteria on the average and
+  /// degrades the particle's own stress (docs/numerics.md).
+  enum class MaterialPass { whole, trial, judge };
+  template <MaterialPass Pass>
   void update_orthotropic(const OrthotropicSolid& solid, const Material& mat,
                           const std::vector<std::uint32_t>& members, double dt);
+  /// judged_stress_ from trial_stress_ (solver/failure_stress.hpp).
+  void average_trial_stress();
   void update_sound_speed_and_stress();
   /// For delamination_opens: link each interlayer particle to the ply
   /// particles of its lattice column within the kernel's reach (once).
@@ -194,6 +213,17 @@ class Solver {
   /// chunks of this many; its released energy, one sum per chunk.
   static constexpr std::size_t material_chunk = 512;
   std::vector<double> chunk_released_;
+  // FailureStress::kernel_average: per material, whether its criteria are
+  // judged on the average; the trial stress (global frame) and volume
+  // m / rho_{n+1} of owned particles and ghosts; rho_n of owned particles
+  // (the strain_rate energy form's mid-step density); the average.
+  std::vector<std::uint8_t> averaged_material_;
+  bool average_failure_stress_ = false;
+  std::vector<Sym3> trial_stress_;
+  std::vector<double> trial_volume_;
+  std::vector<double> trial_old_density_;
+  std::vector<Sym3> judged_stress_;
+  std::vector<double> judged_weight_;
   double ghost_range_ = 0.0;
   int body_count_ = 0;
   bool uniform_ = false;  ///< one h and one dp for all particles (sph/pair_loops)
