@@ -9,6 +9,7 @@
 #include "lamina/io/case_reader.hpp"
 #include "lamina/io/case_writer.hpp"
 #include "lamina/materials/material.hpp"
+#include "lamina/solver/model.hpp"
 
 namespace lamina {
 namespace {
@@ -123,6 +124,20 @@ TEST(CaseLaminateTest, DelaminationOpensByDefaultAndCanBeTurnedOff) {
   EXPECT_TRUE(parse_case(reference_text(), "case.toml").laminate.delamination_opens);
   const Case closed = expect_key_reads_back("laminate.delamination_opens", "false", "\"yes\"");
   EXPECT_FALSE(closed.laminate.delamination_opens);
+}
+
+TEST(CaseLaminateTest, FailureIsJudgedOnTheParticlesOwnStressUnlessAskedOtherwise) {
+  EXPECT_EQ(parse_case(reference_text(), "case.toml").laminate.failure_stress, FailureStress::particle);
+  const Case averaged = expect_key_reads_back("laminate.failure_stress", "\"kernel_average\"", "\"smoothed\"");
+  EXPECT_EQ(averaged.laminate.failure_stress, FailureStress::kernel_average);
+  // The refusal names the allowed values; a non-string is refused too.
+  const std::string error = error_of(reference_text(), {"laminate.failure_stress=\"smoothed\""});
+  EXPECT_NE(error.find("\"particle\""), std::string::npos) << error;
+  EXPECT_NE(error.find("\"kernel_average\""), std::string::npos) << error;
+  EXPECT_NE(error_of(reference_text(), {"laminate.failure_stress=1"}).find("laminate.failure_stress"),
+            std::string::npos);
+  // The solver takes the choice.
+  EXPECT_EQ(build_model(averaged).setup.damage.failure_stress, FailureStress::kernel_average);
 }
 
 }  // namespace
