@@ -417,6 +417,40 @@ TEST(ChangChangTest, ReleasedEnergyIsTheComplementaryEnergyRemoved) {
   EXPECT_NEAR(complementary_energy(g, intact, 0, {}), w, 1e-12 * w);
 }
 
+TEST(ChangChangTest, FullyFailedMeansFibreAndMatrixBroken) {
+  for (int f = 0; f < 32; ++f) {
+    const auto flags = static_cast<std::uint8_t>(f);
+    const bool fibre = flags & (fiber_tension | fiber_compression);
+    const bool matrix = flags & (matrix_cracking | matrix_crushing);
+    EXPECT_EQ(fully_failed_ply(flags), fibre && matrix) << f;
+  }
+  EXPECT_TRUE(Degradation{}.failed_ply_compression_only);  // the default
+}
+
+TEST(ChangChangTest, CompressionOnlyKeepsTheCompressiveNormalsAndNothingElse) {
+  const EngineeringConstants intact = t700s_2521r_constants();
+  const std::uint8_t flags = fiber_tension | matrix_cracking;
+  const Degradation d{};
+  Sym3 s{-50 * mpa, 30 * mpa, -20 * mpa, 5 * mpa, -7 * mpa, 11 * mpa};
+  const Sym3 before = s;
+  const double released = keep_compression_only(s, intact, flags, d);
+  EXPECT_EQ(s.xx, -50 * mpa);
+  EXPECT_EQ(s.yy, 0.0);
+  EXPECT_EQ(s.zz, -20 * mpa);
+  EXPECT_EQ(s.yz, 0.0);
+  EXPECT_EQ(s.xz, 0.0);
+  EXPECT_EQ(s.xy, 0.0);
+  // The complementary energy removed, with the degraded compliance.
+  EXPECT_NEAR(released,
+              complementary_energy(before, intact, flags, d) - complementary_energy(s, intact, flags, d),
+              1e-12 * released);
+  EXPECT_GT(released, 0.0);
+  // A stress that is compression only already is left exactly as it is.
+  Sym3 c{-50 * mpa, -30 * mpa, -20 * mpa, 0, 0, 0};
+  EXPECT_EQ(keep_compression_only(c, intact, flags, d), 0.0);
+  EXPECT_EQ(c.yy, -30 * mpa);
+}
+
 TEST(ChangChangTest, ShearShare) {
   const PlyCriteria normal = ply_criteria(Sym3{1000 * mpa, 50 * mpa, 0, 0, 0, 0}, {});
   EXPECT_EQ(normal.fiber.shear, 0.0);

@@ -130,7 +130,8 @@ TEST(DelaminationOpensTest, FlatwiseTensionSeparatesWithZeroTraction) {
   // Delaminated: no traction at all.
   EXPECT_NEAR(open.momentum_left, 1.0, 1e-12);
   // The facing layers were 2 dp apart; the gap opened at 2 x 5 m/s.
-  const Stiffness& c = std::get<OrthotropicSolid>(library("t700s_2521r").model).stiffness[0];
+  const Material ply = library("t700s_2521r");  // held: c refers into it
+  const Stiffness& c = std::get<OrthotropicSolid>(ply.model).stiffness[0];
   const double t = 6 * dp / std::sqrt(c[2][2] / 1600.0);
   EXPECT_NEAR(open.gap_mm, 1e3 * (2 * dp + 10.0 * t), 1e-3 * 1e3 * 10.0 * t);
   EXPECT_LT(intact.gap_mm, open.gap_mm);

@@ -1,5 +1,6 @@
 #include "lamina/damage/chang_chang.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <utility>
@@ -254,6 +255,18 @@ double complementary_energy(const Sym3& s, const EngineeringConstants& intact,
     if (g > 0.0) w += shear[k] * shear[k] / g;
   }
   return 0.5 * w;
+}
+
+double keep_compression_only(Sym3& material_stress, const EngineeringConstants& intact,
+                             std::uint8_t flags, const Degradation& degradation) {
+  const Sym3 before = material_stress;
+  Sym3 kept;
+  kept.xx = std::min(before.xx, 0.0);
+  kept.yy = std::min(before.yy, 0.0);
+  kept.zz = std::min(before.zz, 0.0);
+  material_stress = kept;
+  return complementary_energy(before, intact, flags, degradation) -
+         complementary_energy(kept, intact, flags, degradation);
 }
 
 DamageUpdate apply_damage(Sym3& stress, std::uint8_t& flags, std::uint8_t newly,

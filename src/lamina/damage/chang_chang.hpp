@@ -128,6 +128,12 @@ struct Degradation {
   /// read "E2, G12" as covering E3 and G13 too; that reading removes the
   /// crater's through-thickness support and is offered, not the default.)
   bool matrix_degrades_e3_g13 = false;
+  /// Choice where Table 4 is silent, on by default (case key
+  /// laminate.failed_ply_compression_only): a ply particle whose fibre and
+  /// matrix have both failed (fully_failed_ply()) carries compression only;
+  /// see keep_compression_only(). false gives Table 4's residual stiffness in
+  /// tension too.
+  bool failed_ply_compression_only = LaminateSpec{}.failed_ply_compression_only;
 
   /// Empty when every factor is in [0, 1], else what is wrong.
   std::string validate() const;
@@ -170,6 +176,26 @@ Sym3 zero_stresses(const Sym3& s, std::uint8_t newly_reached);
 /// is zero (infinite compliance; their stress is zero there) are left out.
 double complementary_energy(const Sym3& s, const EngineeringConstants& intact,
                             std::uint8_t flags, const Degradation& degradation);
+
+/// A ply particle has failed in both its fibre (tension or compression) and
+/// its matrix (cracking or crushing): nothing is left in it to carry tension.
+constexpr bool fully_failed_ply(std::uint8_t flags) {
+  return (flags & (fiber_tension | fiber_compression)) && (flags & (matrix_cracking | matrix_crushing));
+}
+
+/// A fully failed ply particle's stress (material frame) made compression
+/// only: the shears are zeroed and each normal stress is clamped at zero from
+/// above, so the result is negative semi-definite. Table 4 keeps residual
+/// moduli so that broken material can load up again ("stress recovery"); in
+/// compression it still does, but in tension those moduli let a particle whose
+/// fibres and matrix are both broken pull with several GPa while it separates
+/// into debris (at 1200 m/s a top-ply particle held 5 GPa at an eighth of its
+/// density; docs/numerics.md). A fully damaged solid keeps compression and
+/// loses tension and shear, as in Benz & Asphaug (1995, Comput. Phys. Commun.
+/// 87, 253) for fully damaged rock. Returns the complementary energy density
+/// removed (J/m3, the compliance of `flags`), for the damage_released diagnostic.
+double keep_compression_only(Sym3& material_stress, const EngineeringConstants& intact,
+                             std::uint8_t flags, const Degradation& degradation);
 
 /// What one damage evaluation of one particle did.
 struct DamageUpdate {

@@ -61,7 +61,8 @@ const std::vector<SectionSchema>& schema() {
        false,
        {"layup", "ply_thickness", "ply_material", "interlayer_material", "interlayers", "damage",
         "nonlinear_shear", "delamination_strengths", "delamination_compression",
-        "matrix_degrades_e3_g13", "delamination_opens", "failure_stress"},
+        "matrix_degrades_e3_g13", "delamination_opens", "failure_stress",
+        "failed_ply_compression_only"},
        {"layup", "ply_thickness"}},
       {"output", false, {"vtk", "history", "maps", "map_times", "deformed_maps"}, {}},
       {"checkpoint", false, {"interval_steps", "interval_wall", "keep", "on_interrupt"}, {}},
@@ -549,6 +550,7 @@ void read_laminate(const Section& s, LaminateSpec& l) {
   assign(l.delamination_opens, s.boolean("delamination_opens"));
   assign(l.failure_stress,
          s.enumeration("failure_stress", {FailureStress::particle, FailureStress::kernel_average}));
+  assign(l.failed_ply_compression_only, s.boolean("failed_ply_compression_only"));
 }
 
 void read_output(const Context& ctx, const Section& s, OutputSettings& output) {

@@ -216,6 +216,7 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
     w.flag("matrix_degrades_e3_g13", c.laminate.matrix_degrades_e3_g13);
     w.flag("delamination_opens", c.laminate.delamination_opens);
     w.text("failure_stress", to_string(c.laminate.failure_stress));
+    w.flag("failed_ply_compression_only", c.laminate.failed_ply_compression_only);
   }
 
   w.section("output");

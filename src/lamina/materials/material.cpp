@@ -51,12 +51,16 @@ Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
     solid.degradation.matrix_crushing = d.matrix_crushing;
     solid.degradation.delamination_e = d.delamination;
     solid.degradation.matrix_degrades_e3_g13 = options.matrix_degrades_e3_g13;
+    solid.degradation.failed_ply_compression_only = options.failed_ply_compression_only;
     solid.stiffness = degraded_stiffness_table(solid.intact, solid.degradation);
     for (std::size_t f = 0; f < solid.stiffness.size(); ++f) {
       bool zero = true;
       for (const auto& row : solid.stiffness[f])
         for (const double v : row) zero = zero && v == 0.0;
       solid.stiffless[f] = zero;
+      solid.compression_only[f] = solid.role == DamageRole::ply &&
+                                  solid.degradation.failed_ply_compression_only &&
+                                  fully_failed_ply(static_cast<std::uint8_t>(f));
     }
     const Stiffness& c = solid.stiffness[0];
     m.plane_wave_modulus = std::max({c[0][0], c[1][1], c[2][2]});

@@ -31,6 +31,10 @@ struct OrthotropicSolid {
   /// Table 4: E x 0). Such a particle holds no stress and keeps its density
   /// (solver.cpp, update_orthotropic).
   std::array<bool, 32> stiffless{};
+  /// Per flag combination: a fully failed ply particle that carries
+  /// compression only (Degradation::failed_ply_compression_only,
+  /// keep_compression_only()); false for every combination of other roles.
+  std::array<bool, 32> compression_only{};
   DamageRole role = DamageRole::none;
   PlyStrengths ply_strengths;
   DelaminationSettings delamination;
@@ -62,6 +66,8 @@ struct DamageOptions {
   DelaminationStrengths delamination = DelaminationStrengths::interlayer;
   bool delamination_compression = false;  ///< add (s33/FEc)^2 in compression
   bool matrix_degrades_e3_g13 = false;    ///< Degradation::matrix_degrades_e3_g13
+  /// Degradation::failed_ply_compression_only (its one default is there).
+  bool failed_ply_compression_only = Degradation{}.failed_ply_compression_only;
 };
 
 /// The solver's material for a spec; throws InputError naming the material

@@ -21,7 +21,8 @@ std::int32_t material_index(std::vector<Material>& materials, const Case& c,
   materials.push_back(make_material(
       spec, {.delamination = c.laminate.delamination_strengths,
              .delamination_compression = c.laminate.delamination_compression,
-             .matrix_degrades_e3_g13 = c.laminate.matrix_degrades_e3_g13}));
+             .matrix_degrades_e3_g13 = c.laminate.matrix_degrades_e3_g13,
+             .failed_ply_compression_only = c.laminate.failed_ply_compression_only}));
   return static_cast<std::int32_t>(materials.size() - 1);
 }
 

@@ -448,6 +448,7 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
   const bool nonlinear = setup_.damage.nonlinear_shear && solid.role == DamageRole::ply;
   const float onset = static_cast<float>(time_ + dt);
   const double g12 = solid.intact.g12;
+  const double rho0 = mat.spec.density;
   const double initial_tangent = nonlinear_shear_tangent(0.0);
   // Chunks taken as threads come free: a vCPU the host holds back for a
   // while does not hold the other threads (docs/performance.md). The energy
@@ -479,6 +480,14 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
         // measure of a volume change: its density stays (a floating interlayer
         // particle went to a negative density in the coarse 885 m/s case).
         rho = solid.stiffless[flags] ? rho_old : next_density(store_, i, dt, continuity);
+        // A fully failed ply particle carries no tension, so when its
+        // neighbourhood dilates the material does not: it separates into
+        // fragments with void between them. Its density may rise (compression
+        // is carried) but falls no lower than rho0, or than where it stood at
+        // failure: without this, top-ply debris at 1200 m/s went to 27 kg/m3
+        // and its sigma / rho^2 in the momentum equation to 2,000 times the
+        // intact value (docs/numerics.md, "Debris").
+        if (solid.compression_only[flags]) rho = std::max(rho, std::min(rho_old, rho0));
         const Stiffness& c = solid.stiffness[flags];
         const OrthotropicStep step =
             orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
@@ -502,6 +511,10 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
           }
         }
         if constexpr (trial) {
+          // The neighbours average what a fully failed particle carries.
+          if (solid.compression_only[flags])
+            released += keep_compression_only(s_new, solid.intact, flags, solid.degradation) *
+                        store_.mass[i] / rho;
           // Kept for the average (global frame: the neighbours' axes differ);
           // the judging pass goes on from the stored state.
           trial_old_density_[i] = rho_old;
@@ -541,6 +554,11 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
           store_.damage[i] = flags;
         }
       }
+      // Fibre and matrix both broken: compression only, every step (the
+      // residual moduli of Table 4 would otherwise pull debris apart at GPa).
+      if (solid.compression_only[flags])
+        released += keep_compression_only(s_new, solid.intact, flags, solid.degradation) *
+                    store_.mass[i] / rho;
       const Sym3 sig = rotate(q_new, s_new);
       if (strain_rate) {
         const Sym3 mid = 0.5 * (store_.stress[i] + sig);
