@@ -120,6 +120,24 @@ TEST(CaseLaminateTest, ViscositySpeedIsDirectionalUnlessAskedOtherwise) {
   EXPECT_EQ(largest.sph.viscosity_speed, ViscositySpeed::largest);
 }
 
+TEST(CaseLaminateTest, FullyFailedPliesCarryCompressionOnlyUnlessAskedOtherwise) {
+  EXPECT_TRUE(parse_case(reference_text(), "case.toml").laminate.failed_ply_compression_only);
+  const Case table4 = expect_key_reads_back("laminate.failed_ply_compression_only", "false", "1");
+  EXPECT_FALSE(table4.laminate.failed_ply_compression_only);
+  // The material the solver builds takes the choice: only fully failed
+  // flag combinations of a ply are compression only, and only when asked.
+  const MaterialSpec& ply = table4.materials.at("t700s_2521r");
+  const auto on = std::get<OrthotropicSolid>(make_material(ply).model);
+  const auto off = std::get<OrthotropicSolid>(
+      make_material(ply, {.failed_ply_compression_only = false}).model);
+  for (int f = 0; f < 32; ++f) {
+    EXPECT_EQ(on.compression_only[f], fully_failed_ply(static_cast<std::uint8_t>(f))) << f;
+    EXPECT_FALSE(off.compression_only[f]) << f;
+  }
+  const auto epoxy = std::get<OrthotropicSolid>(make_material(table4.materials.at("epoxy")).model);
+  for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.compression_only[f]) << f;  // not a ply
+}
+
 TEST(CaseLaminateTest, DelaminationOpensByDefaultAndCanBeTurnedOff) {
   EXPECT_TRUE(parse_case(reference_text(), "case.toml").laminate.delamination_opens);
   const Case closed = expect_key_reads_back("laminate.delamination_opens", "false", "\"yes\"");
