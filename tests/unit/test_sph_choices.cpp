@@ -259,5 +259,62 @@ TEST(SphChoicesTest, InterfaceContactStartsUnloadedAndOnlyPushes) {
   EXPECT_EQ(norm(apart.acceleration[0]), 0.0);
 }
 
+TEST(SphChoicesTest, InterfaceContactAcrossAMirrorPlaneKeepsTheMomentum) {
+  // Particles either side of an opened interface beside the mirror plane
+  // x = 0, at uneven distances, on their first step as cut pairs: each pair
+  // (i, ghost of k) and its mirror image (k, ghost of i) must see the same
+  // rest distance, so the z-forces on the owned particles sum to zero (the
+  // mirror image holds the same sum). A ghost that kept its source's old
+  // share while the source's shrank gave one of the two a loaded spring.
+  const double dp = 1e-4, m = 1600.0 * dp * dp * dp, modulus = 1.2e10;
+  const std::vector<MirrorPlane> planes = {{0, 0.0}};
+  ParticleStore s;
+  const double above[][2] = {{0.12, 0.0}, {0.55, 0.03}, {1.1, -0.02}};
+  const double below[][2] = {{0.3, -0.86}, {0.75, -0.93}, {1.35, -0.81}};
+  for (const auto& p : above) {
+    const std::size_t i = s.add({p[0] * dp, 0, p[1] * dp}, {}, m, 1600.0, 1.2 * dp, dp, 0, 1);
+    s.laminate_tag[i] = 0u | laminate_open_below;
+  }
+  for (const auto& p : below) {
+    const std::size_t i = s.add({p[0] * dp, 0, p[1] * dp}, {}, m, 1600.0, 1.2 * dp, dp, 0, 1);
+    s.laminate_tag[i] = 2u | laminate_open_above;
+  }
+  const std::size_t n = s.owned();
+  for (std::uint32_t k = 0; k < n; ++k) s.add_ghost({k, 1u}, planes);
+  std::vector<std::uint32_t> pairs;  // every cut pair within the support, j > i, row order
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t j = i + 1; j < s.size(); ++j)
+      if (norm(s.position[i] - s.position[j]) < 2.4 * dp &&
+          laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) {
+        pairs.push_back(i);
+        pairs.push_back(j);
+      }
+  ASSERT_GT(pairs.size(), 2 * n);  // ghost pairs among them
+  const ContactSettings settings;  // d0 = 1 x the spacing
+  compute_interface_contact(s, pairs, settings, {modulus});
+  // Every pair starts unloaded at its own distance, ghost pairs too.
+  double fz = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    fz += m * s.acceleration[i].z;
+    scale += m * norm(s.acceleration[i]);
+  }
+  EXPECT_NEAR(fz, 0.0, 1e-12 * modulus * dp * dp);
+  EXPECT_EQ(scale, 0.0);
+  // A ghost's share is its source's.
+  for (std::size_t g = n; g < s.size(); ++g)
+    EXPECT_EQ(s.laminate_tag[g] & laminate_rest_mask,
+              s.laminate_tag[s.ghost_link[g - n].source] & laminate_rest_mask);
+  // Pushed closer on the next step, the loaded springs still balance in z.
+  for (std::size_t i = n - 3; i < n; ++i) s.position[i].z += 0.1 * dp;
+  for (auto& t : s.laminate_tag) t |= (t & (laminate_open_below | laminate_open_above)) << 2;
+  s.refresh_ghosts(planes);
+  s.acceleration.assign(s.size(), Vec3{});
+  const ContactResult loaded = compute_interface_contact(s, pairs, settings, {modulus});
+  EXPECT_GT(loaded.active_pairs, 0u);
+  fz = 0.0;
+  for (std::size_t i = 0; i < n; ++i) fz += m * s.acceleration[i].z;
+  EXPECT_NEAR(fz, 0.0, 1e-12 * modulus * dp * dp);
+}
+
 }  // namespace
 }  // namespace lamina

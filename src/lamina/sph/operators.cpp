@@ -279,6 +279,39 @@ ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std:
   double energy = 0.0;
   std::size_t active = 0;
   const double ratio = settings.distance_ratio, stiffness = settings.stiffness;
+  // A ghost's rest share is its source's: a pair (i, ghost of k) and its
+  // mirror image (k, ghost of i) must see the same d0, or the two push i and
+  // k differently and the momentum normal to the interface drifts.
+  auto owner = [&](std::size_t p) -> std::size_t { return p < n ? p : s.ghost_link[p - n].source; };
+  // First the pairs' first step as cut pairs, closer than d0: both
+  // particles' rest share shrinks to r / d0 (it never grows), so that the
+  // spring starts unloaded and takes over only the compression that follows,
+  // instead of adding 1/2 k (d0 - r)^2 of energy that the stresses on both
+  // sides already hold. All shrinking is done, on the owned particles and
+  // then copied to the ghosts, before any force, so that no pair sees a
+  // share another pair is about to change.
+  bool shrunk = false;
+  for (std::size_t q = 0; q + 1 < pairs.size(); q += 2) {
+    const std::size_t i = pairs[q], j = pairs[q + 1];
+    if (laminate_pair_was_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+    const double r = norm(s.position[i] - s.position[j]);
+    const double full = ratio * 0.5 * (s.spacing[i] + s.spacing[j]);
+    if (r >= full) continue;
+    const auto share = static_cast<std::uint32_t>(std::max(1.0, std::floor(r / full * laminate_rest_unit)));
+    for (const std::size_t p : {owner(i), owner(j)}) {
+      std::uint32_t& t = s.laminate_tag[p];
+      const std::uint32_t held = t >> laminate_rest_shift;
+      if (held == 0 || share < held) t = (t & ~laminate_rest_mask) | (share << laminate_rest_shift);
+    }
+    shrunk = true;
+  }
+  if (shrunk)
+    for (std::size_t q = 1; q < pairs.size(); q += 2) {
+      const std::size_t j = pairs[q];
+      if (j >= n)
+        s.laminate_tag[j] = (s.laminate_tag[j] & ~laminate_rest_mask) |
+                            (s.laminate_tag[owner(j)] & laminate_rest_mask);
+    }
   // Serial, in the pairs' order: the sums do not depend on the thread count,
   // and the cut pairs are a small share of all pairs.
   for (std::size_t q = 0; q + 1 < pairs.size(); q += 2) {
@@ -286,19 +319,7 @@ ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std:
     const Vec3 dx = s.position[i] - s.position[j];
     const double r = norm(dx);
     const double full = ratio * 0.5 * (s.spacing[i] + s.spacing[j]);
-    std::uint32_t &ti = s.laminate_tag[i], &tj = s.laminate_tag[j];
-    if (r < full && !laminate_pair_was_cut(ti, tj)) {
-      // The pair's first step as a cut pair, closer than d0: both particles'
-      // rest share shrinks to r / d0 (it never grows), so that the spring
-      // starts unloaded and takes over only the compression that follows,
-      // instead of adding 1/2 k (d0 - r)^2 of energy that the stresses on
-      // both sides already hold.
-      const auto q = static_cast<std::uint32_t>(std::max(1.0, std::floor(r / full * laminate_rest_unit)));
-      for (std::uint32_t* t : {&ti, &tj}) {
-        const std::uint32_t held = *t >> laminate_rest_shift;
-        if (held == 0 || q < held) *t = (*t & ~laminate_rest_mask) | (q << laminate_rest_shift);
-      }
-    }
+    const std::uint32_t ti = s.laminate_tag[i], tj = s.laminate_tag[j];
     // d0 shortened by the larger of the two rest shares.
     const double d0 = std::max(laminate_rest_share(ti), laminate_rest_share(tj)) * full;
     if (r >= d0 || r == 0.0) continue;
