@@ -7,11 +7,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "lamina/app/study.hpp"
+#include "lamina/core/error.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -370,6 +374,140 @@ TEST(AppTest, SweepWritesTheTableAndResumes) {
   const Result changed = run(args + " --set 'run.cfl=0.25'");
   ASSERT_EQ(changed.code, 0) << changed.output;
   EXPECT_NE(fs::last_write_time(d / "sweep" / "v50" / "summary.json"), before);
+}
+
+// A hand-written component (damage_metrics.hpp, DamageComponent).
+nlohmann::json component(double cells, double angle, double length, double width, double distance,
+                         double extent_x = 1.0, double extent_y = 1.0) {
+  return {{"cells", cells},       {"area_mm2", cells * 0.0256}, {"centroid_x_mm", 0.0},
+          {"centroid_y_mm", 0.0}, {"angle_deg", angle},        {"length_mm", length},
+          {"width_mm", width},    {"extent_x_mm", extent_x},   {"extent_y_mm", extent_y},
+          {"distance_mm", distance}};
+}
+
+// A summary of the paper's series at velocity v in which every finding holds.
+nlohmann::json good_summary(int v) {
+  using nlohmann::json;
+  json d;
+  d["spacing_mm"] = 0.16;
+  d["crater"] = {{"depth_mm", 0.3}, {"width_mm", 1.28}, {"width_y_mm", 1.12}};
+  // Two long cracks along x from the crater's rim (radius 0.64 mm), and two
+  // islands (2 cells at 45 degrees, 3 cells at 45 but 4 % of the damage) that
+  // must not decide finding 2.
+  d["front_face"] = {{"fiber_broken", 40},
+                     {"matrix_cracks", 4},
+                     {"matrix_cracks_with_axis", 3},
+                     {"matrix_components",
+                      {component(40, 2, 4.0, 0.64, 0.5), component(40, -3, 4.2, 0.48, 0.6),
+                       component(3, 45, 0.5, 0.2, 3.0), component(2, 45, 0.4, 0.16, 3.5)}},
+                     {"fiber_components", {component(40, 0, 1.0, 1.0, 0.1)}}};
+  json back_cracks = json::array(), back_fibres = json::array();
+  int cracks = 0, fibres = 0;
+  if (v == 344) {
+    cracks = 1;
+    back_cracks = {component(12, 0, 2.0, 0.16, 0.1), component(2, 45, 0.4, 0.16, 2.0)};
+  } else {
+    cracks = v == 885 ? 4 : 2;
+    for (int k = 0; k < cracks; ++k) back_cracks.push_back(component(10, k % 2 ? 4 : -6, 2.0, 0.32, 0.2));
+    back_cracks.push_back(component(2, 45, 0.4, 0.16, 2.0));  // an island: no axis
+    fibres = v == 485 ? 0 : v == 600 ? 8 : v == 618 ? 16 : 100;
+    if (fibres) back_fibres.push_back(component(fibres, 0, 0.8, 0.8, 0.1));
+  }
+  d["back_face"] = {{"fiber_broken", fibres},
+                    {"matrix_cracks", back_cracks.size()},
+                    {"matrix_cracks_with_axis", cracks},
+                    {"matrix_components", back_cracks},
+                    {"fiber_components", back_fibres}};
+  const double area = v == 344 ? 20 : v == 485 ? 30 : v == 600 ? 40 : v == 618 ? 42 : 50;
+  json upper = {{"name", "0/90"}, {"area_mm2", 0.4 * area}, {"onset_after_contact_s", 0.2e-6},
+                {"largest_patch", component(100, 88, 6.0, 4.0, 0.0, 4.0, 6.0)}};
+  json lower = {{"name", "90/0"}, {"area_mm2", 0.6 * area}, {"onset_after_contact_s", 0.5e-6},
+                {"largest_patch", component(120, 3, 7.0, 4.0, 0.0, 7.0, 4.0)}};
+  d["interfaces"] = {upper, lower};
+  d["sections"] = {{"p_length_mm", 10.0}, {"n_length_mm", 8.0}};
+  d["shear_share_at_onset"] = {{"fiber_tension", 0.2},    {"fiber_compression", 0.1},
+                               {"matrix_cracking", 0.3},  {"matrix_crushing", 0.2},
+                               {"delamination", 0.8}};
+  return {{"status", "completed"}, {"damage", d}};
+}
+
+// The verdicts judge_findings gives a series of good summaries after `change`.
+std::vector<lamina::Finding> judged(const std::string& name,
+                                    const std::function<void(std::map<int, nlohmann::json>&)>& change) {
+  std::map<int, nlohmann::json> s;
+  for (int v : {344, 485, 600, 618, 885}) s[v] = good_summary(v);
+  change(s);
+  std::string label = "findings_";
+  label += name;
+  const fs::path dir = temp_dir(label);
+  for (const auto& [v, j] : s) {
+    std::string folder = "v";
+    folder += std::to_string(v);
+    const fs::path member = dir / folder;
+    fs::create_directories(member);
+    std::ofstream(member / "summary.json") << j.dump(2);
+  }
+  auto out = lamina::judge_findings(dir);
+  fs::remove_all(dir);
+  return out;
+}
+
+TEST(AppTest, JudgeFindingsPassesTheStatedFindingsAndFailsEachBrokenOne) {
+  const auto good = judged("good", [](auto&) {});
+  ASSERT_EQ(good.size(), 11u);
+  for (std::size_t k = 0; k < good.size(); ++k) {
+    EXPECT_EQ(good[k].number, static_cast<int>(k) + 1);
+    EXPECT_TRUE(good[k].pass) << good[k].number << " " << good[k].name << ": " << good[k].measured;
+    EXPECT_EQ(good[k].name.find(':'), std::string::npos) << good[k].name;
+    EXPECT_FALSE(good[k].values.empty()) << good[k].name;
+  }
+
+  // Each change breaks the findings it names (one, or two that share a
+  // figure) and leaves the others.
+  using Series = std::map<int, nlohmann::json>;
+  const std::vector<std::pair<std::vector<int>, std::function<void(Series&)>>> breaks = {
+      {{1}, [](Series& s) { s[485]["damage"]["front_face"]["fiber_broken"] = 0;
+                          s[485]["damage"]["front_face"]["fiber_components"] = nlohmann::json::array(); }},
+      {{1}, [](Series& s) { s[885]["damage"]["crater"]["width_mm"] = 0.0;
+                          s[885]["damage"]["crater"]["width_y_mm"] = 0.0; }},
+      {{2}, [](Series& s) { s[600]["damage"]["front_face"]["matrix_components"][1]["angle_deg"] = 30.0; }},
+      {{2}, [](Series& s) { s[600]["damage"]["front_face"]["matrix_components"][0]["width_mm"] = 2.5; }},
+      {{2}, [](Series& s) { s[600]["damage"]["front_face"]["matrix_components"][0]["distance_mm"] = 2.0; }},
+      {{3}, [](Series& s) { s[344]["damage"]["back_face"]["matrix_cracks_with_axis"] = 2; }},
+      {{3, 5}, [](Series& s) { s[344]["damage"]["back_face"]["fiber_broken"] = 4; }},
+      {{4}, [](Series& s) { s[618]["damage"]["back_face"]["matrix_cracks_with_axis"] = 1; }},
+      {{5}, [](Series& s) { s[618]["damage"]["back_face"]["fiber_broken"] = 90; }},  // 2.3 mm2
+      {{5}, [](Series& s) { s[618]["damage"]["back_face"]["fiber_components"][0]["distance_mm"] = 1.2; }},
+      {{5}, [](Series& s) { s[885]["damage"]["back_face"]["fiber_broken"] = 16; }},
+      {{6}, [](Series& s) { s[600]["damage"]["interfaces"][0]["onset_after_contact_s"] = 0.6e-6; }},
+      {{6}, [](Series& s) { s[600]["damage"]["interfaces"][1]["largest_patch"]["cells"] = 8; }},
+      {{6, 8}, [](Series& s) { s[600]["damage"]["interfaces"][1]["largest_patch"] = nullptr; }},
+      {{7}, [](Series& s) { s[600]["damage"]["sections"]["p_length_mm"] = 8.0; }},
+      {{8}, [](Series& s) { s[600]["damage"]["interfaces"][0]["largest_patch"]["extent_y_mm"] = 3.0; }},
+      {{8}, [](Series& s) { s[600]["damage"]["interfaces"][0]["largest_patch"]["angle_deg"] = 30.0; }},
+      {{8}, [](Series& s) { s[600]["damage"]["interfaces"][1]["largest_patch"]["extent_y_mm"] = 6.5; }},
+      {{9}, [](Series& s) { s[600]["damage"]["shear_share_at_onset"]["delamination"] = 0.4; }},
+      {{9}, [](Series& s) { s[600]["damage"]["shear_share_at_onset"]["matrix_cracking"] = 0.6; }},
+      {{9}, [](Series& s) { s[600]["damage"].erase("shear_share_at_onset"); }},  // an older summary
+      {{10}, [](Series& s) { s[885]["damage"]["back_face"]["matrix_components"][2]["angle_deg"] = -25.0; }},
+      {{11}, [](Series& s) { s[485]["damage"]["interfaces"][0]["area_mm2"] = 1.0; }},
+  };
+  int n = 0;
+  for (const auto& [broken, change] : breaks) {
+    std::string label = "break";
+    label += std::to_string(n++);
+    const auto verdicts = judged(label, change);
+    ASSERT_EQ(verdicts.size(), 11u);
+    for (const auto& f : verdicts)
+      EXPECT_EQ(f.pass, std::find(broken.begin(), broken.end(), f.number) == broken.end())
+          << "change " << n << " (breaks " << broken.front() << "): " << f.number << " " << f.name << ": "
+          << f.measured;
+  }
+
+  // A missing member is an error, not a verdict.
+  const fs::path empty = temp_dir("findings_missing");
+  EXPECT_THROW(lamina::judge_findings(empty), lamina::IoError);
+  fs::remove_all(empty);
 }
 
 }  // namespace

@@ -121,8 +121,8 @@ TEST(DamageMetricsTest, ModelledCountsTimesFourInQuarterEqualFullModelCounts) {
   Model full = small_model("full");
   mark(quarter, symmetric_pattern);
   mark(full, symmetric_pattern);
-  const DamageMetrics q = measure_damage(quarter.store, quarter);
-  const DamageMetrics f = measure_damage(full.store, full);
+  const DamageMetrics q = measure_damage(quarter.store, quarter, 0.0);
+  const DamageMetrics f = measure_damage(full.store, full, 0.0);
 
   // Quarter cells: fibre tension 3 x 2 (top) + 1 (bottom), compression 1,
   // cracking 6 (top) + 2 x 3 (bottom), crushing 1, delamination 4 x 2 + 2 x 5.
@@ -158,7 +158,7 @@ TEST(DamageMetricsTest, InterfaceAreaIsDelaminatedParticlesTimesSpacingSquaredWh
   mark(model, [](long i, long j, int k) -> std::uint8_t {
     return k == upper_interlayer && j == 0 && i < 5 ? delamination : 0;
   });
-  const DamageMetrics m = measure_damage(model.store, model);
+  const DamageMetrics m = measure_damage(model.store, model, 0.0);
   ASSERT_EQ(m.interfaces.size(), 2u);
   EXPECT_EQ(m.interfaces[0].name, "0/90");
   EXPECT_EQ(m.interfaces[1].name, "90/0");
@@ -185,7 +185,7 @@ TEST(DamageMetricsTest, ExtentsAreWholePlateMaxMinusMinPlusSpacing) {
   };
   Model quarter = small_model("quarter");
   mark(quarter, row);
-  const DamageMetrics q = measure_damage(quarter.store, quarter);
+  const DamageMetrics q = measure_damage(quarter.store, quarter, 0.0);
   EXPECT_NEAR(q.interfaces[1].extent_x, 12 * dp, 1e-12);
   EXPECT_NEAR(q.interfaces[1].extent_y, 2 * dp, 1e-12);
   EXPECT_EQ(q.interfaces[0].extent_x, 0.0);
@@ -201,7 +201,7 @@ TEST(DamageMetricsTest, ExtentsAreWholePlateMaxMinusMinPlusSpacing) {
   // The same row in a full model has no images: 5 dp + dp by dp.
   Model full = small_model("full");
   mark(full, row);
-  const DamageMetrics f = measure_damage(full.store, full);
+  const DamageMetrics f = measure_damage(full.store, full, 0.0);
   EXPECT_NEAR(f.interfaces[1].extent_x, 6 * dp, 1e-12);
   EXPECT_NEAR(f.interfaces[1].extent_y, 1 * dp, 1e-12);
   EXPECT_EQ(f.interfaces[1].particles, 6u);
@@ -209,7 +209,7 @@ TEST(DamageMetricsTest, ExtentsAreWholePlateMaxMinusMinPlusSpacing) {
   // A half model mirrors y only.
   Model half = small_model("half");
   mark(half, row);
-  const DamageMetrics h = measure_damage(half.store, half);
+  const DamageMetrics h = measure_damage(half.store, half, 0.0);
   EXPECT_NEAR(h.interfaces[1].extent_x, 6 * dp, 1e-12);
   EXPECT_NEAR(h.interfaces[1].extent_y, 2 * dp, 1e-12);
   EXPECT_EQ(h.interfaces[1].particles, 12u);
@@ -222,7 +222,7 @@ TEST(DamageMetricsTest, ACrackAcrossTheMirrorPlanesCountsOnceSeparateOnesApart) 
   mark(through, [](long i, long j, int k) -> std::uint8_t {
     return k == bottom_layer && j == 0 && i < 6 ? matrix_cracking : 0;
   });
-  const DamageMetrics a = measure_damage(through.store, through);
+  const DamageMetrics a = measure_damage(through.store, through, 0.0);
   EXPECT_EQ(a.back_face.matrix_cracks, 1u);
   EXPECT_NEAR(a.back_face.matrix_extent_x, 12 * dp, 1e-12);
   EXPECT_NEAR(a.back_face.matrix_extent_y, 2 * dp, 1e-12);
@@ -234,7 +234,7 @@ TEST(DamageMetricsTest, ACrackAcrossTheMirrorPlanesCountsOnceSeparateOnesApart) 
   mark(apart, [](long i, long j, int k) -> std::uint8_t {
     return k == bottom_layer && j == 0 && i >= 3 && i < 6 ? matrix_crushing : 0;
   });
-  const DamageMetrics b = measure_damage(apart.store, apart);
+  const DamageMetrics b = measure_damage(apart.store, apart, 0.0);
   EXPECT_EQ(b.back_face.matrix_cracks, 2u);
   EXPECT_NEAR(b.back_face.matrix_extent_x, 12 * dp, 1e-12);
 
@@ -244,19 +244,19 @@ TEST(DamageMetricsTest, ACrackAcrossTheMirrorPlanesCountsOnceSeparateOnesApart) 
   mark(two, [](long i, long j, int k) -> std::uint8_t {
     return k == bottom_layer && (j == 0 || j == 2) && i >= 0 && i < 6 ? matrix_cracking : 0;
   });
-  EXPECT_EQ(measure_damage(two.store, two).back_face.matrix_cracks, 2u);
+  EXPECT_EQ(measure_damage(two.store, two, 0.0).back_face.matrix_cracks, 2u);
   Model diagonal = small_model("full");
   mark(diagonal, [](long i, long j, int k) -> std::uint8_t {
     return k == bottom_layer && i == j && i >= -3 && i < 3 ? matrix_cracking : 0;
   });
-  EXPECT_EQ(measure_damage(diagonal.store, diagonal).back_face.matrix_cracks, 1u);
+  EXPECT_EQ(measure_damage(diagonal.store, diagonal, 0.0).back_face.matrix_cracks, 1u);
 
   // Matrix damage one layer above the back face is not on it.
   Model inner = small_model("quarter");
   mark(inner, [](long i, long j, int k) -> std::uint8_t {
     return k == bottom_layer - 1 && j == 0 && i < 6 ? matrix_cracking : 0;
   });
-  EXPECT_EQ(measure_damage(inner.store, inner).back_face.matrix_cracks, 0u);
+  EXPECT_EQ(measure_damage(inner.store, inner, 0.0).back_face.matrix_cracks, 0u);
 }
 
 TEST(DamageMetricsTest, FibreBreaksCountFaceLayerParticlesWholePlate) {
@@ -268,7 +268,7 @@ TEST(DamageMetricsTest, FibreBreaksCountFaceLayerParticlesWholePlate) {
     if (k == top_layer && j == 4 && i == 4) return fiber_compression | matrix_crushing;
     return 0;
   });
-  const DamageMetrics m = measure_damage(model.store, model);
+  const DamageMetrics m = measure_damage(model.store, model, 0.0);
   EXPECT_EQ(m.back_face.fiber_broken, 4u * 3u);
   EXPECT_EQ(m.front_face.fiber_broken, 4u * 1u);
   EXPECT_EQ(m.front_face.matrix_cracks, 4u);  // one cell and its three images
@@ -290,7 +290,7 @@ TEST(DamageMetricsTest, CraterDepthIsTheLargestFrontFaceSinkAndWidthItsHalfDepth
     if (k == top_layer && i == 5 && j == 5) s.position[p].z += 0.50 * mm;  // bulging up
     if (k == 1 && i == 0 && j == 0) s.position[p].z -= 0.90 * mm;  // not on the face
   }
-  const DamageMetrics m = measure_damage(s, model);
+  const DamageMetrics m = measure_damage(s, model, 0.0);
   EXPECT_NEAR(m.crater.depth, 0.30 * mm, 1e-12);
   EXPECT_NEAR(m.crater.width_x, 4 * dp, 1e-12);  // x in [-1.5 dp, 1.5 dp]
   EXPECT_NEAR(m.crater.width_y, 4 * dp, 1e-12);
@@ -303,7 +303,7 @@ TEST(DamageMetricsTest, CraterDepthIsTheLargestFrontFaceSinkAndWidthItsHalfDepth
   for (std::size_t p = 0; p < shallow.store.owned(); ++p)
     if (shallow.store.body[p] == 1 && layer(shallow.store.initial_position[p]) == top_layer)
       shallow.store.position[p].z -= 0.05 * dp;
-  const DamageMetrics n = measure_damage(shallow.store, shallow);
+  const DamageMetrics n = measure_damage(shallow.store, shallow, 0.0);
   EXPECT_NEAR(n.crater.depth, 0.05 * dp, 1e-12);
   EXPECT_EQ(n.crater.width_x, 0.0);
   EXPECT_EQ(n.crater.width_y, 0.0);
@@ -312,7 +312,7 @@ TEST(DamageMetricsTest, CraterDepthIsTheLargestFrontFaceSinkAndWidthItsHalfDepth
 TEST(DamageMetricsTest, ProjectileVelocityPenetrationAndPerforation) {
   Model model = small_model("quarter");
   ParticleStore& s = model.store;
-  DamageMetrics m = measure_damage(s, model);
+  DamageMetrics m = measure_damage(s, model, 0.0);
   EXPECT_NEAR(m.projectile.residual_velocity, 600.0, 1e-9);
   EXPECT_NEAR(m.projectile.penetration_depth, 0.0, 1e-15);  // touching the face, gap 0
   EXPECT_FALSE(m.projectile.perforated);
@@ -320,7 +320,7 @@ TEST(DamageMetricsTest, ProjectileVelocityPenetrationAndPerforation) {
   // Sunk 1 mm: the lowest point is 1 mm below the face; still in the plate.
   for (std::size_t p = 0; p < s.owned(); ++p)
     if (s.body[p] == 0) s.position[p].z -= 1.0 * mm;
-  m = measure_damage(s, model);
+  m = measure_damage(s, model, 0.0);
   EXPECT_NEAR(m.projectile.penetration_depth, 1.0 * mm, 1e-12);
   EXPECT_FALSE(m.projectile.perforated);
 
@@ -340,7 +340,7 @@ TEST(DamageMetricsTest, ProjectileVelocityPenetrationAndPerforation) {
     mass += s.mass[p];
     momentum += -s.mass[p] * s.velocity[p].z;
   }
-  m = measure_damage(s, model);
+  m = measure_damage(s, model, 0.0);
   EXPECT_NEAR(m.projectile.residual_velocity, momentum / mass, 1e-9);
   EXPECT_GT(m.projectile.residual_velocity, 100.0);
   EXPECT_NEAR(m.projectile.penetration_depth, 3.5 * mm, 1e-12);
@@ -349,7 +349,7 @@ TEST(DamageMetricsTest, ProjectileVelocityPenetrationAndPerforation) {
   // Rebounding: a negative residual velocity.
   for (std::size_t p = 0; p < s.owned(); ++p)
     if (s.body[p] == 0) s.velocity[p].z = 50.0;
-  EXPECT_NEAR(measure_damage(s, model).projectile.residual_velocity, -50.0, 1e-9);
+  EXPECT_NEAR(measure_damage(s, model, 0.0).projectile.residual_velocity, -50.0, 1e-9);
 
   const auto j = to_json(m)["projectile_extra"];
   EXPECT_TRUE(j["perforated"].get<bool>());
@@ -362,7 +362,7 @@ TEST(DamageMetricsTest, PlainTargetHasNoPliesOrInterfacesButFaces) {
   mark(model, [](long i, long j, int k) -> std::uint8_t {
     return k == bottom_layer && j == 0 && i < 3 ? fiber_tension | matrix_cracking : 0;
   });
-  const DamageMetrics m = measure_damage(model.store, model);
+  const DamageMetrics m = measure_damage(model.store, model, 0.0);
   EXPECT_TRUE(m.per_ply.empty());
   EXPECT_TRUE(m.interfaces.empty());
   EXPECT_EQ(m.back_face.fiber_broken, 12u);
@@ -375,6 +375,230 @@ TEST(DamageMetricsTest, PlainTargetHasNoPliesOrInterfacesButFaces) {
   EXPECT_TRUE(j["interfaces"].empty());
 }
 
+// The particles of `model` at lattice cell (i, j) of layer k for which `pick`
+// holds, as store indices.
+std::vector<std::size_t> cells_where(const Model& model,
+                                     const std::function<bool(long, long, int)>& pick) {
+  std::vector<std::size_t> out;
+  const ParticleStore& s = model.store;
+  for (std::size_t p = 0; p < s.owned(); ++p) {
+    if (s.body[p] != 1) continue;
+    const Vec3& x0 = s.initial_position[p];
+    if (pick(cell(x0.x), cell(x0.y), layer(x0))) out.push_back(p);
+  }
+  return out;
+}
+
+TEST(DamageMetricsTest, AStraightCrackAlongXHasAngleZeroAndItsLengthOverWidth) {
+  Model model = small_model("full");
+  mark(model, [](long i, long j, int k) -> std::uint8_t {
+    return k == bottom_layer && j == 0 && i >= -5 && i < 5 ? matrix_cracking : 0;
+  });
+  const FaceDamage back = measure_damage(model.store, model, 0.0).back_face;
+  ASSERT_EQ(back.matrix_components.size(), 1u);
+  const DamageComponent& c = back.matrix_components[0];
+  EXPECT_EQ(c.cells, 10u);
+  EXPECT_NEAR(c.area, 10 * dp * dp, 1e-18);
+  EXPECT_NEAR(c.angle, 0.0, 1e-9);
+  EXPECT_NEAR(c.length, 10 * dp, 1e-12);
+  EXPECT_NEAR(c.width, 1 * dp, 1e-12);
+  EXPECT_NEAR(c.length / c.width, 10.0, 1e-9);
+  EXPECT_NEAR(c.centroid_x, 0.0, 1e-12);
+  EXPECT_NEAR(c.centroid_y, 0.5 * dp, 1e-12);
+  EXPECT_NEAR(c.extent_x, 10 * dp, 1e-12);
+  EXPECT_NEAR(c.extent_y, 1 * dp, 1e-12);
+  EXPECT_NEAR(c.distance, std::hypot(0.5 * dp, 0.5 * dp), 1e-12);  // the cells next to the axis
+  EXPECT_EQ(back.matrix_cracks, 1u);
+  EXPECT_EQ(back.matrix_cracks_with_axis, 1u);
+  EXPECT_TRUE(back.fiber_components.empty());
+
+  // The same along y: 90 degrees.
+  Model across = small_model("full");
+  mark(across, [](long i, long j, int k) -> std::uint8_t {
+    return k == bottom_layer && i == 2 && j >= -4 && j < 4 ? matrix_crushing : 0;
+  });
+  const auto& y = measure_damage(across.store, across, 0.0).back_face.matrix_components;
+  ASSERT_EQ(y.size(), 1u);
+  EXPECT_NEAR(y[0].angle, 90.0, 1e-9);
+  EXPECT_NEAR(y[0].length, 8 * dp, 1e-12);
+  EXPECT_NEAR(y[0].width, 1 * dp, 1e-12);
+  EXPECT_NEAR(y[0].distance, std::hypot(2.5 * dp, 0.5 * dp), 1e-12);
+}
+
+TEST(DamageMetricsTest, ADiagonalCrackHasAngleFortyFive) {
+  Model model = small_model("full");
+  mark(model, [](long i, long j, int k) -> std::uint8_t {
+    if (k == bottom_layer && i == j && i >= -3 && i < 3) return matrix_cracking;
+    if (k == top_layer && i == -j && i >= 0 && i < 5) return fiber_tension;  // the other diagonal
+    return 0;
+  });
+  const DamageMetrics m = measure_damage(model.store, model, 0.0);
+  ASSERT_EQ(m.back_face.matrix_components.size(), 1u);
+  const DamageComponent& c = m.back_face.matrix_components[0];
+  EXPECT_EQ(c.cells, 6u);
+  EXPECT_NEAR(c.angle, 45.0, 1e-9);
+  // Six centres sqrt(2) dp apart along the diagonal, none across it.
+  EXPECT_NEAR(c.length, (5 * std::sqrt(2.0) + 1) * dp, 1e-12);
+  EXPECT_NEAR(c.width, 1 * dp, 1e-12);
+  EXPECT_NEAR(c.extent_x, 6 * dp, 1e-12);
+  ASSERT_EQ(m.front_face.fiber_components.size(), 1u);
+  EXPECT_NEAR(m.front_face.fiber_components[0].angle, -45.0, 1e-9);
+  EXPECT_TRUE(m.front_face.matrix_components.empty());
+}
+
+TEST(DamageMetricsTest, SeparateIslandsAreSeparateComponentsLargestFirst) {
+  Model model = small_model("full");
+  mark(model, [](long i, long j, int k) -> std::uint8_t {
+    if (k != bottom_layer) return 0;
+    if (i >= -7 && i < -4 && j >= 0 && j < 3) return matrix_cracking;  // 3 x 3
+    if (i >= 3 && i < 5 && j >= 0 && j < 2) return matrix_cracking;    // 2 x 2, 7 cells away
+    if (i == 0 && j >= 6 && j < 8) return matrix_cracking;             // 2 cells: no axis
+    return 0;
+  });
+  const FaceDamage back = measure_damage(model.store, model, 0.0).back_face;
+  ASSERT_EQ(back.matrix_components.size(), 3u);
+  EXPECT_EQ(back.matrix_cracks, 3u);
+  EXPECT_EQ(back.matrix_cracks_with_axis, 2u);  // crack_min_cells = 3
+  EXPECT_EQ(back.matrix_components[0].cells, 9u);
+  EXPECT_NEAR(back.matrix_components[0].centroid_x, -5.5 * dp, 1e-12);
+  EXPECT_NEAR(back.matrix_components[0].length, 3 * dp, 1e-12);  // a square: no direction,
+  EXPECT_NEAR(back.matrix_components[0].width, 3 * dp, 1e-12);   // but length = width
+  EXPECT_EQ(back.matrix_components[1].cells, 4u);
+  EXPECT_NEAR(back.matrix_components[1].centroid_x, 4.0 * dp, 1e-12);
+  EXPECT_EQ(back.matrix_components[2].cells, 2u);
+}
+
+TEST(DamageMetricsTest, MirroringJoinsAPatchAcrossTheMirrorPlanes) {
+  // A quarter patch 4 x 2 cells at the corner of both mirror planes: the whole
+  // plate has one patch 8 x 4, elongated along x; off the planes, four.
+  Model quarter = small_model("quarter");
+  mark(quarter, [](long i, long j, int k) -> std::uint8_t {
+    if (k == upper_interlayer && i < 4 && j < 2) return delamination;
+    if (k == lower_interlayer && i >= 3 && i < 5 && j >= 2 && j < 4) return delamination;
+    return 0;
+  });
+  const DamageMetrics m = measure_damage(quarter.store, quarter, 0.0);
+  ASSERT_EQ(m.interfaces[0].components.size(), 1u);
+  const DamageComponent& c = m.interfaces[0].components[0];
+  EXPECT_EQ(c.cells, 32u);
+  EXPECT_NEAR(c.centroid_x, 0.0, 1e-12);
+  EXPECT_NEAR(c.centroid_y, 0.0, 1e-12);
+  EXPECT_NEAR(c.angle, 0.0, 1e-9);
+  EXPECT_NEAR(c.length, 8 * dp, 1e-12);
+  EXPECT_NEAR(c.width, 4 * dp, 1e-12);
+  EXPECT_NEAR(c.area, m.interfaces[0].area, 1e-18);
+  EXPECT_EQ(m.interfaces[1].components.size(), 4u);
+  for (const DamageComponent& k : m.interfaces[1].components) EXPECT_EQ(k.cells, 4u);
+}
+
+TEST(DamageMetricsTest, LargestPatchAndSectionLengthsIgnoreAFarIsland) {
+  // The upper interface: a patch 6 x 10 cells (whole plate) about the axis and
+  // one particle 10 cells out along x, on the y = 0 row (whole plate: two
+  // islands of two cells). The bounding box is the island's, the largest patch
+  // is not.
+  Model quarter = small_model("quarter");
+  mark(quarter, [](long i, long j, int k) -> std::uint8_t {
+    if (k == upper_interlayer && ((i < 3 && j < 5) || (i == 10 && j == 0))) return delamination;
+    return 0;
+  });
+  const InterfaceDamage d = measure_damage(quarter.store, quarter, 0.0).interfaces[0];
+  EXPECT_NEAR(d.extent_x, 22 * dp, 1e-12);  // x from -10.5 dp to 10.5 dp
+  ASSERT_EQ(d.components.size(), 3u);
+  const DamageComponent& big = d.components.front();
+  EXPECT_EQ(big.cells, 60u);
+  EXPECT_NEAR(big.extent_x, 6 * dp, 1e-12);
+  EXPECT_NEAR(big.extent_y, 10 * dp, 1e-12);
+  EXPECT_NEAR(big.angle, 90.0, 1e-9);
+  EXPECT_NEAR(big.length, 10 * dp, 1e-12);
+  EXPECT_NEAR(big.width, 6 * dp, 1e-12);
+  EXPECT_EQ(d.components[1].cells, 2u);
+  EXPECT_EQ(d.components[2].cells, 2u);
+  // The P-section (y = 0) counted cell by cell: 6 columns of the patch and the
+  // island's 2, where the span is 22 dp; the N-section: 10 columns.
+  EXPECT_NEAR(d.p_section, 22 * dp, 1e-12);
+  EXPECT_NEAR(d.p_length, 8 * dp, 1e-12);
+  EXPECT_NEAR(d.n_section, 10 * dp, 1e-12);
+  EXPECT_NEAR(d.n_length, 10 * dp, 1e-12);
+
+  const auto j = to_json(measure_damage(quarter.store, quarter, 0.0))["damage"];
+  EXPECT_EQ(j["interfaces"][0]["patches"].get<std::size_t>(), 3u);
+  EXPECT_EQ(j["interfaces"][0]["largest_patch"]["cells"].get<std::size_t>(), 60u);
+  EXPECT_NEAR(j["interfaces"][0]["largest_patch"]["extent_y_mm"].get<double>(), 1.6, 1e-9);
+  EXPECT_TRUE(j["interfaces"][1]["largest_patch"].is_null());
+  EXPECT_NEAR(j["sections"]["p_length_mm"].get<double>(), 8 * 0.16, 1e-9);
+  EXPECT_NEAR(j["sections"]["interfaces"][0]["n_length_mm"].get<double>(), 10 * 0.16, 1e-9);
+}
+
+TEST(DamageMetricsTest, DelaminationOnsetIsTheEarliestOfTheDelaminatedParticles) {
+  Model model = small_model("quarter");
+  ParticleStore& s = model.store;
+  constexpr std::size_t delam = 4;  // damage_mode_name(4) == "delamination"
+  ASSERT_EQ(std::string(damage_mode_name(static_cast<int>(delam))), "delamination");
+  for (std::size_t p : cells_where(model, [](long i, long j, int k) {
+         return k == upper_interlayer && i < 3 && j < 3;
+       })) {
+    s.damage[p] |= delamination;
+    s.damage_time[p][delam] = cell(s.initial_position[p].x) == 2 ? 0.3e-6f : 0.5e-6f;
+  }
+  for (std::size_t p : cells_where(model, [](long i, long j, int k) {
+         return k == lower_interlayer && i == 0 && j == 0;
+       })) {
+    s.damage[p] |= delamination;
+    s.damage_time[p][delam] = 0.7e-6f;
+  }
+  // An interlayer particle with a time but no flag does not count.
+  for (std::size_t p : cells_where(model, [](long i, long j, int k) {
+         return k == upper_interlayer && i == 5 && j == 5;
+       }))
+    s.damage_time[p][delam] = 0.1e-6f;
+  const DamageMetrics m = measure_damage(s, model, 0.2e-6);
+  EXPECT_NEAR(m.interfaces[0].onset_time, 0.3e-6, 1e-12);
+  EXPECT_NEAR(m.interfaces[0].onset_after_contact, 0.1e-6, 1e-12);
+  EXPECT_NEAR(m.interfaces[1].onset_time, 0.7e-6, 1e-12);
+  EXPECT_NEAR(m.interfaces[1].onset_after_contact, 0.5e-6, 1e-12);
+  const auto j = to_json(m)["damage"];
+  EXPECT_NEAR(j["interfaces"][0]["onset_after_contact_s"].get<double>(), 0.1e-6, 1e-12);
+  EXPECT_NEAR(j["contact_time_s"].get<double>(), 0.2e-6, 1e-18);
+
+  // No delamination: no onset (null in the JSON).
+  Model none = small_model("quarter");
+  const DamageMetrics n = measure_damage(none.store, none, 0.2e-6);
+  EXPECT_TRUE(std::isnan(n.interfaces[0].onset_time));
+  EXPECT_TRUE(std::isnan(n.interfaces[0].onset_after_contact));
+  EXPECT_TRUE(to_json(n)["damage"]["interfaces"][0]["onset_time_s"].is_null());
+}
+
+TEST(DamageMetricsTest, ShearShareAtOnsetIsTheMedianOverTheParticlesOfEachMode) {
+  Model model = small_model("quarter");
+  ParticleStore& s = model.store;
+  // Matrix cracking in five back-face particles with shares 0.1 0.9 0.4 0.2
+  // 0.3 (median 0.3), fibre tension in four with 0.1 0.2 0.3 0.9 (median
+  // 0.25); a particle without the flag but with a share does not count.
+  const auto row = cells_where(model, [](long i, long j, int k) {
+    return k == bottom_layer && j == 0 && i < 6;
+  });
+  ASSERT_EQ(row.size(), 6u);
+  const float cracking[] = {0.1f, 0.9f, 0.4f, 0.2f, 0.3f};
+  const float tension[] = {0.1f, 0.2f, 0.3f, 0.9f};
+  for (std::size_t n = 0; n < 5; ++n) {
+    s.damage[row[n]] |= matrix_cracking;
+    s.shear_share[row[n]][2] = cracking[n];
+  }
+  for (std::size_t n = 0; n < 4; ++n) {
+    s.damage[row[n]] |= fiber_tension;
+    s.shear_share[row[n]][0] = tension[n];
+  }
+  s.shear_share[row[5]][2] = 0.95f;
+  const DamageMetrics m = measure_damage(s, model, 0.0);
+  EXPECT_NEAR(m.shear_share_median[2], 0.3, 1e-6);
+  EXPECT_NEAR(m.shear_share_median[0], 0.25, 1e-6);
+  EXPECT_TRUE(std::isnan(m.shear_share_median[1]));
+  EXPECT_TRUE(std::isnan(m.shear_share_median[4]));
+  const auto j = to_json(m)["damage"]["shear_share_at_onset"];
+  EXPECT_NEAR(j["matrix_cracking"].get<double>(), 0.3, 1e-6);
+  EXPECT_TRUE(j["delamination"].is_null());
+}
+
 std::vector<std::string> keys(const nlohmann::ordered_json& j) {
   std::vector<std::string> out;
   for (const auto& item : j.items()) out.push_back(item.key());
@@ -384,7 +608,7 @@ std::vector<std::string> keys(const nlohmann::ordered_json& j) {
 TEST(DamageMetricsTest, JsonKeysAreTheDocumentedOnes) {
   Model model = small_model("quarter");
   mark(model, symmetric_pattern);
-  const nlohmann::ordered_json j = to_json(measure_damage(model.store, model));
+  const nlohmann::ordered_json j = to_json(measure_damage(model.store, model, 0.0));
   using Keys = std::vector<std::string>;
   const Keys modes{"fiber_tension", "fiber_compression", "matrix_cracking", "matrix_crushing",
                    "delamination"};
@@ -392,7 +616,20 @@ TEST(DamageMetricsTest, JsonKeysAreTheDocumentedOnes) {
   const auto& d = j["damage"];
   EXPECT_EQ(keys(d),
             (Keys{"counts", "counts_per_ply", "interfaces", "front_face", "back_face", "crater",
-                  "sections"}));
+                  "sections", "shear_share_at_onset", "spacing_mm", "contact_time_s"}));
+  EXPECT_EQ(keys(d["shear_share_at_onset"]), modes);
+  EXPECT_NEAR(d["spacing_mm"].get<double>(), 0.16, 1e-12);
+  EXPECT_EQ(keys(d["sections"]), (Keys{"p_delamination_mm", "n_delamination_mm", "interfaces",
+                                       "p_length_mm", "n_length_mm"}));
+  EXPECT_EQ(keys(d["sections"]["interfaces"][0]),
+            (Keys{"name", "p_delamination_mm", "n_delamination_mm", "p_length_mm", "n_length_mm"}));
+  const Keys component{"cells",     "area_mm2",    "centroid_x_mm", "centroid_y_mm",
+                       "angle_deg", "length_mm",   "width_mm",      "extent_x_mm",
+                       "extent_y_mm", "distance_mm"};
+  EXPECT_EQ(keys(d["interfaces"][0]["largest_patch"]), component);
+  EXPECT_EQ(keys(d["interfaces"][0]["components"][0]), component);
+  EXPECT_EQ(keys(d["back_face"]["matrix_components"][0]), component);
+  EXPECT_EQ(keys(d["back_face"]["fiber_components"][0]), component);
   EXPECT_EQ(keys(d["counts"]), modes);
   Keys ply{"ply", "angle"};
   ply.insert(ply.end(), modes.begin(), modes.end());
@@ -400,11 +637,14 @@ TEST(DamageMetricsTest, JsonKeysAreTheDocumentedOnes) {
   EXPECT_EQ(d["counts_per_ply"][15]["ply"].get<int>(), 15);
   EXPECT_EQ(d["counts"]["delamination"].get<std::size_t>(), 4u * 18u);
   EXPECT_EQ(keys(d["interfaces"][0]),
-            (Keys{"name", "z_mm", "area_mm2", "extent_x_mm", "extent_y_mm", "particles"}));
+            (Keys{"name", "z_mm", "area_mm2", "extent_x_mm", "extent_y_mm", "particles",
+                  "onset_time_s", "onset_after_contact_s", "patches", "largest_patch",
+                  "components"}));
   EXPECT_EQ(d["interfaces"][0]["name"].get<std::string>(), "0/90");
   for (const char* face : {"front_face", "back_face"})
     EXPECT_EQ(keys(d[face]),
-              (Keys{"matrix_extent_x_mm", "matrix_extent_y_mm", "fiber_broken", "matrix_cracks"}));
+              (Keys{"matrix_extent_x_mm", "matrix_extent_y_mm", "fiber_broken", "matrix_cracks",
+                    "matrix_cracks_with_axis", "matrix_components", "fiber_components"}));
   EXPECT_EQ(keys(d["crater"]), (Keys{"depth_mm", "width_mm", "width_y_mm"}));
   EXPECT_EQ(keys(j["projectile_extra"]),
             (Keys{"residual_velocity", "penetration_depth_mm", "perforated"}));

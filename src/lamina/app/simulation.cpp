@@ -269,7 +269,8 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   auto record = [&](bool scheduled) {
     const Diagnostics d = solver.diagnostics();
     const SystemState s = system_state(d, model);
-    const DamageMetrics m = measure_damage(solver.particles(), model);
+    const DamageMetrics m =
+        measure_damage(solver.particles(), model, c.projectile.gap / c.projectile.velocity);
     double area = 0.0;
     for (const auto& i : m.interfaces) area += i.area * 1e6;
     std::vector<double> row = {solver.time(), last_dt, static_cast<double>(solver.steps()),
@@ -513,7 +514,9 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   j["projectile"]["final_velocity"] = d.projectile_velocity.z;
   j["projectile"]["final_z"] = d.projectile_position.z;
   j["energy"]["damage_released_J"] = model.symmetry_factor * d.damage_released;
-  const DamageMetrics metrics = measure_damage(solver.particles(), model);
+  // First contact at gap / speed, as for the maps (the onsets after contact).
+  const DamageMetrics metrics =
+      measure_damage(solver.particles(), model, c.projectile.gap / c.projectile.velocity);
   auto measured = to_json(metrics);
   for (auto& [key, value] : measured["projectile_extra"].items()) j["projectile"][key] = value;
   j["damage"] = measured["damage"];

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "lamina/app/simulation.hpp"
 
 namespace lamina {
@@ -36,16 +38,26 @@ struct ValidateOptions {
 
 /// One finding of the paper, measured.
 struct Finding {
-  std::string name;
-  std::string measured;  ///< the figures it was judged on
+  int number = 0;        ///< 1-10 the paper's findings in the order of docs/validation.md, 11 the extra one
+  std::string name;      ///< what the paper states (no ':', the report's separator)
+  std::string measured;  ///< the figures it was judged on, as text
   bool pass = false;
+  nlohmann::ordered_json values;  ///< the same figures as numbers (validation.json); NaN as null
 };
 
-/// Judge the findings on the summaries of a finished series (folder with v<velocity>/summary.json).
+/// The velocities (m/s) of the paper's series that judge_findings() reads.
+inline const std::vector<double> validation_velocities{344, 485, 600, 618, 885};
+
+/// Judge the paper's findings on the summaries of a finished series (folder
+/// with v<velocity>/summary.json for each of validation_velocities), each as
+/// docs/validation.md, "How each finding is judged", states it. Throws
+/// IoError when a summary is missing or does not parse; a summary without a
+/// key a finding needs (an older run) makes that finding FAIL.
 std::vector<Finding> judge_findings(const std::filesystem::path& series);
 
-/// Run the series the findings need (a sweep), print one line per finding,
-/// and return whether all pass.
+/// Run the series the findings need (a sweep), print one line per finding
+/// ("PASS  <name>: <measured>" or "FAIL  ..."), write them to
+/// out/validation.txt and out/validation.json, and return whether all pass.
 bool run_validate(const ValidateOptions& options);
 
 }  // namespace lamina

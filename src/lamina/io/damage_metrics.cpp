@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 namespace lamina {
@@ -56,11 +57,13 @@ Box whole_plate_box(const ParticleStore& s, const std::vector<std::size_t>& indi
 }
 
 // Connected components, with 8-connectivity, of the whole-plate lattice cells of
-// the initial positions of `indices` (all in one particle layer of spacing dp).
-std::size_t count_components(const ParticleStore& s, const std::vector<std::size_t>& indices,
-                             const std::vector<MirrorPlane>& planes, double dp) {
+// the initial positions of `indices` (all in one particle layer of spacing dp),
+// with their shapes (header comment), largest first.
+std::vector<DamageComponent> find_components(const ParticleStore& s,
+                                             const std::vector<std::size_t>& indices,
+                                             const std::vector<MirrorPlane>& planes, double dp) {
   const Box box = whole_plate_box(s, indices, planes);
-  if (box.empty()) return 0;
+  if (box.empty()) return {};
   const auto cell = [dp](double x, double origin) {
     return static_cast<std::size_t>(std::lround((x - origin) / dp));
   };
@@ -71,16 +74,17 @@ std::size_t count_components(const ParticleStore& s, const std::vector<std::size
     for_each_image(s.initial_position[i], planes, [&](const Vec3& x) {
       grid[cell(x.y, box.min_y) * nx + cell(x.x, box.min_x)] = 1;
     });
-  std::size_t components = 0;
-  std::vector<std::pair<std::size_t, std::size_t>> stack;
+  std::vector<DamageComponent> out;
+  std::vector<std::pair<std::size_t, std::size_t>> stack, members;
   for (std::size_t start = 0; start < grid.size(); ++start) {
     if (grid[start] != 1) continue;
-    ++components;
     grid[start] = 2;
     stack.assign(1, {start % nx, start / nx});
+    members.clear();
     while (!stack.empty()) {
       const auto [cx, cy] = stack.back();
       stack.pop_back();
+      members.emplace_back(cx, cy);
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           // Unsigned wrap-around of cx + dx at cx = 0 lands beyond nx and is skipped.
@@ -91,23 +95,137 @@ std::size_t count_components(const ParticleStore& s, const std::vector<std::size
           stack.emplace_back(x, y);
         }
     }
+    // Moments in cell units (integers, exact), so a straight row has an exactly
+    // zero cross moment and angle 0.
+    const auto n = static_cast<double>(members.size());
+    double mx = 0.0, my = 0.0;
+    for (const auto& [cx, cy] : members) {
+      mx += static_cast<double>(cx);
+      my += static_cast<double>(cy);
+    }
+    mx /= n;
+    my /= n;
+    double sxx = 0.0, syy = 0.0, sxy = 0.0;
+    for (const auto& [cx, cy] : members) {
+      const double u = static_cast<double>(cx) - mx, v = static_cast<double>(cy) - my;
+      sxx += u * u;
+      syy += v * v;
+      sxy += u * v;
+    }
+    // The major axis of the second-moment tensor: tan(2 theta) = 2 Sxy / (Sxx - Syy).
+    double theta = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+    if (theta <= -0.5 * std::numbers::pi) theta += std::numbers::pi;  // keep (-90, 90]
+    const double c = std::cos(theta), sn = std::sin(theta);
+    double a_min = infinity, a_max = -infinity, b_min = infinity, b_max = -infinity;
+    double i_min = infinity, i_max = -infinity, j_min = infinity, j_max = -infinity;
+    double nearest = infinity;
+    for (const auto& [cx, cy] : members) {
+      const double u = static_cast<double>(cx) - mx, v = static_cast<double>(cy) - my;
+      const double a = u * c + v * sn, b = -u * sn + v * c;
+      a_min = std::min(a_min, a);
+      a_max = std::max(a_max, a);
+      b_min = std::min(b_min, b);
+      b_max = std::max(b_max, b);
+      i_min = std::min(i_min, static_cast<double>(cx));
+      i_max = std::max(i_max, static_cast<double>(cx));
+      j_min = std::min(j_min, static_cast<double>(cy));
+      j_max = std::max(j_max, static_cast<double>(cy));
+      const double x = box.min_x + static_cast<double>(cx) * dp;
+      const double y = box.min_y + static_cast<double>(cy) * dp;
+      nearest = std::min(nearest, std::hypot(x, y));
+    }
+    DamageComponent k;
+    k.cells = members.size();
+    k.area = n * dp * dp;
+    k.centroid_x = box.min_x + mx * dp;
+    k.centroid_y = box.min_y + my * dp;
+    k.angle = theta * 180.0 / std::numbers::pi;
+    k.length = (a_max - a_min + 1.0) * dp;
+    k.width = (b_max - b_min + 1.0) * dp;
+    k.extent_x = (i_max - i_min + 1.0) * dp;
+    k.extent_y = (j_max - j_min + 1.0) * dp;
+    k.distance = nearest;
+    out.push_back(k);
   }
-  return components;
+  std::sort(out.begin(), out.end(), [](const DamageComponent& a, const DamageComponent& b) {
+    if (a.cells != b.cells) return a.cells > b.cells;
+    if (a.centroid_x != b.centroid_x) return a.centroid_x < b.centroid_x;
+    return a.centroid_y < b.centroid_y;
+  });
+  return out;
 }
 
 FaceDamage face_damage(const ParticleStore& s, const std::vector<std::size_t>& face,
                        const std::vector<MirrorPlane>& planes, std::size_t factor, double dp) {
-  std::vector<std::size_t> matrix;
+  std::vector<std::size_t> matrix, fibre;
   FaceDamage out;
   for (std::size_t i : face) {
     if (s.damage[i] & matrix_flags) matrix.push_back(i);
-    if (s.damage[i] & fiber_flags) out.fiber_broken += factor;
+    if (s.damage[i] & fiber_flags) fibre.push_back(i);
   }
+  out.fiber_broken = fibre.size() * factor;
   const Box box = whole_plate_box(s, matrix, planes);
   out.matrix_extent_x = box.extent_x(dp);
   out.matrix_extent_y = box.extent_y(dp);
-  out.matrix_cracks = count_components(s, matrix, planes, dp);
+  out.matrix_components = find_components(s, matrix, planes, dp);
+  out.fiber_components = find_components(s, fibre, planes, dp);
+  out.matrix_cracks = out.matrix_components.size();
+  out.matrix_cracks_with_axis = static_cast<std::size_t>(
+      std::count_if(out.matrix_components.begin(), out.matrix_components.end(),
+                    [](const DamageComponent& k) { return k.cells >= crack_min_cells; }));
   return out;
+}
+
+// dp x the number of distinct lattice columns (along x when `along_x`, else
+// along y) of the whole-plate images of `indices` that lie next to the section
+// plane (|y| < dp for along_x, |x| < dp otherwise).
+double section_length(const ParticleStore& s, const std::vector<std::size_t>& indices,
+                      const std::vector<MirrorPlane>& planes, double dp, bool along_x) {
+  std::vector<long> columns;
+  for (std::size_t i : indices)
+    for_each_image(s.initial_position[i], planes, [&](const Vec3& x) {
+      if (std::abs(along_x ? x.y : x.x) < dp)
+        columns.push_back(std::lround(std::floor((along_x ? x.x : x.y) / dp)));
+    });
+  std::sort(columns.begin(), columns.end());
+  columns.erase(std::unique(columns.begin(), columns.end()), columns.end());
+  return static_cast<double>(columns.size()) * dp;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
+  const double upper = v[m];
+  if (v.size() % 2) return upper;
+  const double lower = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m));
+  return 0.5 * (lower + upper);
+}
+
+// NaN as JSON null (nlohmann writes a NaN as null anyway; this says so).
+nlohmann::ordered_json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json component_json(const DamageComponent& k) {
+  nlohmann::ordered_json j;
+  j["cells"] = k.cells;
+  j["area_mm2"] = k.area * mm2;
+  j["centroid_x_mm"] = k.centroid_x * mm;
+  j["centroid_y_mm"] = k.centroid_y * mm;
+  j["angle_deg"] = k.angle;
+  j["length_mm"] = k.length * mm;
+  j["width_mm"] = k.width * mm;
+  j["extent_x_mm"] = k.extent_x * mm;
+  j["extent_y_mm"] = k.extent_y * mm;
+  j["distance_mm"] = k.distance * mm;
+  return j;
+}
+
+nlohmann::ordered_json components_json(const std::vector<DamageComponent>& list) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (const DamageComponent& k : list) j.push_back(component_json(k));
+  return j;
 }
 
 void add_modes(ModeCounts& counts, std::uint8_t flags) {
@@ -132,19 +250,24 @@ nlohmann::ordered_json face_json(const FaceDamage& f) {
   j["matrix_extent_y_mm"] = f.matrix_extent_y * mm;
   j["fiber_broken"] = f.fiber_broken;
   j["matrix_cracks"] = f.matrix_cracks;
+  j["matrix_cracks_with_axis"] = f.matrix_cracks_with_axis;
+  j["matrix_components"] = components_json(f.matrix_components);
+  j["fiber_components"] = components_json(f.fiber_components);
   return j;
 }
 
 }  // namespace
 
-DamageMetrics measure_damage(const ParticleStore& s, const Model& model) {
+DamageMetrics measure_damage(const ParticleStore& s, const Model& model, double contact_time) {
   DamageMetrics out;
+  out.contact_time = contact_time;
   const std::size_t n = s.owned();
   const std::vector<MirrorPlane>& planes = model.setup.planes;
   const double dp = model.setup.model.spacing > 0.0 ? model.setup.model.spacing
                     : n > 0                          ? s.spacing[0]
                                                      : 0.0;
   const auto factor = static_cast<std::size_t>(std::lround(model.symmetry_factor));
+  out.spacing = dp;
 
   // Plies and interfaces of the laminate plan (none for a plain target).
   if (model.laminate) {
@@ -173,6 +296,7 @@ DamageMetrics measure_damage(const ParticleStore& s, const Model& model) {
   ModeCounts counts{};
   std::vector<ModeCounts> ply_counts(out.per_ply.size(), ModeCounts{});
   std::vector<std::vector<std::size_t>> delaminated(out.interfaces.size());
+  std::array<std::vector<double>, damage_mode_count> shares;
   double top = -infinity, bottom = infinity;
   for (std::size_t i = 0; i < n; ++i) {
     if (s.body[i] == 0) continue;
@@ -181,6 +305,9 @@ DamageMetrics measure_damage(const ParticleStore& s, const Model& model) {
     const std::uint8_t flags = s.damage[i];
     if (!flags) continue;
     add_modes(counts, flags);
+    for (int m = 0; m < damage_mode_count; ++m)
+      if (flags & damage_mode_flag(m))
+        shares[static_cast<std::size_t>(m)].push_back(s.shear_share[i][static_cast<std::size_t>(m)]);
     const std::int32_t ply = s.ply[i], interface = s.interface[i];
     if (interface < 0 && ply >= 0 && static_cast<std::size_t>(ply) < ply_counts.size())
       add_modes(ply_counts[static_cast<std::size_t>(ply)], flags);
@@ -191,6 +318,7 @@ DamageMetrics measure_damage(const ParticleStore& s, const Model& model) {
   out.counts = scaled(counts, factor);
   for (std::size_t p = 0; p < out.per_ply.size(); ++p)
     out.per_ply[p].counts = scaled(ply_counts[p], factor);
+  for (std::size_t m = 0; m < shares.size(); ++m) out.shear_share_median[m] = median(shares[m]);
 
   for (std::size_t k = 0; k < out.interfaces.size(); ++k) {
     InterfaceDamage& d = out.interfaces[k];
@@ -207,6 +335,15 @@ DamageMetrics measure_damage(const ParticleStore& s, const Model& model) {
     }
     d.p_section = whole_plate_box(s, near_p, planes).extent_x(dp);
     d.n_section = whole_plate_box(s, near_n, planes).extent_y(dp);
+    d.p_length = section_length(s, delaminated[k], planes, dp, true);
+    d.n_length = section_length(s, delaminated[k], planes, dp, false);
+    d.components = find_components(s, delaminated[k], planes, dp);
+    constexpr auto delamination_index = static_cast<std::size_t>(damage_mode_count - 1);
+    for (std::size_t i : delaminated[k]) {
+      const double t = s.damage_time[i][delamination_index];
+      if (t >= 0.0 && !(t >= d.onset_time)) d.onset_time = t;  // NaN at first
+    }
+    d.onset_after_contact = d.onset_time - contact_time;
   }
 
   // The face layers: target particles within dp/4 of the top and bottom layer.
@@ -272,25 +409,37 @@ nlohmann::ordered_json to_json(const DamageMetrics& metrics) {
     j["extent_x_mm"] = d.extent_x * mm;
     j["extent_y_mm"] = d.extent_y * mm;
     j["particles"] = d.particles;
+    j["onset_time_s"] = number_or_null(d.onset_time);
+    j["onset_after_contact_s"] = number_or_null(d.onset_after_contact);
+    j["patches"] = d.components.size();
+    j["largest_patch"] = d.components.empty() ? nlohmann::ordered_json(nullptr)
+                                              : component_json(d.components.front());
+    j["components"] = components_json(d.components);
     interfaces.push_back(std::move(j));
   }
   damage["interfaces"] = std::move(interfaces);
 
   // Delaminated length in the P- and N-sections, summed over the interfaces.
   nlohmann::ordered_json sections, per_interface = nlohmann::ordered_json::array();
-  double p_total = 0.0, n_total = 0.0;
+  double p_total = 0.0, n_total = 0.0, p_cells = 0.0, n_cells = 0.0;
   for (const InterfaceDamage& d : metrics.interfaces) {
     p_total += d.p_section * mm;
     n_total += d.n_section * mm;
+    p_cells += d.p_length * mm;
+    n_cells += d.n_length * mm;
     nlohmann::ordered_json j;
     j["name"] = d.name;
     j["p_delamination_mm"] = d.p_section * mm;
     j["n_delamination_mm"] = d.n_section * mm;
+    j["p_length_mm"] = d.p_length * mm;
+    j["n_length_mm"] = d.n_length * mm;
     per_interface.push_back(std::move(j));
   }
   sections["p_delamination_mm"] = p_total;
   sections["n_delamination_mm"] = n_total;
   sections["interfaces"] = std::move(per_interface);
+  sections["p_length_mm"] = p_cells;
+  sections["n_length_mm"] = n_cells;
 
   damage["front_face"] = face_json(metrics.front_face);
   damage["back_face"] = face_json(metrics.back_face);
@@ -301,6 +450,13 @@ nlohmann::ordered_json to_json(const DamageMetrics& metrics) {
   crater["width_y_mm"] = metrics.crater.width_y * mm;
   damage["crater"] = std::move(crater);
   damage["sections"] = std::move(sections);
+  nlohmann::ordered_json shear;
+  for (int m = 0; m < damage_mode_count; ++m)
+    shear[std::string(damage_mode_name(m))] =
+        number_or_null(metrics.shear_share_median[static_cast<std::size_t>(m)]);
+  damage["shear_share_at_onset"] = std::move(shear);
+  damage["spacing_mm"] = metrics.spacing * mm;
+  damage["contact_time_s"] = number_or_null(metrics.contact_time);
 
   nlohmann::ordered_json projectile;
   projectile["residual_velocity"] = metrics.projectile.residual_velocity;
