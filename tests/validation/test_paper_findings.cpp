@@ -1,17 +1,25 @@
 // The paper's findings (physics.md 8, last item) at the coarse resolution, as
-// `lamina validate` judges them. docs/validation.md explains every verdict:
-// the findings asserted here are those that hold at 0.16 mm; the others FAIL
-// there, for reasons given in that file, and are checked to be reported.
+// `lamina validate` judges them (docs/validation.md, "How each finding is
+// judged"): every finding is reported, on stdout and in validation.json, and
+// those that hold at 0.16 mm are asserted to PASS; the others FAIL there, for
+// reasons given in docs/validation.md, and are only checked to be reported.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 namespace {
+
+// The findings, by number (validation.json), that hold at 0.16 mm with the
+// code of this revision; docs/validation.md gives the measured figures.
+const std::set<int> holding_at_coarse = {1, 6, 7, 11};
 
 TEST(PaperFindingsTest, CoarseSeriesReportsEveryFindingAndTheOnesThatHold) {
   const auto out = std::filesystem::temp_directory_path() / ("lamina_validate_" + std::to_string(::getpid()));
@@ -25,7 +33,7 @@ TEST(PaperFindingsTest, CoarseSeriesReportsEveryFindingAndTheOnesThatHold) {
   while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
   const int status = pclose(pipe);
   std::printf("%s", output.c_str());
-  std::map<std::string, bool> verdict;  // finding -> PASS
+  std::map<std::string, bool> verdict;  // finding -> PASS, from the printed lines
   std::size_t start = 0;
   int lines = 0;
   while (start < output.size()) {
@@ -36,23 +44,35 @@ TEST(PaperFindingsTest, CoarseSeriesReportsEveryFindingAndTheOnesThatHold) {
     ++lines;
     verdict[line.substr(6, line.find(':') - 6)] = line[0] == 'P';
   }
-  EXPECT_EQ(lines, 8);
-  bool all = lines == 8;
+  EXPECT_EQ(lines, 11);
+  EXPECT_EQ(verdict.size(), 11u);  // eleven different findings
+  bool all = lines == 11;
   for (const auto& [_, pass] : verdict) all = all && pass;
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), all ? 0 : 1);  // exit 0 only if all pass
-  for (const char* finding :
-       {"upper (0/90) delamination longer along y than along x at 600 m/s",
-        "lower (90/0) delamination longer along x than along y at 600 m/s",
-        "delamination at both interfaces at 600 m/s",
-        "delamination larger in the P-section (y = 0) than in the N-section (x = 0) at 600 m/s",
-        "back-face fibre breaks at 618 m/s and above",
-        "delaminated area growing with velocity (344 < 600 < 885 m/s)"}) {
-    ASSERT_TRUE(verdict.count(finding)) << finding;
-    EXPECT_TRUE(verdict[finding]) << finding;
+
+  // validation.json: the same verdicts, numbered 1 to 11, with the figures.
+  std::ifstream in(out / "validation.json");
+  ASSERT_TRUE(in) << "no validation.json";
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["resolution"], "coarse");
+  EXPECT_EQ(j["all_pass"].get<bool>(), all);
+  ASSERT_EQ(j["findings"].size(), 11u);
+  for (std::size_t k = 0; k < j["findings"].size(); ++k) {
+    const auto& f = j["findings"][k];
+    const int number = f["number"].get<int>();
+    const std::string name = f["name"].get<std::string>();
+    EXPECT_EQ(number, static_cast<int>(k) + 1);
+    ASSERT_TRUE(verdict.count(name)) << name;
+    EXPECT_EQ(f["pass"].get<bool>(), verdict[name]) << name;
+    EXPECT_FALSE(f["measured"].empty()) << name;
+    if (holding_at_coarse.count(number)) {
+      EXPECT_TRUE(f["pass"].get<bool>()) << number << " " << name << ": " << f["text"];
+    }
   }
   EXPECT_TRUE(std::filesystem::exists(out / "validation.txt"));
   EXPECT_TRUE(std::filesystem::exists(out / "sweep.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out / "v485" / "summary.json"));
   EXPECT_TRUE(std::filesystem::exists(out / "v600" / "maps" / "front_t4.00us.png"));
   std::filesystem::remove_all(out);
 }
