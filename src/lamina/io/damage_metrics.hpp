@@ -63,7 +63,10 @@ struct DamageComponent {
   /// second moments, from x towards y; 0 when the moments are isotropic (one
   /// cell, a square), where there is no direction.
   double angle = 0.0;
-  double length = 0.0;    ///< m, extent of the cells projected on the major axis
+  /// m, extent of the cells projected on the major axis. The axis is that of
+  /// the second moments (where the cells' mass lies), the extent that of the
+  /// outermost cells, so for a compact blob length can come out below width.
+  double length = 0.0;
   double width = 0.0;     ///< m, extent of the cells projected on the minor axis
   double extent_x = 0.0;  ///< m, extent of its cells along x
   double extent_y = 0.0;  ///< m, extent of its cells along y
