@@ -417,13 +417,18 @@ TEST(ChangChangTest, ReleasedEnergyIsTheComplementaryEnergyRemoved) {
   EXPECT_NEAR(complementary_energy(g, intact, 0, {}), w, 1e-12 * w);
 }
 
-TEST(ChangChangTest, FullyFailedMeansFibreAndMatrixBroken) {
+TEST(ChangChangTest, FullyFailedMeansEveryPlyModeReached) {
   for (int f = 0; f < 32; ++f) {
     const auto flags = static_cast<std::uint8_t>(f);
-    const bool fibre = flags & (fiber_tension | fiber_compression);
-    const bool matrix = flags & (matrix_cracking | matrix_crushing);
-    EXPECT_EQ(fully_failed_ply(flags), fibre && matrix) << f;
+    const bool all = (flags & 15) == 15;  // fibre tension, compression, cracking, crushing
+    EXPECT_EQ(fully_failed_ply(flags), all) << f;
   }
+  // Such a particle has nothing left for the criteria to judge.
+  Sym3 s{1e10, -1e10, 0, 0, 0, 1e10};
+  std::uint8_t g = 15;
+  float share[damage_mode_count] = {};
+  EXPECT_EQ(evaluate_ply(s, g, {}, t700s_2521r_constants(), {}, share).newly_reached, 0);
+  EXPECT_EQ(s.xx, 1e10);
   EXPECT_TRUE(Degradation{}.failed_ply_compression_only);  // the default
 }
 

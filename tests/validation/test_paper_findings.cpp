@@ -19,15 +19,16 @@ namespace {
 
 // The findings, by number (validation.json), that hold at 0.16 mm with the
 // code of this revision, measured: 1, crater and top-ply fibre breaks at all
-// five velocities; 6, largest patches 780 and 988 cells at 600 m/s, onsets
-// 0.156 and 0.703 us after contact; 7, P 10.56 mm against N 10.24 mm (two
-// cells: thin); 11, 35.7 < 43.3 < 45.3 < 49.5 mm2. Failing there: 2 (one
-// front-face patch at 90 degrees, 4.48 x 3.84 mm), 3 (3 back-face cracks and
-// 24 fibre breaks at 344 m/s), 4 (one back-face patch from 600 m/s), 5 (24 at
-// 344 m/s; 6.55 mm2 at 618 m/s), 8 (the upper patch 5.12 mm in y, the lower
-// 5.44), 9 (fibre compression 0.51), 10 (the one back-face patch at 885 m/s
-// has its axis at 90 degrees).
-const std::set<int> holding_at_coarse = {1, 6, 7, 11};
+// five velocities; 6, largest patches 792 and 1016 cells at 600 m/s, onsets
+// 0.156 and 0.703 us after contact; 9, median shear shares at onset 0.24
+// (fibre tension), 0.43 (fibre compression), 0.02-0.03 (matrix), 0.96
+// (delamination); 10, the one back-face crack at 885 m/s along x; 11,
+// 35.3 < 43.2 < 46.3 < 48.0 mm2. Failing there: 2 (one front-face patch,
+// 4.16 x 4.16 mm, axis 90 degrees), 3 (3 back-face cracks and 24 fibre
+// breaks at 344 m/s), 4 (one back-face crack from 600 m/s), 5 (24 at
+// 344 m/s; 5.22 mm2 at 618 m/s), 7 (P and N 10.88 mm each), 8 (the upper
+// patch reaches 5.44 mm in y, as far as the lower one).
+const std::set<int> holding_at_coarse = {1, 6, 9, 10, 11};
 
 TEST(PaperFindingsTest, CoarseSeriesReportsEveryFindingAndTheOnesThatHold) {
   const auto out = std::filesystem::temp_directory_path() / ("lamina_validate_" + std::to_string(::getpid()));

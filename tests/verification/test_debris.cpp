@@ -1,5 +1,5 @@
-// Debris (docs/numerics.md, "Debris"): a ply particle whose fibre and matrix
-// have both failed carries compression only, and its density does not fall
+// Debris (docs/numerics.md, "Debris"): a ply particle that has reached every
+// ply mode (fully_failed_ply) carries compression only, and its density does not fall
 // below rho0 when its neighbourhood dilates. Checked on a laterally infinite
 // block of such particles (mirror planes on its four sides) whose halves are
 // pulled apart or pushed together: apart, nothing holds them, so each half

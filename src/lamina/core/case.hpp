@@ -225,7 +225,7 @@ struct LaminateSpec {
   bool delamination_opens = true;
   /// The stress the criteria are judged on (FailureStress); the one default.
   FailureStress failure_stress = FailureStress::particle;
-  /// A ply particle whose fibre and matrix have both failed carries
+  /// A ply particle that has reached every ply mode carries
   /// compression only, no tension or shear (where Table 4 is silent;
   /// damage/chang_chang.hpp, keep_compression_only; docs/numerics.md).
   bool failed_ply_compression_only = true;

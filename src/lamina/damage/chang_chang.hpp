@@ -129,8 +129,8 @@ struct Degradation {
   /// crater's through-thickness support and is offered, not the default.)
   bool matrix_degrades_e3_g13 = false;
   /// Choice where Table 4 is silent, on by default (case key
-  /// laminate.failed_ply_compression_only): a ply particle whose fibre and
-  /// matrix have both failed (fully_failed_ply()) carries compression only;
+  /// laminate.failed_ply_compression_only): a ply particle that has reached
+  /// every ply mode (fully_failed_ply()) carries compression only;
   /// see keep_compression_only(). false gives Table 4's residual stiffness in
   /// tension too.
   bool failed_ply_compression_only = LaminateSpec{}.failed_ply_compression_only;
@@ -177,10 +177,17 @@ Sym3 zero_stresses(const Sym3& s, std::uint8_t newly_reached);
 double complementary_energy(const Sym3& s, const EngineeringConstants& intact,
                             std::uint8_t flags, const Degradation& degradation);
 
-/// A ply particle has failed in both its fibre (tension or compression) and
-/// its matrix (cracking or crushing): nothing is left in it to carry tension.
+/// A ply particle has reached every ply mode (fibre tension and compression,
+/// matrix cracking and crushing): the criteria have nothing left to judge in
+/// it (evaluate_ply returns at once). The narrowest reading of "fully failed":
+/// one fibre and one matrix mode would do for tension, but the paper fitted
+/// Table 4's residual moduli to its experiments with them carrying stress,
+/// and taking tension from every particle with one of each changed the
+/// coarse 600 m/s case far more (residual velocity +50 %, delaminated area
+/// -37 %) than this does (+7 %, +2 %); docs/numerics.md, "Debris".
 constexpr bool fully_failed_ply(std::uint8_t flags) {
-  return (flags & (fiber_tension | fiber_compression)) && (flags & (matrix_cracking | matrix_crushing));
+  constexpr std::uint8_t all = fiber_tension | fiber_compression | matrix_cracking | matrix_crushing;
+  return (flags & all) == all;
 }
 
 /// A fully failed ply particle's stress (material frame) made compression
