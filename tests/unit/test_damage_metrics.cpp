@@ -16,7 +16,7 @@
 namespace lamina {
 namespace {
 
-// The coarse reference case of physics.md 1 (cases/paper-coarse-600.toml); the
+// The coarse reference case of docs/physics.md 1 (cases/paper-coarse-600.toml); the
 // tests shrink its plate to 4 x 4 x 1.6 mm (small_model): 26 x 26 x 10
 // particles of 0.16 mm in the whole plate, layer 2 the upper (0/90) interlayer,
 // layer 7 the lower (90/0) one.

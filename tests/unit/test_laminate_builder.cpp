@@ -46,7 +46,7 @@ std::string parse_error(std::string_view notation) {
   return input_error([&] { parse_layup(notation, key); });
 }
 
-/// The reference lay-up of physics.md 1: [0_4/90_4]s, 16 plies of 0.1 mm.
+/// The reference lay-up of docs/physics.md 1: [0_4/90_4]s, 16 plies of 0.1 mm.
 const Layup& paper_layup() {
   static const Layup layup = parse_layup("[0_4/90_4]s", key);
   return layup;
@@ -248,7 +248,7 @@ TEST(LaminateBuilderTest, PlansThePaperModelAtSpacing0089) {
 }
 
 TEST(LaminateBuilderTest, PaperPlanMatchesThePlateLatticeOfTheQuarterModel) {
-  // physics.md 1: the 9 x 9 mm quarter at 0.089 mm is a 101 x 101 x 18 lattice.
+  // docs/physics.md 1: the 9 x 9 mm quarter at 0.089 mm is a 101 x 101 x 18 lattice.
   const LaminatePlan p = plan(paper_layup(), 0.1, 0.089);
   const auto points =
       plate_lattice({18.0 * mm, 18.0 * mm, 1.6 * mm}, 0.089 * mm, Symmetry::quarter);

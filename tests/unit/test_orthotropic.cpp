@@ -21,7 +21,7 @@ Stiffness table_one() { return stiffness_matrix(t700s_2521r_constants()); }
 
 TEST(OrthotropicTest, TableOneGivesThePublishedStiffness) {
   const Stiffness c = table_one();
-  // physics.md 4.1, to 0.1 %.
+  // docs/physics.md 4.1, to 0.1 %.
   expect_relative(c[0][0], 141.0 * gpa, 1e-3);
   expect_relative(c[1][1], 11.63 * gpa, 1e-3);
   expect_relative(c[2][2], 11.63 * gpa, 1e-3);
@@ -116,7 +116,7 @@ TEST(OrthotropicTest, NinetyDegreeRotationSwapsFibreAndTransverse) {
 
 TEST(OrthotropicTest, RotatedStiffnessMatchesTheMaterialFrameUpdate) {
   // sigma_dot in laminate axes from the rotated C equals Q (C' : Q^T D Q) Q^T
-  // (physics.md 4.1, objectivity).
+  // (docs/physics.md 4.1, objectivity).
   const Stiffness c = table_one();
   const Mat3 q = rotation(Vec3{0.3, -0.5, 0.81} * (1.0 / norm(Vec3{0.3, -0.5, 0.81})), 0.7);
   const Sym3 d{1.0, -0.4, 0.3, 0.25, -0.6, 0.8};
@@ -127,7 +127,7 @@ TEST(OrthotropicTest, RotatedStiffnessMatchesTheMaterialFrameUpdate) {
 
 TEST(OrthotropicTest, WaveSpeedsAlongAndAcrossTheFibre) {
   const Stiffness c = table_one();
-  // physics.md 8: sqrt(C11 / rho) = 9.39 km/s, sqrt(C22 / rho) = 2.70 km/s.
+  // docs/physics.md 8: sqrt(C11 / rho) = 9.39 km/s, sqrt(C22 / rho) = 2.70 km/s.
   expect_relative(longitudinal_wave_speed(c, ply_density, {1, 0, 0}), 9390.0, 1e-3);
   expect_relative(longitudinal_wave_speed(c, ply_density, {0, 1, 0}), 2700.0, 2e-3);
   expect_relative(longitudinal_wave_speed(c, ply_density, {0, 0, 3}), 2700.0, 2e-3);

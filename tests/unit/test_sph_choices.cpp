@@ -1,4 +1,4 @@
-// The choices physics.md leaves open, as decided in docs/numerics.md: each
+// The choices docs/physics.md leaves open, as decided in docs/numerics.md: each
 // default is pinned here together with the behaviour that motivated it.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// The paper's findings (physics.md 8, last item) at the coarse resolution, as
+// The paper's findings (docs/physics.md 8, last item) at the coarse resolution, as
 // `lamina validate` judges them (docs/validation.md, "How each finding is
 // judged"): every finding is reported, on stdout and in validation.json, and
 // those that hold at 0.16 mm are asserted to PASS; the others FAIL there, for

@@ -1,6 +1,6 @@
 // The stiffness a uniformly stretched ply block shows through the momentum
 // equation, with Monaghan's artificial stress (Monaghan 2000; Gray, Monaghan
-// & Swift 2001; physics.md 3) on and off.
+// & Swift 2001; docs/physics.md 3) on and off.
 //
 // The failure criteria read the stress C:eps, but the momentum equation sees
 // sigma_i/rho_i^2 + sigma_j/rho_j^2 + f_ij^n (R_i + R_j) with

@@ -1,4 +1,4 @@
-// physics.md 8: symmetric planar steel-on-steel impact at V with G = 0 gives
+// docs/physics.md 8: symmetric planar steel-on-steel impact at V with G = 0 gives
 // particle velocity V/2, shock speed Us = c0 + s V/2 and pressure
 // p = rho0 Us V/2 (Table 2 values: 5.73 km/s and 13.4 GPa at 600 m/s).
 #include <gtest/gtest.h>

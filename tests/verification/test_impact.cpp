@@ -1,5 +1,5 @@
-// Two-body impacts: conservation (physics.md 8), symmetry planes against the
-// full model, and contact that pushes and never pulls (physics.md 6).
+// Two-body impacts: conservation (docs/physics.md 8), symmetry planes against the
+// full model, and contact that pushes and never pulls (docs/physics.md 6).
 #include <gtest/gtest.h>
 
 #include <algorithm>

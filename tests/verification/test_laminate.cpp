@@ -1,4 +1,4 @@
-// The laminate's physics (physics.md 4.1, 4.2, 5, 8): wave speeds of the
+// The laminate's physics (docs/physics.md 4.1, 4.2, 5, 8): wave speeds of the
 // orthotropic plies, material-frame stress under rigid rotation, the paper's
 // lattice, and the coarse reference impact.
 #include <gtest/gtest.h>
@@ -68,7 +68,7 @@ TEST(LaminateWaveTest, ZeroDegreeBlockCarriesC11AlongAndC22Across) {
   const Material mat = ply_material();
   const Stiffness& c = std::get<OrthotropicSolid>(mat.model).stiffness[0];
   const double along = std::sqrt(c[0][0] / 1600.0), across = std::sqrt(c[1][1] / 1600.0);
-  EXPECT_NEAR(along, 9390.0, 10.0);   // physics.md 8
+  EXPECT_NEAR(along, 9390.0, 10.0);   // docs/physics.md 8
   EXPECT_NEAR(across, 2700.0, 10.0);
   const double dp = 0.1e-3;
   const int n = 4, length = 100;

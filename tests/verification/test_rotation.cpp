@@ -1,4 +1,4 @@
-// physics.md 8: a rigidly rotating pre-stressed body keeps its stress
+// docs/physics.md 8: a rigidly rotating pre-stressed body keeps its stress
 // invariants, and its stress turns with it. The velocity field of a rigid
 // rotation is linear, so the corrected gradient must give L = W exactly, even
 // at the surface, and the Hughes-Winget update must rotate S without change.

@@ -1,4 +1,4 @@
-// physics.md 8: a uniaxial-strain pulse in steel travels at
+// docs/physics.md 8: a uniaxial-strain pulse in steel travels at
 // sqrt((K + 4G/3)/rho) = 6.50 km/s with K = rho c0^2 (Table 2).
 #include <gtest/gtest.h>
 
@@ -53,7 +53,7 @@ double measured_wave_speed(double dp) {
 TEST(WaveSpeedTest, SteelUniaxialStrainPulseConverges) {
   const Material steel = library("steel");
   const double exact = steel.wave_speed;
-  ASSERT_NEAR(exact, 6500.0, 10.0);  // physics.md 8
+  ASSERT_NEAR(exact, 6500.0, 10.0);  // docs/physics.md 8
   const double dps[] = {0.2e-3, 0.1e-3, 0.05e-3};
   double error[3];
   for (int k = 0; k < 3; ++k) {

@@ -38,7 +38,7 @@ const std::vector<BenchCase>& bench_cases() {
   // the output phase is the per-step diagnostics plus one VTK frame per
   // output interval into a scratch folder, as a run does.
   static const std::vector<BenchCase> cases = {
-      // The paper's reference case (physics.md 1): 0.089 mm, 184,246 particles.
+      // The paper's reference case (docs/physics.md 1): 0.089 mm, 184,246 particles.
       {"paper", "paper-600.toml", {}, 100},
       {"paper-coarse", "paper-coarse-600.toml", {}, 300},
       // The comparison case for other codes (issue 5): the whole 9 x 9 x 1.6 mm

@@ -1,7 +1,7 @@
 #pragma once
 /// Series of runs: `lamina sweep` (one case at several impact velocities, one
 /// table and plots of the results) and `lamina validate` (the paper's series,
-/// judged against its findings, physics.md 8 last item).
+/// judged against its findings, docs/physics.md 8 last item).
 #include <filesystem>
 #include <string>
 #include <vector>

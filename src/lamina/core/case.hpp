@@ -4,7 +4,7 @@
 /// (io/case_writer) writes it back beside the results.
 ///
 /// Defaults live here and in materials/library.cpp, each with its source
-/// (physics.md section or the paper's table) beside it.
+/// (docs/physics.md section or the paper's table) beside it.
 #include <array>
 #include <map>
 #include <optional>
@@ -16,9 +16,9 @@ namespace lamina {
 
 enum class Symmetry { full, half, quarter };
 enum class KernelKind { cubic_spline, wendland_c2 };
-/// physics.md 3: density from -rho tr(L) (default) or the SPH continuity sum.
+/// docs/physics.md 3: density from -rho tr(L) (default) or the SPH continuity sum.
 enum class DensityForm { velocity_gradient, continuity };
-/// physics.md 3: internal energy from the exact pair form (default) or from
+/// docs/physics.md 3: internal energy from the exact pair form (default) or from
 /// sigma : D with the corrected velocity gradient.
 enum class EnergyForm { pair, strain_rate };
 /// The wave speed in the artificial viscosity's c_ij (docs/numerics.md):
@@ -30,14 +30,14 @@ enum class ViscositySpeed { directional, largest };
 /// its neighbours (default), or Monaghan's (R_i + R_j) f^n (`none`, the form
 /// before; for ablations).
 enum class ArtificialStressMean { particle, none };
-/// physics.md 3: leapfrog kick-drift-kick is the integrator.
+/// docs/physics.md 3: leapfrog kick-drift-kick is the integrator.
 enum class Integrator { leapfrog };
 
 struct RunSettings {
   std::string name;               ///< shown in titles and summary.json "case"
   double end_time = 0.0;          ///< s, simulated time at which the run stops
   double output_interval = 0.0;   ///< s, between VTK frames and history rows
-  double cfl = 0.3;               ///< physics.md 3: C in dt = C min h/(c+|v|)
+  double cfl = 0.3;               ///< docs/physics.md 3: C in dt = C min h/(c+|v|)
   double acceleration_cfl = 0.0;  ///< 0: off; else dt <= C_a sqrt(h/|a|)
   long max_steps = 0;             ///< 0: unlimited; else stop after this many steps
   double progress_interval = 1.0; ///< s of wall time between progress lines
@@ -56,7 +56,7 @@ struct RunSettings {
 struct ModelSettings {
   double spacing = 0.0;                 ///< m, lattice spacing dp
   Symmetry symmetry = Symmetry::quarter;
-  double smoothing_ratio = 1.2;         ///< physics.md 2: h = 1.2 dp (pinned by tests)
+  double smoothing_ratio = 1.2;         ///< docs/physics.md 2: h = 1.2 dp (pinned by tests)
   KernelKind kernel = KernelKind::cubic_spline;
   /// Verlet skin as a fraction of the support 2h. 0.15: with h = 1.2 dp the
   /// listing distance 2h (1 + skin) = 2.76 dp stays below the cubic
@@ -70,8 +70,8 @@ struct ModelSettings {
 };
 
 struct SphSettings {
-  double viscosity_alpha = 1.0;   ///< physics.md 3, Monaghan-Gingold alpha
-  double viscosity_beta = 2.0;    ///< physics.md 3, Monaghan-Gingold beta
+  double viscosity_alpha = 1.0;   ///< docs/physics.md 3, Monaghan-Gingold alpha
+  double viscosity_beta = 2.0;    ///< docs/physics.md 3, Monaghan-Gingold beta
   bool artificial_stress = true;  ///< Monaghan 2000; Gray, Monaghan & Swift 2001
   /// Monaghan's 0.3; with artificial_stress_mean = particle take 0.33, which
   /// holds the softest zero-energy mode as 0.3 does without (docs/numerics.md).
@@ -90,7 +90,7 @@ struct SphSettings {
   bool operator==(const SphSettings&) const = default;
 };
 
-/// Penalty contact between particles of different bodies (physics.md 6 choice):
+/// Penalty contact between particles of different bodies (docs/physics.md 6 choice):
 /// a linear spring that acts only while two particles are closer than
 /// distance_ratio x their mean spacing, and only pushes.
 struct ContactSettings {
@@ -105,7 +105,7 @@ struct ContactSettings {
   bool operator==(const ContactSettings&) const = default;
 };
 
-/// Equation of state for the pressure (physics.md 4.3).
+/// Equation of state for the pressure (docs/physics.md 4.3).
 struct LinearEos {
   double bulk_modulus = 0.0;  ///< Pa; p = K (rho/rho0 - 1)
 
@@ -120,12 +120,12 @@ struct MieGruneisenEos {
 };
 using EosSpec = std::variant<LinearEos, MieGruneisenEos>;
 
-/// How a material computes its stress (physics.md 4).
+/// How a material computes its stress (docs/physics.md 4).
 enum class MaterialModel {
-  isotropic,    ///< hypoelastic deviator + EOS pressure (the steel ball, physics.md 4.3)
-  orthotropic,  ///< linear elastic in material axes, rate form (plies, physics.md 4.1)
+  isotropic,    ///< hypoelastic deviator + EOS pressure (the steel ball, docs/physics.md 4.3)
+  orthotropic,  ///< linear elastic in material axes, rate form (plies, docs/physics.md 4.1)
 };
-/// Which failure criteria a material is judged by (physics.md 5).
+/// Which failure criteria a material is judged by (docs/physics.md 5).
 enum class DamageRole {
   none,        ///< no damage
   ply,         ///< fibre and matrix modes, Yashiro et al. Eqs. 3-5
@@ -162,8 +162,8 @@ struct DegradationSpec {
   bool operator==(const DegradationSpec&) const = default;
 };
 
-/// A material: an isotropic solid with an EOS (physics.md 4.3) or an
-/// orthotropic elastic one (physics.md 4.1, 4.2), with its damage role.
+/// A material: an isotropic solid with an EOS (docs/physics.md 4.3) or an
+/// orthotropic elastic one (docs/physics.md 4.1, 4.2), with its damage role.
 struct MaterialSpec {
   std::string name;
   std::string description;   ///< where the values come from
@@ -182,12 +182,12 @@ struct MaterialSpec {
   bool operator==(const MaterialSpec&) const = default;
 };
 
-/// Where virtual interlaminar layers go (physics.md 4.2).
+/// Where virtual interlaminar layers go (docs/physics.md 4.2).
 enum class InterlayerPlacement {
   between_angles,   ///< at every interface between plies of different angle (the paper's)
   every_interface,  ///< at every ply interface, same angle or not
 };
-/// Which strengths Eq. 6 uses (physics.md 5, choice).
+/// Which strengths Eq. 6 uses (docs/physics.md 5, choice).
 enum class DelaminationStrengths {
   interlayer,  ///< FEt, FEs, FEs of Table 3b (default: Eq. 6 is for interlayer particles)
   ply,         ///< FTt, FTTs, FLTs as printed in Eq. 6 (Table 3a)
@@ -204,7 +204,7 @@ inline std::string to_string(FailureStress f) {
   return f == FailureStress::particle ? "particle" : "kernel_average";
 }
 
-/// A laminated target (physics.md 1, 4.1, 4.2, 5): plies of the ply material
+/// A laminated target (docs/physics.md 1, 4.1, 4.2, 5): plies of the ply material
 /// at the lay-up's angles, with interlaminar layers between them.
 struct LaminateSpec {
   std::string layup;          ///< notation such as "[0_4/90_4]s"; empty: no laminate
@@ -212,7 +212,7 @@ struct LaminateSpec {
   std::string ply_material = "t700s_2521r";
   std::string interlayer_material = "epoxy";
   InterlayerPlacement interlayers = InterlayerPlacement::between_angles;
-  bool damage = true;                  ///< judge the criteria of physics.md 5
+  bool damage = true;                  ///< judge the criteria of docs/physics.md 5
   bool nonlinear_shear = false;        ///< Appendix, Eq. 7
   DelaminationStrengths delamination_strengths = DelaminationStrengths::interlayer;
   bool delamination_compression = false;  ///< add (s33/FEc)^2 in compression (not in Eq. 6)
@@ -258,7 +258,7 @@ struct OutputSettings {
   bool vtk = true;     ///< particles.pvd and one .vtu per output time
   bool history = true; ///< history.csv
   bool maps = true;    ///< damage maps (PNG) at map_times, and the history plot
-  /// s after first contact: the paper's 0.4, 0.8, 2.0 and 4.0 us (physics.md 1).
+  /// s after first contact: the paper's 0.4, 0.8, 2.0 and 4.0 us (docs/physics.md 1).
   std::vector<double> map_times = {0.4e-6, 0.8e-6, 2.0e-6, 4.0e-6};
   bool deformed_maps = false;  ///< draw particles where they are, not on the initial lattice
 

@@ -216,7 +216,7 @@ Eigen3 eigen(const Sym3& s);
 /// tensor in closed form, accurate to round-off even where they nearly
 /// coincide. Falls back to eigen() only where no eigenvector can be formed
 /// (NaN, underflow). The artificial stress needs it for every particle in
-/// tension each step (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3).
+/// tension each step (Monaghan 2000; Gray, Monaghan & Swift 2001; docs/physics.md 3).
 Sym3 positive_part(const Sym3& s);
 
 /// Component-wise c ? a : b, which the compiler turns into blends in a SIMD

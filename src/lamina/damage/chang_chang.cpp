@@ -113,7 +113,7 @@ PlyCriteria ply_criteria(const Sym3& s, const PlyStrengths& p) {
     r.matrix.value = q22 * q22 + r.matrix.shear;
   } else {
     // Yashiro et al., Eq. 5 (matrix crushing), its second term simplified to
-    // FTc s22 / (4 FLTs^2) as physics.md 5 writes it.
+    // FTc s22 / (4 FLTs^2) as docs/physics.md 5 writes it.
     const double fc = p.transverse_compression, fs = p.longitudinal_shear;
     r.matrix.shear = q12 * q12;
     const double q = -s22 / fs;
@@ -126,7 +126,7 @@ CriterionValue delamination_criterion(const Sym3& s, double tension, double shea
                                       double shear_31, bool compressive_check,
                                       double compression) {
   // Yashiro et al., Eq. 6; the s33 term is dropped for s33 < 0 (section 3.2),
-  // or replaced by the optional compressive check (physics.md 5).
+  // or replaced by the optional compressive check (docs/physics.md 5).
   const double s33 = s.zz, q23 = s.yz / shear_23, q31 = s.xz / shear_31;
   CriterionValue r;
   r.shear = q23 * q23 + q31 * q31;

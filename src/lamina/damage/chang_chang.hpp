@@ -1,6 +1,6 @@
 #pragma once
 /// The modified Chang-Chang failure criteria of Yashiro et al. (section 3.2,
-/// Eqs. 3-6, Tables 3-4; physics.md 5) and the degradation that follows a
+/// Eqs. 3-6, Tables 3-4; docs/physics.md 5) and the degradation that follows a
 /// mode's first onset. Everything here works on one particle's stress in its
 /// material frame (axes 1 fibre, 2 transverse, 3 thickness; Sym3 xx = s11,
 /// yy = s22, zz = s33, yz = s23, xz = s31 = s13, xy = s12) and allocates nothing.
@@ -78,13 +78,13 @@ struct PlyCriteria {
 /// matrix cracking (Eq. 4, s22 >= 0): (s22/FTt)^2 + (s12/FLTs)^2 + (s23/FTTs)^2;
 /// matrix crushing (Eq. 5, s22 < 0):
 ///   1/4 (-s22/FLTs)^2 + FTc s22 / (4 FLTs^2) - s22/FTc + (s12/FLTs)^2
-/// (physics.md 5; equals 1 at s22 = -FTc without shear). The shear parts are
+/// (docs/physics.md 5; equals 1 at s22 = -FTc without shear). The shear parts are
 /// the s12, s13, s23 terms. A mode is reached when its value is >= 1.
 PlyCriteria ply_criteria(const Sym3& s, const PlyStrengths& strengths);
 
 /// Yashiro et al., Eq. 6: (s33/tension)^2 + (s23/shear_23)^2 + (s31/shear_31)^2,
 /// the first term dropped if s33 < 0; with compressive_check, a compressive
-/// s33 contributes (s33/compression)^2 instead (physics.md 5, choice; off by
+/// s33 contributes (s33/compression)^2 instead (docs/physics.md 5, choice; off by
 /// default). The shear part is the s23 and s31 terms. s33, s23^2 + s31^2 and
 /// hence the value (for shear_23 = shear_31) do not change under a rotation
 /// about axis 3, so ply and laminate frames give the same answer.
@@ -237,7 +237,7 @@ DamageUpdate apply_damage(Sym3& stress, std::uint8_t& flags, std::uint8_t newly,
                           const EngineeringConstants& intact, const Degradation& degradation);
 
 /// One ply particle's damage step, called every step on its material-frame
-/// stress (physics.md 5). Every mode not yet in `flags` is judged on the
+/// stress (docs/physics.md 5). Every mode not yet in `flags` is judged on the
 /// stress as it comes in (Eqs. 3-5; fibre tension or compression by the sign
 /// of s11, matrix cracking or crushing by the sign of s22); the modes whose
 /// value is >= 1 are added to `flags` (permanently), the stress components of

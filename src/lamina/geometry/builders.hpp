@@ -1,5 +1,5 @@
 #pragma once
-/// Body builders on a simple cubic lattice (physics.md 2), and the symmetry
+/// Body builders on a simple cubic lattice (docs/physics.md 2), and the symmetry
 /// planes of a model.
 ///
 /// Lattice points sit at half-integer multiples of the spacing from the

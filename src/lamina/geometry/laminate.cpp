@@ -47,7 +47,7 @@ std::string lower(std::string_view s) {
 }
 
 // Angles are fibre directions, so theta and theta + 180 are the same ply;
-// (-90, 90] is the range physics.md 1 measures them in.
+// (-90, 90] is the range docs/physics.md 1 measures them in.
 double normalise_angle(double degrees) {
   double a = std::fmod(degrees, 180.0);
   if (a > 90.0) a -= 180.0;
@@ -362,7 +362,7 @@ LaminatePlan plan_laminate(const Layup& layup, double ply_thickness, double spac
   }
 
   // Each interface that gets an interlayer takes the layer nearest its plane
-  // (physics.md 4.2: one particle layer thick, a choice), the upper one on a tie.
+  // (docs/physics.md 4.2: one particle layer thick, a choice), the upper one on a tie.
   struct Claim {
     int ply_above;
     int layer;
@@ -489,7 +489,7 @@ std::vector<int> ply_layer_counts(const LaminatePlan& plan) {
 
 bool maps_onto_itself_under_mirrors(const Layup& layup) {
   // A mirror across x = 0 or y = 0 maps theta to -theta; in (-90, 90] only 0
-  // and 90 equal their own negatives modulo 180 (physics.md 6).
+  // and 90 equal their own negatives modulo 180 (docs/physics.md 6).
   return std::all_of(layup.angles.begin(), layup.angles.end(), [](double a) {
     const double r = normalise_angle(a);
     return same_angle(r, 0.0) || same_angle(r, 90.0);
@@ -499,7 +499,7 @@ bool maps_onto_itself_under_mirrors(const Layup& layup) {
 bool has_rotational_symmetry_180(const Layup& /*layup*/) {
   // A rotation by 180 degrees about z maps theta to theta + 180, the same fibre
   // direction: every ply maps onto itself whatever its angle, which is what a
-  // half model with rotational symmetry relies on (physics.md 6).
+  // half model with rotational symmetry relies on (docs/physics.md 6).
   return true;
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 /// The laminate builder's two halves: the lay-up notation parser and the layer
 /// plan that says which particle layer of the plate belongs to which ply and
-/// which layers are the virtual interlaminar layers (physics.md 1, 4.2, 6).
+/// which layers are the virtual interlaminar layers (docs/physics.md 1, 4.2, 6).
 ///
-/// Axes as in physics.md 1: z is the thickness, the impacted face is at z = 0,
+/// Axes as in docs/physics.md 1: z is the thickness, the impacted face is at z = 0,
 /// the plate lies in z < 0 and ply 0 is the top (impacted) ply. Angles are in
 /// degrees, rotated about z from the x (0-degree) axis.
 #include <string>
@@ -54,7 +54,7 @@ struct LaminateLayer {
   int ply;             ///< 0-based ply (top 0) holding the centre; for an interlayer the ply
                        ///< above its interface
   double angle;        ///< degrees of that ply (for an interlayer: of the ply above)
-  bool interlayer;     ///< true: a virtual interlaminar layer (physics.md 4.2)
+  bool interlayer;     ///< true: a virtual interlaminar layer (docs/physics.md 4.2)
   int interface = -1;  ///< for interlayers: index into LaminatePlan::interfaces, else -1
 };
 
@@ -105,13 +105,13 @@ std::vector<int> ply_layer_counts(const LaminatePlan& plan);
 
 /// True when every ply angle is 0 or 90 (mod 180): the mirrors x = 0 and y = 0
 /// map theta to -theta, so only then does each ply map onto itself and a
-/// quarter model stand for the whole plate (physics.md 6).
+/// quarter model stand for the whole plate (docs/physics.md 6).
 bool maps_onto_itself_under_mirrors(const Layup& layup);
 
 /// True for every lay-up: a 180-degree rotation about z maps theta to
 /// theta + 180, the same fibre direction, so every ply maps onto itself. This
 /// is the symmetry a half model with rotational symmetry would use for angles
-/// the mirrors do not preserve (physics.md 6).
+/// the mirrors do not preserve (docs/physics.md 6).
 bool has_rotational_symmetry_180(const Layup& layup);
 
 }  // namespace lamina

@@ -1,6 +1,6 @@
 #pragma once
 /// The paper's damage maps as PNG images (Yashiro et al., Figs. 5-8;
-/// physics.md 7) and a plot of the run's history.
+/// docs/physics.md 7) and a plot of the run's history.
 ///
 /// Every map shows the whole plate: a quarter or half model is mirrored
 /// across its symmetry planes. One filled square per particle, light grey

@@ -327,7 +327,7 @@ DamageMetrics measure_damage(const ParticleStore& s, const Model& model, double 
     const Box box = whole_plate_box(s, delaminated[k], planes);
     d.extent_x = box.extent_x(dp);
     d.extent_y = box.extent_y(dp);
-    // The paper's sections (physics.md 1): the particles next to y = 0 and x = 0.
+    // The paper's sections (docs/physics.md 1): the particles next to y = 0 and x = 0.
     std::vector<std::size_t> near_p, near_n;
     for (std::size_t i : delaminated[k]) {
       if (std::abs(s.initial_position[i].y) < dp) near_p.push_back(i);

@@ -1,6 +1,6 @@
 #pragma once
 /// Physical quantities in case files: SI numbers or strings such as "0.089 mm",
-/// "600 m/s", "2.65 GPa", converted once at load (physics.md 1: SI inside).
+/// "600 m/s", "2.65 GPa", converted once at load (docs/physics.md 1: SI inside).
 #include <string>
 #include <string_view>
 

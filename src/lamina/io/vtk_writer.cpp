@@ -197,7 +197,7 @@ std::vector<LazyField> standard_fields(const ParticleStore& store) {
   fields.push_back({.name = "smoothing", .unit = "m", .values = scalars_of(store.smoothing)});
   fields.push_back({.name = "held", .unit = "", .values = scalars_of(store.held)});
 
-  // Laminate and damage (physics.md 7): ply index, interlayer interface,
+  // Laminate and damage (docs/physics.md 7): ply index, interlayer interface,
   // a flag per mode, the time each mode was reached (-1: not) and the shear
   // share of its criterion at that moment (the paper's Fig. 7).
   fields.push_back({.name = "ply", .unit = "", .values = scalars_of(store.ply)});

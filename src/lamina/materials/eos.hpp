@@ -33,7 +33,7 @@ struct LinearEosModel {
   }
 };
 
-/// Mie-Gruneisen with a linear Us-up Hugoniot reference (physics.md 4.3):
+/// Mie-Gruneisen with a linear Us-up Hugoniot reference (docs/physics.md 4.3):
 /// eta = 1 - rho0/rho, p_H = rho0 c0^2 eta / (1 - s eta)^2 in compression,
 /// rho0 c0^2 eta in tension, p = p_H (1 - Gamma0 eta / 2) + Gamma0 rho0 e.
 struct MieGruneisenModel {

@@ -1,5 +1,5 @@
 #pragma once
-/// Isotropic hypoelastic deviatoric stress (physics.md 4.3): the strength
+/// Isotropic hypoelastic deviatoric stress (docs/physics.md 4.3): the strength
 /// model of the steel projectile and of isotropic plates. The pressure comes
 /// from an EOS (eos.hpp); this model carries only the deviator S.
 #include "lamina/core/tensor.hpp"

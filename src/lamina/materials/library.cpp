@@ -36,7 +36,7 @@ MaterialSpec orthotropic(std::string name, std::string description, double densi
 
 std::vector<MaterialSpec> entries() {
   std::vector<MaterialSpec> out;
-  // Yashiro et al., Table 2, as printed. Note (physics.md 4.3): c0, Gamma0
+  // Yashiro et al., Table 2, as printed. Note (docs/physics.md 4.3): c0, Gamma0
   // and s are the aluminium 2024 Hugoniot fit to the digit; the reference
   // case keeps them because that is what reproduces the paper.
   out.push_back(isotropic("steel",
@@ -45,7 +45,7 @@ std::vector<MaterialSpec> entries() {
                           7810.0, 81.0e9,
                           MieGruneisenEos{.sound_speed = 5330.0, .gruneisen = 2.0,
                                           .hugoniot_slope = 1.338}));
-  // Steinberg's 4340 steel fit (physics.md 4.3): a better steel Hugoniot.
+  // Steinberg's 4340 steel fit (docs/physics.md 4.3): a better steel Hugoniot.
   out.push_back(isotropic("steel_4340",
                           "4340 steel, Steinberg's Mie-Gruneisen fit (c0 4.578 km/s, Gamma0 1.67, "
                           "s 1.33)",
@@ -70,7 +70,7 @@ std::vector<MaterialSpec> entries() {
   // The virtual interlaminar layer (Yashiro et al., section 3.1): epoxy,
   // E 2.65 GPa, nu 0.36, stresses computed like the plies' (so the
   // orthotropic model with equal constants, G = E / (2 (1 + nu))).
-  // Strengths: Table 3b. Density (physics.md 4.2, choice): the ply's
+  // Strengths: Table 3b. Density (docs/physics.md 4.2, choice): the ply's
   // 1600 kg/m3, because the layer takes the place of a ply layer and so
   // keeps the laminate's areal mass (docs/laminate.md).
   const double e = 2.65e9, nu = 0.36, g = e / (2.0 * (1.0 + nu));

@@ -15,14 +15,14 @@
 
 namespace lamina {
 
-/// Hypoelastic deviator (Jaumann rate) and EOS pressure (physics.md 4.3).
+/// Hypoelastic deviator (Jaumann rate) and EOS pressure (docs/physics.md 4.3).
 struct IsotropicSolid {
   EosModel eos;
   IsotropicElastic strength;
 };
 
-/// Linear elastic in the material axes, rate form (physics.md 4.1), with the
-/// damage criteria of its role (physics.md 5).
+/// Linear elastic in the material axes, rate form (docs/physics.md 4.1), with the
+/// damage criteria of its role (docs/physics.md 5).
 struct OrthotropicSolid {
   EngineeringConstants intact;
   /// The stiffness for every combination of damage flags (Table 4), built once.
@@ -49,7 +49,7 @@ struct Material {
   /// Plane-wave modulus along material axis 3 (the laminate's thickness), Pa:
   /// C33, or K + 4G/3 for an isotropic solid; the interface contact's scale.
   double through_thickness_modulus = 0.0;
-  /// Largest longitudinal wave speed at rest, m/s (physics.md 3: sqrt(C11/rho) for the plies).
+  /// Largest longitudinal wave speed at rest, m/s (docs/physics.md 3: sqrt(C11/rho) for the plies).
   double wave_speed = 0.0;
   /// The material axis (0, 1, 2) with the largest C_ii, and
   /// sqrt((C_max - C_next) / rho), m/s, with C_next the larger of the other
@@ -61,7 +61,7 @@ struct Material {
   double axis_excess_speed = 0.0;
 };
 
-/// The case-wide damage choices a material takes from [laminate] (physics.md 5).
+/// The case-wide damage choices a material takes from [laminate] (docs/physics.md 5).
 struct DamageOptions {
   DelaminationStrengths delamination = DelaminationStrengths::interlayer;
   bool delamination_compression = false;  ///< add (s33/FEc)^2 in compression

@@ -1,7 +1,7 @@
 #pragma once
 /// Incrementally objective stress updates.
 ///
-/// The Jaumann rate (physics.md 4.3) S_dot = 2G D' + W S - S W is integrated
+/// The Jaumann rate (docs/physics.md 4.3) S_dot = 2G D' + W S - S W is integrated
 /// with the Hughes-Winget rotation R = (I - dt/2 W)^-1 (I + dt/2 W)
 /// (Hughes & Winget 1980, Eq. 26): R is exactly orthogonal, so a rigid spin
 /// rotates the stress without changing its invariants, at any step size.

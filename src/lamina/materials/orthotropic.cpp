@@ -16,7 +16,7 @@ constexpr int voigt_index(int i, int j) {
   return 6 - i - j;  // (1,2) -> 3, (0,2) -> 4, (0,1) -> 5
 }
 
-/// The 3x3 normal block S_ij, i, j in {1, 2, 3}, of physics.md 4.1.
+/// The 3x3 normal block S_ij, i, j in {1, 2, 3}, of docs/physics.md 4.1.
 Mat3 normal_compliance(const EngineeringConstants& c) {
   Mat3 s;
   s.m = {{{1.0 / c.e1, -c.nu12 / c.e1, -c.nu13 / c.e1},
@@ -57,7 +57,7 @@ Stiffness compliance_matrix(const EngineeringConstants& c) {
   const Mat3 n = normal_compliance(c);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) s[i][j] = n.m[i][j];
-  s[3][3] = 1.0 / c.g23;  // S44 (physics.md 4.1)
+  s[3][3] = 1.0 / c.g23;  // S44 (docs/physics.md 4.1)
   s[4][4] = 1.0 / c.g13;  // S55
   s[5][5] = 1.0 / c.g12;  // S66
   return s;
@@ -143,7 +143,7 @@ Mat3 ply_axes(double angle_deg) {
   const double t = angle_deg * std::numbers::pi / 180.0;
   const double c = std::cos(t), s = std::sin(t);
   Mat3 q;
-  // Columns: axis 1 = (c, s, 0), axis 2 = (-s, c, 0), axis 3 = z (physics.md 1).
+  // Columns: axis 1 = (c, s, 0), axis 2 = (-s, c, 0), axis 3 = z (docs/physics.md 1).
   q.m = {{{c, -s, 0.0}, {s, c, 0.0}, {0.0, 0.0, 1.0}}};
   return q;
 }

@@ -1,7 +1,7 @@
 #pragma once
-/// Orthotropic linear elasticity of a CFRP ply in rate form (physics.md 4.1;
+/// Orthotropic linear elasticity of a CFRP ply in rate form (docs/physics.md 4.1;
 /// Yashiro et al., Eqs. 1-2 and Table 1), the isotropic interlaminar layer
-/// (physics.md 4.2) and the optional nonlinear in-plane shear law of the
+/// (docs/physics.md 4.2) and the optional nonlinear in-plane shear law of the
 /// paper's Appendix (Eq. 7).
 ///
 /// Voigt order throughout: 11, 22, 33, 23, 31, 12 (Yashiro et al., Eq. 1),
@@ -34,7 +34,7 @@ struct EngineeringConstants {
   }
 
   /// Empty when usable; otherwise what is wrong: every modulus must be
-  /// positive and finite and the compliance of physics.md 4.1 positive
+  /// positive and finite and the compliance of docs/physics.md 4.1 positive
   /// definite (for an isotropic set: -1 < nu < 0.5; for Table 1:
   /// nu12^2 < E1/E2 and the 3x3 determinant condition). Degraded sets with a
   /// zero modulus are refused here; use degraded_stiffness() (damage/) for them.
@@ -61,12 +61,12 @@ inline constexpr EngineeringConstants t700s_2521r_constants() {
 }
 
 /// The interlaminar layer's epoxy: E 2.65 GPa, nu 0.36 (Yashiro et al.,
-/// section 3.1; physics.md 4.2).
+/// section 3.1; docs/physics.md 4.2).
 inline constexpr EngineeringConstants epoxy_constants() {
   return EngineeringConstants::isotropic(2.65e9, 0.36);
 }
 
-/// The compliance S of physics.md 4.1 (Yashiro et al., Eq. 2), generalised to
+/// The compliance S of docs/physics.md 4.1 (Yashiro et al., Eq. 2), generalised to
 /// nine constants: S11 = 1/E1, S22 = 1/E2, S33 = 1/E3, S12 = -nu12/E1,
 /// S13 = -nu13/E1, S23 = -nu23/E2, S44 = 1/G23, S55 = 1/G13, S66 = 1/G12.
 /// Requires positive moduli (validate()).
@@ -74,7 +74,7 @@ Stiffness compliance_matrix(const EngineeringConstants& c);
 
 /// C = S^-1 (Yashiro et al., Eq. 1 solved for the stress rate). Requires a
 /// set that passes validate(); with Table 1 it gives C11 141.0, C22 = C33
-/// 11.63, C12 = C13 4.03, C23 4.49 GPa (physics.md 4.1).
+/// 11.63, C12 = C13 4.03, C23 4.49 GPa (docs/physics.md 4.1).
 Stiffness stiffness_matrix(const EngineeringConstants& c);
 
 /// sigma_dot = C : D in Voigt form (Yashiro et al., Eq. 1): the tensor shear
@@ -99,7 +99,7 @@ double longitudinal_wave_speed(const Stiffness& global, double rho, Vec3 directi
 
 /// The rotation whose columns are the material axes 1, 2, 3 of a ply at
 /// `angle_deg` in laminate coordinates: the fibre axis turned by the angle
-/// about z from x (physics.md 1), axis 3 = z.
+/// about z from x (docs/physics.md 1), axis 3 = z.
 Mat3 ply_axes(double angle_deg);
 
 /// Nonlinear in-plane shear stress (Yashiro et al., Appendix, Eq. 7, after

@@ -1,6 +1,6 @@
 #pragma once
 /// One step of the orthotropic rate-form update for one particle
-/// (physics.md 4.1): the material axes Q turn with the spin (dQ/dt = W Q, by
+/// (docs/physics.md 4.1): the material axes Q turn with the spin (dQ/dt = W Q, by
 /// the exactly orthogonal Hughes-Winget rotation), the rate of deformation is
 /// taken into the axes at mid-step, D' = Q^T D Q, and the material-frame
 /// stress advances with the (possibly degraded) stiffness, s' += dt C : D'.

@@ -76,7 +76,7 @@ class ParticleStore {
   /// The stress each material integrates, Pa: the deviator S of isotropic
   /// (EOS) materials; the whole stress in the material axes for orthotropic ones.
   std::vector<Sym3> material_stress;
-  std::vector<Mat3> material_axes;       ///< Q: columns are material axes 1, 2, 3 (physics.md 4.1)
+  std::vector<Mat3> material_axes;       ///< Q: columns are material axes 1, 2, 3 (docs/physics.md 4.1)
   std::vector<std::uint8_t> held;        ///< 1: velocity held at zero (fixed region)
   std::vector<std::uint32_t> id;         ///< stable particle number (output, restart)
   std::vector<Vec3> initial_position;    ///< m, for displacements and bounding checks
@@ -114,7 +114,7 @@ class ParticleStore {
   void refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes);
   /// Copy the hot fields of every ghost from its source, with the mirror
   /// transform: positions reflected, the normal velocity component and the
-  /// shear stresses that involve the normal axis negated (physics.md 6).
+  /// shear stresses that involve the normal axis negated (docs/physics.md 6).
   void refresh_ghosts(const std::vector<MirrorPlane>& planes);
 
   /// Reorder owned particles by `order` (new index k holds old order[k]).

@@ -28,7 +28,7 @@ std::int32_t material_index(std::vector<Material>& materials, const Case& c,
 
 namespace {
 
-// The laminate's plies and interlayers on the plate lattice (physics.md 1, 4.2):
+// The laminate's plies and interlayers on the plate lattice (docs/physics.md 1, 4.2):
 // each particle layer gets the ply or interlayer of geometry/laminate's plan,
 // its material axes from the ply angle. check_case has refused what does not
 // fit (symmetry, thickness, isotropic ply materials, a spacing too coarse).
@@ -96,7 +96,7 @@ Model build_model(const Case& c) {
                   .delamination_opens = c.laminate.delamination_opens,
                   .failure_stress = c.laminate.failure_stress};
 
-  // Body 0: the projectile, moving along -z (physics.md 1).
+  // Body 0: the projectile, moving along -z (docs/physics.md 1).
   const auto ball = sphere_lattice(c.projectile.diameter, dp, c.projectile.gap, c.model.symmetry);
   {
     const double rho = setup.materials[static_cast<std::size_t>(pm)].spec.density;

@@ -154,7 +154,7 @@ void Solver::update_openings() {
     std::uint32_t& tag = store_.laminate_tag[p];
     if (!(tag & both)) {
       if (!(store_.damage[p] & DamageMode::delamination)) continue;
-      // Delamination is permanent (physics.md 5): the bits are set once.
+      // Delamination is permanent (docs/physics.md 5): the bits are set once.
       tag |= both;
       for (std::uint32_t q = opening_offset_[k]; q < opening_offset_[k + 1]; ++q) {
         store_.laminate_tag[opening_member_[q]] |= opening_bit_[q];
@@ -419,7 +419,7 @@ void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std
           sig.yy -= p;
           sig.zz -= p;
           if (strain_rate) {
-            // sigma : D / rho at mid-step (physics.md 3, strain_rate form).
+            // sigma : D / rho at mid-step (docs/physics.md 3, strain_rate form).
             Sym3 mid = 0.5 * (s_old + s_new);
             const double pm = 0.5 * (p_old + p);
             mid.xx -= pm;

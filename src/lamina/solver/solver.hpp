@@ -1,7 +1,7 @@
 #pragma once
 /// The time-stepping engine: owns the particles, materials, ghosts and
 /// neighbour lists, and advances them with leapfrog kick-drift-kick
-/// (physics.md 3, choice):
+/// (docs/physics.md 3, choice):
 ///
 ///   v+ = v_n + dt/2 a_n,  x_{n+1} = x_n + dt v+,
 ///   L from v+ at x_{n+1};  rho, S, p, sigma -> n+1 (per material group),
@@ -27,7 +27,7 @@
 
 namespace lamina {
 
-/// Damage evaluation (physics.md 5).
+/// Damage evaluation (docs/physics.md 5).
 struct DamageSettings {
   bool enabled = true;           ///< judge the criteria of every material with a damage role
   bool nonlinear_shear = false;  ///< Yashiro et al., Appendix, Eq. 7, for the plies
@@ -122,7 +122,7 @@ class Solver {
   /// One step of the stable size, or of max_dt if that is smaller (to land on
   /// an output time); returns the dt it used.
   double step(double max_dt = std::numeric_limits<double>::infinity());
-  /// The step size the next step will use (CFL votes, physics.md 3).
+  /// The step size the next step will use (CFL votes, docs/physics.md 3).
   double stable_time_step() const;
   Diagnostics diagnostics() const;
 

@@ -1,5 +1,5 @@
 #pragma once
-/// SPH smoothing kernels in 3-D, support radius 2h (physics.md 2).
+/// SPH smoothing kernels in 3-D, support radius 2h (docs/physics.md 2).
 ///
 /// Each kernel is a small value type with `value(r, h)` and `derivative(r, h)`
 /// (dW/dr); the pair loops take the kernel as a template parameter so that the

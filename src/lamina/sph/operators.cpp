@@ -56,7 +56,7 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
   }
   const double eps = settings.artificial_stress_epsilon;
   // R = -eps sigma+ / rho^2 (Monaghan 2000; Gray, Monaghan & Swift 2001;
-  // physics.md 3), as SIMD lanes over chunks of particles, then again by
+  // docs/physics.md 3), as SIMD lanes over chunks of particles, then again by
   // positive_part for the rare particle whose positive part the branch-free
   // form could not determine.
   constexpr std::size_t chunk = 64;
@@ -166,7 +166,7 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       Sym3 a = ai + stress_over_rho2(j);
       if (use_r) {
         // f_ij = W(r)/W(dp), to the power n (Monaghan 2000; Gray, Monaghan &
-        // Swift 2001; physics.md 3).
+        // Swift 2001; docs/physics.md 3).
         const double dp = 0.5 * (dpi + s.spacing[j]);
         const double w = Kernel::value(r, h) / Kernel::value(dp, h);
         const double f = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);
@@ -176,7 +176,7 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       const double vx = dot(dv, dx);
       double visc = 0.0;
       if (vx < 0.0) {
-        // Monaghan & Gingold 1983 artificial viscosity (physics.md 3).
+        // Monaghan & Gingold 1983 artificial viscosity (docs/physics.md 3).
         const double mu = h * vx / (r2 + viscosity_eta2_over_h2 * h * h);
         // c_ij: each particle's longitudinal speed along the pair (docs/numerics.md).
         const double inv_r2 = 1.0 / r2;

@@ -1,5 +1,5 @@
 #pragma once
-/// The SPH operators of physics.md section 3, as loops over a neighbour list.
+/// The SPH operators of docs/physics.md section 3, as loops over a neighbour list.
 ///
 /// Every function reads pair geometry and particle fields only (never the
 /// cell grid), writes the sums of owned particles only, and is templated on
@@ -17,7 +17,7 @@ namespace lamina {
 
 /// The artificial viscosity's eta^2 / h^2: mu_ij = h v_ij . x_ij / (r^2 +
 /// eta^2), eta^2 = 0.01 h^2, which keeps mu finite as r -> 0 (Monaghan &
-/// Gingold 1983; physics.md 3). Shared by the reference and optimised loops.
+/// Gingold 1983; docs/physics.md 3). Shared by the reference and optimised loops.
 inline constexpr double viscosity_eta2_over_h2 = 0.01;
 
 /// A particle's longitudinal wave speed along the pair direction d (any
@@ -38,7 +38,7 @@ inline double directional_wave_speed(double c_max, const Vec3& a, const Vec3& d,
 /// G_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij,
 /// L_i = G_i M_i^-1, with M_i = I where det(M_i) < settings.correction_min_determinant.
 /// Also the density rate: -rho_i tr(L_i), or the continuity sum
-/// sum_j m_j v_ij . grad_i W_ij (physics.md 3, choice).
+/// sum_j m_j v_ij . grad_i W_ij (docs/physics.md 3, choice).
 /// Returns the number of particles that fell back to M = I. With
 /// `cut_open_pairs`, the pairs laminate_pair_cut() cuts are left out
 /// (particles/store.hpp).
@@ -48,7 +48,7 @@ std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& bod
 
 /// The end of compute_velocity_gradient for particle i, given its sums G_i,
 /// M_i and the continuity sum: writes L_i = G_i M_i^-1 (or G_i where M_i is
-/// ill-conditioned, physics.md 3) and the density rate. Shared by the
+/// ill-conditioned, docs/physics.md 3) and the density rate. Shared by the
 /// reference and the optimised loops. Returns true where it fell back to M = I.
 inline bool finish_velocity_gradient(ParticleStore& s, std::size_t i, const Mat3& g, const Mat3& m,
                                      double continuity_sum, const SphSettings& settings) {
@@ -65,7 +65,7 @@ inline bool finish_velocity_gradient(ParticleStore& s, std::size_t i, const Mat3
   return fell_back;
 }
 
-/// Artificial stress R_i (Monaghan 2000; Gray, Monaghan & Swift 2001; physics.md 3):
+/// Artificial stress R_i (Monaghan 2000; Gray, Monaghan & Swift 2001; docs/physics.md 3):
 /// in the principal frame of sigma_i, R'_a = -eps sigma'_a / rho_i^2 where
 /// sigma'_a > 0, else 0; rotated back. Owned particles only.
 void compute_artificial_stress(ParticleStore& s, const SphSettings& settings);
@@ -89,7 +89,7 @@ template <class Kernel>
 void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                                     bool cut_open_pairs, std::vector<double>& mean);
 
-/// Momentum and energy (physics.md 3):
+/// Momentum and energy (docs/physics.md 3):
 /// dv_i/dt = sum_j m_j [sigma_i/rho_i^2 + sigma_j/rho_j^2 + (R_i + R_j) f_ij^n - Pi_ij I] . grad_i W_ij
 /// (with artificial_stress_mean_free, f_ij^n (R_i + R_j) - <f^n>_i R_i - <f^n>_j R_j
 /// in place of the R term: compute_artificial_stress_mean)
@@ -118,7 +118,7 @@ struct ContactResult {
   std::size_t active_pairs = 0;
 };
 
-/// Penalty contact between bodies (physics.md 6, choice): particles i, j of
+/// Penalty contact between bodies (docs/physics.md 6, choice): particles i, j of
 /// different bodies closer than d0 = ratio (dp_i + dp_j)/2 repel with
 /// F = max(k (d0 - r) - c v_n, 0), k = stiffness max(M_i, M_j) d0 (M the
 /// plane-wave modulus), c = damping x the pair's critical damping, v_n the

@@ -553,7 +553,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const bool pair_energy = settings.energy == EnergyForm::pair;
   const PairKernel uniform_kernel = PairKernel::of<Kernel>(s.smoothing[0]);
   // f_ij = W(r) / W(dp) (Monaghan 2000; Gray, Monaghan & Swift 2001;
-  // physics.md 3): the norm / h^3 of both cancel, leaving
+  // docs/physics.md 3): the norm / h^3 of both cancel, leaving
   // shape(r / h) / shape(dp / h).
   const double uniform_inv_wdp = 1.0 / Kernel::shape(s.spacing[0] * uniform_kernel.inv_h);
   const Vec3* pos = s.position.data();
@@ -650,7 +650,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             sxy += fr * (ri.xy + rj.xy);
             const double ux = vi.x - vel[j].x, uy = vi.y - vel[j].y, uz = vi.z - vel[j].z;
             const double vx = ux * dx + uy * dy + uz * dz;
-            // Monaghan & Gingold 1983 artificial viscosity (physics.md 3), for
+            // Monaghan & Gingold 1983 artificial viscosity (docs/physics.md 3), for
             // approaching pairs only: mu = 0, and so visc = 0, where vx >= 0.
             const double mu = rp.mu_factor[k] * std::min(vx, 0.0);
             // c_ij: the mean of both particles' longitudinal speeds along the

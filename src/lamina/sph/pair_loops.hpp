@@ -1,6 +1,6 @@
 #pragma once
 /// The optimised pair loops the solver runs: the same sums as the reference
-/// operators of sph/operators.hpp (physics.md 3), arranged for speed
+/// operators of sph/operators.hpp (docs/physics.md 3), arranged for speed
 /// (docs/performance.md):
 ///   - symmetric: they read a half list (NeighbourList::half), evaluate each
 ///     pair once and add its share to both particles (for the gradient the
