@@ -75,6 +75,34 @@ TEST(AppTest, TypoInKeyExitsTwoNamingTheKey) {
   EXPECT_FALSE(fs::exists(d / "out" / "summary.json"));
 }
 
+TEST(AppTest, RunNameThatIsNotAPlainFileNameExitsTwo) {
+  // run.name names the default output folder out/<run.name>: a path in it
+  // would put the results outside out/.
+  const fs::path d = temp_dir("name");
+  const fs::path f = write(d, "case.toml", minimal_case());
+  for (const char* name : {"../../tmp/escape", "a/b", ".hidden", "..", "", "tab\\tname"}) {
+    const Result r = run("check " + f.string() + " --set 'run.name=\"" + name + "\"'");
+    EXPECT_EQ(r.code, 2) << name << ": " << r.output;
+    EXPECT_NE(r.output.find("run.name"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(run("check " + f.string() + " --set 'run.name=\"paper-600_b\"'").code, 0);
+}
+
+TEST(AppTest, SecondRunIntoTheSameFolderNeedsOverwrite) {
+  const fs::path d = temp_dir("overwrite");
+  const fs::path f = write(d, "case.toml", minimal_case());
+  const std::string args = "run " + f.string() + " --quiet --threads 1 --set run.max_steps=2 --set "
+                           "output.maps=false --set output.vtk=false --out " + (d / "out").string();
+  ASSERT_EQ(run(args).code, 0);
+  const auto first = fs::last_write_time(d / "out" / "summary.json");
+  const Result again = run(args);
+  EXPECT_EQ(again.code, 2) << again.output;
+  EXPECT_NE(again.output.find("--overwrite"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find((d / "out").string()), std::string::npos) << again.output;
+  EXPECT_EQ(fs::last_write_time(d / "out" / "summary.json"), first);  // untouched
+  EXPECT_EQ(run(args + " --overwrite").code, 0);
+}
+
 TEST(AppTest, NegativeDensityExitsTwoNamingTheKey) {
   const fs::path d = temp_dir("density");
   const std::string text = minimal_case() +

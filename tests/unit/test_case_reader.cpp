@@ -283,8 +283,12 @@ TEST(CaseReaderTest, CharactersBeyondAsciiReadInStringsAndCommentsOnly) {
   EXPECT_EQ(c.run.end_time, 5e-7);
   EXPECT_EQ(c.run.name, "µ \\ \"q\" ±");
   // Multi-line strings, basic and literal, with the quotes that may end them.
-  const Case multi = parse(replaced(minimal, "[model]", "name = '''\nµ'\n±'''''\n\n[model]"));
-  EXPECT_EQ(multi.run.name, "µ'\n±''");
+  // (In a material's description: run.name, a file name, refuses the newline.)
+  const Case multi = parse(minimal + "\n[materials.resin]\ndescription = '''\nµ'\n±'''''\n"
+                                     "density = \"1.2 g/cm3\"\nyoungs_modulus = \"2.65 GPa\"\n"
+                                     "poisson_ratio = 0.36\neos = \"linear\"\n",
+                           {"target.material=resin"});
+  EXPECT_EQ(multi.materials.at("resin").description, "µ'\n±''");
   EXPECT_EQ(parse(replaced(minimal, "[model]", "name = \"\"\"μ\\\n  x\"\"\"\n[model]")).run.name, "μx");
   // A quoted key with such a character is a key like any other (and unknown here).
   EXPECT_CONTAINS(error_of(minimal + "\"µ\" = 1\n"), "unknown key \"target.µ\"");
@@ -401,7 +405,7 @@ sound_speed = "4.578 km/s"
 TEST(CaseReaderTest, YoungsModulusAndPoissonRatioGiveShearAndBulk) {
   Case c = parse(minimal + R"(
 [materials.epoxy]
-description = "interlayer epoxy, physics.md 4.2"
+description = "interlayer epoxy, docs/physics.md 4.2"
 density = "1.2 g/cm3"
 youngs_modulus = "2.65 GPa"
 poisson_ratio = 0.36
@@ -409,7 +413,7 @@ eos = "linear"
 )",
                  {"target.material=epoxy"});
   const auto& m = c.materials.at("epoxy");
-  EXPECT_EQ(m.description, "interlayer epoxy, physics.md 4.2");
+  EXPECT_EQ(m.description, "interlayer epoxy, docs/physics.md 4.2");
   EXPECT_EQ(m.density, 1200.0);
   EXPECT_DOUBLE_EQ(m.shear_modulus, 2.65e9 / (2.0 * 1.36));
   EXPECT_DOUBLE_EQ(std::get<LinearEos>(m.eos).bulk_modulus, 2.65e9 / (3.0 * (1.0 - 0.72)));

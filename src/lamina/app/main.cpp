@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 
 #include <malloc.h>
 
@@ -81,6 +82,8 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")
       ->check(CLI::Range(1, 4096));
   run->add_flag("--quiet", quiet, "no progress lines");
+  bool overwrite = false;
+  run->add_flag("--overwrite", overwrite, "replace the results of an earlier run in the output folder");
 
   std::string velocities, resolution = "coarse", cases_dir = std::string(LAMINA_SOURCE_DIR) + "/cases";
   auto* sweep = app.add_subcommand("sweep", "run a case at several impact velocities");
@@ -196,6 +199,16 @@ int main(int argc, char** argv) {
     options.threads = threads;
     options.quiet = quiet;
     options.stop_requested = &stop_requested;
+    // One run's results are not silently replaced by another's (as Abaqus
+    // asks before it replaces a job's files); the studies' members and
+    // --resume decide for themselves.
+    if (!overwrite)
+      for (const char* file : {"summary.json", "history.csv", "particles.pvd", "case.resolved.toml", "checkpoints"})
+        if (std::filesystem::exists(options.out / file))
+          throw InputError(fmt::format("--out {}: the folder already holds the results of a run ({}); pass "
+                                       "--overwrite to replace them, or go on with that run with "
+                                       "lamina run --resume {}",
+                                       options.out.string(), file, options.out.string()));
     if (!quiet) std::fprintf(stderr, "%s: running case \"%s\" into %s\n", version_string().c_str(),
                              c.run.name.c_str(), options.out.c_str());
     return finish_run(run_simulation(c, options), options);

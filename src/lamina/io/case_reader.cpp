@@ -438,6 +438,19 @@ void check_structure(const Context& ctx, const toml::table& root) {
 // ---------------------------------------------------------------------------
 // Sections.
 
+// Why `name` is not a plain file name (empty when it is): run.name names the
+// default output folder out/<run.name>, which must not lie outside out/.
+std::string unsafe_file_name(const std::string& name) {
+  if (name.empty()) return "is empty";
+  if (name == "." || name == "..") return "is a folder reference";
+  if (name.front() == '.') return "starts with a dot";
+  for (const char ch : name) {
+    if (ch == '/') return "contains a path separator";
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) return "contains a control character";
+  }
+  return "";
+}
+
 void read_run(const Section& s, RunSettings& run) {
   assign(run.name, s.string("name"));
   run.end_time = s.required_number("end_time", Dimension::time, positive);
@@ -531,7 +544,7 @@ void read_target(const Context& ctx, const Section& s, TargetSpec& t) {
   assign(t.fixed_edge_width, s.number("fixed_edge_width", Dimension::length, non_negative));
 }
 
-// [laminate] (physics.md 1, 4.1, 4.2, 5). The lay-up itself is parsed and
+// [laminate] (docs/physics.md 1, 4.1, 4.2, 5). The lay-up itself is parsed and
 // planned when the model is built (geometry/laminate), with this key in its messages.
 void read_laminate(const Section& s, LaminateSpec& l) {
   l.layup = s.required_string("layup", " (a lay-up such as \"[0_4/90_4]s\")");
@@ -573,9 +586,9 @@ void read_output(const Context& ctx, const Section& s, OutputSettings& output) {
 }
 
 // ---------------------------------------------------------------------------
-// Materials (physics.md 4.3).
+// Materials (docs/physics.md 4.3).
 
-// The orthotropic keys of a material (physics.md 4.1, 4.2, 5): elastic
+// The orthotropic keys of a material (docs/physics.md 4.1, 4.2, 5): elastic
 // constants (or youngs_modulus and poisson_ratio for an isotropic layer that is
 // computed like the plies), the damage role, strengths and degradation.
 void read_orthotropic(const Context& ctx, const Section& s, MaterialSpec& m, bool have_base,
@@ -1218,6 +1231,10 @@ Case parse_case(std::string_view toml_text, std::string source_name,
   auto stem = std::filesystem::path(source_name).stem().string();
   c.run.name = stem.empty() ? "case" : stem;
   read_run(section("run"), c.run);
+  if (const std::string why = unsafe_file_name(c.run.name); !why.empty())
+    ctx.fail_at("run.name", fmt::format("\"{}\" {}: expected a plain file name such as "
+                                        "\"paper-600\" (it names the output folder out/<run.name>)",
+                                        c.run.name, why));
   read_model(section("model"), c.model);
   read_sph(section("sph"), c.sph);
   read_contact(section("contact"), c.contact);
