@@ -14,6 +14,26 @@ void require_full(const NeighbourList& body, const char* op) {
   if (body.half) throw std::logic_error(std::string(op) + ": the reference operators need a full list");
 }
 
+// The pairs of row i that a reference operator sums over: each listed j
+// within the support of h = (h_i + h_j) / 2 and not at i's position, less
+// the pairs an opened interface cuts (laminate_pair_cut) when
+// cut_open_pairs; fn(j, dx, r, h) with dx = x_i - x_j and r = |dx|.
+template <class Kernel, class Fn>
+void for_each_pair_in_support(const ParticleStore& s, const NeighbourList& body, std::size_t i,
+                              bool cut_open_pairs, Fn&& fn) {
+  const Vec3 xi = s.position[i];
+  const double hi = s.smoothing[i];
+  for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
+    const std::uint32_t j = body.index[p];
+    const Vec3 dx = xi - s.position[j];
+    const double r = norm(dx);
+    const double h = 0.5 * (hi + s.smoothing[j]);
+    if (r >= Kernel::support * h || r == 0.0) continue;
+    if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+    fn(j, dx, r, h);
+  }
+}
+
 }  // namespace
 
 template <class Kernel>
@@ -24,17 +44,10 @@ std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& bod
   std::size_t fallbacks = 0;
 #pragma omp parallel for schedule(static) reduction(+ : fallbacks)
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 xi = s.position[i], vi = s.velocity[i];
-    const double hi = s.smoothing[i];
+    const Vec3 vi = s.velocity[i];
     Mat3 g, m;
     double div_sum = 0.0;
-    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
-      const std::uint32_t j = body.index[p];
-      const Vec3 dx = xi - s.position[j];
-      const double r = norm(dx);
-      const double h = 0.5 * (hi + s.smoothing[j]);
-      if (r >= Kernel::support * h || r == 0.0) continue;
-      if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+    for_each_pair_in_support<Kernel>(s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3& dx, double r, double h) {
       const double dw = Kernel::derivative(r, h);
       const Vec3 grad = (dw / r) * dx;  // grad_i W_ij
       const double vj = s.mass[j] / s.density[j];
@@ -42,7 +55,7 @@ std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& bod
       g += outer(vj * dv, grad);
       m += outer(-vj * dx, grad);
       div_sum += s.mass[j] * dot(-1.0 * dv, grad);
-    }
+    });
     fallbacks += finish_velocity_gradient(s, i, g, m, div_sum, settings);
   }
   return fallbacks;
@@ -99,16 +112,9 @@ void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList&
   const double exponent = settings.artificial_stress_exponent;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 xi = s.position[i];
-    const double hi = s.smoothing[i], dpi = s.spacing[i];
+    const double dpi = s.spacing[i];
     double weighted = 0.0, plain = 0.0;
-    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
-      const std::uint32_t j = body.index[p];
-      const Vec3 dx = xi - s.position[j];
-      const double r = norm(dx);
-      const double h = 0.5 * (hi + s.smoothing[j]);
-      if (r >= Kernel::support * h || r == 0.0) continue;
-      if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+    for_each_pair_in_support<Kernel>(s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3&, double r, double h) {
       const double dp = 0.5 * (dpi + s.spacing[j]);
       const double w = Kernel::value(r, h) / Kernel::value(dp, h);
       const double f = exponent == 4.0 ? (w * w) * (w * w) : std::pow(w, exponent);
@@ -116,7 +122,7 @@ void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList&
       const double term = -(s.mass[j] / s.density[j]) * r * Kernel::derivative(r, h);
       weighted += f * term;
       plain += term;
-    }
+    });
     mean[i] = plain > 0.0 ? weighted / plain : 0.0;
   }
 #pragma omp parallel for schedule(static)
@@ -146,21 +152,15 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
   };
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 xi = s.position[i], vi = s.velocity[i];
-    const double rhoi = s.density[i], hi = s.smoothing[i], ci = s.sound_speed[i];
+    const Vec3 vi = s.velocity[i];
+    const double rhoi = s.density[i], ci = s.sound_speed[i];
     const double dpi = s.spacing[i];
     const Sym3 ai = stress_over_rho2(i);
     const Sym3 ri = s.artificial_stress[i];
     Vec3 acc;
     double de = 0.0;
-    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
-      const std::uint32_t j = body.index[p];
-      const Vec3 dx = xi - s.position[j];
+    for_each_pair_in_support<Kernel>(s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3& dx, double r, double h) {
       const double r2 = dot(dx, dx);
-      const double h = 0.5 * (hi + s.smoothing[j]);
-      const double r = std::sqrt(r2);
-      if (r >= Kernel::support * h || r == 0.0) continue;
-      if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
       const Vec3 grad = (Kernel::derivative(r, h) / r) * dx;
       const double rhoj = s.density[j];
       Sym3 a = ai + stress_over_rho2(j);
@@ -195,7 +195,7 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
       } else {
         de += 0.5 * mj * visc * dot(dv, grad);
       }
-    }
+    });
     s.acceleration[i] = acc;
     s.energy_rate[i] = de;
   }
@@ -258,17 +258,12 @@ void collect_cut_pairs(const ParticleStore& s, const NeighbourList& body,
   out.clear();
   const std::size_t n = s.owned();
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::uint32_t p = body.offset[i]; p < body.offset[i + 1]; ++p) {
-      const std::uint32_t j = body.index[p];
-      if (j <= i) continue;  // each pair once (a half list has only these)
-      const Vec3 dx = s.position[i] - s.position[j];
-      const double r = norm(dx);
-      const double h = 0.5 * (s.smoothing[i] + s.smoothing[j]);
-      if (r >= Kernel::support * h || r == 0.0) continue;
-      if (!laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+    for_each_pair_in_support<Kernel>(s, body, i, false, [&](std::uint32_t j, const Vec3&, double, double) {
+      // Each pair once (a half list has only these), and only the cut ones.
+      if (j <= i || !laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) return;
       out.push_back(static_cast<std::uint32_t>(i));
       out.push_back(j);
-    }
+    });
   }
 }
 
