@@ -1,5 +1,5 @@
 # Google Benchmark micro-benchmarks of the hot loops (docs/performance.md).
-# `lamina bench` (src/lamina/app/bench.cpp) times whole cases.
+# `lamina bench` (src/lamina/run/bench.cpp) times whole cases.
 # lamina_host_check (host_check.cpp): whether the threads will have cores of
 # their own; needs nothing but OpenMP.
 add_executable(lamina_host_check host_check.cpp)

@@ -17,10 +17,10 @@
 #include <filesystem>
 
 #include "lamina/geometry/builders.hpp"
-#include "lamina/io/case_reader.hpp"
+#include "lamina/setup/case_reader.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/particles/ordering.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/model.hpp"
 #include "lamina/solver/solver.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"

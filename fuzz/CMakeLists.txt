@@ -35,9 +35,9 @@ find_path(LAMINA_TOMLPP_INCLUDE toml++/toml.h REQUIRED)
 set(reader_sources
     core/case.cpp
     geometry/laminate.cpp
-    io/case_checks.cpp
-    io/case_reader.cpp
-    io/units.cpp
+    setup/case_checks.cpp
+    setup/case_reader.cpp
+    setup/units.cpp
     materials/library.cpp)
 list(TRANSFORM reader_sources PREPEND ${lamina_root}/src/lamina/)
 

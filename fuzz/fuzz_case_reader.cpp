@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "lamina/core/error.hpp"
-#include "lamina/io/case_reader.hpp"
+#include "lamina/setup/case_reader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "lamina/app/study.hpp"
+#include "lamina/run/study.hpp"
 #include "lamina/core/error.hpp"
 #include "temp_dir.hpp"
 
@@ -177,7 +177,7 @@ TEST(AppTest, BenchJsonHasEveryKeyAndConsistentFigures) {
 // lamina bench gives each case its own peak memory: a small case after a
 // large one in the same process reports what it holds alone, not the large
 // one's peak (the freed heap is handed back and the high-water mark reset
-// before each case; app/bench.cpp).
+// before each case; run/bench.cpp).
 TEST(AppTest, BenchPeakMemoryIsEachCasesOwn) {
 #ifdef __SANITIZE_ADDRESS__
   GTEST_SKIP() << "AddressSanitizer keeps freed memory in quarantine, so peak RSS is its, not the cases'";

@@ -6,10 +6,10 @@
 #include <sstream>
 
 #include "lamina/core/error.hpp"
-#include "lamina/io/case_reader.hpp"
-#include "lamina/io/case_writer.hpp"
-#include "lamina/materials/material.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/case_writer.hpp"
+#include "lamina/solver/material.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina {
 namespace {

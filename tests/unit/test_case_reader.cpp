@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "lamina/core/error.hpp"
-#include "lamina/io/case_reader.hpp"
-#include "lamina/io/case_writer.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/case_writer.hpp"
 #include "lamina/materials/library.hpp"
 
 namespace lamina {

@@ -1,4 +1,4 @@
-// Checks of the whole case (io/case_checks): each refusal names the key and
+// Checks of the whole case (setup/case_checks): each refusal names the key and
 // says what to change, runs before the model is allocated, and applies to
 // `lamina check`, `run` and `sweep` alike. Where a check rests on a claim about
 // the built model (where the ball starts, how many particles there are, which
@@ -20,9 +20,9 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
-#include "lamina/io/case_checks.hpp"
-#include "lamina/io/case_reader.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/case_checks.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/model.hpp"
 #include "lamina/solver/solver.hpp"
 
 namespace lamina {

@@ -7,6 +7,7 @@
 
 #include "lamina/core/tensor.hpp"
 #include "lamina/damage/chang_chang.hpp"
+#include "lamina/materials/library.hpp"
 #include "lamina/materials/orthotropic.hpp"
 
 namespace lamina {
@@ -523,6 +524,37 @@ TEST(ChangChangTest, ZeroMatrixFactorIsTheLimit) {
   EXPECT_EQ(at_zero[0][1], 0.0);
   EXPECT_EQ(at_zero[5][5], 0.0);
   EXPECT_GT(at_zero[0][0], 0.9 * intact.e1);
+}
+
+// Tables 3a, 3b and 4 are written twice until the plug-in contracts of
+// docs/architecture.md give each parameter struct one home: the library's
+// T700S/#2521R and epoxy entries and DegradationSpec (what a case resolves
+// to), and the damage structs' own defaults (what code-built models and
+// these tests use). The two must say the same.
+TEST(PaperTables, TheLibraryAndTheDamageDefaultsAgree) {
+  const auto ply = library_material("t700s_2521r");
+  const auto epoxy = library_material("epoxy");
+  ASSERT_TRUE(ply && epoxy);
+  const PlyStrengths s3a;
+  EXPECT_EQ(ply->ply_strengths.fiber_tension, s3a.fiber_tension);
+  EXPECT_EQ(ply->ply_strengths.fiber_compression, s3a.fiber_compression);
+  EXPECT_EQ(ply->ply_strengths.transverse_tension, s3a.transverse_tension);
+  EXPECT_EQ(ply->ply_strengths.transverse_compression, s3a.transverse_compression);
+  EXPECT_EQ(ply->ply_strengths.fiber_shear, s3a.fiber_shear);
+  EXPECT_EQ(ply->ply_strengths.longitudinal_shear, s3a.longitudinal_shear);
+  EXPECT_EQ(ply->ply_strengths.transverse_shear, s3a.transverse_shear);
+  const InterlayerStrengths s3b;
+  EXPECT_EQ(epoxy->interlayer_strengths.tension, s3b.tension);
+  EXPECT_EQ(epoxy->interlayer_strengths.compression, s3b.compression);
+  EXPECT_EQ(epoxy->interlayer_strengths.shear, s3b.shear);
+  const DegradationSpec t4spec;
+  const Degradation t4;
+  EXPECT_EQ(t4spec.fiber_tension, t4.fiber_tension_e1);
+  EXPECT_EQ(t4spec.fiber_compression, t4.fiber_compression_e1);
+  EXPECT_EQ(t4spec.matrix_cracking, t4.matrix_cracking);
+  EXPECT_EQ(t4spec.matrix_crushing, t4.matrix_crushing);
+  EXPECT_EQ(t4spec.delamination, t4.delamination_e);
+  EXPECT_EQ(ply->degradation, t4spec);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // Checkpoints in process: the solver's state through an HDF5 file and back,
 // bit for bit, and damaged files refused by name.
-#include "lamina/io/checkpoint.hpp"
+#include "lamina/run/checkpoint.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "lamina/core/error.hpp"
-#include "lamina/io/case_reader.hpp"
-#include "lamina/io/case_writer.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/case_writer.hpp"
+#include "lamina/setup/model.hpp"
 #include "lamina/solver/solver.hpp"
 
 #include "temp_dir.hpp"

@@ -1,4 +1,4 @@
-#include "lamina/io/damage_maps.hpp"
+#include "lamina/analysis/damage_maps.hpp"
 
 #include <cairo.h>
 #include <unistd.h>
@@ -18,8 +18,8 @@
 #include "lamina/core/error.hpp"
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/io/atomic_file.hpp"
-#include "lamina/io/case_reader.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina {
 namespace {

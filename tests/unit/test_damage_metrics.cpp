@@ -9,9 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "lamina/damage/chang_chang.hpp"
-#include "lamina/io/case_reader.hpp"
-#include "lamina/io/damage_metrics.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/analysis/damage_metrics.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina {
 namespace {

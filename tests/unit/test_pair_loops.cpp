@@ -12,9 +12,9 @@
 #include <omp.h>
 
 #include "lamina/geometry/builders.hpp"
-#include "lamina/io/case_reader.hpp"
+#include "lamina/setup/case_reader.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/model.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
 #include "lamina/sph/pair_loops.hpp"

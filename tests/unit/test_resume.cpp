@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "lamina/core/error.hpp"
-#include "lamina/io/checkpoint.hpp"
+#include "lamina/run/checkpoint.hpp"
 
 extern char** environ;
 

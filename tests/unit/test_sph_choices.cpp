@@ -6,7 +6,7 @@
 
 #include "lamina/core/case.hpp"
 #include "lamina/materials/library.hpp"
-#include "lamina/materials/material.hpp"
+#include "lamina/solver/material.hpp"
 #include "lamina/materials/orthotropic.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/sph/kernel.hpp"

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "lamina/core/error.hpp"
-#include "lamina/io/units.hpp"
+#include "lamina/setup/units.hpp"
 
 namespace lamina {
 namespace {

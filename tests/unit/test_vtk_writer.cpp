@@ -1,4 +1,5 @@
 #include "lamina/io/vtk_writer.hpp"
+#include "lamina/run/particle_frames.hpp"
 
 #include <unistd.h>
 

@@ -2,7 +2,7 @@
 // Test fixture: a small ball-on-plate impact built from a case made in code.
 #include <vector>
 
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina::testing {
 

@@ -12,7 +12,7 @@
 
 #include "column.hpp"
 #include "lamina/damage/chang_chang.hpp"
-#include "lamina/materials/material.hpp"
+#include "lamina/solver/material.hpp"
 #include "lamina/solver/solver.hpp"
 
 namespace lamina::testing {

@@ -12,8 +12,8 @@
 
 #include "column.hpp"
 #include "lamina/damage/chang_chang.hpp"
-#include "lamina/io/case_reader.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina::testing {
 namespace {

@@ -8,11 +8,11 @@
 
 #include "column.hpp"
 #include "lamina/damage/chang_chang.hpp"
-#include "lamina/io/case_reader.hpp"
+#include "lamina/setup/case_reader.hpp"
 #include "lamina/materials/orthotropic_update.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina::testing {
 namespace {

@@ -12,11 +12,11 @@
 
 #include <malloc.h>
 
-#include "lamina/app/bench.hpp"
-#include "lamina/app/simulation.hpp"
-#include "lamina/app/study.hpp"
+#include "lamina/run/bench.hpp"
+#include "lamina/run/simulation.hpp"
+#include "lamina/run/study.hpp"
 #include "lamina/core/error.hpp"
-#include "lamina/io/case_reader.hpp"
+#include "lamina/setup/case_reader.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
 #pragma once
 /// The resolved case: every setting of a run, in SI units, with every default
-/// filled in. The case-file reader (io/case_reader) builds it and the writer
-/// (io/case_writer) writes it back beside the results.
+/// filled in. The case-file reader (setup/case_reader) builds it and the writer
+/// (setup/case_writer) writes it back beside the results.
 ///
 /// Defaults live here and in materials/library.cpp, each with its source
 /// (docs/physics.md section or the paper's table) beside it.
@@ -290,7 +290,7 @@ struct Case {
   OutputSettings output;
   CheckpointSettings checkpoint;
   /// Materials defined or overridden in the case file, by name; the library
-  /// supplies the rest (materials/library.hpp). io/case_reader also copies in
+  /// supplies the rest (materials/library.hpp). setup/case_reader also copies in
   /// the library materials that the projectile and target use.
   std::map<std::string, MaterialSpec> materials;
 

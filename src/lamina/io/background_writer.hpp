@@ -2,7 +2,7 @@
 /// Output finished on a thread of its own, one job at a time, so that the
 /// slow and CPU-free part of a frame (its flush, fsync and rename) overlaps
 /// the steps that follow instead of holding them up (docs/performance.md).
-/// The caller writes the frame from the particles itself (io/vtk_writer.hpp,
+/// The caller writes the frame from the particles itself (run/particle_frames.hpp,
 /// write_particle_frame) and hands over a job that owns what it needs: the
 /// uncommitted file, never references into the particles. Call wait() before
 /// writing the next frame, so that one frame at a time is in flight (two

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string>
 #include <variant>
@@ -19,8 +20,6 @@
 #include "lamina/io/atomic_file.hpp"
 
 namespace lamina {
-
-class ParticleStore;
 
 /// One point-data array: `components` values per point, point after point.
 ///
@@ -50,26 +49,37 @@ struct PointField {
 void write_vtu(const std::filesystem::path& path, std::span<const Vec3> points,
                const std::vector<PointField>& fields, double time);
 
-/// The standard output fields of the owned particles, in this order:
-/// id, body, material, velocity, displacement, density, pressure, stress,
-/// von_mises, mass, internal_energy, smoothing, held, ply, ply_angle,
-/// interface, damage, then damage_<mode>, onset_<mode> and shear_share_<mode>
-/// for each damage mode (damage/chang_chang.hpp). The stress is given in
-/// VTK's symmetric tensor order XX, YY, ZZ, XY, YZ, XZ (the store's is Voigt
-/// xx, yy, zz, yz, xz, xy). Callers append their own fields to the result.
-std::vector<PointField> particle_fields(const ParticleStore& store);
+/// The values of points [first, first + count), `components` per point, written
+/// to `out`: a field computed a piece at a time, so that a frame can be written
+/// from the particles through a small buffer instead of a copy of them all.
+template <class T>
+struct ValueSource {
+  using value_type = T;
+  std::function<void(std::size_t first, std::size_t count, T* out)> fill;
+};
 
-/// The positions of the owned particles, the points that go with particle_fields.
-std::span<const Vec3> owned_positions(const ParticleStore& store);
+/// A point-data array as the recipe for its values (PointField holds them).
+struct LazyField {
+  std::string name;
+  std::string unit;
+  int components = 1;
+  std::variant<ValueSource<double>, ValueSource<float>, ValueSource<std::int32_t>,
+               ValueSource<std::uint32_t>, ValueSource<std::uint8_t>>
+      values;
+  std::vector<std::string> component_names = {};
+};
 
-/// Write the frame of the owned particles at `time` (points: their positions;
-/// fields: particle_fields, the same bytes as write_vtu of those) straight from
-/// the store, a field at a time through a small buffer, so that no copy of the
-/// particles is made. Returns the file uncommitted: nothing appears at `path`
-/// until the caller's commit(), which needs the store no more and may run on
-/// another thread (io/background_writer.hpp). IoError if it can't be written.
-AtomicFile write_particle_frame(const std::filesystem::path& path, const ParticleStore& store,
-                                double time);
+/// The values of `field` at all of its `points`, held in memory.
+PointField materialise(const LazyField& field, std::size_t points);
+
+/// Write a frame whose fields are computed as they are written (a field at a
+/// time through a small buffer, so that no copy of the data is made); the
+/// same bytes as write_vtu of the materialised fields. Returns the file
+/// uncommitted: nothing appears at `path` until the caller's commit(), which
+/// may run on another thread (io/background_writer.hpp). The sources must
+/// stay valid until this returns. IoError if it can't be written.
+AtomicFile write_vtu_lazy(const std::filesystem::path& path, std::span<const Vec3> points,
+                          const std::vector<LazyField>& fields, double time);
 
 /// One entry of a .pvd collection.
 struct PvdFrame {

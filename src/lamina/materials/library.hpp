@@ -1,7 +1,7 @@
 #pragma once
 /// The built-in material library: the paper's values (Yashiro et al., Table 2)
 /// and a few alternatives, each with its source. Case files may override any
-/// value (io/case_reader).
+/// value (setup/case_reader).
 #include <optional>
 #include <string>
 #include <vector>

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "lamina/core/case.hpp"
-#include "lamina/materials/material.hpp"
+#include "lamina/solver/material.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/particles/store.hpp"
 #include "lamina/sph/operators.hpp"

@@ -18,7 +18,7 @@ namespace lamina {
 ///
 /// The result's `materials` holds every [materials] entry and, in addition,
 /// the library materials that the projectile and target use, so that the
-/// case is complete on its own (io/case_writer writes them all back).
+/// case is complete on its own (setup/case_writer writes them all back).
 Case read_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
 /// As read_case for TOML text; `source_name` stands for the file in messages

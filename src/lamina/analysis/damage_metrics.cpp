@@ -1,4 +1,4 @@
-#include "lamina/io/damage_metrics.hpp"
+#include "lamina/analysis/damage_metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

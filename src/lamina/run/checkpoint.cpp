@@ -1,4 +1,4 @@
-#include "lamina/io/checkpoint.hpp"
+#include "lamina/run/checkpoint.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>

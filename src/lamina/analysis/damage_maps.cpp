@@ -1,4 +1,4 @@
-#include "lamina/io/damage_maps.hpp"
+#include "lamina/analysis/damage_maps.hpp"
 
 #include <cairo.h>
 #include <fmt/format.h>
@@ -18,7 +18,7 @@
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/io/atomic_file.hpp"
 #include "lamina/particles/store.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina {
 namespace {

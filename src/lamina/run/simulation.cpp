@@ -1,4 +1,4 @@
-#include "lamina/app/simulation.hpp"
+#include "lamina/run/simulation.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -17,15 +17,16 @@
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/core/version.hpp"
 #include "lamina/io/atomic_file.hpp"
-#include "lamina/io/case_reader.hpp"
+#include "lamina/setup/case_reader.hpp"
 #include "lamina/io/background_writer.hpp"
-#include "lamina/io/checkpoint.hpp"
-#include "lamina/io/case_writer.hpp"
+#include "lamina/run/checkpoint.hpp"
+#include "lamina/setup/case_writer.hpp"
 #include "lamina/io/csv_writer.hpp"
-#include "lamina/io/damage_maps.hpp"
-#include "lamina/io/damage_metrics.hpp"
-#include "lamina/io/units.hpp"
+#include "lamina/analysis/damage_maps.hpp"
+#include "lamina/analysis/damage_metrics.hpp"
+#include "lamina/setup/units.hpp"
 #include "lamina/io/vtk_writer.hpp"
+#include "lamina/run/particle_frames.hpp"
 
 namespace lamina {
 namespace {

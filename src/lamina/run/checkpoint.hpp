@@ -21,7 +21,7 @@
 
 namespace lamina {
 
-/// The run driver's state (app/simulation.cpp) at a checkpoint, so that a
+/// The run driver's state (run/simulation.cpp) at a checkpoint, so that a
 /// resumed run continues its outputs and its summary describes the whole run.
 struct RunProgress {
   double next_output = 0.0;       ///< s, the next output time
@@ -42,7 +42,7 @@ struct RunProgress {
 /// Everything a checkpoint file holds.
 struct Checkpoint {
   std::string version;    ///< the program that wrote it (version_string())
-  std::string case_toml;  ///< the resolved case (io/case_writer)
+  std::string case_toml;  ///< the resolved case (setup/case_writer)
   SolverState solver;
   RunProgress run;
 };

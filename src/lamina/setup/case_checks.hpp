@@ -5,9 +5,9 @@
 /// symmetry and the spacing, and the model's size against the neighbour
 /// lists' 32-bit indices and the machine's memory.
 ///
-/// io/case_reader runs them at the end of every parse, so `lamina check`,
+/// setup/case_reader runs them at the end of every parse, so `lamina check`,
 /// `run`, `sweep` and `validate` refuse the same cases before anything is
-/// allocated or written; solver/model runs them again for cases built in code.
+/// allocated or written; setup/model runs them again for cases built in code.
 /// None of them builds a lattice: sizes come from the lattice rules of
 /// geometry/builders, counted arithmetically.
 #include <functional>

@@ -1,4 +1,4 @@
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/model.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
 #include "lamina/geometry/laminate.hpp"
-#include "lamina/io/case_checks.hpp"
+#include "lamina/setup/case_checks.hpp"
 #include "lamina/materials/library.hpp"
 
 namespace lamina {

@@ -1,4 +1,4 @@
-#include "lamina/io/case_writer.hpp"
+#include "lamina/setup/case_writer.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "lamina/io/units.hpp"
+#include "lamina/setup/units.hpp"
 #include "lamina/materials/library.hpp"
 
 namespace lamina {

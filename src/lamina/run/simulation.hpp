@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "lamina/core/case.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina {
 

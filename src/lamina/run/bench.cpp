@@ -1,4 +1,4 @@
-#include "lamina/app/bench.hpp"
+#include "lamina/run/bench.hpp"
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -17,9 +17,10 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/io/background_writer.hpp"
-#include "lamina/io/case_reader.hpp"
+#include "lamina/setup/case_reader.hpp"
 #include "lamina/io/vtk_writer.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/run/particle_frames.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina {
 namespace {

@@ -1,4 +1,4 @@
-#include "lamina/io/case_checks.hpp"
+#include "lamina/setup/case_checks.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/laminate.hpp"
-#include "lamina/io/units.hpp"
+#include "lamina/setup/units.hpp"
 #include "lamina/materials/library.hpp"
 
 namespace lamina {
@@ -353,7 +353,7 @@ class Checker {
   void held_edges() const {
     const double w = c_.target.fixed_edge_width;
     if (w <= 0.0) return;
-    // A particle is held when it lies within w of a lateral edge (solver/model);
+    // A particle is held when it lies within w of a lateral edge (setup/model);
     // the innermost ones sit dp/2 from the centre lines x = 0 and y = 0.
     const double dp = c_.model.spacing;
     const double hx = 0.5 * axis_layers(c_.target.size[0], dp, true) * dp;

@@ -1,4 +1,4 @@
-#include "lamina/materials/material.hpp"
+#include "lamina/solver/material.hpp"
 
 #include <fmt/format.h>
 

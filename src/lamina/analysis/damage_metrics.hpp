@@ -45,7 +45,7 @@
 
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/particles/store.hpp"
-#include "lamina/solver/model.hpp"
+#include "lamina/setup/model.hpp"
 
 namespace lamina {
 

@@ -1,4 +1,4 @@
-#include "lamina/io/case_reader.hpp"
+#include "lamina/setup/case_reader.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -15,8 +15,8 @@
 #include <toml++/toml.h>
 
 #include "lamina/core/error.hpp"
-#include "lamina/io/case_checks.hpp"
-#include "lamina/io/units.hpp"
+#include "lamina/setup/case_checks.hpp"
+#include "lamina/setup/units.hpp"
 #include "lamina/materials/library.hpp"
 
 namespace lamina {
@@ -1257,7 +1257,7 @@ Case parse_case(std::string_view toml_text, std::string source_name,
           read_material(ctx, std::string(name.str()), *n.as_table());
 
   // The resolved case carries the library materials it uses too, so that it
-  // is complete on its own and writes back (io/case_writer) to the same Case.
+  // is complete on its own and writes back (setup/case_writer) to the same Case.
   std::vector<std::pair<std::string, const char*>> used = {
       {c.projectile.material, "projectile.material"}};
   if (!c.target.material.empty()) used.emplace_back(c.target.material, "target.material");
@@ -1276,7 +1276,7 @@ Case parse_case(std::string_view toml_text, std::string source_name,
           "{}{}{}", e.what(), near ? " (did you mean \"" + *near + "\"?)" : "", ctx.origin(key)));
     }
   }
-  // The checks of the whole case (io/case_checks): here, so that every command
+  // The checks of the whole case (setup/case_checks): here, so that every command
   // refuses the same cases before it allocates or writes anything.
   check_case(c, {.memory = std::nullopt,
                  .origin = [&ctx](std::string_view key) { return ctx.origin(key); }});

@@ -1,4 +1,4 @@
-#include "lamina/io/units.hpp"
+#include "lamina/setup/units.hpp"
 
 #include <array>
 #include <charconv>

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "lamina/app/simulation.hpp"
+#include "lamina/run/simulation.hpp"
 
 namespace lamina {
 

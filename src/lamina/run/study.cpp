@@ -1,4 +1,4 @@
-#include "lamina/app/study.hpp"
+#include "lamina/run/study.hpp"
 
 #include <fmt/format.h>
 
@@ -13,10 +13,10 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/damage/chang_chang.hpp"
-#include "lamina/io/damage_metrics.hpp"
+#include "lamina/analysis/damage_metrics.hpp"
 #include "lamina/io/atomic_file.hpp"
-#include "lamina/io/case_reader.hpp"
-#include "lamina/io/case_writer.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/case_writer.hpp"
 #include "lamina/io/xy_plot.hpp"
 
 namespace lamina {

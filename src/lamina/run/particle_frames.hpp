@@ -1,0 +1,37 @@
+#pragma once
+/// The particles' frames: which of the store's fields a frame holds, their
+/// names and units, written through the VTK format of io/vtk_writer.hpp.
+#include <filesystem>
+#include <span>
+#include <vector>
+
+#include "lamina/core/tensor.hpp"
+#include "lamina/io/atomic_file.hpp"
+#include "lamina/io/vtk_writer.hpp"
+
+namespace lamina {
+
+class ParticleStore;
+
+/// The standard output fields of the owned particles, in this order:
+/// id, body, material, velocity, displacement, density, pressure, stress,
+/// von_mises, mass, internal_energy, smoothing, held, ply, ply_angle,
+/// interface, damage, then damage_<mode>, onset_<mode> and shear_share_<mode>
+/// for each damage mode (damage/chang_chang.hpp). The stress is given in
+/// VTK's symmetric tensor order XX, YY, ZZ, XY, YZ, XZ (the store's is Voigt
+/// xx, yy, zz, yz, xz, xy). Callers append their own fields to the result.
+std::vector<PointField> particle_fields(const ParticleStore& store);
+
+/// The positions of the owned particles, the points that go with particle_fields.
+std::span<const Vec3> owned_positions(const ParticleStore& store);
+
+/// Write the frame of the owned particles at `time` (points: their positions;
+/// fields: particle_fields, the same bytes as write_vtu of those) straight from
+/// the store, a field at a time through a small buffer, so that no copy of the
+/// particles is made. Returns the file uncommitted: nothing appears at `path`
+/// until the caller's commit(), which needs the store no more and may run on
+/// another thread (io/background_writer.hpp). IoError if it can't be written.
+AtomicFile write_particle_frame(const std::filesystem::path& path, const ParticleStore& store,
+                                double time);
+
+}  // namespace lamina
