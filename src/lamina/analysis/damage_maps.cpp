@@ -668,12 +668,6 @@ Table read_table(const fs::path& path) {
   return table;
 }
 
-bool ends_with(std::string_view s, std::string_view suffix) {
-  return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
-}
-bool starts_with(std::string_view s, std::string_view prefix) {
-  return s.substr(0, prefix.size()) == prefix;
-}
 
 struct Series {
   std::string label;
@@ -808,7 +802,7 @@ void draw_panel(cairo_t* cr, double left, double top, double width, double heigh
 }
 
 std::string series_label(std::string name, std::string_view unit_suffix) {
-  if (ends_with(name, unit_suffix)) name.resize(name.size() - unit_suffix.size());
+  if (name.ends_with(unit_suffix)) name.resize(name.size() - unit_suffix.size());
   std::replace(name.begin(), name.end(), '_', ' ');
   return name;
 }
@@ -907,9 +901,9 @@ void write_history_plot(const fs::path& csv, const fs::path& png, const std::str
   Panel areas{"delaminated area (mm2)", {}, true};
   for (std::size_t k = 0; k < table.columns.size(); ++k) {
     const std::string& name = table.columns[k];
-    if (ends_with(name, "_energy_J"))
+    if (name.ends_with("_energy_J"))
       energies.series.push_back({series_label(name, "_energy_J"), table.values[k]});
-    else if (starts_with(name, "delaminated_area") && ends_with(name, "_mm2"))
+    else if (name.starts_with("delaminated_area") && name.ends_with("_mm2"))
       areas.series.push_back({series_label(name, "_mm2"), table.values[k]});
   }
   if (!energies.series.empty()) panels.push_back(std::move(energies));

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/core/text.hpp"
 
 namespace lamina {
 namespace {
@@ -31,13 +32,7 @@ constexpr std::size_t max_plies = 10000;
 // 100,000 nested "(" overflowed the stack (found by fuzz/).
 constexpr int max_group_depth = 16;
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
-  return s;
-}
 
 std::string lower(std::string_view s) {
   std::string out(s);
@@ -132,7 +127,7 @@ class LayupParser {
     return true;
   }
   void skip_space() {
-    while (pos_ < text_.size() && is_space(text_[pos_])) ++pos_;
+    while (pos_ < text_.size() && is_blank(text_[pos_])) ++pos_;
   }
 
   // A digit 0-9 in ASCII or as a Unicode subscript (U+2080-U+2089), consumed.

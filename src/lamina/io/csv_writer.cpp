@@ -11,6 +11,7 @@
 #include <fmt/ranges.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/core/text.hpp"
 #include "lamina/io/atomic_file.hpp"
 
 namespace lamina {
@@ -26,13 +27,6 @@ std::vector<std::string_view> split(std::string_view text, char separator) {
   }
 }
 
-std::string_view trim(std::string_view text) {
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
-    text.remove_suffix(1);
-  }
-  return text;
-}
 
 }  // namespace
 

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lamina/core/error.hpp"
+#include "lamina/core/text.hpp"
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/core/version.hpp"
 #include "lamina/io/atomic_file.hpp"
@@ -542,11 +543,6 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
   return result;
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
 
 }  // namespace
 

@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/core/text.hpp"
 #include "lamina/setup/case_checks.hpp"
 #include "lamina/setup/units.hpp"
 #include "lamina/materials/library.hpp"
@@ -1137,12 +1138,6 @@ void check_text_structure(const Context& ctx, std::string_view text, std::string
 // ---------------------------------------------------------------------------
 // --set overrides.
 
-std::string_view trim(std::string_view s) {
-  auto space = [](char c) { return c == ' ' || c == '\t'; };
-  while (!s.empty() && space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && space(s.back())) s.remove_suffix(1);
-  return s;
-}
 
 bool is_bare_key(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {

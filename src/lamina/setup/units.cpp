@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/core/text.hpp"
 
 namespace lamina {
 namespace {
@@ -96,13 +97,7 @@ std::optional<Unit> lookup_symbol(std::string_view s) {
   return std::nullopt;
 }
 
-bool is_space(char c) { return c == ' ' || c == '\t'; }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
-  return s;
-}
 
 bool is_symbol_char(std::string_view s) {
   unsigned char c = static_cast<unsigned char>(s.front());
@@ -118,7 +113,7 @@ std::optional<Unit> parse_unit(std::string_view s) {
   int sign = 1;
   bool any = false;
   while (true) {
-    while (!s.empty() && (is_space(s.front()) || s.front() == '*')) s.remove_prefix(1);
+    while (!s.empty() && (is_blank(s.front()) || s.front() == '*')) s.remove_prefix(1);
     if (s.starts_with("\u00b7")) {  // the middle dot of "N·m"
       s.remove_prefix(2);
       continue;
