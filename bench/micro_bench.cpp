@@ -19,12 +19,12 @@
 #include "lamina/geometry/builders.hpp"
 #include "lamina/setup/case_reader.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
-#include "lamina/particles/ordering.hpp"
 #include "lamina/setup/model.hpp"
 #include "lamina/solver/solver.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
 #include "lamina/sph/pair_loops.hpp"
+#include "morton_order.hpp"
 
 namespace {
 
@@ -40,14 +40,15 @@ struct Fixture {
 
   Fixture(double size, bool curve) {
     const double dp = 0.178e-3;
-    for (const Vec3& x : plate_lattice({size, size, 1.6e-3}, dp, Symmetry::full)) {
+    std::vector<Vec3> lattice = plate_lattice({size, size, 1.6e-3}, dp, Symmetry::full);
+    if (curve) lattice = bench::morton_sorted(std::move(lattice), dp);
+    for (const Vec3& x : lattice) {
       const std::size_t i = store.add(x, {0.0, 0.0, 0.0}, 1600.0 * dp * dp * dp, 1600.0, 1.2 * dp, dp, 0, 1);
       store.velocity[i] = {30.0 * std::sin(x.x * 2e3), -20.0 * std::cos(x.y * 3e3), 50.0 * std::sin(x.z * 4e3)};
       store.stress[i] = {1e8 * std::sin(x.x * 1e3), -5e7, 2e7 * std::cos(x.y * 2e3), 1e7, -3e6, 4e6};
       store.sound_speed[i] = 4800.0;
       store.density[i] = 1600.0 * (1.0 + 1e-3 * std::sin(x.z * 5e3));
     }
-    if (curve) sort_along_curve(store, dp);
     criteria = {.support = 2.0, .contact_ratio = 1.0, .skin = 0.1 * 2.0 * 1.2 * dp, .contact_skin = 0.5 * dp};
     build_neighbour_lists(store, criteria, lists);
     NeighbourCriteria half = criteria;

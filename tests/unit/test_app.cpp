@@ -138,7 +138,7 @@ TEST(AppTest, CheckPrintsTheResolvedModel) {
     EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
 }
 
-// lamina bench --json: the keys of issue 5's contract, and figures that
+// lamina bench --json: the keys docs/performance.md documents, and figures that
 // agree with each other (a small iso-plate, so that it takes a second).
 TEST(AppTest, BenchJsonHasEveryKeyAndConsistentFigures) {
   const Result r = run("bench --case iso-plate --steps 3 --threads 1 --json --set 'model.spacing=\"0.5 mm\"'");

@@ -86,7 +86,7 @@ TEST(CaseLaminateTest, ErrorsNameTheKey) {
             std::string::npos);
 }
 
-// A key of issue 19: `set` changes the case (the resolved case reads back
+// A [laminate] key: `set` changes the case (the resolved case reads back
 // the same), and `bad` is refused with a message that names the key.
 Case expect_key_reads_back(const std::string& key, const std::string& set, const std::string& bad) {
   const std::string text = reference_text();

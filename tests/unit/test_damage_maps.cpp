@@ -26,7 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The palette the issue asks for, written out here rather than taken from the
+// The palette docs/outputs.md documents, written out here rather than taken from the
 // code under test.
 constexpr MapColour red{0xd6, 0x27, 0x28};     // fibre tension
 constexpr MapColour purple{0x94, 0x67, 0xbd};  // fibre compression

@@ -280,7 +280,9 @@ TEST(SphChoicesTest, InterfaceContactAcrossAMirrorPlaneKeepsTheMomentum) {
     s.laminate_tag[i] = 2u | laminate_open_above;
   }
   const std::size_t n = s.owned();
-  for (std::uint32_t k = 0; k < n; ++k) s.add_ghost({k, 1u}, planes);
+  std::vector<GhostLink> links;
+  for (std::uint32_t k = 0; k < n; ++k) links.push_back({k, 1u});
+  s.add_ghosts(links.data(), links.size(), planes);
   std::vector<std::uint32_t> pairs;  // every cut pair within the support, j > i, row order
   for (std::uint32_t i = 0; i < n; ++i)
     for (std::uint32_t j = i + 1; j < s.size(); ++j)

@@ -160,7 +160,8 @@ ParticleStore sample_store() {
     s.id[i] = static_cast<std::uint32_t>(100 + i);
   }
   s.held[1] = 1;
-  s.add_ghost({.source = 0, .planes = 1}, {MirrorPlane{.axis = 0, .offset = -1.0}});
+  const GhostLink link{.source = 0, .planes = 1};
+  s.add_ghosts(&link, 1, {MirrorPlane{.axis = 0, .offset = -1.0}});
   return s;
 }
 
@@ -190,7 +191,8 @@ ParticleStore varied_store(std::size_t count) {
       s.shear_share[i][m] = static_cast<float>((i + m) % 100) / 100.0f;
     }
   }
-  if (count > 0) s.add_ghost({.source = 0, .planes = 1}, {MirrorPlane{.axis = 0, .offset = -1.0}});
+  const GhostLink link{.source = 0, .planes = 1};
+  if (count > 0) s.add_ghosts(&link, 1, {MirrorPlane{.axis = 0, .offset = -1.0}});
   return s;
 }
 

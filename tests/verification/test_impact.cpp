@@ -55,7 +55,7 @@ TEST(ImpactTest, QuarterModelMatchesFullModel) {
   }
   std::printf("quarter vs full: final vz %.4f vs %.4f m/s, worst relative difference %.3e\n",
               a.back().d.projectile_velocity.z, b.back().d.projectile_velocity.z, worst);
-  // The issue asks for 1 %; mirror ghosts reproduce the full model to round-off,
+  // The bound is 1 % of the full model; mirror ghosts reproduce the full model to round-off,
   // and a looser bound once hid a ghost-velocity bug that cost 0.3 %.
   EXPECT_LT(worst, 1e-8);
   // The impact must have happened for the comparison to mean anything.

@@ -1,5 +1,5 @@
 #pragma once
-/// The damage numbers of a run at one moment (docs/physics.md 7; issue 4, item 3):
+/// The damage numbers of a run at one moment (docs/physics.md 7; docs/outputs.md):
 /// particles per damage mode and per ply, the delaminated area and extents of
 /// each interface, front- and back-face damage, the crater and the projectile's
 /// state. Everything is reported for the whole plate: counts are the modelled

@@ -23,7 +23,7 @@ enum class DensityForm { velocity_gradient, continuity };
 enum class EnergyForm { pair, strain_rate };
 /// The wave speed in the artificial viscosity's c_ij (docs/numerics.md):
 /// each particle's longitudinal speed along the pair (default), or its
-/// largest speed for every pair (the form before issue 19; for ablations).
+/// largest speed for every pair (lamina's earlier form; for ablations).
 enum class ViscositySpeed { directional, largest };
 /// The artificial stress's pair term (docs/numerics.md): (R_i + R_j)(f^n -
 /// <f^n>) with each particle's own kernel-gradient-weighted mean of f^n over

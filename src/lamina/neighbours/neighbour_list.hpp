@@ -67,7 +67,9 @@ struct NeighbourLists {
   NeighbourList contact;
 };
 
-/// Build both lists with a cell-linked list (cell size = largest cutoff), in parallel.
+/// Build both lists with a cell-linked list, in parallel: cells of half the
+/// largest cutoff (grown when the particles spread far apart), each row
+/// searched two cells each way.
 void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& criteria,
                            NeighbourLists& lists);
 

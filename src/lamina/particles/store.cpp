@@ -73,10 +73,6 @@ void ParticleStore::clear_ghosts() {
   ghost_link.clear();
 }
 
-void ParticleStore::add_ghost(const GhostLink& link, const std::vector<MirrorPlane>& planes) {
-  add_ghosts(&link, 1, planes);
-}
-
 void ParticleStore::add_ghosts(const GhostLink* links, std::size_t count,
                                const std::vector<MirrorPlane>& planes) {
   const std::size_t first = size();
@@ -125,16 +121,6 @@ void ParticleStore::refresh_ghosts(const std::vector<MirrorPlane>& planes) {
   // the paper case (perf samples 80 against 28).
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::size_t k = 0; k < n; ++k) refresh_ghost(owned_ + k, planes);
-}
-
-void ParticleStore::permute(const std::vector<std::size_t>& order) {
-  assert(ghosts() == 0 && order.size() == owned_);
-  auto apply = [&](auto& v) {
-    auto copy = v;
-    for (std::size_t k = 0; k < order.size(); ++k) v[k] = copy[order[k]];
-  };
-  for_each_hot(*this, apply);
-  for_each_owned_only(*this, apply);
 }
 
 void ParticleStore::shrink_to_fit() {

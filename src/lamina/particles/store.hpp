@@ -105,8 +105,6 @@ class ParticleStore {
 
   /// Drop every ghost.
   void clear_ghosts();
-  /// Append a ghost that mirrors `link.source` across `link.planes`.
-  void add_ghost(const GhostLink& link, const std::vector<MirrorPlane>& planes);
   /// Append `count` ghosts, ghost k mirroring `links[k].source` across
   /// `links[k].planes`, their fields filled by threads (refresh_ghost).
   void add_ghosts(const GhostLink* links, std::size_t count, const std::vector<MirrorPlane>& planes);
@@ -116,10 +114,6 @@ class ParticleStore {
   /// transform: positions reflected, the normal velocity component and the
   /// shear stresses that involve the normal axis negated (docs/physics.md 6).
   void refresh_ghosts(const std::vector<MirrorPlane>& planes);
-
-  /// Reorder owned particles by `order` (new index k holds old order[k]).
-  /// Ghosts must have been dropped.
-  void permute(const std::vector<std::size_t>& order);
 
   /// Release spare capacity left by add(), so that a built model holds only
   /// what it uses.

@@ -42,7 +42,7 @@ const std::vector<BenchCase>& bench_cases() {
       // The paper's reference case (docs/physics.md 1): 0.089 mm, 184,246 particles.
       {"paper", "paper-600.toml", {}, 100},
       {"paper-coarse", "paper-coarse-600.toml", {}, 300},
-      // The comparison case for other codes (issue 5): the whole 9 x 9 x 1.6 mm
+      // The comparison case for other codes (docs/performance.md): the whole 9 x 9 x 1.6 mm
       // isotropic plate at 0.178 mm, about 22,800 particles.
       {"iso-plate", "iso-plate-600.toml", {"model.spacing=\"0.178 mm\"", "model.symmetry=\"full\""}, 600},
   };
@@ -135,7 +135,7 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
   j["threads"] = threads;
   j["peak_rss_mb"] = peak_rss_mb();
   // The solver's own data, and the process's peak while the case ran (the
-  // issue's "memory per particle"): libraries, rebuild and output transients
+  // memory per particle of docs/performance.md): libraries, rebuild and output transients
   // too.
   j["bytes_per_particle"] = static_cast<double>(solver.bytes()) / n;
   j["peak_bytes_per_particle"] = j["peak_rss_mb"].get<double>() * 1048576.0 / n;

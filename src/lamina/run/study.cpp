@@ -120,7 +120,7 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
     if (auto s = read_json(dir / "summary.json")) summaries.push_back(*s);
   }
 
-  // One row per velocity: the numbers of issue 4, item 3.
+  // One row per velocity: the damage numbers of docs/outputs.md.
   std::string csv =
       "velocity_m_s,status,residual_velocity_m_s,perforated,penetration_depth_mm,"
       "fiber_tension,fiber_compression,matrix_cracking,matrix_crushing,delamination,"
