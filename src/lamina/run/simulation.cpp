@@ -27,6 +27,7 @@
 #include "lamina/analysis/damage_metrics.hpp"
 #include "lamina/setup/units.hpp"
 #include "lamina/io/vtk_writer.hpp"
+#include "lamina/run/history.hpp"
 #include "lamina/run/particle_frames.hpp"
 
 namespace lamina {
@@ -42,39 +43,6 @@ std::string duration_text(double s) {
   if (s < 120.0) return fmt::format("{:.0f} s", s);
   if (s < 7200.0) return fmt::format("{:.1f} min", s / 60.0);
   return fmt::format("{:.1f} h", s / 3600.0);
-}
-
-/// Whole-system values from the modelled part: energies and the momentum
-/// along an axis no mirror plane cuts scale with the symmetry factor; the
-/// momentum along a mirrored axis is zero by symmetry.
-struct SystemState {
-  double kinetic, internal, contact, total;
-  Vec3 momentum;
-};
-
-SystemState system_state(const Diagnostics& d, const Model& model) {
-  const double f = model.symmetry_factor;
-  SystemState s{f * d.kinetic, f * d.internal, f * d.contact, f * d.total(), f * d.momentum};
-  for (const auto& plane : model.setup.planes) s.momentum[plane.axis] = 0.0;
-  return s;
-}
-
-const std::vector<std::string> history_columns = {
-    "time_s",           "dt_s",           "step",          "kinetic_energy_J",
-    "internal_energy_J", "contact_energy_J", "total_energy_J", "momentum_x_kg_m_s",
-    "momentum_y_kg_m_s", "momentum_z_kg_m_s", "projectile_z_m", "projectile_velocity_z_m_s",
-    "contact_force_z_N", "penetration_depth_m", "damage_released_J", "fiber_tension",
-    "fiber_compression", "matrix_cracking", "matrix_crushing", "delamination",
-    "delaminated_area_mm2"};
-
-// "; delaminated_area_0_mm2 is the 0/90 interface, ..." for the history header.
-std::string interface_names(const Model& model) {
-  std::string out;
-  if (!model.laminate) return out;
-  for (const auto& i : model.laminate->interfaces)
-    out += fmt::format("{} delaminated_area_{}_mm2 is the {} interface at z = {:g} mm",
-                       out.empty() ? ";" : ",", i.index, i.name, i.z_nominal * 1e3);
-  return out;
 }
 
 }  // namespace
@@ -141,21 +109,6 @@ namespace fs = std::filesystem;
 // is then diagnosed with a state at most this many steps old, for a copy of
 // the particle arrays every this many steps (docs/outputs.md measures it).
 constexpr long snapshot_interval = 10;
-
-std::vector<std::string> history_columns_of(const Model& model) {
-  std::vector<std::string> columns = history_columns;
-  if (model.laminate)
-    for (const auto& i : model.laminate->interfaces)
-      columns.push_back(fmt::format("delaminated_area_{}_mm2", i.index));
-  return columns;
-}
-
-std::string history_comment(const Case& c, const Model& model) {
-  return fmt::format("lamina history of case \"{}\"; {}; SI units; energies and momentum of the "
-                     "whole system (the modelled part x {}); damage counts and areas of the whole "
-                     "plate{}",
-                     c.run.name, version_string(), model.symmetry_factor, interface_names(model));
-}
 
 std::string material_name(const Solver& solver, std::size_t i) {
   const auto m = static_cast<std::size_t>(solver.particles().material[i]);
@@ -250,299 +203,370 @@ std::vector<std::string> checkpoint_names(const fs::path& out) {
 }
 
 /// One session of a run, fresh or resumed: the loop to the end, the outputs
-/// and the summary.
-RunResult drive(const Case& c, const RunOptions& options, const Model& model, Solver& solver,
-                const Bounds& bounds, PvdWriter& pvd, CsvWriter& history, RunProgress progress,
-                const std::optional<fs::path>& resumed_from) {
-  const int threads = omp_get_max_threads();
-  const auto wall0 = Clock::now();
-  const double wall_before = progress.wall_seconds;
-  const long steps_before = solver.steps();
-  const fs::path checkpoint_dir = options.out / "checkpoints";
-  ensure_directory(checkpoint_dir);
-  const std::string case_toml = write_case_toml(c, fmt::format("resolved by {}", version_string()));
-  const SystemState s0{progress.initial_kinetic, progress.initial_internal,
-                       progress.initial_contact, progress.initial_total, progress.initial_momentum};
-  double last_dt = 0.0;
-  // Frames are written from the particles as they are, then fsynced, renamed
-  // and listed on a thread of their own while the steps go on.
-  BackgroundWriter frames;
+/// and the summary. The steps of run() read top to bottom as the session
+/// goes; each output and policy is one member function.
+class Session {
+ public:
+  Session(const Case& c, const RunOptions& options, const Model& model, Solver& solver,
+          const Bounds& bounds, PvdWriter& pvd, CsvWriter& history, RunProgress progress,
+          const std::optional<fs::path>& resumed_from)
+      : c_(c),
+        options_(options),
+        model_(model),
+        solver_(solver),
+        bounds_(bounds),
+        pvd_(pvd),
+        history_(history),
+        progress_(std::move(progress)),
+        resumed_from_(resumed_from),
+        history_table_(history_table(model)),
+        wall_before_(progress_.wall_seconds),
+        steps_before_(solver.steps()),
+        checkpoint_dir_(options.out / "checkpoints"),
+        case_toml_(write_case_toml(c, fmt::format("resolved by {}", version_string()))),
+        s0_{progress_.initial_kinetic, progress_.initial_internal, progress_.initial_contact,
+            progress_.initial_total, progress_.initial_momentum},
+        // Damage maps at the requested times after first contact (at gap / speed).
+        contact_time_(c.projectile.gap / c.projectile.velocity),
+        last_checkpoint_step_(resumed_from ? solver.steps() : -1) {
+    ensure_directory(checkpoint_dir_);
+    if (c.output.maps)
+      for (double t : c.output.map_times)
+        if (contact_time_ + t <= c.run.end_time * (1.0 + 1e-12))
+          map_times_.push_back(contact_time_ + t);
+    std::sort(map_times_.begin(), map_times_.end());
+  }
 
-  auto record = [&](bool scheduled) {
-    const Diagnostics d = solver.diagnostics();
-    const SystemState s = system_state(d, model);
-    const DamageMetrics m =
-        measure_damage(solver.particles(), model, c.projectile.gap / c.projectile.velocity);
-    double area = 0.0;
-    for (const auto& i : m.interfaces) area += i.area * 1e6;
-    std::vector<double> row = {solver.time(), last_dt, static_cast<double>(solver.steps()),
-                               s.kinetic, s.internal, s.contact, s.total, s.momentum.x,
-                               s.momentum.y, s.momentum.z, d.projectile_position.z,
-                               d.projectile_velocity.z, model.symmetry_factor * d.contact_force.z,
-                               m.projectile.penetration_depth,
-                               model.symmetry_factor * d.damage_released};
-    for (auto count : m.counts) row.push_back(static_cast<double>(count));
-    row.push_back(area);
-    for (const auto& i : m.interfaces) row.push_back(i.area * 1e6);
-    history.add_row(row);
-    history.flush();
-    if (c.output.vtk) {
-      frames.wait();  // the last frame's error surfaces here
-      std::string name = pvd.frame_file_name(progress.frames);
-      frames.submit_commit(
-          write_particle_frame(pvd.path().parent_path() / name, solver.particles(), solver.time()),
-          [&pvd, time = solver.time(), name] { pvd.add(time, name); });
+  RunResult run() {
+    if (!resumed_from_) record(true);
+    snapshot();
+    RunResult result;
+    next_map_ = progress_.next_map;
+    next_progress_ = c_.run.progress_interval;
+    dt0_ = solver_.first_time_step();
+    try {
+      while (c_.run.end_time - solver_.time() > 1e-12 * c_.run.end_time) {
+        if (c_.run.max_steps > 0 && solver_.steps() >= c_.run.max_steps) break;
+        if (options_.stop_requested && options_.stop_requested->load()) {
+          result = interrupted();
+          break;
+        }
+        step();
+      }
+    } catch (const InstabilityError& e) {
+      result.status = RunStatus::unstable;
+      result.message = e.what();
     }
-    ++progress.frames;
+
+    const long end_step = solver_.steps();
+    const double end_time_reached = solver_.time();
+    if (result.status == RunStatus::completed) checkpoint();  // so that the run can be extended
+    if (result.status != RunStatus::unstable && history_.rows() > 0 &&
+        history_.value(history_.rows() - 1, 0) != solver_.time())
+      record(false);
+    nlohmann::ordered_json unstable_files;
+    if (result.status == RunStatus::unstable) unstable_files = keep_unstable_state();
+    frames_.wait();
+    write_summary(result, unstable_files, end_step, end_time_reached);
+    return result;
+  }
+
+ private:
+  // One step and what follows it: the checks, the scheduled outputs, the
+  // progress line and the checkpoint policy.
+  void step() {
+    // Land exactly on output times and on the end time.
+    double target = std::min(progress_.next_output, c_.run.end_time);
+    if (next_map_ < map_times_.size()) target = std::min(target, map_times_[next_map_]);
+    const double stable = solver_.stable_time_step();
+    double max_dt = target - solver_.time();
+    // Avoid a sliver of a step just before the target: split the rest evenly.
+    if (max_dt > stable && max_dt < 2.0 * stable) max_dt = 0.5 * max_dt;
+    last_dt_ = solver_.step(max_dt);  // checks finiteness and density itself
+    if (last_dt_ < 1e-6 * dt0_)
+      throw InstabilityError(fmt::format(
+          "the time step collapsed to {} (from {} at the start) {}",
+          format_quantity(last_dt_, Dimension::time), format_quantity(dt0_, Dimension::time),
+          time_and_step(solver_)));
+    check_bounds(solver_, bounds_);
+    check_energy();
+
+    if (solver_.time() >= progress_.next_output * (1.0 - 1e-12)) {
+      record(true);
+      while (progress_.next_output <= solver_.time() * (1.0 + 1e-12))
+        progress_.next_output += c_.run.output_interval;
+    }
+    while (next_map_ < map_times_.size() &&
+           solver_.time() >= map_times_[next_map_] * (1.0 - 1e-12)) {
+      draw_maps(map_times_[next_map_] - contact_time_);
+      ++next_map_;
+    }
+    progress_.next_map = next_map_;
+    const double wall = seconds_since(wall0_);
+    if (!options_.quiet && wall >= next_progress_) {
+      print_progress(wall);
+      next_progress_ = wall + c_.run.progress_interval;
+    }
+    if (solver_.steps() % snapshot_interval == 0) snapshot();
+    const bool by_steps =
+        c_.checkpoint.interval_steps > 0 && solver_.steps() % c_.checkpoint.interval_steps == 0;
+    const bool by_wall = c_.checkpoint.interval_wall > 0.0 &&
+                         wall - last_checkpoint_wall_ >= c_.checkpoint.interval_wall;
+    if (by_steps || by_wall) checkpoint();
+  }
+
+  void check_energy() {
+    const SystemState s = system_state(solver_.diagnostics(), model_);
+    const double error = s0_.total > 0.0 ? std::abs(s.total - s0_.total) / s0_.total : 0.0;
+    progress_.worst_energy_error = std::max(progress_.worst_energy_error, error);
+    if (c_.run.energy_error_limit > 0.0 && error > c_.run.energy_error_limit)
+      throw_energy_error(solver_, error, c_.run.energy_error_limit, s.total, s0_.total);
+  }
+
+  void print_progress(double wall) const {
+    // Elapsed and left over the whole run, resumed sessions included.
+    const double fraction = solver_.time() / c_.run.end_time;
+    const double elapsed = wall_before_ + wall;
+    std::fprintf(stderr, "t = %s / %s  step %ld  dt %s  elapsed %s  left ~%s\n",
+                 format_quantity(solver_.time(), Dimension::time).c_str(),
+                 format_quantity(c_.run.end_time, Dimension::time).c_str(), solver_.steps(),
+                 format_quantity(last_dt_, Dimension::time).c_str(), duration_text(elapsed).c_str(),
+                 duration_text(elapsed * (1.0 - fraction) / std::max(fraction, 1e-9)).c_str());
+  }
+
+  RunResult interrupted() {
+    RunResult result;
+    result.status = RunStatus::interrupted;
+    result.message = fmt::format("interrupted {}", time_and_step(solver_));
+    if (c_.checkpoint.on_interrupt)
+      result.message += fmt::format("; checkpoint {} written (go on with lamina run --resume {})",
+                                    fs::relative(checkpoint(), options_.out).string(),
+                                    options_.out.string());
+    return result;
+  }
+
+  // A history row and, with VTK output on, a frame.
+  void record(bool scheduled) {
+    const Diagnostics d = solver_.diagnostics();
+    const DamageMetrics m = measure_damage(solver_.particles(), model_, contact_time_);
+    const HistorySample sample{.time = solver_.time(),
+                               .dt = last_dt_,
+                               .step = solver_.steps(),
+                               .diagnostics = d,
+                               .system = system_state(d, model_),
+                               .damage = m,
+                               .symmetry_factor = model_.symmetry_factor};
+    history_.add_row(history_row(history_table_, sample));
+    history_.flush();
+    if (c_.output.vtk) {
+      frames_.wait();  // the last frame's error surfaces here
+      std::string name = pvd_.frame_file_name(progress_.frames);
+      frames_.submit_commit(
+          write_particle_frame(pvd_.path().parent_path() / name, solver_.particles(), solver_.time()),
+          [&pvd = pvd_, time = solver_.time(), name] { pvd.add(time, name); });
+    }
+    ++progress_.frames;
     // A resumed run drops what came after the last scheduled record, so that
     // its rows are those of a run that was never stopped.
-    if (scheduled) progress.last_record_time = solver.time();
-  };
-  if (!resumed_from) record(true);
+    if (scheduled) progress_.last_record_time = solver_.time();
+  }
 
-  // Damage maps at the requested times after first contact (at gap / speed).
-  const double contact_time = c.projectile.gap / c.projectile.velocity;
-  std::vector<double> map_times;
-  if (c.output.maps)
-    for (double t : c.output.map_times)
-      if (contact_time + t <= c.run.end_time * (1.0 + 1e-12)) map_times.push_back(contact_time + t);
-  std::sort(map_times.begin(), map_times.end());
-  auto draw_maps = [&](double after_contact) {
+  void draw_maps(double after_contact) {
     MapOptions map_options;
-    map_options.title = fmt::format("{}: {:g} m/s, {:.2f} us after contact", c.run.name,
-                                    c.projectile.velocity, after_contact * 1e6);
-    map_options.deformed = c.output.deformed_maps;
-    const auto files = write_damage_maps(solver.particles(), model, options.out / "maps",
+    map_options.title = fmt::format("{}: {:g} m/s, {:.2f} us after contact", c_.run.name,
+                                    c_.projectile.velocity, after_contact * 1e6);
+    map_options.deformed = c_.output.deformed_maps;
+    const auto files = write_damage_maps(solver_.particles(), model_, options_.out / "maps",
                                          fmt::format("t{:.2f}us", after_contact * 1e6), map_options);
-    for (const auto& f : files)
-      progress.map_files.push_back(fs::relative(f, options.out).string());
-  };
+    for (const auto& f : files) progress_.map_files.push_back(fs::relative(f, options_.out).string());
+  }
 
-  // Checkpoints, and their cost.
-  long last_checkpoint_step = resumed_from ? solver.steps() : -1;
-  double last_checkpoint_wall = 0.0;
-  std::size_t checkpoints_written = 0;
-  double checkpoint_seconds = 0.0;
-  std::uintmax_t checkpoint_bytes = 0;
   // The last state that passed every check, for the diagnosis of a blow-up.
-  SolverState good;
-  RunProgress good_progress;
-  std::size_t snapshots = 0;
-  double snapshot_seconds = 0.0;
-  auto snapshot = [&] {
+  void snapshot() {
     const auto t0 = Clock::now();
-    solver.save_state(good);
-    good_progress = progress;
-    snapshot_seconds += seconds_since(t0);
-    ++snapshots;
-  };
-  auto write_state = [&](const fs::path& path, const SolverState& state, RunProgress p) {
+    solver_.save_state(good_);
+    good_progress_ = progress_;
+    snapshot_seconds_ += seconds_since(t0);
+    ++snapshots_;
+  }
+
+  void write_state(const fs::path& path, const SolverState& state, RunProgress p) {
     const auto t0 = Clock::now();
-    p.wall_seconds = wall_before + seconds_since(wall0);
-    write_checkpoint(path, state, p, case_toml, version_string());
-    checkpoint_seconds += seconds_since(t0);
-    ++checkpoints_written;
+    p.wall_seconds = wall_before_ + seconds_since(wall0_);
+    write_checkpoint(path, state, p, case_toml_, version_string());
+    checkpoint_seconds_ += seconds_since(t0);
+    ++checkpoints_written_;
     std::error_code ec;
-    checkpoint_bytes = fs::file_size(path, ec);
-  };
+    checkpoint_bytes_ = fs::file_size(path, ec);
+  }
+
   // A checkpoint is taken only of a state that passed every check (after a
   // step's checks, or before the next step), so it is written from the last
   // good state, taken afresh: the run holds one copy of the particles' state
   // besides the particles, not two (each is about 600 bytes a particle).
-  auto checkpoint = [&]() -> fs::path {
-    const fs::path path = checkpoint_path(checkpoint_dir, solver.steps());
-    if (last_checkpoint_step == solver.steps()) return path;
-    frames.wait();  // a checkpoint counts its frames as written: they must be on disk
+  fs::path checkpoint() {
+    const fs::path path = checkpoint_path(checkpoint_dir_, solver_.steps());
+    if (last_checkpoint_step_ == solver_.steps()) return path;
+    frames_.wait();  // a checkpoint counts its frames as written: they must be on disk
     snapshot();
-    write_state(path, good, good_progress);
-    prune_checkpoints(checkpoint_dir, c.checkpoint.keep);
-    last_checkpoint_step = solver.steps();
-    last_checkpoint_wall = seconds_since(wall0);
+    write_state(path, good_, good_progress_);
+    prune_checkpoints(checkpoint_dir_, c_.checkpoint.keep);
+    last_checkpoint_step_ = solver_.steps();
+    last_checkpoint_wall_ = seconds_since(wall0_);
     return path;
-  };
-  snapshot();
-
-  RunResult result;
-  std::size_t next_map = progress.next_map;
-  double next_progress = c.run.progress_interval;
-  const double dt0 = solver.first_time_step();
-  try {
-    while (c.run.end_time - solver.time() > 1e-12 * c.run.end_time) {
-      if (c.run.max_steps > 0 && solver.steps() >= c.run.max_steps) break;
-      if (options.stop_requested && options.stop_requested->load()) {
-        result.status = RunStatus::interrupted;
-        result.message = fmt::format("interrupted {}", time_and_step(solver));
-        if (c.checkpoint.on_interrupt)
-          result.message += fmt::format("; checkpoint {} written (go on with lamina run --resume {})",
-                                        fs::relative(checkpoint(), options.out).string(),
-                                        options.out.string());
-        break;
-      }
-      // Land exactly on output times and on the end time.
-      double target = std::min(progress.next_output, c.run.end_time);
-      if (next_map < map_times.size()) target = std::min(target, map_times[next_map]);
-      const double stable = solver.stable_time_step();
-      double max_dt = target - solver.time();
-      // Avoid a sliver of a step just before the target: split the rest evenly.
-      if (max_dt > stable && max_dt < 2.0 * stable) max_dt = 0.5 * max_dt;
-      last_dt = solver.step(max_dt);  // checks finiteness and density itself
-      if (last_dt < 1e-6 * dt0)
-        throw InstabilityError(fmt::format(
-            "the time step collapsed to {} (from {} at the start) {}",
-            format_quantity(last_dt, Dimension::time), format_quantity(dt0, Dimension::time),
-            time_and_step(solver)));
-      check_bounds(solver, bounds);
-      const SystemState s = system_state(solver.diagnostics(), model);
-      const double error = s0.total > 0.0 ? std::abs(s.total - s0.total) / s0.total : 0.0;
-      progress.worst_energy_error = std::max(progress.worst_energy_error, error);
-      if (c.run.energy_error_limit > 0.0 && error > c.run.energy_error_limit)
-        throw_energy_error(solver, error, c.run.energy_error_limit, s.total, s0.total);
-
-      if (solver.time() >= progress.next_output * (1.0 - 1e-12)) {
-        record(true);
-        while (progress.next_output <= solver.time() * (1.0 + 1e-12))
-          progress.next_output += c.run.output_interval;
-      }
-      while (next_map < map_times.size() && solver.time() >= map_times[next_map] * (1.0 - 1e-12)) {
-        draw_maps(map_times[next_map] - contact_time);
-        ++next_map;
-      }
-      progress.next_map = next_map;
-      const double wall = seconds_since(wall0);
-      if (!options.quiet && wall >= next_progress) {
-        // Elapsed and left over the whole run, resumed sessions included.
-        const double fraction = solver.time() / c.run.end_time;
-        const double elapsed = wall_before + wall;
-        std::fprintf(stderr, "t = %s / %s  step %ld  dt %s  elapsed %s  left ~%s\n",
-                     format_quantity(solver.time(), Dimension::time).c_str(),
-                     format_quantity(c.run.end_time, Dimension::time).c_str(), solver.steps(),
-                     format_quantity(last_dt, Dimension::time).c_str(),
-                     duration_text(elapsed).c_str(),
-                     duration_text(elapsed * (1.0 - fraction) / std::max(fraction, 1e-9)).c_str());
-        next_progress = wall + c.run.progress_interval;
-      }
-      if (solver.steps() % snapshot_interval == 0) snapshot();
-      const bool by_steps =
-          c.checkpoint.interval_steps > 0 && solver.steps() % c.checkpoint.interval_steps == 0;
-      const bool by_wall = c.checkpoint.interval_wall > 0.0 &&
-                           wall - last_checkpoint_wall >= c.checkpoint.interval_wall;
-      if (by_steps || by_wall) checkpoint();
-    }
-  } catch (const InstabilityError& e) {
-    result.status = RunStatus::unstable;
-    result.message = e.what();
   }
 
-  nlohmann::ordered_json unstable_files;
-  const long end_step = solver.steps();
-  const double end_time_reached = solver.time();
-  if (result.status == RunStatus::completed) checkpoint();  // so that the run can be extended
-  if (result.status != RunStatus::unstable && history.rows() > 0 &&
-      history.value(history.rows() - 1, 0) != solver.time())
-    record(false);
-  if (result.status == RunStatus::unstable) {
-    // The failing state as it is, then the last good one as a checkpoint and
-    // a frame; the solver goes back to it, so that the summary's numbers are
-    // of a state that means something.
-    const std::string failing = fmt::format("unstable-failing-{:09d}.vtu", solver.steps());
-    write_particle_frame(options.out / failing, solver.particles(), solver.time()).commit();
+  // The failing state as it is, then the last good one as a checkpoint and
+  // a frame; the solver goes back to it, so that the summary's numbers are
+  // of a state that means something.
+  nlohmann::ordered_json keep_unstable_state() {
+    const std::string failing = fmt::format("unstable-failing-{:09d}.vtu", solver_.steps());
+    write_particle_frame(options_.out / failing, solver_.particles(), solver_.time()).commit();
     const fs::path good_checkpoint =
-        checkpoint_dir / fmt::format("unstable-last-good-{:09d}.h5", good.steps);
-    write_state(good_checkpoint, good, good_progress);
-    solver.restore_state(good);
-    const std::string good_frame = fmt::format("unstable-last-good-{:09d}.vtu", good.steps);
-    write_particle_frame(options.out / good_frame, solver.particles(), solver.time()).commit();
-    unstable_files["failing_frame"] = failing;
-    unstable_files["last_good_checkpoint"] = fs::relative(good_checkpoint, options.out).string();
-    unstable_files["last_good_frame"] = good_frame;
-    unstable_files["last_good_step"] = good.steps;
-    unstable_files["last_good_time"] = good.time;
+        checkpoint_dir_ / fmt::format("unstable-last-good-{:09d}.h5", good_.steps);
+    write_state(good_checkpoint, good_, good_progress_);
+    solver_.restore_state(good_);
+    const std::string good_frame = fmt::format("unstable-last-good-{:09d}.vtu", good_.steps);
+    write_particle_frame(options_.out / good_frame, solver_.particles(), solver_.time()).commit();
+    nlohmann::ordered_json files;
+    files["failing_frame"] = failing;
+    files["last_good_checkpoint"] = fs::relative(good_checkpoint, options_.out).string();
+    files["last_good_frame"] = good_frame;
+    files["last_good_step"] = good_.steps;
+    files["last_good_time"] = good_.time;
+    return files;
   }
 
-  frames.wait();
-  const double session_wall = seconds_since(wall0);
-  const Diagnostics d = solver.diagnostics();
-  const SystemState s = system_state(d, model);
-  double conserved0 = 0.0, drift = 0.0;
-  for (int a = 0; a < 3; ++a) {
-    conserved0 += s0.momentum[a] * s0.momentum[a];
-    drift += (s.momentum[a] - s0.momentum[a]) * (s.momentum[a] - s0.momentum[a]);
+  // summary.json (docs/outputs.md), and the history plot beside it.
+  void write_summary(const RunResult& result, const nlohmann::ordered_json& unstable_files,
+                     long end_step, double end_time_reached) {
+    const double session_wall = seconds_since(wall0_);
+    const Diagnostics d = solver_.diagnostics();
+    const SystemState s = system_state(d, model_);
+    double conserved0 = 0.0, drift = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      conserved0 += s0_.momentum[a] * s0_.momentum[a];
+      drift += (s.momentum[a] - s0_.momentum[a]) * (s.momentum[a] - s0_.momentum[a]);
+    }
+    nlohmann::ordered_json j;
+    j["case"] = c_.run.name;
+    j["version"] = version_string();
+    j["status"] = result.status == RunStatus::completed     ? "completed"
+                  : result.status == RunStatus::unstable    ? "unstable"
+                                                            : "interrupted";
+    if (!result.message.empty()) j["message"] = result.message;
+    j["warnings"] = model_.laminate ? model_.laminate->warnings : std::vector<std::string>{};
+    j["particles"] = solver_.particles().owned();
+    j["ghosts"] = solver_.particles().ghosts();
+    for (const auto& b : model_.bodies) j["particles_per_body"][b.name] = b.particles;
+    j["symmetry"] = to_string(c_.model.symmetry);
+    j["symmetry_factor"] = model_.symmetry_factor;
+    j["steps"] = end_step;
+    j["time"] = end_time_reached;
+    j["end_time"] = c_.run.end_time;
+    j["wall_seconds"] = wall_before_ + session_wall;
+    j["threads"] = omp_get_max_threads();
+    j["particle_steps_per_second"] = static_cast<double>(solver_.particles().owned()) *
+                                     static_cast<double>(end_step - steps_before_) /
+                                     std::max(session_wall, 1e-9);
+    {
+      // Where this session's wall time went: the solver's phases, and the rest
+      // (output, diagnostics, snapshots, checkpoints, maps).
+      const PhaseTimes& ph = solver_.phase_times();
+      j["phase_seconds"] = {{"neighbours", ph.neighbours}, {"gradient", ph.gradient},
+                            {"material", ph.material},     {"forces", ph.forces},
+                            {"integration", ph.integration},
+                            {"other", std::max(session_wall - ph.total(), 0.0)}};
+    }
+    j["resumes"] = progress_.resumes;
+    if (resumed_from_) j["resumed_from"] = fs::relative(*resumed_from_, options_.out).string();
+    j["mean_neighbours"] = solver_.neighbours().body.mean_neighbours();
+    j["neighbour_rebuilds"] = solver_.neighbour_rebuilds();
+    j["correction_fallbacks"] = solver_.correction_fallbacks();
+    j["energy"]["initial_J"] = s0_.total;
+    j["energy"]["final_J"] = s.total;
+    j["energy"]["kinetic_J"] = s.kinetic;
+    j["energy"]["internal_J"] = s.internal;
+    j["energy"]["contact_J"] = s.contact;
+    j["energy_balance_error"] = s0_.total > 0.0 ? std::abs(s.total - s0_.total) / s0_.total : 0.0;
+    j["energy_balance_error_max"] = progress_.worst_energy_error;
+    j["momentum_drift"] = conserved0 > 0.0 ? std::sqrt(drift / conserved0) : 0.0;
+    j["projectile"]["mass_kg"] = model_.symmetry_factor * d.projectile_mass;
+    j["projectile"]["initial_velocity"] = progress_.initial_projectile_velocity;
+    j["projectile"]["final_velocity"] = d.projectile_velocity.z;
+    j["projectile"]["final_z"] = d.projectile_position.z;
+    j["energy"]["damage_released_J"] = model_.symmetry_factor * d.damage_released;
+    // First contact at gap / speed, as for the maps (the onsets after contact).
+    const DamageMetrics metrics = measure_damage(solver_.particles(), model_, contact_time_);
+    auto measured = to_json(metrics);
+    for (auto& [key, value] : measured["projectile_extra"].items()) j["projectile"][key] = value;
+    j["damage"] = measured["damage"];
+    j["checkpoints"]["written"] = checkpoints_written_;
+    j["checkpoints"]["write_seconds"] = checkpoint_seconds_;
+    j["checkpoints"]["last_bytes"] = checkpoint_bytes_;
+    j["checkpoints"]["snapshots"] = snapshots_;
+    j["checkpoints"]["snapshot_seconds"] = snapshot_seconds_;
+    j["outputs"]["frames"] = progress_.frames;
+    j["outputs"]["vtk"] = c_.output.vtk ? "particles.pvd" : "";
+    j["outputs"]["history"] = "history.csv";
+    j["outputs"]["case"] = "case.resolved.toml";
+    j["outputs"]["maps"] = progress_.map_files;
+    j["outputs"]["checkpoints"] = checkpoint_names(options_.out);
+    if (!unstable_files.empty()) j["outputs"]["unstable"] = unstable_files;
+    if (c_.output.maps && c_.output.history) {
+      write_history_plot(options_.out / "history.csv", options_.out / "history.png",
+                         fmt::format("{}: {:g} m/s", c_.run.name, c_.projectile.velocity));
+      j["outputs"]["history_plot"] = "history.png";
+    }
+    write_file_atomically(options_.out / "summary.json", j.dump(2) + "\n");
   }
-  nlohmann::ordered_json j;
-  j["case"] = c.run.name;
-  j["version"] = version_string();
-  j["status"] = result.status == RunStatus::completed     ? "completed"
-                : result.status == RunStatus::unstable    ? "unstable"
-                                                          : "interrupted";
-  if (!result.message.empty()) j["message"] = result.message;
-  j["warnings"] = model.laminate ? model.laminate->warnings : std::vector<std::string>{};
-  j["particles"] = solver.particles().owned();
-  j["ghosts"] = solver.particles().ghosts();
-  for (const auto& b : model.bodies) j["particles_per_body"][b.name] = b.particles;
-  j["symmetry"] = to_string(c.model.symmetry);
-  j["symmetry_factor"] = model.symmetry_factor;
-  j["steps"] = end_step;
-  j["time"] = end_time_reached;
-  j["end_time"] = c.run.end_time;
-  j["wall_seconds"] = wall_before + session_wall;
-  j["threads"] = threads;
-  j["particle_steps_per_second"] = static_cast<double>(solver.particles().owned()) *
-                                   static_cast<double>(end_step - steps_before) /
-                                   std::max(session_wall, 1e-9);
-  {
-    // Where this session's wall time went: the solver's phases, and the rest
-    // (output, diagnostics, snapshots, checkpoints, maps).
-    const PhaseTimes& ph = solver.phase_times();
-    j["phase_seconds"] = {{"neighbours", ph.neighbours}, {"gradient", ph.gradient},
-                          {"material", ph.material},     {"forces", ph.forces},
-                          {"integration", ph.integration},
-                          {"other", std::max(session_wall - ph.total(), 0.0)}};
-  }
-  j["resumes"] = progress.resumes;
-  if (resumed_from) j["resumed_from"] = fs::relative(*resumed_from, options.out).string();
-  j["mean_neighbours"] = solver.neighbours().body.mean_neighbours();
-  j["neighbour_rebuilds"] = solver.neighbour_rebuilds();
-  j["correction_fallbacks"] = solver.correction_fallbacks();
-  j["energy"]["initial_J"] = s0.total;
-  j["energy"]["final_J"] = s.total;
-  j["energy"]["kinetic_J"] = s.kinetic;
-  j["energy"]["internal_J"] = s.internal;
-  j["energy"]["contact_J"] = s.contact;
-  j["energy_balance_error"] = s0.total > 0.0 ? std::abs(s.total - s0.total) / s0.total : 0.0;
-  j["energy_balance_error_max"] = progress.worst_energy_error;
-  j["momentum_drift"] = conserved0 > 0.0 ? std::sqrt(drift / conserved0) : 0.0;
-  j["projectile"]["mass_kg"] = model.symmetry_factor * d.projectile_mass;
-  j["projectile"]["initial_velocity"] = progress.initial_projectile_velocity;
-  j["projectile"]["final_velocity"] = d.projectile_velocity.z;
-  j["projectile"]["final_z"] = d.projectile_position.z;
-  j["energy"]["damage_released_J"] = model.symmetry_factor * d.damage_released;
-  // First contact at gap / speed, as for the maps (the onsets after contact).
-  const DamageMetrics metrics =
-      measure_damage(solver.particles(), model, c.projectile.gap / c.projectile.velocity);
-  auto measured = to_json(metrics);
-  for (auto& [key, value] : measured["projectile_extra"].items()) j["projectile"][key] = value;
-  j["damage"] = measured["damage"];
-  j["checkpoints"]["written"] = checkpoints_written;
-  j["checkpoints"]["write_seconds"] = checkpoint_seconds;
-  j["checkpoints"]["last_bytes"] = checkpoint_bytes;
-  j["checkpoints"]["snapshots"] = snapshots;
-  j["checkpoints"]["snapshot_seconds"] = snapshot_seconds;
-  j["outputs"]["frames"] = progress.frames;
-  j["outputs"]["vtk"] = c.output.vtk ? "particles.pvd" : "";
-  j["outputs"]["history"] = "history.csv";
-  j["outputs"]["case"] = "case.resolved.toml";
-  j["outputs"]["maps"] = progress.map_files;
-  j["outputs"]["checkpoints"] = checkpoint_names(options.out);
-  if (!unstable_files.empty()) j["outputs"]["unstable"] = unstable_files;
-  if (c.output.maps && c.output.history) {
-    write_history_plot(options.out / "history.csv", options.out / "history.png",
-                       fmt::format("{}: {:g} m/s", c.run.name, c.projectile.velocity));
-    j["outputs"]["history_plot"] = "history.png";
-  }
-  write_file_atomically(options.out / "summary.json", j.dump(2) + "\n");
-  return result;
+
+  const Case& c_;
+  const RunOptions& options_;
+  const Model& model_;
+  Solver& solver_;
+  const Bounds& bounds_;
+  PvdWriter& pvd_;
+  CsvWriter& history_;
+  RunProgress progress_;
+  const std::optional<fs::path>& resumed_from_;
+  const std::vector<HistoryColumn> history_table_;
+
+  const Clock::time_point wall0_ = Clock::now();
+  const double wall_before_;
+  const long steps_before_;
+  const fs::path checkpoint_dir_;
+  const std::string case_toml_;
+  const SystemState s0_;
+  double last_dt_ = 0.0;
+  double dt0_ = 0.0;
+  // Frames are written from the particles as they are, then fsynced, renamed
+  // and listed on a thread of their own while the steps go on.
+  BackgroundWriter frames_;
+
+  const double contact_time_;
+  std::vector<double> map_times_;
+  std::size_t next_map_ = 0;
+  double next_progress_ = 0.0;
+
+  // Checkpoints, and their cost.
+  long last_checkpoint_step_;
+  double last_checkpoint_wall_ = 0.0;
+  std::size_t checkpoints_written_ = 0;
+  double checkpoint_seconds_ = 0.0;
+  std::uintmax_t checkpoint_bytes_ = 0;
+  SolverState good_;
+  RunProgress good_progress_;
+  std::size_t snapshots_ = 0;
+  double snapshot_seconds_ = 0.0;
+};
+
+RunResult drive(const Case& c, const RunOptions& options, const Model& model, Solver& solver,
+                const Bounds& bounds, PvdWriter& pvd, CsvWriter& history, RunProgress progress,
+                const std::optional<fs::path>& resumed_from) {
+  return Session(c, options, model, solver, bounds, pvd, history, std::move(progress), resumed_from)
+      .run();
 }
-
 
 }  // namespace
 
@@ -582,8 +606,8 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   model.store = ParticleStore{};
 
   PvdWriter pvd(options.out / "particles.pvd");
-  CsvWriter history(options.out / "history.csv", history_columns_of(model),
-                    history_comment(c, model));
+  CsvWriter history(options.out / "history.csv", column_names(history_table(model)),
+                    history_comment(c, model, version_string()));
 
   const Diagnostics d0 = solver.diagnostics();
   const SystemState s0 = system_state(d0, model);
@@ -669,7 +693,7 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
   const fs::path history_path = dir / "history.csv";
   std::optional<CsvWriter> history;
   try {
-    history = CsvWriter::resume(history_path, history_columns_of(model));
+    history = CsvWriter::resume(history_path, column_names(history_table(model)));
   } catch (const IoError& e) {
     throw InputError(fmt::format("--resume '{}': cannot continue the history: {}", dir.string(),
                                  e.what()));
