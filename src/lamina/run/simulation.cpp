@@ -39,11 +39,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string duration_text(double s) {
-  if (s < 120.0) return fmt::format("{:.0f} s", s);
-  if (s < 7200.0) return fmt::format("{:.1f} min", s / 60.0);
-  return fmt::format("{:.1f} h", s / 3600.0);
-}
 
 }  // namespace
 
@@ -242,7 +237,6 @@ class Session {
     snapshot();
     RunResult result;
     next_map_ = progress_.next_map;
-    next_progress_ = c_.run.progress_interval;
     dt0_ = solver_.first_time_step();
     try {
       while (c_.run.end_time - solver_.time() > 1e-12 * c_.run.end_time) {
@@ -266,6 +260,7 @@ class Session {
       record(false);
     nlohmann::ordered_json unstable_files;
     if (result.status == RunStatus::unstable) unstable_files = keep_unstable_state();
+    progress_line_.finish();
     frames_.wait();
     write_summary(result, unstable_files, end_step, end_time_reached);
     return result;
@@ -303,10 +298,7 @@ class Session {
     }
     progress_.next_map = next_map_;
     const double wall = seconds_since(wall0_);
-    if (!options_.quiet && wall >= next_progress_) {
-      print_progress(wall);
-      next_progress_ = wall + c_.run.progress_interval;
-    }
+    if (progress_line_.due(wall)) progress_line_.report(wall, progress_state(wall));
     if (solver_.steps() % snapshot_interval == 0) snapshot();
     const bool by_steps =
         c_.checkpoint.interval_steps > 0 && solver_.steps() % c_.checkpoint.interval_steps == 0;
@@ -323,15 +315,16 @@ class Session {
       throw_energy_error(solver_, error, c_.run.energy_error_limit, s.total, s0_.total);
   }
 
-  void print_progress(double wall) const {
+  ProgressState progress_state(double wall) const {
     // Elapsed and left over the whole run, resumed sessions included.
     const double fraction = solver_.time() / c_.run.end_time;
     const double elapsed = wall_before_ + wall;
-    std::fprintf(stderr, "t = %s / %s  step %ld  dt %s  elapsed %s  left ~%s\n",
-                 format_quantity(solver_.time(), Dimension::time).c_str(),
-                 format_quantity(c_.run.end_time, Dimension::time).c_str(), solver_.steps(),
-                 format_quantity(last_dt_, Dimension::time).c_str(), duration_text(elapsed).c_str(),
-                 duration_text(elapsed * (1.0 - fraction) / std::max(fraction, 1e-9)).c_str());
+    return {.time = solver_.time(),
+            .end_time = c_.run.end_time,
+            .step = solver_.steps(),
+            .dt = last_dt_,
+            .elapsed = elapsed,
+            .left = elapsed * (1.0 - fraction) / std::max(fraction, 1e-9)};
   }
 
   RunResult interrupted() {
@@ -547,7 +540,7 @@ class Session {
   const double contact_time_;
   std::vector<double> map_times_;
   std::size_t next_map_ = 0;
-  double next_progress_ = 0.0;
+  ProgressReporter progress_line_{options_.quiet, c_.run.progress_interval, options_.study};
 
   // Checkpoints, and their cost.
   long last_checkpoint_step_;

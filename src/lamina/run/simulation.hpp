@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "lamina/core/case.hpp"
+#include "lamina/run/progress.hpp"
 #include "lamina/setup/model.hpp"
 
 namespace lamina {
@@ -16,6 +17,9 @@ struct RunOptions {
   std::filesystem::path out;  ///< output folder
   int threads = 0;            ///< 0: OpenMP's default
   bool quiet = false;         ///< no progress lines
+  /// Within a study: the member and the study's time left, shown in the
+  /// progress (run/progress.hpp); null for a run on its own.
+  const StudyProgress* study = nullptr;
   /// Set from a signal handler: stop after the current step and write what
   /// there is (status "interrupted").
   const std::atomic<bool>* stop_requested = nullptr;

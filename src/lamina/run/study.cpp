@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -98,7 +99,12 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
   ensure_directory(options.out);
   std::vector<json> summaries;
   bool all = true;
-  for (double v : options.velocities) {
+  // The progress names the member and gives the whole study's time left,
+  // from the mean wall time of the members run so far.
+  double member_seconds = 0.0;
+  std::size_t members_run = 0;
+  for (std::size_t k = 0; k < options.velocities.size(); ++k) {
+    const double v = options.velocities[k];
     std::vector<std::string> sets = options.sets;
     sets.push_back(fmt::format("projectile.velocity={}", v));
     Case c = read_case(case_file, sets);
@@ -110,7 +116,18 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
       if (!options.run.quiet) std::fprintf(stderr, "sweep: running %g m/s into %s\n", v, dir.c_str());
       RunOptions run = options.run;
       run.out = dir;
+      const StudyProgress study{
+          .label = fmt::format("{} {}/{}, {:g} m/s", options.study, k + 1,
+                               options.velocities.size(), v),
+          .members_after = options.velocities.size() - k - 1,
+          .seconds_per_member = members_run > 0 ? member_seconds / static_cast<double>(members_run)
+                                                : 0.0};
+      run.study = &study;
+      const auto start = std::chrono::steady_clock::now();
       const RunResult r = run_simulation(c, run);
+      member_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      ++members_run;
       if (r.status != RunStatus::completed) {
         std::fprintf(stderr, "sweep: %g m/s did not complete: %s\n", v, r.message.c_str());
         all = false;
@@ -484,6 +501,7 @@ bool run_validate(const ValidateOptions& options) {
   sweep.out = options.out;
   sweep.velocities = validation_velocities;
   sweep.run = options.run;
+  sweep.study = "validate";
   const bool complete = run_sweep(base, sweep);
   if (!complete) return false;
   const std::vector<Finding> findings = judge_findings(options.out);

@@ -17,6 +17,7 @@ struct SweepOptions {
   std::vector<double> velocities; ///< m/s
   std::vector<std::string> sets;  ///< --set overrides for every member
   RunOptions run;                 ///< threads, quiet, stop flag (out is set per member)
+  std::string study = "sweep";    ///< the study's name in the progress ("sweep", "validate")
 };
 
 /// Run `case_file` at each velocity into out/v<velocity>/, skipping members
