@@ -37,6 +37,13 @@ set(reader_sources
     geometry/laminate.cpp
     setup/case_checks.cpp
     setup/case_reader.cpp
+    setup/case_schema.cpp
+    setup/case_sections.cpp
+    setup/material_reader.cpp
+    setup/overrides.cpp
+    setup/suggestions.cpp
+    setup/toml_access.cpp
+    setup/toml_guard.cpp
     setup/units.cpp
     materials/library.cpp)
 list(TRANSFORM reader_sources PREPEND ${lamina_root}/src/lamina/)

@@ -1,0 +1,168 @@
+#include "lamina/setup/case_schema.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <optional>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "lamina/setup/suggestions.hpp"
+
+namespace lamina::reader {
+
+// ---------------------------------------------------------------------------
+// The schema: which keys each section may hold (docs/case-format.md).
+
+const std::vector<SectionSchema>& schema() {
+  static const std::vector<SectionSchema> sections = {
+      {"run",
+       true,
+       {"name", "end_time", "output_interval", "cfl", "acceleration_cfl", "max_steps",
+        "progress_interval", "energy_error_limit", "bounds_margin"},
+       {"end_time", "output_interval"}},
+      {"model",
+       true,
+       {"spacing", "symmetry", "smoothing_ratio", "kernel", "skin_ratio"},
+       {"spacing"}},
+      {"sph",
+       false,
+       {"viscosity_alpha", "viscosity_beta", "artificial_stress", "artificial_stress_epsilon",
+        "artificial_stress_exponent", "artificial_stress_mean", "gradient_correction", "correction_min_determinant",
+        "density", "energy", "integrator", "viscosity_speed"},
+       {}},
+      {"contact", false, {"stiffness", "distance_ratio", "damping"}, {}},
+      {"projectile",
+       true,
+       {"shape", "diameter", "velocity", "material", "gap"},
+       {"diameter", "velocity", "material"}},
+      {"target", true, {"shape", "size", "material", "fixed_edge_width"}, {"size", "material"}},
+      {"laminate",
+       false,
+       {"layup", "ply_thickness", "ply_material", "interlayer_material", "interlayers", "damage",
+        "nonlinear_shear", "delamination_strengths", "delamination_compression",
+        "matrix_degrades_e3_g13", "delamination_opens", "failure_stress",
+        "failed_ply_compression_only"},
+       {"layup", "ply_thickness"}},
+      {"output", false, {"vtk", "history", "maps", "map_times", "deformed_maps"}, {}},
+      {"checkpoint", false, {"interval_steps", "interval_wall", "keep", "on_interrupt"}, {}},
+      {"materials", false, {}, {}},
+  };
+  return sections;
+}
+
+const std::vector<std::string_view> isotropic_keys = {
+    "shear_modulus", "eos", "bulk_modulus", "sound_speed", "gruneisen", "hugoniot_slope"};
+const std::vector<std::string_view> orthotropic_keys = {
+    "e1", "e2", "g12", "g23", "nu12", "nu23", "damage",
+    "fiber_tension_strength", "fiber_compression_strength", "transverse_tension_strength",
+    "transverse_compression_strength", "fiber_shear_strength", "longitudinal_shear_strength",
+    "transverse_shear_strength", "tension_strength", "compression_strength", "shear_strength",
+    "fiber_tension_degradation", "fiber_compression_degradation", "matrix_cracking_degradation",
+    "matrix_crushing_degradation", "delamination_degradation"};
+const std::vector<std::string_view> linear_eos_keys = {"bulk_modulus"};
+const std::vector<std::string_view> mie_gruneisen_keys = {"sound_speed", "gruneisen",
+                                                          "hugoniot_slope"};
+
+namespace {
+
+/// Every key a [materials.NAME] table may hold.
+const std::vector<std::string_view> material_keys = [] {
+  std::vector<std::string_view> keys = {"base", "description", "density", "model",
+                                        "youngs_modulus", "poisson_ratio"};
+  keys.insert(keys.end(), isotropic_keys.begin(), isotropic_keys.end());
+  keys.insert(keys.end(), orthotropic_keys.begin(), orthotropic_keys.end());
+  return keys;
+}();
+
+bool contains(const std::vector<std::string_view>& list, std::string_view s) {
+  return std::find(list.begin(), list.end(), s) != list.end();
+}
+
+bool equal_ignoring_case(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+/// Keys of other sections whose name is `leaf`: a key put in the wrong table.
+/// (Compared directly, not by edit distance: that table would be quadratic in
+/// the length of an arbitrarily long unknown key.)
+std::vector<std::string> misplaced(std::string_view leaf) {
+  std::vector<std::string> found;
+  for (const auto& s : schema())
+    for (auto k : s.keys)
+      if (equal_ignoring_case(leaf, k)) found.push_back(fmt::format("{}.{}", s.name, k));
+  return found;
+}
+
+// ---------------------------------------------------------------------------
+// Structure: unknown sections and keys are reported before any value, so a
+// typo reads "unknown key ... (did you mean ...)" and not "missing key".
+
+void check_keys(const Context& ctx, const toml::table& table, std::string_view path,
+                const std::vector<std::string_view>& known) {
+  for (auto&& [k, n] : table) {
+    std::string_view name = k.str();
+    if (contains(known, name)) continue;
+    auto full = fmt::format("{}.{}", path, name);
+    std::string hint;
+    if (auto near = closest(name, known)) {
+      hint = fmt::format(" (did you mean \"{}.{}\"?)", path, *near);
+    } else if (auto elsewhere = misplaced(name); !elsewhere.empty()) {
+      hint = fmt::format(" (did you mean {}?)", quoted_list(elsewhere));
+    } else if (!known.empty()) {
+      hint = fmt::format(" (known keys in [{}]: {})", path, quoted_list(known, ", "));
+    }
+    ctx.fail(fmt::format("unknown key \"{}\"{}{}", full, hint, ctx.origin(full)));
+  }
+}
+
+}  // namespace
+
+void check_structure(const Context& ctx, const toml::table& root) {
+  std::vector<std::string_view> section_names;
+  for (const auto& s : schema()) section_names.push_back(s.name);
+
+  for (auto&& [k, n] : root) {
+    std::string_view name = k.str();
+    if (contains(section_names, name)) continue;
+    auto near = closest(name, section_names);
+    if (n.is_table()) {
+      auto hint = near ? fmt::format(" (did you mean [{}]?)", *near)
+                       : fmt::format(" (sections: {})", quoted_list(section_names, ", "));
+      ctx.fail(fmt::format("unknown section [{}]{}{}", name, hint, ctx.origin(name)));
+    }
+    std::string hint;
+    if (auto elsewhere = misplaced(name); !elsewhere.empty())
+      hint = fmt::format(" (did you mean {}?)", quoted_list(elsewhere));
+    ctx.fail(fmt::format("unknown key \"{}\"{}; every setting belongs to a section such as [run]{}",
+                         name, hint, ctx.origin(name)));
+  }
+
+  for (const auto& s : schema()) {
+    auto* n = root.get(s.name);
+    if (!n) {
+      if (s.required)
+        ctx.fail(fmt::format("missing section [{}] (it needs {})", s.name,
+                             quoted_list(s.required_keys, " and ")));
+      continue;
+    }
+    if (!n->is_table())
+      ctx.fail_at(s.name, fmt::format("expected a table [{}], got {}", s.name, describe_value(*n)));
+    if (s.name != "materials") {
+      check_keys(ctx, *n->as_table(), s.name, s.keys);
+      continue;
+    }
+    for (auto&& [name, material] : *n->as_table()) {
+      auto path = fmt::format("materials.{}", name.str());
+      if (!material.is_table())
+        ctx.fail_at(path, fmt::format("expected a table [{}] that describes the material, got {}",
+                                      path, describe_value(material)));
+      check_keys(ctx, *material.as_table(), path, material_keys);
+    }
+  }
+}
+
+}  // namespace lamina::reader
