@@ -13,7 +13,7 @@ namespace lamina::reader {
 std::string unsafe_file_name(const std::string& name) {
   if (name.empty()) return "is empty";
   if (name == "." || name == "..") return "is a folder reference";
-  if (name.front() == '.') return "starts with a dot";
+  if (name.starts_with('.')) return "starts with a dot";
   for (const char ch : name) {
     if (ch == '/') return "contains a path separator";
     if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) return "contains a control character";

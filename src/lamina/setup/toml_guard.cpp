@@ -57,7 +57,7 @@ std::optional<StructureProblem> structure_problem(std::string_view text) {
   // A quoted string starting at i (a key or a value); false when unterminated.
   const auto skip_string = [&]() -> bool {
     const char q = text[i];
-    const bool multi = text.substr(i, 3) == std::string_view(q == '"' ? "\"\"\"" : "'''");
+    const bool multi = text.substr(i).starts_with(q == '"' ? "\"\"\"" : "'''");
     i += multi ? 3 : 1;
     while (i < text.size()) {
       const char c = text[i];
@@ -70,7 +70,7 @@ std::optional<StructureProblem> structure_problem(std::string_view text) {
         if (!multi) return false;
         ++line;
       }
-      if (c == q && (!multi || text.substr(i, 3) == std::string_view(q == '"' ? "\"\"\"" : "'''"))) {
+      if (c == q && (!multi || text.substr(i).starts_with(q == '"' ? "\"\"\"" : "'''"))) {
         i += multi ? 3 : 1;
         // A closing run may be followed by up to two more quotes that belong to the string.
         while (multi && i < text.size() && text[i] == q) ++i;
@@ -257,7 +257,7 @@ AsciiToml ascii_toml(std::string_view text) {
       }
     } else if (c == '"' || c == '\'') {
       const std::string_view triple = c == '"' ? "\"\"\"" : "'''";
-      const bool multi = text.substr(i, 3) == triple;
+      const bool multi = text.substr(i).starts_with(triple);
       const std::size_t open = multi ? 3 : 1;
       // The end first, so that a literal string can be rewritten whole.
       std::size_t j = i + open, end = std::string_view::npos;
@@ -267,7 +267,7 @@ AsciiToml ascii_toml(std::string_view text) {
           continue;
         }
         if (text[j] == '\n' && !multi) break;
-        if (text[j] == c && (!multi || text.substr(j, 3) == triple)) {
+        if (text[j] == c && (!multi || text.substr(j).starts_with(triple))) {
           end = j;
           if (multi) {
             // Up to two more quotes before the closing three belong to the string.
