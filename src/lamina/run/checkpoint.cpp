@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "lamina/core/error.hpp"
+#include "lamina/io/hdf5.hpp"
 
 namespace lamina {
 namespace {
@@ -23,69 +24,8 @@ namespace fs = std::filesystem;
 // Layout version of the file; read_checkpoint refuses others.
 constexpr long format_version = 1;
 constexpr std::string_view format_name = "lamina checkpoint";
-// About 1 MiB per chunk: large enough that the checksums cost little,
-// small enough that a chunk passes through HDF5's filter without a big copy.
-constexpr std::size_t chunk_bytes = std::size_t{1} << 20;
-
-// An HDF5 identifier closed when it goes out of scope.
-class Hid {
- public:
-  Hid(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Hid(Hid&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)), close_(other.close_) {}
-  Hid(const Hid&) = delete;
-  Hid& operator=(const Hid&) = delete;
-  Hid& operator=(Hid&&) = delete;
-  ~Hid() {
-    if (id_ >= 0) close_(id_);
-  }
-  operator hid_t() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-  // Close now and say whether that worked (for the file: that is when the
-  // last bytes are written).
-  bool close() { return close_(std::exchange(id_, H5I_INVALID_HID)) >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-// The most specific message on HDF5's error stack, which is then cleared.
-std::string hdf5_error() {
-  std::string text;
-  H5Ewalk2(
-      H5E_DEFAULT, H5E_WALK_UPWARD,
-      [](unsigned n, const H5E_error2_t* e, void* data) -> herr_t {
-        if (n == 0 && e->desc) *static_cast<std::string*>(data) = e->desc;
-        return 0;
-      },
-      &text);
-  H5Eclear2(H5E_DEFAULT);
-  return text.empty() ? "HDF5 error" : text;
-}
-
-// HDF5 prints its error stack to stderr by default; we report errors
-// ourselves, with the file's name.
-void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-
-// File access without HDF5's file locks: a checkpoint is written under a
-// temporary name by one process and read only once renamed, so the locks
-// protect nothing, and they fail on file systems without flock (NFS, Lustre).
-hid_t file_access(bool latest_format) {
-  const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
-  if (access < 0) return access;
-  // The newest file format: its metadata carry checksums, so damage shows.
-  if (latest_format && H5Pset_libver_bounds(access, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST) < 0) {
-    H5Pclose(access);
-    return H5I_INVALID_HID;
-  }
-#if H5_VERSION_GE(1, 10, 7)
-  if (H5Pset_file_locking(access, false, true) < 0) {
-    H5Pclose(access);
-    return H5I_INVALID_HID;
-  }
-#endif
-  return access;
-}
+// What the messages of the HDF5 layer (io/hdf5.hpp) call the file.
+constexpr std::string_view file_kind = "checkpoint";
 
 hid_t native_type(StateScalar s) {
   switch (s) {
@@ -103,85 +43,7 @@ std::size_t scalar_bytes(StateScalar s) { return H5Tget_size(native_type(s)); }
 // ---------------------------------------------------------------------------
 // Writing.
 
-struct Writer {
-  fs::path path;  // the checkpoint's name, for messages
-
-  [[noreturn]] void fail(std::string_view what) const {
-    throw IoError(fmt::format("cannot write checkpoint '{}': {}: {}", path.string(), what,
-                              hdf5_error()));
-  }
-  void check(herr_t status, std::string_view what) const {
-    if (status < 0) fail(what);
-  }
-
-  void attribute(hid_t object, const char* name, hid_t type, const void* value,
-                 std::size_t count = 1) const {
-    const hsize_t dims[1] = {count};
-    Hid space(count == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, dims, nullptr), H5Sclose);
-    Hid attr(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    if (!space.ok() || !attr.ok()) fail(fmt::format("attribute {}", name));
-    check(H5Awrite(attr, type, value), fmt::format("attribute {}", name));
-  }
-  void attribute(hid_t object, const char* name, double value) const {
-    attribute(object, name, H5T_NATIVE_DOUBLE, &value);
-  }
-  void attribute(hid_t object, const char* name, long value) const {
-    const std::int64_t v = value;
-    attribute(object, name, H5T_NATIVE_INT64, &v);
-  }
-  void attribute(hid_t object, const char* name, std::size_t value) const {
-    const std::uint64_t v = value;
-    attribute(object, name, H5T_NATIVE_UINT64, &v);
-  }
-  void attribute(hid_t object, const char* name, const Vec3& value) const {
-    const double v[3] = {value.x, value.y, value.z};
-    attribute(object, name, H5T_NATIVE_DOUBLE, v, 3);
-  }
-  void attribute(hid_t object, const char* name, std::string_view value) const {
-    // Fixed-length, so that h5py and h5dump show it as plain text.
-    Hid type(H5Tcopy(H5T_C_S1), H5Tclose);
-    check(H5Tset_size(type, std::max<std::size_t>(value.size(), 1)), name);
-    check(H5Tset_strpad(type, H5T_STR_NULLPAD), name);
-    std::string padded(value);
-    padded.resize(std::max<std::size_t>(value.size(), 1), '\0');
-    attribute(object, name, type, padded.data());
-  }
-
-  // A dataset of `rows` x `components` values, chunked with a checksum.
-  void dataset(hid_t file, const std::string& name, hid_t type, std::size_t rows,
-               std::size_t components, const void* data) const {
-    const int rank = components == 1 ? 1 : 2;
-    const hsize_t dims[2] = {rows, components};
-    Hid space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
-    Hid create(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-    Hid links(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-    if (!space.ok() || !create.ok() || !links.ok()) fail(name);
-    check(H5Pset_create_intermediate_group(links, 1), name);
-    if (rows > 0) {
-      // Equal chunks: HDF5 stores the last chunk whole, so a chunk of a fixed
-      // size would waste up to a chunk per dataset.
-      const std::size_t bytes = rows * components * H5Tget_size(type);
-      const std::size_t chunks = std::max<std::size_t>(1, (bytes + chunk_bytes - 1) / chunk_bytes);
-      const hsize_t chunk[2] = {(rows + chunks - 1) / chunks, components};
-      check(H5Pset_chunk(create, rank, chunk), name);
-      check(H5Pset_fletcher32(create), name);
-    }
-    Hid set(H5Dcreate2(file, name.c_str(), type, space, links, create, H5P_DEFAULT), H5Dclose);
-    if (!set.ok()) fail(name);
-    if (rows > 0) check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
-  }
-
-  void text_dataset(hid_t file, const char* name, std::string_view text) const {
-    Hid type(H5Tcopy(H5T_C_S1), H5Tclose);
-    check(H5Tset_size(type, std::max<std::size_t>(text.size(), 1)), name);
-    check(H5Tset_strpad(type, H5T_STR_NULLPAD), name);
-    std::string padded(text);
-    padded.resize(std::max<std::size_t>(text.size(), 1), '\0');
-    dataset(file, name, type, 1, 1, padded.data());
-  }
-};
-
-void write_contents(hid_t file, const Writer& w, const SolverState& s, const RunProgress& r,
+void write_contents(hid_t file, const Hdf5Writer& w, const SolverState& s, const RunProgress& r,
                     std::string_view case_toml, std::string_view version) {
   w.attribute(file, "format", format_name);
   w.attribute(file, "format_version", format_version);
@@ -247,141 +109,61 @@ void sync_directory(const fs::path& dir) {
 // ---------------------------------------------------------------------------
 // Reading.
 
-struct Reader {
-  fs::path path;
+StateScalar scalar_of(const Hdf5Reader& r, hid_t type, const std::string& name) {
+  const H5T_class_t cls = H5Tget_class(type);
+  const std::size_t size = H5Tget_size(type);
+  if (cls == H5T_FLOAT && size == 8) return StateScalar::float64;
+  if (cls == H5T_FLOAT && size == 4) return StateScalar::float32;
+  if (cls == H5T_INTEGER) {
+    const bool sign = H5Tget_sign(type) == H5T_SGN_2;
+    if (sign && size == 4) return StateScalar::int32;
+    if (!sign && size == 4) return StateScalar::uint32;
+    if (!sign && size == 1) return StateScalar::uint8;
+  }
+  r.fail(fmt::format("the dataset \"{}\" has an element type this version does not read", name));
+}
 
-  [[noreturn]] void fail(std::string_view why) const {
-    throw InputError(fmt::format("checkpoint '{}': {}", path.string(), why));
-  }
-  [[noreturn]] void damaged(std::string_view what) const {
-    fail(fmt::format("cannot read {}: {} (the file is damaged or not a lamina checkpoint)", what,
-                     hdf5_error()));
-  }
-
-  Hid open_attribute(hid_t object, const char* name) const {
-    if (H5Aexists(object, name) <= 0) fail(fmt::format("the attribute \"{}\" is missing", name));
-    Hid attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
-    if (!attr.ok()) damaged(fmt::format("attribute {}", name));
-    return attr;
-  }
-  void read_attribute(hid_t object, const char* name, hid_t type, void* value,
-                      std::size_t count = 1) const {
-    Hid attr = open_attribute(object, name);
-    Hid space(H5Aget_space(attr), H5Sclose);
-    if (!space.ok()) damaged(name);
-    const hssize_t points = H5Sget_simple_extent_npoints(space);
-    if (points < 0 || static_cast<std::size_t>(points) != count)
-      fail(fmt::format("the attribute \"{}\" holds {} values; expected {}", name, points, count));
-    if (H5Aread(attr, type, value) < 0) damaged(fmt::format("attribute {}", name));
-  }
-  double real(hid_t object, const char* name) const {
-    double v = 0.0;
-    read_attribute(object, name, H5T_NATIVE_DOUBLE, &v);
-    return v;
-  }
-  long integer(hid_t object, const char* name) const {
-    std::int64_t v = 0;
-    read_attribute(object, name, H5T_NATIVE_INT64, &v);
-    return static_cast<long>(v);
-  }
-  std::size_t count(hid_t object, const char* name) const {
-    std::uint64_t v = 0;
-    read_attribute(object, name, H5T_NATIVE_UINT64, &v);
-    return static_cast<std::size_t>(v);
-  }
-  Vec3 vec3(hid_t object, const char* name) const {
-    double v[3] = {};
-    read_attribute(object, name, H5T_NATIVE_DOUBLE, v, 3);
-    return {v[0], v[1], v[2]};
-  }
-  // A string stored in a fixed-length string type (attribute or dataset).
-  template <class Read>
-  std::string text(hid_t type_of_value, const char* name, Read&& read) const {
-    if (H5Tget_class(type_of_value) != H5T_STRING || H5Tis_variable_str(type_of_value) != 0)
-      fail(fmt::format("\"{}\" is not a fixed-length string", name));
-    const std::size_t size = H5Tget_size(type_of_value);
-    Hid memory(H5Tcopy(H5T_C_S1), H5Tclose);
-    if (H5Tset_size(memory, size) < 0 || H5Tset_strpad(memory, H5T_STR_NULLPAD) < 0) damaged(name);
-    std::string value(size, '\0');
-    if (read(memory, value.data()) < 0) damaged(name);
-    value.erase(std::find(value.begin(), value.end(), '\0'), value.end());
-    return value;
-  }
-  std::string string_attribute(hid_t object, const char* name) const {
-    Hid attr = open_attribute(object, name);
-    Hid type(H5Aget_type(attr), H5Tclose);
-    if (!type.ok()) damaged(name);
-    return text(type, name, [&](hid_t memory, void* buffer) { return H5Aread(attr, memory, buffer); });
-  }
-  std::string string_dataset(hid_t file, const char* name) const {
-    if (H5Lexists(file, name, H5P_DEFAULT) <= 0) fail(fmt::format("the dataset \"{}\" is missing", name));
-    Hid set(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
-    if (!set.ok()) damaged(name);
+// Every dataset of a group, as state arrays of `particles` rows.
+void read_arrays(const Hdf5Reader& r, hid_t file, const char* group_name, std::size_t particles,
+                 std::vector<StateArray>& out) {
+  if (H5Lexists(file, group_name, H5P_DEFAULT) <= 0)
+    r.fail(fmt::format("the group \"{}\" is missing", group_name));
+  Hid group(H5Gopen2(file, group_name, H5P_DEFAULT), H5Gclose);
+  if (!group.ok()) r.damaged(group_name);
+  std::vector<std::string> names;
+  hsize_t at = 0;
+  const herr_t listed = H5Literate(
+      group, H5_INDEX_NAME, H5_ITER_INC, &at,
+      [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+      },
+      &names);
+  if (listed < 0) r.damaged(fmt::format("the contents of {}", group_name));
+  for (const std::string& leaf : names) {
+    const std::string name = fmt::format("{}/{}", group_name, leaf);
+    Hid set(H5Dopen2(group, leaf.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!set.ok()) r.damaged(name);
     Hid type(H5Dget_type(set), H5Tclose);
     Hid space(H5Dget_space(set), H5Sclose);
-    if (!type.ok() || !space.ok()) damaged(name);
-    if (H5Sget_simple_extent_npoints(space) != 1) fail(fmt::format("\"{}\" is not one string", name));
-    return text(type, name, [&](hid_t memory, void* buffer) {
-      return H5Dread(set, memory, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer);
-    });
+    if (!type.ok() || !space.ok()) r.damaged(name);
+    StateArray a;
+    a.name = name;
+    a.scalar = scalar_of(r, type, name);
+    const int rank = H5Sget_simple_extent_ndims(space);
+    hsize_t dims[2] = {0, 1};
+    if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(space, dims, nullptr) < 0)
+      r.fail(fmt::format("the dataset \"{}\" is not a table of particles", name));
+    if (dims[0] != particles)
+      r.fail(fmt::format("the dataset \"{}\" has {} rows for {} particles", name, dims[0], particles));
+    a.components = rank == 2 ? dims[1] : 1;
+    a.bytes.resize(particles * a.components * scalar_bytes(a.scalar));
+    if (particles > 0 &&
+        H5Dread(set, native_type(a.scalar), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.bytes.data()) < 0)
+      r.damaged(name);
+    out.push_back(std::move(a));
   }
-
-  StateScalar scalar_of(hid_t type, const std::string& name) const {
-    const H5T_class_t cls = H5Tget_class(type);
-    const std::size_t size = H5Tget_size(type);
-    if (cls == H5T_FLOAT && size == 8) return StateScalar::float64;
-    if (cls == H5T_FLOAT && size == 4) return StateScalar::float32;
-    if (cls == H5T_INTEGER) {
-      const bool sign = H5Tget_sign(type) == H5T_SGN_2;
-      if (sign && size == 4) return StateScalar::int32;
-      if (!sign && size == 4) return StateScalar::uint32;
-      if (!sign && size == 1) return StateScalar::uint8;
-    }
-    fail(fmt::format("the dataset \"{}\" has an element type this version does not read", name));
-  }
-
-  // Every dataset of a group, as state arrays of `particles` rows.
-  void arrays(hid_t file, const char* group_name, std::size_t particles,
-              std::vector<StateArray>& out) const {
-    if (H5Lexists(file, group_name, H5P_DEFAULT) <= 0)
-      fail(fmt::format("the group \"{}\" is missing", group_name));
-    Hid group(H5Gopen2(file, group_name, H5P_DEFAULT), H5Gclose);
-    if (!group.ok()) damaged(group_name);
-    std::vector<std::string> names;
-    hsize_t at = 0;
-    const herr_t listed = H5Literate(
-        group, H5_INDEX_NAME, H5_ITER_INC, &at,
-        [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-          static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-          return 0;
-        },
-        &names);
-    if (listed < 0) damaged(fmt::format("the contents of {}", group_name));
-    for (const std::string& leaf : names) {
-      const std::string name = fmt::format("{}/{}", group_name, leaf);
-      Hid set(H5Dopen2(group, leaf.c_str(), H5P_DEFAULT), H5Dclose);
-      if (!set.ok()) damaged(name);
-      Hid type(H5Dget_type(set), H5Tclose);
-      Hid space(H5Dget_space(set), H5Sclose);
-      if (!type.ok() || !space.ok()) damaged(name);
-      StateArray a;
-      a.name = name;
-      a.scalar = scalar_of(type, name);
-      const int rank = H5Sget_simple_extent_ndims(space);
-      hsize_t dims[2] = {0, 1};
-      if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(space, dims, nullptr) < 0)
-        fail(fmt::format("the dataset \"{}\" is not a table of particles", name));
-      if (dims[0] != particles)
-        fail(fmt::format("the dataset \"{}\" has {} rows for {} particles", name, dims[0], particles));
-      a.components = rank == 2 ? dims[1] : 1;
-      a.bytes.resize(particles * a.components * scalar_bytes(a.scalar));
-      if (particles > 0 &&
-          H5Dread(set, native_type(a.scalar), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.bytes.data()) < 0)
-        damaged(name);
-      out.push_back(std::move(a));
-    }
-  }
-};
+}
 
 }  // namespace
 
@@ -393,9 +175,9 @@ void write_checkpoint(const fs::path& path, const SolverState& solver, const Run
                       std::string_view case_toml, std::string_view version) {
   silence_hdf5();
   const fs::path temporary = path.string() + ".tmp." + std::to_string(::getpid());
-  const Writer w{path};
+  const Hdf5Writer w{path, std::string(file_kind)};
   try {
-    Hid access(file_access(true), H5Pclose);
+    Hid access(hdf5_file_access(true), H5Pclose);
     if (!access.ok()) w.fail("file access properties");
     Hid file(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access), H5Fclose);
     if (!file.ok())
@@ -425,7 +207,7 @@ void write_checkpoint(const fs::path& path, const SolverState& solver, const Run
 
 Checkpoint read_checkpoint(const fs::path& path) {
   silence_hdf5();
-  const Reader r{path};
+  const Hdf5Reader r{path, std::string(file_kind)};
   std::error_code ec;
   if (!fs::exists(path, ec)) r.fail("no such file");
   if (!fs::is_regular_file(path, ec)) r.fail("not a file");
@@ -433,7 +215,7 @@ Checkpoint read_checkpoint(const fs::path& path) {
     H5Eclear2(H5E_DEFAULT);
     r.fail("not an HDF5 file (damaged, truncated, or not a lamina checkpoint)");
   }
-  Hid access(file_access(false), H5Pclose);
+  Hid access(hdf5_file_access(false), H5Pclose);
   if (!access.ok()) r.damaged("the file access properties");
   Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, access), H5Fclose);
   if (!file.ok()) r.damaged("the file");
@@ -448,8 +230,8 @@ Checkpoint read_checkpoint(const fs::path& path) {
   c.case_toml = r.string_dataset(file, "case");
   SolverState& s = c.solver;
   s.particles = r.count(file, "particles");
-  r.arrays(file, "particles", s.particles, s.arrays);
-  r.arrays(file, "solver", s.particles, s.arrays);
+  read_arrays(r, file, "particles", s.particles, s.arrays);
+  read_arrays(r, file, "solver", s.particles, s.arrays);
   Hid solver(H5Gopen2(file, "solver", H5P_DEFAULT), H5Gclose);
   if (!solver.ok()) r.damaged("the group solver");
   s.time = r.real(solver, "time");
