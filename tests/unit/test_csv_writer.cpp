@@ -13,6 +13,7 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/io/csv_reader.hpp"
 
 namespace lamina {
 namespace {
@@ -133,6 +134,26 @@ TEST_F(CsvWriterTest, ResumeRejectsMalformedRowsNamingFileAndLine) {
   EXPECT_THROW(CsvWriter::resume(path_, history_columns), IoError);
   write_file_atomically(path_, "# only a comment\n");
   EXPECT_THROW(CsvWriter::resume(path_, history_columns), IoError);
+}
+
+TEST_F(CsvWriterTest, ReadCsvGivesBackWhatTheWriterWrote) {
+  {
+    CsvWriter csv(path_, history_columns, "first line\nsecond line");
+    csv.add_row({0.0, 1e-9, 0.1});
+    csv.add_row({1.0 / 3.0, 2e-9, -4.0});
+    csv.flush();
+  }
+  const CsvTable table = read_csv(path_);
+  EXPECT_EQ(table.comment, "first line\nsecond line");
+  EXPECT_EQ(table.columns, history_columns);
+  ASSERT_EQ(table.rows(), 2u);
+  EXPECT_EQ(table.value(1, 0), 1.0 / 3.0);
+  ASSERT_TRUE(table.find("kinetic_energy_J"));
+  EXPECT_EQ(table.column(*table.find("kinetic_energy_J")), (std::vector<double>{0.1, -4.0}));
+  EXPECT_FALSE(table.find("time"));
+  EXPECT_EQ(read_csv(path_, history_columns).rows(), 2u);
+  const std::vector<std::string> other{"time_s"};
+  EXPECT_THROW(read_csv(path_, other), IoError);
 }
 
 TEST_F(CsvWriterTest, ResumeMissingFileThrowsIoError) {

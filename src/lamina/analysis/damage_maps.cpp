@@ -4,12 +4,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstddef>
-#include <limits>
-#include <memory>
-#include <numbers>
 #include <stdexcept>
 #include <tuple>
 #include <utility>
@@ -17,6 +13,9 @@
 #include "lamina/core/error.hpp"
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/io/canvas.hpp"
+#include "lamina/io/csv_reader.hpp"
+#include "lamina/io/xy_plot.hpp"
 #include "lamina/particles/store.hpp"
 #include "lamina/setup/model.hpp"
 
@@ -24,6 +23,8 @@ namespace lamina {
 namespace {
 
 namespace fs = std::filesystem;
+
+using namespace canvas;
 
 // Most severe first: a broken fibre outranks everything, delamination the
 // matrix modes, crushing (compressive, under the projectile) cracking.
@@ -42,102 +43,25 @@ constexpr int colour_bar_row = 40;
 constexpr int scale_row = 30;
 constexpr int bottom_pad = 6;
 constexpr int min_width = 600;     // so that a thin section still has room for its legend
-constexpr int text_pad = 16;
-constexpr double title_size = 15.0;
-constexpr double text_size = 12.0;
-constexpr double small_size = 11.0;
-constexpr const char* font_family = "DejaVu Sans";
-
-struct SurfaceDeleter {
-  void operator()(cairo_surface_t* s) const { cairo_surface_destroy(s); }
-};
-struct ContextDeleter {
-  void operator()(cairo_t* c) const { cairo_destroy(c); }
-};
-using Surface = std::unique_ptr<cairo_surface_t, SurfaceDeleter>;
-using Context = std::unique_ptr<cairo_t, ContextDeleter>;
 
 std::uint32_t to_pixel(MapColour c) {
   return 0xff000000u | (std::uint32_t{c.r} << 16) | (std::uint32_t{c.g} << 8) | std::uint32_t{c.b};
 }
 
+// Beside canvas::set_colour (canvas::Rgb), for the maps' palette.
+using canvas::set_colour;
 void set_colour(cairo_t* cr, MapColour c) {
   cairo_set_source_rgb(cr, c.r / 255.0, c.g / 255.0, c.b / 255.0);
 }
 
-constexpr MapColour black{0, 0, 0};
-constexpr MapColour caption_grey{0x50, 0x50, 0x50};
-constexpr MapColour grid_grey{0xe6, 0xe6, 0xe6};
-
-// --- text --------------------------------------------------------------------
-
-enum class Anchor { left, centre, right };
-
-void select_font(cairo_t* cr, double size, bool bold) {
-  cairo_select_font_face(cr, font_family, CAIRO_FONT_SLANT_NORMAL,
-                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(cr, size);
-}
-
-double text_width(cairo_t* cr, const std::string& text, double size, bool bold = false) {
-  select_font(cr, size, bold);
-  cairo_text_extents_t e;
-  cairo_text_extents(cr, text.c_str(), &e);
-  return e.x_advance;
-}
-
-// Text whose capital letters are centred on `middle` (DejaVu's cap height is
-// 0.73 em), so callers place rows by their centre line.
-void put_text(cairo_t* cr, double x, double middle, const std::string& text, double size,
-              Anchor anchor, MapColour colour = black, bool bold = false) {
-  const double w = text_width(cr, text, size, bold);
-  const double left = anchor == Anchor::left ? x : anchor == Anchor::centre ? x - 0.5 * w : x - w;
-  set_colour(cr, colour);
-  cairo_move_to(cr, left, middle + 0.365 * size);
-  cairo_show_text(cr, text.c_str());
-}
-
-// Text rotated to read bottom-up, centred on (x, y): the vertical axis label.
-void put_vertical_text(cairo_t* cr, double x, double y, const std::string& text, double size) {
-  cairo_save(cr);
-  cairo_translate(cr, x, y);
-  cairo_rotate(cr, -0.5 * std::numbers::pi);
-  put_text(cr, 0.0, 0.0, text, size, Anchor::centre);
-  cairo_restore(cr);
-}
+constexpr Rgb caption_grey{0x50, 0x50, 0x50};
 
 // --- numbers -----------------------------------------------------------------
-
-// The smallest of 1, 2, 5 x 10^k that is at least `at_least`.
-double nice_step(double at_least) {
-  if (!(at_least > 0.0) || !std::isfinite(at_least)) return 1.0;
-  const double decade = std::pow(10.0, std::floor(std::log10(at_least)));
-  for (double m : {1.0, 2.0, 5.0, 10.0})
-    if (m * decade >= at_least * (1.0 - 1e-9)) return m * decade;
-  return 10.0 * decade;
-}
 
 // The 1, 2, 5 x 10^k value just below `value` (itself one of them).
 double smaller_nice(double value) {
   const double mantissa = value / std::pow(10.0, std::floor(std::log10(value) + 1e-9));
   return value * (mantissa > 3.0 ? 0.4 : 0.5);
-}
-
-// The multiples of `step` in [lo, hi], counted in integers so that no
-// rounding error piles up along an axis.
-std::vector<double> ticks(double lo, double hi, double step) {
-  std::vector<double> out;
-  const long first = std::lround(std::ceil(lo / step - 1e-9));
-  const long last = std::lround(std::floor(hi / step + 1e-9));
-  for (long k = first; k <= last; ++k) out.push_back(static_cast<double>(k) * step);
-  return out;
-}
-
-// A tick label with as many decimals as the step needs, never "-0".
-std::string tick_label(double value, double step) {
-  const int decimals = std::max(0, static_cast<int>(std::ceil(-std::log10(step) - 1e-9)));
-  if (std::abs(value) < 0.5 * step) value = 0.0;
-  return fmt::format("{:.{}f}", value, decimals);
 }
 
 // --- views -------------------------------------------------------------------
@@ -477,28 +401,6 @@ void draw_scale_bar(cairo_t* cr, const MapFrame& f, int top) {
   put_text(cr, left + px + 8.0, middle, fmt::format("{:g} mm", length), text_size, Anchor::left);
 }
 
-cairo_status_t append_bytes(void* closure, const unsigned char* data, unsigned int length) {
-  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-  return CAIRO_STATUS_SUCCESS;
-}
-
-void write_png(cairo_surface_t* surface, const fs::path& path) {
-  std::string bytes;
-  const cairo_status_t status = cairo_surface_write_to_png_stream(surface, append_bytes, &bytes);
-  if (status != CAIRO_STATUS_SUCCESS)
-    throw IoError(fmt::format("{}: cannot encode the image: {}", path.string(),
-                              cairo_status_to_string(status)));
-  write_file_atomically(path, bytes);
-}
-
-Surface new_surface(int width, int height) {
-  Surface surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height));
-  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
-    throw IoError(fmt::format("damage maps: cannot create a {} x {} image: {}", width, height,
-                              cairo_status_to_string(cairo_surface_status(surface.get()))));
-  return surface;
-}
-
 // A 1 x 1 context for measuring text before the image size is known.
 Context measuring_context(Surface& holder) {
   holder = new_surface(1, 1);
@@ -605,202 +507,6 @@ const View& find_view(const std::vector<View>& views, std::string_view name) {
 
 // --- history -----------------------------------------------------------------
 
-struct Table {
-  std::vector<std::string> columns;
-  std::vector<std::vector<double>> values;  // per column
-
-  const std::vector<double>* column(std::string_view name) const {
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      if (columns[k] == name) return &values[k];
-    return nullptr;
-  }
-};
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    std::string_view cell =
-        line.substr(start, comma == std::string_view::npos ? comma : comma - start);
-    while (!cell.empty() && (cell.front() == ' ' || cell.front() == '\t')) cell.remove_prefix(1);
-    while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\t' || cell.back() == '\r'))
-      cell.remove_suffix(1);
-    out.push_back(cell);
-    if (comma == std::string_view::npos) return out;
-    start = comma + 1;
-  }
-}
-
-Table read_table(const fs::path& path) {
-  const std::string text = read_file(path);
-  Table table;
-  std::size_t line_number = 0, start = 0;
-  bool header = false;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    const std::string_view line(text.data() + start, end - start);
-    start = end + 1;
-    ++line_number;
-    if (line.empty() || line.front() == '#' || line == "\r") continue;
-    const auto cells = split(line);
-    if (!header) {
-      for (auto c : cells) table.columns.emplace_back(c);
-      table.values.resize(cells.size());
-      header = true;
-      continue;
-    }
-    if (cells.size() != table.columns.size())
-      throw IoError(fmt::format("{}: line {} has {} values but the header names {} columns",
-                                path.string(), line_number, cells.size(), table.columns.size()));
-    for (std::size_t k = 0; k < cells.size(); ++k) {
-      double value = 0.0;
-      const char* end = cells[k].data() + cells[k].size();
-      const auto [ptr, ec] = std::from_chars(cells[k].data(), end, value);
-      if (ec != std::errc() || ptr != end)
-        throw IoError(fmt::format("{}: line {}, column {}: \"{}\" is not a number", path.string(),
-                                  line_number, table.columns[k], cells[k]));
-      table.values[k].push_back(value);
-    }
-  }
-  if (!header) throw IoError(fmt::format("{}: no header line of column names", path.string()));
-  return table;
-}
-
-
-struct Series {
-  std::string label;
-  std::vector<double> values;
-};
-
-struct Panel {
-  std::string y_label;
-  std::vector<Series> series;
-  bool include_zero = false;
-};
-
-// Tableau 10, as in the maps.
-constexpr std::array<MapColour, 10> line_colours{{{0x1f, 0x77, 0xb4}, {0xff, 0x7f, 0x0e},
-                                                  {0x2c, 0xa0, 0x2c}, {0xd6, 0x27, 0x28},
-                                                  {0x94, 0x67, 0xbd}, {0x8c, 0x56, 0x4b},
-                                                  {0xe3, 0x77, 0xc2}, {0x7f, 0x7f, 0x7f},
-                                                  {0xbc, 0xbd, 0x22}, {0x17, 0xbe, 0xcf}}};
-
-std::pair<double, double> finite_range(const std::vector<double>& values, double lo, double hi) {
-  for (double v : values)
-    if (std::isfinite(v)) {
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-  return {lo, hi};
-}
-
-constexpr int plot_width_px = 960;
-constexpr int plot_left_px = 88;
-constexpr int plot_right_px = 24;
-constexpr int plot_title_px = 36;
-constexpr int panel_legend_px = 24;  // the legend row above each panel
-constexpr int panel_height_px = 260;
-constexpr int panel_gap_px = 56;  // tick labels and the time label below each panel
-
-void draw_panel(cairo_t* cr, double left, double top, double width, double height,
-                const std::vector<double>& time_us, const Panel& panel) {
-  auto [t_lo, t_hi] = finite_range(time_us, std::numeric_limits<double>::infinity(),
-                                   -std::numeric_limits<double>::infinity());
-  if (!(t_hi > t_lo)) {
-    t_lo = std::isfinite(t_lo) ? t_lo - 0.5 : 0.0;
-    t_hi = t_lo + 1.0;
-  }
-  double y_lo = panel.include_zero ? 0.0 : std::numeric_limits<double>::infinity();
-  double y_hi = panel.include_zero ? 0.0 : -std::numeric_limits<double>::infinity();
-  for (const auto& s : panel.series) std::tie(y_lo, y_hi) = finite_range(s.values, y_lo, y_hi);
-  if (!std::isfinite(y_lo)) {
-    y_lo = 0.0;
-    y_hi = 1.0;
-  }
-  if (!(y_hi > y_lo)) {
-    const double pad = y_lo != 0.0 ? 0.1 * std::abs(y_lo) : 1.0;
-    y_lo -= pad;
-    y_hi += pad;
-  }
-  const double y_pad = 0.05 * (y_hi - y_lo);
-  if (!(panel.include_zero && y_lo == 0.0)) y_lo -= y_pad;
-  y_hi += y_pad;
-  const auto px = [&](double t) { return left + (t - t_lo) / (t_hi - t_lo) * width; };
-  const auto py = [&](double y) { return top + (y_hi - y) / (y_hi - y_lo) * height; };
-
-  cairo_set_line_width(cr, 1.0);
-  const double t_step = nice_step((t_hi - t_lo) * 70.0 / width);
-  for (double t : ticks(t_lo, t_hi, t_step)) {
-    const double x = std::round(px(t)) + 0.5;
-    set_colour(cr, grid_grey);
-    cairo_move_to(cr, x, top);
-    cairo_line_to(cr, x, top + height);
-    cairo_stroke(cr);
-    set_colour(cr, black);
-    cairo_move_to(cr, x, top + height);
-    cairo_line_to(cr, x, top + height + 5.0);
-    cairo_stroke(cr);
-    put_text(cr, x, top + height + 14.0, tick_label(t, t_step), small_size, Anchor::centre);
-  }
-  put_text(cr, left + 0.5 * width, top + height + 34.0, "time (us)", text_size, Anchor::centre);
-  const double y_step = nice_step((y_hi - y_lo) * 40.0 / height);
-  for (double y : ticks(y_lo, y_hi, y_step)) {
-    const double row = std::round(py(y)) + 0.5;
-    set_colour(cr, grid_grey);
-    cairo_move_to(cr, left, row);
-    cairo_line_to(cr, left + width, row);
-    cairo_stroke(cr);
-    set_colour(cr, black);
-    cairo_move_to(cr, left - 5.0, row);
-    cairo_line_to(cr, left, row);
-    cairo_stroke(cr);
-    put_text(cr, left - 8.0, row, tick_label(y, y_step), small_size, Anchor::right);
-  }
-  put_vertical_text(cr, left - 66.0, top + 0.5 * height, panel.y_label, text_size);
-  set_colour(cr, black);
-  cairo_rectangle(cr, left + 0.5, top + 0.5, width - 1.0, height - 1.0);
-  cairo_stroke(cr);
-
-  cairo_save(cr);
-  cairo_rectangle(cr, left, top, width, height);
-  cairo_clip(cr);
-  cairo_set_line_width(cr, 1.8);
-  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-  for (std::size_t k = 0; k < panel.series.size(); ++k) {
-    const auto& values = panel.series[k].values;
-    set_colour(cr, line_colours[k % line_colours.size()]);
-    bool pen_down = false;
-    for (std::size_t r = 0; r < values.size() && r < time_us.size(); ++r) {
-      if (!std::isfinite(values[r]) || !std::isfinite(time_us[r])) {
-        pen_down = false;
-        continue;
-      }
-      if (pen_down)
-        cairo_line_to(cr, px(time_us[r]), py(values[r]));
-      else
-        cairo_move_to(cr, px(time_us[r]), py(values[r]));
-      pen_down = true;
-    }
-    cairo_stroke(cr);
-  }
-  cairo_restore(cr);
-
-  // The legend in a row above the panel, where it hides no line.
-  double x = left;
-  const double middle = top - 0.5 * panel_legend_px;
-  for (std::size_t k = 0; k < panel.series.size(); ++k) {
-    set_colour(cr, line_colours[k % line_colours.size()]);
-    cairo_set_line_width(cr, 2.5);
-    cairo_move_to(cr, x, middle);
-    cairo_line_to(cr, x + 24.0, middle);
-    cairo_stroke(cr);
-    put_text(cr, x + 30.0, middle, panel.series[k].label, text_size, Anchor::left);
-    x += 30.0 + text_width(cr, panel.series[k].label, text_size) + 24.0;
-  }
-}
-
 std::string series_label(std::string name, std::string_view unit_suffix) {
   if (name.ends_with(unit_suffix)) name.resize(name.size() - unit_suffix.size());
   std::replace(name.begin(), name.end(), '_', ' ');
@@ -818,7 +524,7 @@ MapColour damage_mode_colour(int mode_index) {
     case 2: return {0x1f, 0x77, 0xb4};  // matrix cracking
     case 3: return {0xff, 0x7f, 0x0e};  // matrix crushing
     case 4: return {0x2c, 0xa0, 0x2c};  // delamination
-    default: return black;
+    default: return {0, 0, 0};  // black
   }
 }
 
@@ -884,54 +590,39 @@ std::vector<fs::path> write_damage_maps(const ParticleStore& store, const Model&
 }
 
 void write_history_plot(const fs::path& csv, const fs::path& png, const std::string& title) {
-  const Table table = read_table(csv);
-  const auto* time = table.column("time_s");
+  const CsvTable table = read_csv(csv);
+  const auto time = table.find("time_s");
   if (!time) throw IoError(fmt::format("{}: no time_s column", csv.string()));
-  std::vector<double> time_us(time->begin(), time->end());
+  std::vector<double> time_us = table.column(*time);
   for (double& t : time_us) t *= 1e6;
 
-  std::vector<Panel> panels;
-  if (const auto* v = table.column("projectile_velocity_z_m_s")) {
-    Panel p{"projectile velocity along -z (m/s)", {}, false};
-    p.series.push_back({"projectile, -v_z", *v});
-    for (double& x : p.series.back().values) x = -x;
-    panels.push_back(std::move(p));
+  XyFigure figure{.title = title.empty() ? "history" : title,
+                  .panels = {},
+                  .empty_note = "history.csv holds no velocity, energy or delaminated-area column"};
+  const auto panel = [](std::string y_label, bool include_zero) {
+    return XyPanel{.x_label = "time (us)",
+                   .y_label = std::move(y_label),
+                   .series = {},
+                   .include_zero = include_zero};
+  };
+  if (const auto v = table.find("projectile_velocity_z_m_s")) {
+    XyPanel p = panel("projectile velocity along -z (m/s)", false);
+    p.series.push_back({"projectile, -v_z", time_us, table.column(*v)});
+    for (double& x : p.series.back().y) x = -x;
+    figure.panels.push_back(std::move(p));
   }
-  Panel energies{"energy (J), whole system", {}, true};
-  Panel areas{"delaminated area (mm2)", {}, true};
+  XyPanel energies = panel("energy (J), whole system", true);
+  XyPanel areas = panel("delaminated area (mm2)", true);
   for (std::size_t k = 0; k < table.columns.size(); ++k) {
     const std::string& name = table.columns[k];
     if (name.ends_with("_energy_J"))
-      energies.series.push_back({series_label(name, "_energy_J"), table.values[k]});
+      energies.series.push_back({series_label(name, "_energy_J"), time_us, table.column(k)});
     else if (name.starts_with("delaminated_area") && name.ends_with("_mm2"))
-      areas.series.push_back({series_label(name, "_mm2"), table.values[k]});
+      areas.series.push_back({series_label(name, "_mm2"), time_us, table.column(k)});
   }
-  if (!energies.series.empty()) panels.push_back(std::move(energies));
-  if (!areas.series.empty()) panels.push_back(std::move(areas));
-
-  const int count = std::max<int>(1, static_cast<int>(panels.size()));
-  const int block = panel_legend_px + panel_height_px + panel_gap_px;
-  const int height = plot_title_px + count * block + 8;
-  Surface surface = new_surface(plot_width_px, height);
-  Context context(cairo_create(surface.get()));
-  cairo_t* cr = context.get();
-  cairo_set_source_rgb(cr, 1.0, 1.0, 1.0);
-  cairo_paint(cr);
-  put_text(cr, text_pad, 20.0, title.empty() ? "history" : title, title_size, Anchor::left, black,
-           true);
-  if (panels.empty())
-    put_text(cr, text_pad, plot_title_px + 40.0,
-             "history.csv holds no velocity, energy or delaminated-area column", text_size,
-             Anchor::left);
-  for (std::size_t k = 0; k < panels.size(); ++k)
-    draw_panel(cr, plot_left_px,
-               plot_title_px + panel_legend_px + static_cast<double>(k) * block,
-               plot_width_px - plot_left_px - plot_right_px, panel_height_px, time_us, panels[k]);
-  if (cairo_status(cr) != CAIRO_STATUS_SUCCESS)
-    throw IoError(fmt::format("{}: drawing failed: {}", png.string(),
-                              cairo_status_to_string(cairo_status(cr))));
-  cairo_surface_flush(surface.get());
-  write_png(surface.get(), png);
+  if (!energies.series.empty()) figure.panels.push_back(std::move(energies));
+  if (!areas.series.empty()) figure.panels.push_back(std::move(areas));
+  write_xy_figure(figure, png);
 }
 
 }  // namespace lamina
