@@ -1,6 +1,7 @@
 #pragma once
-/// Particle frames for ParaView: VTK XML UnstructuredGrid (.vtu) files and
-/// the .pvd collection that lists them with their times.
+/// Particle frames for ParaView: VTK XML UnstructuredGrid (.vtu) files. The
+/// .pvd collection that lists them with their times is io/pvd.hpp, included
+/// here.
 ///
 /// Each frame holds the particles as points, one VTK_VERTEX cell per point,
 /// and one point-data array per field, all in raw binary appended data
@@ -18,6 +19,7 @@
 
 #include "lamina/core/tensor.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/io/pvd.hpp"
 
 namespace lamina {
 
@@ -80,51 +82,5 @@ PointField materialise(const LazyField& field, std::size_t points);
 /// stay valid until this returns. IoError if it can't be written.
 AtomicFile write_vtu_lazy(const std::filesystem::path& path, std::span<const Vec3> points,
                           const std::vector<LazyField>& fields, double time);
-
-/// One entry of a .pvd collection.
-struct PvdFrame {
-  double time = 0.0;  ///< s
-  std::string file;   ///< relative to the folder of the .pvd file
-};
-
-/// A ParaView collection (.pvd) of frames, rewritten atomically after every
-/// frame so that an interrupted run leaves a valid collection of the frames
-/// already written.
-class PvdWriter {
- public:
-  /// A new, empty collection at `pvd_path` (e.g. out/particles.pvd); nothing
-  /// is written until the first frame.
-  explicit PvdWriter(std::filesystem::path pvd_path);
-
-  /// Continue the collection in an existing .pvd file (for a restart);
-  /// IoError if it can't be read or isn't a collection.
-  static PvdWriter resume(const std::filesystem::path& pvd_path);
-
-  /// Write frame `index` of the particles beside the .pvd file as
-  /// `<stem>_<index, six digits>.vtu`, then list it; the .pvd never names a
-  /// file that is not complete on disk.
-  void write_frame(std::size_t index, double time, std::span<const Vec3> points,
-                   const std::vector<PointField>& fields);
-
-  /// List a frame file already written (relative to the .pvd's folder) and
-  /// rewrite the .pvd.
-  void add(double time, std::string file);
-
-  /// Forget the frames later than `time` (a restart from an earlier
-  /// checkpoint rewrites them) and rewrite the .pvd.
-  void drop_after(double time);
-
-  /// The file name frame `index` gets, e.g. "particles_000012.vtu".
-  std::string frame_file_name(std::size_t index) const;
-
-  const std::vector<PvdFrame>& frames() const { return frames_; }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  void rewrite() const;
-
-  std::filesystem::path path_;
-  std::vector<PvdFrame> frames_;
-};
 
 }  // namespace lamina
