@@ -35,6 +35,7 @@ find_path(LAMINA_TOMLPP_INCLUDE toml++/toml.h REQUIRED)
 set(reader_sources
     core/case.cpp
     geometry/laminate.cpp
+    geometry/layup.cpp
     setup/case_checks.cpp
     setup/case_reader.cpp
     setup/units.cpp
