@@ -120,6 +120,25 @@ TEST(CaseLaminateTest, ViscositySpeedIsDirectionalUnlessAskedOtherwise) {
   EXPECT_EQ(largest.sph.viscosity_speed, ViscositySpeed::largest);
 }
 
+TEST(CaseLaminateTest, BrokenFibresKeepTheirDensityUnlessAskedOtherwise) {
+  EXPECT_TRUE(parse_case(reference_text(), "case.toml").laminate.failed_fiber_density_floor);
+  const Case off = expect_key_reads_back("laminate.failed_fiber_density_floor", "false", "0");
+  EXPECT_FALSE(off.laminate.failed_fiber_density_floor);
+  // The material takes the choice: with it, every ply combination with a
+  // fibre mode keeps its density; without it, only the fully failed ones.
+  const MaterialSpec& ply = off.materials.at("t700s_2521r");
+  const auto on = std::get<OrthotropicSolid>(make_material(ply).model);
+  const auto without = std::get<OrthotropicSolid>(
+      make_material(ply, {.failed_fiber_density_floor = false}).model);
+  for (int f = 0; f < 32; ++f) {
+    const bool fibre = (f & (DamageMode::fiber_tension | DamageMode::fiber_compression)) != 0;
+    EXPECT_EQ(on.density_floor[f], fibre) << f;
+    EXPECT_EQ(without.density_floor[f], fully_failed_ply(static_cast<std::uint8_t>(f))) << f;
+  }
+  const auto epoxy = std::get<OrthotropicSolid>(make_material(off.materials.at("epoxy")).model);
+  for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.density_floor[f]) << f;
+}
+
 TEST(CaseLaminateTest, FullyFailedPliesCarryCompressionOnlyUnlessAskedOtherwise) {
   EXPECT_TRUE(parse_case(reference_text(), "case.toml").laminate.failed_ply_compression_only);
   const Case table4 = expect_key_reads_back("laminate.failed_ply_compression_only", "false", "1");

@@ -229,6 +229,11 @@ struct LaminateSpec {
   /// compression only, no tension or shear (where Table 4 is silent;
   /// damage/chang_chang.hpp, keep_compression_only; docs/numerics.md).
   bool failed_ply_compression_only = true;
+  /// A ply particle whose fibres have failed (fibre tension or compression
+  /// reached) keeps its density at or above rho0 (or its value at failure):
+  /// a receding neighbourhood is a crack opening, not a dilating material
+  /// (docs/numerics.md, "Debris").
+  bool failed_fiber_density_floor = true;
 
   bool present() const { return !layup.empty(); }
   bool operator==(const LaminateSpec&) const = default;

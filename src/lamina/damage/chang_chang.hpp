@@ -134,6 +134,11 @@ struct Degradation {
   /// see keep_compression_only(). false gives Table 4's residual stiffness in
   /// tension too.
   bool failed_ply_compression_only = LaminateSpec{}.failed_ply_compression_only;
+  /// Choice where the paper is silent, on by default (case key
+  /// laminate.failed_fiber_density_floor): a ply particle with a fibre mode
+  /// reached keeps its density at or above rho0 (or its value at failure);
+  /// its stress still follows Table 4 (solver.cpp, update_orthotropic).
+  bool failed_fiber_density_floor = LaminateSpec{}.failed_fiber_density_floor;
 
   /// Empty when every factor is in [0, 1], else what is wrong.
   std::string validate() const;

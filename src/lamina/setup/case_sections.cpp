@@ -134,6 +134,7 @@ void read_laminate(const Section& s, LaminateSpec& l) {
   assign(l.failure_stress,
          s.enumeration("failure_stress", {FailureStress::particle, FailureStress::kernel_average}));
   assign(l.failed_ply_compression_only, s.boolean("failed_ply_compression_only"));
+  assign(l.failed_fiber_density_floor, s.boolean("failed_fiber_density_floor"));
 }
 
 void read_output(const Context& ctx, const Section& s, OutputSettings& output) {

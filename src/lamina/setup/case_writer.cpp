@@ -217,6 +217,7 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
     w.flag("delamination_opens", c.laminate.delamination_opens);
     w.text("failure_stress", to_string(c.laminate.failure_stress));
     w.flag("failed_ply_compression_only", c.laminate.failed_ply_compression_only);
+    w.flag("failed_fiber_density_floor", c.laminate.failed_fiber_density_floor);
   }
 
   w.section("output");

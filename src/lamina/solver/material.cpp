@@ -52,6 +52,7 @@ Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
     solid.degradation.delamination_e = d.delamination;
     solid.degradation.matrix_degrades_e3_g13 = options.matrix_degrades_e3_g13;
     solid.degradation.failed_ply_compression_only = options.failed_ply_compression_only;
+    solid.degradation.failed_fiber_density_floor = options.failed_fiber_density_floor;
     solid.stiffness = degraded_stiffness_table(solid.intact, solid.degradation);
     for (std::size_t f = 0; f < solid.stiffness.size(); ++f) {
       bool zero = true;
@@ -61,6 +62,10 @@ Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
       solid.compression_only[f] = solid.role == DamageRole::ply &&
                                   solid.degradation.failed_ply_compression_only &&
                                   fully_failed_ply(static_cast<std::uint8_t>(f));
+      constexpr std::size_t fibre_modes = DamageMode::fiber_tension | DamageMode::fiber_compression;
+      solid.density_floor[f] = solid.compression_only[f] ||
+                               (solid.role == DamageRole::ply &&
+                                solid.degradation.failed_fiber_density_floor && (f & fibre_modes));
     }
     const Stiffness& c = solid.stiffness[0];
     m.plane_wave_modulus = std::max({c[0][0], c[1][1], c[2][2]});

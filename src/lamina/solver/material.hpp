@@ -35,6 +35,11 @@ struct OrthotropicSolid {
   /// compression only (Degradation::failed_ply_compression_only,
   /// keep_compression_only()); false for every combination of other roles.
   std::array<bool, 32> compression_only{};
+  /// Per flag combination: the density does not fall below min(rho_old,
+  /// rho0) (solver.cpp, update_orthotropic): every compression-only
+  /// combination, and with Degradation::failed_fiber_density_floor every
+  /// ply combination with a fibre mode; false for other roles.
+  std::array<bool, 32> density_floor{};
   DamageRole role = DamageRole::none;
   PlyStrengths ply_strengths;
   DelaminationSettings delamination;
@@ -68,6 +73,8 @@ struct DamageOptions {
   bool matrix_degrades_e3_g13 = false;    ///< Degradation::matrix_degrades_e3_g13
   /// Degradation::failed_ply_compression_only (its one default is there).
   bool failed_ply_compression_only = Degradation{}.failed_ply_compression_only;
+  /// Degradation::failed_fiber_density_floor (its one default is there).
+  bool failed_fiber_density_floor = Degradation{}.failed_fiber_density_floor;
 };
 
 /// The solver's material for a spec; throws InputError naming the material

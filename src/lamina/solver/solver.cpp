@@ -480,14 +480,14 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
         // measure of a volume change: its density stays (a floating interlayer
         // particle went to a negative density in the coarse 885 m/s case).
         rho = solid.stiffless[flags] ? rho_old : next_density(store_, i, dt, continuity);
-        // A fully failed ply particle carries no tension, so when its
-        // neighbourhood dilates the material does not: it separates into
-        // fragments with void between them. Its density may rise (compression
-        // is carried) but falls no lower than rho0, or than where it stood at
-        // failure: without this, top-ply debris at 1200 m/s went to 27 kg/m3
-        // and its sigma / rho^2 in the momentum equation to 2,000 times the
-        // intact value (docs/numerics.md, "Debris").
-        if (solid.compression_only[flags]) rho = std::max(rho, std::min(rho_old, rho0));
+        // A ply particle whose fibres have broken (and every fully failed
+        // one) separates when its neighbourhood recedes: the crack between
+        // the fragments is void and the material does not dilate. Its density
+        // may rise (compression is carried) but falls no lower than rho0, or
+        // than where it stood at failure: without this, top-ply debris at
+        // 1200 m/s went to 27-160 kg/m3 and its sigma / rho^2 in the momentum
+        // equation to 2,000 times the intact value (docs/numerics.md, "Debris").
+        if (solid.density_floor[flags]) rho = std::max(rho, std::min(rho_old, rho0));
         const Stiffness& c = solid.stiffness[flags];
         const OrthotropicStep step =
             orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
