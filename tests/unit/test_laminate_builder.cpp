@@ -431,8 +431,6 @@ TEST(LaminateBuilderTest, QuarterSymmetryOnlyForZeroAndNinetyDegreePlies) {
   EXPECT_FALSE(maps_onto_itself_under_mirrors(parse_layup("[0/30]", key)));
   // Unnormalised angles are judged modulo 180 too.
   EXPECT_TRUE(maps_onto_itself_under_mirrors(Layup{.notation = "", .angles = {-90.0, 360.0}}));
-  EXPECT_TRUE(has_rotational_symmetry_180(parse_layup("[45/0/-45/90]s", key)));
-  EXPECT_TRUE(has_rotational_symmetry_180(paper_layup()));
 }
 
 }  // namespace

@@ -298,11 +298,4 @@ bool maps_onto_itself_under_mirrors(const Layup& layup) {
   });
 }
 
-bool has_rotational_symmetry_180(const Layup& /*layup*/) {
-  // A rotation by 180 degrees about z maps theta to theta + 180, the same fibre
-  // direction: every ply maps onto itself whatever its angle, which is what a
-  // half model with rotational symmetry relies on (docs/physics.md 6).
-  return true;
-}
-
 }  // namespace lamina

@@ -58,10 +58,4 @@ bool same_angle(double a, double b);
 /// quarter model stand for the whole plate (docs/physics.md 6).
 bool maps_onto_itself_under_mirrors(const Layup& layup);
 
-/// True for every lay-up: a 180-degree rotation about z maps theta to
-/// theta + 180, the same fibre direction, so every ply maps onto itself. This
-/// is the symmetry a half model with rotational symmetry would use for angles
-/// the mirrors do not preserve (docs/physics.md 6).
-bool has_rotational_symmetry_180(const Layup& layup);
-
 }  // namespace lamina
