@@ -503,7 +503,8 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
           const double inv_wdp =
               Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(pair_terms::mean(dpi, dps[j]) * inv_h);
           const double w = Kernel::shape(std::sqrt(rp.r2[k]) * inv_h) * inv_wdp;
-          const double fn = pair_terms::artificial_stress_power(w, exponent, FourthPower);
+          const double fn = FourthPower ? pair_terms::artificial_stress_fourth_power(w)
+                                        : pair_terms::artificial_stress_power(w, exponent, false);
           // (x_j - x_i) . (-grad_i W_ij) = -f r^2 (grad_i W_ij = f (x_i - x_j))
           const double g = -rp.f[k] * rp.r2[k];
           wi += vol[j] * (fn * g);
@@ -630,7 +631,8 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             const std::uint32_t j = rp.j[k];
             const Vec3 d{rp.dx[k], rp.dy[k], rp.dz[k]};
             const double f = rp.f[k];  // grad_i W = f d
-            Sym3 a = pair_terms::stress_bracket(ai, as[j]);
+            const Sym3& aj = as[j];
+            Sym3 a = pair_terms::stress_bracket(ai, aj);
             // R_i + R_j is zero for most pairs (both in compression): R is
             // the tensile part of the stress, zero for a particle that has
             // none, and zero everywhere with the term off. Added for every
@@ -640,12 +642,13 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             if constexpr (FourthPower) {
               const double inv_wdp =
                   Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(pair_terms::mean(dpi, dps[j]) / rp.h[k]);
-              fr = pair_terms::artificial_stress_power(rp.w[k] * inv_wdp, exponent, true);
+              fr = pair_terms::artificial_stress_fourth_power(rp.w[k] * inv_wdp);
             } else {
               fr = rp.w[k];
             }
             if (!use_r) fr = 0.0;  // (and R is zero then, but need not be relied on)
-            pair_terms::add_artificial_stress(a, fr, ri, rs[j]);
+            const Sym3& rj = rs[j];
+            pair_terms::add_artificial_stress(a, fr, ri, rj);
             const Vec3 u{vi.x - vel[j].x, vi.y - vel[j].y, vi.z - vel[j].z};  // v_ij
             const double vx = pair_terms::dot(u, d);
             // Monaghan & Gingold 1983 artificial viscosity (docs/physics.md 3), for
@@ -655,10 +658,11 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             // c_ij: the mean of both particles' longitudinal speeds along the
             // pair (bi is i's wave_speed_base, hoisted out of the row).
             const Vec3& aj_axis = wa[j];
-            const double cij = pair_terms::mean(
-                pair_terms::directional_wave_speed(bi, pair_terms::dot(ai_axis, d), rp.inv_r2[k]),
-                pair_terms::directional_wave_speed(pair_terms::wave_speed_base(cs[j], aj_axis),
-                                                   pair_terms::dot(aj_axis, d), rp.inv_r2[k]));
+            const double adi = pair_terms::dot(ai_axis, d);
+            const double adj = pair_terms::dot(aj_axis, d);
+            const double bj = pair_terms::wave_speed_base(cs[j], aj_axis);
+            const double cij = pair_terms::mean(pair_terms::directional_wave_speed(bi, adi, rp.inv_r2[k]),
+                                                pair_terms::directional_wave_speed(bj, adj, rp.inv_r2[k]));
             const double visc =
                 pair_terms::monaghan_viscosity(mu, cij, alpha, beta, pair_terms::Reciprocal<double>{rp.inv_rho[k]});
             pair_terms::subtract_viscosity(a, visc);

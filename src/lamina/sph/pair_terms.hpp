@@ -152,11 +152,17 @@ template <class S, class T>
 
 // --- The artificial stress (docs/physics.md 3, "Artificial stress") ------
 
-/// f_ij^n, f_ij = W(r) / W(dp) (Monaghan 2000; Gray, Monaghan & Swift 2001):
-/// the default n = 4 as two squares, without pow().
+/// f_ij^4, f_ij = W(r) / W(dp) (Monaghan 2000; Gray, Monaghan & Swift
+/// 2001): the default exponent n = 4, as two squares, without pow().
+template <class T>
+[[gnu::always_inline]] inline T artificial_stress_fourth_power(T f) {
+  return (f * f) * (f * f);
+}
+
+/// f_ij^n, the default n = 4 (`fourth_power`) by artificial_stress_fourth_power.
 template <class T>
 [[gnu::always_inline]] inline T artificial_stress_power(T f, T exponent, bool fourth_power) {
-  return fourth_power ? (f * f) * (f * f) : std::pow(f, exponent);
+  return fourth_power ? artificial_stress_fourth_power(f) : std::pow(f, exponent);
 }
 
 /// The bracket's artificial stress: [..] + f_ij^n (R_i + R_j), `fn` = f_ij^n.
