@@ -30,11 +30,17 @@
 ///   - the mass weights: the reference adds m_j T and 1/2 m_j (..) to i
 ///     alone; the loop forms the mass-free products once and weights them
 ///     by m_j for i and by m_i for j.
-///   - the kernel gradient: the reference's Kernel::derivative(r, h) / r,
-///     the loop's kernel in q = r / h with the powers of h hoisted.
+///   - the kernel gradient and the artificial stress's f_ij = W(r) / W(dp):
+///     the reference's Kernel::derivative(r, h) / r and Kernel::value
+///     ratio, the loop's kernel in q = r / h with the powers of h (and, at
+///     one resolution, 1 / W(dp)) hoisted.
 /// The velocity gradient's pair products are not here: the loop forms
 /// V_j (u (x) f d) and the reference (V_j u) (x) f d, the same numbers to
-/// round-off, not bit for bit (and with AVX-512 the loop's are intrinsics).
+/// round-off, not bit for bit. Nor do the AVX-512 intrinsics of
+/// pair_loops.cpp call them: those pack the pairs' geometry (d, r^2, h_ij)
+/// and sum the gradient, none of the terms here; the force loop's SIMD pass
+/// is portable code that the compiler vectorises, with or without AVX-512,
+/// and calls them.
 #include <cmath>
 
 #include "lamina/core/tensor.hpp"
