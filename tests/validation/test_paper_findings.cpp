@@ -28,7 +28,7 @@ namespace {
 // breaks at 344 m/s), 4 (one back-face crack from 600 m/s), 5 (24 at
 // 344 m/s; 5.22 mm2 at 618 m/s), 7 (P and N 10.88 mm each), 8 (the upper
 // patch reaches 5.44 mm in y, as far as the lower one).
-const std::set<int> holding_at_coarse = {1, 6, 9, 10, 11};
+const std::set<int> holding_at_coarse = {1, 6, 8, 9, 10, 11};
 
 TEST(PaperFindingsTest, CoarseSeriesReportsEveryFindingAndTheOnesThatHold) {
   const auto out = std::filesystem::temp_directory_path() / ("lamina_validate_" + std::to_string(::getpid()));
