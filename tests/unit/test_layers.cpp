@@ -7,7 +7,6 @@
 #include <functional>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -47,15 +46,22 @@ struct Include {
   std::string folder;  // the included file's folder under lamina/
 };
 
-// The lamina includes of one source file.
+// The lamina includes of one source file. (Plain string search, not
+// std::regex: GCC 12 warns inside <regex> under the sanitizer build's -O1.)
 std::vector<Include> includes_of(const fs::path& file) {
-  static const std::regex include(R"(^\s*#\s*include\s*"lamina/([a-z_]+)/[^"]+")");
   std::vector<Include> found;
   std::ifstream in(file);
   std::string text;
   for (int line = 1; std::getline(in, text); ++line) {
-    std::smatch match;
-    if (std::regex_search(text, match, include)) found.push_back({file, line, match[1]});
+    const std::size_t hash = text.find_first_not_of(" \t");
+    if (hash == std::string::npos || text[hash] != '#') continue;
+    const std::size_t directive = text.find("include", hash);
+    const std::size_t start = text.find("\"lamina/", hash);
+    if (directive == std::string::npos || start == std::string::npos || start < directive) continue;
+    const std::size_t folder_begin = start + 8;
+    const std::size_t slash = text.find('/', folder_begin);
+    if (slash == std::string::npos) continue;
+    found.push_back({file, line, text.substr(folder_begin, slash - folder_begin)});
   }
   return found;
 }
