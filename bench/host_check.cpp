@@ -140,7 +140,8 @@ int main(int argc, char** argv) {
     char* end = nullptr;
     const long t = std::strtol(argv[1], &end, 10);
     if (end == argv[1] || *end != '\0' || t < 1 || t > 4096) {
-      std::fprintf(stderr, "lamina_host_check: threads must be a whole number from 1 to 4096, not \"%s\"\n",
+      std::fprintf(stderr,
+                   "lamina_host_check: threads must be a whole number from 1 to 4096, not \"%s\"\n",
                    argv[1]);
       return 2;
     }
@@ -181,8 +182,9 @@ int main(int argc, char** argv) {
     s += chains(iterations);
     const double all = omp_get_wtime() - t0;
     sink = sink + s;
-    std::printf("round %d: one thread %.3f s; %d thread%s, the same work each, %.3f s: %.2f cores' worth\n", round,
-                one, threads, threads == 1 ? "" : "s", all, threads * one / all);
+    std::printf(
+        "round %d: one thread %.3f s; %d thread%s, the same work each, %.3f s: %.2f cores' worth\n",
+        round, one, threads, threads == 1 ? "" : "s", all, threads * one / all);
     std::fflush(stdout);
   }
   if (threads > 1) {
@@ -210,17 +212,23 @@ int main(int argc, char** argv) {
     }
     const long held = std::count_if(ratio.begin(), ratio.end(), [](double x) { return x >= 2.0; });
     std::sort(ratio.begin(), ratio.end());
-    std::printf("short rounds: in %ld of %d (%.0f %%) one thread took twice as long as another or more for the same "
-                "work; slowest over fastest: median %.2f, 9 rounds in 10 below %.2f\n",
-                held, rounds, 100.0 * static_cast<double>(held) / rounds, ratio[rounds / 2], ratio[rounds * 9 / 10]);
+    std::printf(
+        "short rounds: in %ld of %d (%.0f %%) one thread took twice as long as another or more for "
+        "the same "
+        "work; slowest over fastest: median %.2f, 9 rounds in 10 below %.2f\n",
+        held, rounds, 100.0 * static_cast<double>(held) / rounds, ratio[rounds / 2],
+        ratio[rounds * 9 / 10]);
     std::fflush(stdout);
-    std::printf("cache line between threads 0 and 1: %.0f ns a round trip (median of 5 sets of %ld)\n",
-                round_trip_ns(), round_trips);
+    std::printf(
+        "cache line between threads 0 and 1: %.0f ns a round trip (median of 5 sets of %ld)\n",
+        round_trip_ns(), round_trips);
     std::fflush(stdout);
     const auto [alone, together] = random_reads(threads);
-    std::printf("random reads from 16 MB: one thread %.3f s; %d threads, each its own array, %.3f s: %.2f times as "
-                "long\n",
-                alone, threads, together, together / alone);
+    std::printf(
+        "random reads from 16 MB: one thread %.3f s; %d threads, each its own array, %.3f s: %.2f "
+        "times as "
+        "long\n",
+        alone, threads, together, together / alone);
   }
   return 0;
 }

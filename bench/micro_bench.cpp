@@ -17,8 +17,8 @@
 #include <filesystem>
 
 #include "lamina/geometry/builders.hpp"
-#include "lamina/setup/case_reader.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/model.hpp"
 #include "lamina/solver/solver.hpp"
 #include "lamina/sph/kernel.hpp"
@@ -43,13 +43,19 @@ struct Fixture {
     std::vector<Vec3> lattice = plate_lattice({size, size, 1.6e-3}, dp, Symmetry::full);
     if (curve) lattice = bench::morton_sorted(std::move(lattice), dp);
     for (const Vec3& x : lattice) {
-      const std::size_t i = store.add(x, {0.0, 0.0, 0.0}, 1600.0 * dp * dp * dp, 1600.0, 1.2 * dp, dp, 0, 1);
-      store.velocity[i] = {30.0 * std::sin(x.x * 2e3), -20.0 * std::cos(x.y * 3e3), 50.0 * std::sin(x.z * 4e3)};
-      store.stress[i] = {1e8 * std::sin(x.x * 1e3), -5e7, 2e7 * std::cos(x.y * 2e3), 1e7, -3e6, 4e6};
+      const std::size_t i =
+          store.add(x, {0.0, 0.0, 0.0}, 1600.0 * dp * dp * dp, 1600.0, 1.2 * dp, dp, 0, 1);
+      store.velocity[i] = {30.0 * std::sin(x.x * 2e3), -20.0 * std::cos(x.y * 3e3),
+                           50.0 * std::sin(x.z * 4e3)};
+      store.stress[i] = {
+          1e8 * std::sin(x.x * 1e3), -5e7, 2e7 * std::cos(x.y * 2e3), 1e7, -3e6, 4e6};
       store.sound_speed[i] = 4800.0;
       store.density[i] = 1600.0 * (1.0 + 1e-3 * std::sin(x.z * 5e3));
     }
-    criteria = {.support = 2.0, .contact_ratio = 1.0, .skin = 0.1 * 2.0 * 1.2 * dp, .contact_skin = 0.5 * dp};
+    criteria = {.support = 2.0,
+                .contact_ratio = 1.0,
+                .skin = 0.1 * 2.0 * 1.2 * dp,
+                .contact_skin = 0.5 * dp};
     build_neighbour_lists(store, criteria, lists);
     NeighbourCriteria half = criteria;
     half.half_body = true;
@@ -72,11 +78,12 @@ Fixture& curve_fixture() {
 }
 
 // Rebuild the lists of `store` for `criteria` each iteration; particles/s.
-void time_rebuilds(benchmark::State& state, const ParticleStore& store, const NeighbourCriteria& criteria) {
+void time_rebuilds(benchmark::State& state, const ParticleStore& store,
+                   const NeighbourCriteria& criteria) {
   NeighbourLists lists;
   for (auto _ : state) build_neighbour_lists(store, criteria, lists);
-  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(store.owned()) * state.iterations(),
-                                                     benchmark::Counter::kIsRate);
+  state.counters["particles/s"] = benchmark::Counter(
+      static_cast<double>(store.owned()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_NeighbourBuild(benchmark::State& state) {
@@ -93,40 +100,51 @@ void BM_NeighbourBuildHalf(benchmark::State& state) {
 
 void BM_GradientReference(benchmark::State& state) {
   Fixture& f = fixture();
-  for (auto _ : state) compute_velocity_gradient<CubicSplineKernel>(f.store, f.lists.body, f.settings);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    compute_velocity_gradient<CubicSplineKernel>(f.store, f.lists.body, f.settings);
+  state.counters["pairs/s"] =
+      benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_GradientOptimised(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state)
-    velocity_gradient_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+    velocity_gradient_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true,
+                                              f.scratch);
+  state.counters["pairs/s"] =
+      benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_ForcesReference(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state) compute_forces<CubicSplineKernel>(f.store, f.lists.body, f.settings);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["pairs/s"] =
+      benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_ForcesOptimised(benchmark::State& state) {
   Fixture& f = fixture();
-  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    force_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
+  state.counters["pairs/s"] =
+      benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_GradientOptimisedCurve(benchmark::State& state) {
   Fixture& f = curve_fixture();
   for (auto _ : state)
-    velocity_gradient_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+    velocity_gradient_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true,
+                                              f.scratch);
+  state.counters["pairs/s"] =
+      benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_ForcesOptimisedCurve(benchmark::State& state) {
   Fixture& f = curve_fixture();
-  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    force_loop<CubicSplineKernel>(f.store, f.half_lists.body, f.settings, true, f.scratch);
+  state.counters["pairs/s"] =
+      benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 // The iso-plate benchmark case after 300 steps from contact.
@@ -139,8 +157,9 @@ struct ShakenFixture {
   bool uniform = true;
 
   ShakenFixture() {
-    const Case c = read_case(std::filesystem::path(LAMINA_SOURCE_DIR) / "cases" / "iso-plate-600.toml",
-                             {"model.spacing=\"0.178 mm\"", "model.symmetry=\"full\""});
+    const Case c =
+        read_case(std::filesystem::path(LAMINA_SOURCE_DIR) / "cases" / "iso-plate-600.toml",
+                  {"model.spacing=\"0.178 mm\"", "model.symmetry=\"full\""});
     Model model = build_model(c);
     settings = model.setup.sph;
     Solver solver(std::move(model.setup), std::move(model.store));
@@ -166,22 +185,26 @@ void BM_NeighbourBuildShaken(benchmark::State& state) {
 void BM_GradientShaken(benchmark::State& state) {
   ShakenFixture& f = shaken();
   for (auto _ : state)
-    velocity_gradient_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, f.uniform, f.scratch);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+    velocity_gradient_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, f.uniform,
+                                              f.scratch);
+  state.counters["pairs/s"] =
+      benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_ArtificialStressShaken(benchmark::State& state) {
   ShakenFixture& f = shaken();
   for (auto _ : state) compute_artificial_stress(f.store, f.settings);
-  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(f.store.owned()) * state.iterations(),
-                                                     benchmark::Counter::kIsRate);
+  state.counters["particles/s"] = benchmark::Counter(
+      static_cast<double>(f.store.owned()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_ForcesShaken(benchmark::State& state) {
   ShakenFixture& f = shaken();
   compute_artificial_stress(f.store, f.settings);
-  for (auto _ : state) force_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, f.uniform, f.scratch);
-  state.counters["pairs/s"] = benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    force_loop<CubicSplineKernel>(f.store, f.lists.body, f.settings, f.uniform, f.scratch);
+  state.counters["pairs/s"] =
+      benchmark::Counter(f.pairs() * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 }  // namespace

@@ -9,8 +9,9 @@
 namespace lamina::testing {
 
 inline std::filesystem::path temp_dir(const std::string& suite, const std::string& name) {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() /
-                                  ("lamina_" + suite + "_" + name + "_" + std::to_string(::getpid()));
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() /
+      ("lamina_" + suite + "_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "lamina/run/study.hpp"
 #include "lamina/core/error.hpp"
+#include "lamina/run/study.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -91,8 +91,10 @@ TEST(AppTest, RunNameThatIsNotAPlainFileNameExitsTwo) {
 TEST(AppTest, SecondRunIntoTheSameFolderNeedsOverwrite) {
   const fs::path d = temp_dir("overwrite");
   const fs::path f = write(d, "case.toml", minimal_case());
-  const std::string args = "run " + f.string() + " --quiet --threads 1 --set run.max_steps=2 --set "
-                           "output.maps=false --set output.vtk=false --out " + (d / "out").string();
+  const std::string args = "run " + f.string() +
+                           " --quiet --threads 1 --set run.max_steps=2 --set "
+                           "output.maps=false --set output.vtk=false --out " +
+                           (d / "out").string();
   ASSERT_EQ(run(args).code, 0);
   const auto first = fs::last_write_time(d / "out" / "summary.json");
   const Result again = run(args);
@@ -105,10 +107,11 @@ TEST(AppTest, SecondRunIntoTheSameFolderNeedsOverwrite) {
 
 TEST(AppTest, NegativeDensityExitsTwoNamingTheKey) {
   const fs::path d = temp_dir("density");
-  const std::string text = minimal_case() +
-                           "\n[materials.bad_steel]\nbase = \"steel\"\ndensity = \"-7810 kg/m3\"\n";
-  const fs::path f = write(d, "density.toml", replaced(text, "material = \"steel\"\n\n[target]",
-                                                        "material = \"bad_steel\"\n\n[target]"));
+  const std::string text =
+      minimal_case() + "\n[materials.bad_steel]\nbase = \"steel\"\ndensity = \"-7810 kg/m3\"\n";
+  const fs::path f = write(
+      d, "density.toml",
+      replaced(text, "material = \"steel\"\n\n[target]", "material = \"bad_steel\"\n\n[target]"));
   const Result r = run("check " + f.string());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("materials.bad_steel.density"), std::string::npos) << r.output;
@@ -141,13 +144,15 @@ TEST(AppTest, CheckPrintsTheResolvedModel) {
 // lamina bench --json: the keys docs/performance.md documents, and figures that
 // agree with each other (a small iso-plate, so that it takes a second).
 TEST(AppTest, BenchJsonHasEveryKeyAndConsistentFigures) {
-  const Result r = run("bench --case iso-plate --steps 3 --threads 1 --json --set 'model.spacing=\"0.5 mm\"'");
+  const Result r =
+      run("bench --case iso-plate --steps 3 --threads 1 --json --set 'model.spacing=\"0.5 mm\"'");
   ASSERT_EQ(r.code, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output);
-  for (const char* key : {"case", "particles", "neighbours", "steps", "wall_seconds",
-                          "particle_steps_per_second", "pairs_per_second", "threads", "peak_rss_mb",
-                          "bytes_per_particle", "peak_bytes_per_particle", "phases",
-                          "neighbour_rebuilds", "setup_seconds", "mean_dt", "projected_wall_seconds"})
+  for (const char* key :
+       {"case", "particles", "neighbours", "steps", "wall_seconds", "particle_steps_per_second",
+        "pairs_per_second", "threads", "peak_rss_mb", "bytes_per_particle",
+        "peak_bytes_per_particle", "phases", "neighbour_rebuilds", "setup_seconds", "mean_dt",
+        "projected_wall_seconds"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["case"], "iso-plate");
   EXPECT_EQ(j["steps"], 3);
@@ -155,13 +160,15 @@ TEST(AppTest, BenchJsonHasEveryKeyAndConsistentFigures) {
   const double n = j["particles"], wall = j["wall_seconds"];
   ASSERT_GT(n, 500.0);
   EXPECT_NEAR(j["particle_steps_per_second"].get<double>(), n * 3.0 / wall, 1e-9 * n * 3.0 / wall);
-  EXPECT_NEAR(j["pairs_per_second"].get<double>(),
-              j["neighbours"].get<double>() * n * 3.0 / wall, 1e-9 * j["pairs_per_second"].get<double>());
-  EXPECT_DOUBLE_EQ(j["peak_bytes_per_particle"].get<double>(), j["peak_rss_mb"].get<double>() * 1048576.0 / n);
+  EXPECT_NEAR(j["pairs_per_second"].get<double>(), j["neighbours"].get<double>() * n * 3.0 / wall,
+              1e-9 * j["pairs_per_second"].get<double>());
+  EXPECT_DOUBLE_EQ(j["peak_bytes_per_particle"].get<double>(),
+                   j["peak_rss_mb"].get<double>() * 1048576.0 / n);
   // The process holds the solver's data, and more.
   EXPECT_GT(j["peak_bytes_per_particle"].get<double>(), j["bytes_per_particle"].get<double>());
   double phases = 0.0;
-  for (const char* phase : {"neighbours", "gradient", "material", "forces", "integration", "output"}) {
+  for (const char* phase :
+       {"neighbours", "gradient", "material", "forces", "integration", "output"}) {
     ASSERT_TRUE(j["phases"].contains(phase)) << phase;
     EXPECT_GE(j["phases"][phase].get<double>(), 0.0) << phase;
     phases += j["phases"][phase].get<double>();
@@ -180,7 +187,8 @@ TEST(AppTest, BenchJsonHasEveryKeyAndConsistentFigures) {
 // before each case; run/bench.cpp).
 TEST(AppTest, BenchPeakMemoryIsEachCasesOwn) {
 #ifdef __SANITIZE_ADDRESS__
-  GTEST_SKIP() << "AddressSanitizer keeps freed memory in quarantine, so peak RSS is its, not the cases'";
+  GTEST_SKIP()
+      << "AddressSanitizer keeps freed memory in quarantine, so peak RSS is its, not the cases'";
 #endif
   const Result alone = run("bench --case iso-plate --steps 1 --threads 1 --json");
   ASSERT_EQ(alone.code, 0) << alone.output;
@@ -194,13 +202,16 @@ TEST(AppTest, BenchPeakMemoryIsEachCasesOwn) {
   const auto after = nlohmann::json::parse(second);
   ASSERT_EQ(after["case"], "iso-plate");
   ASSERT_GT(large, 3.0 * small);  // so that inheriting the paper case's peak would show
-  EXPECT_LT(after["peak_rss_mb"].get<double>(), 1.25 * small) << "alone " << small << " MB, after the paper case";
+  EXPECT_LT(after["peak_rss_mb"].get<double>(), 1.25 * small)
+      << "alone " << small << " MB, after the paper case";
 }
 
 // lamina bench --repeat: a line per run, numbered, then the median run by
 // wall time with the range of the wall times.
 TEST(AppTest, BenchRepeatEndsWithTheMedianRun) {
-  const Result r = run("bench --case iso-plate --steps 2 --threads 1 --json --repeat 3 --set 'model.spacing=\"0.5 mm\"'");
+  const Result r =
+      run("bench --case iso-plate --steps 2 --threads 1 --json --repeat 3 --set "
+          "'model.spacing=\"0.5 mm\"'");
   ASSERT_EQ(r.code, 0) << r.output;
   std::vector<nlohmann::json> lines;
   std::istringstream in(r.output);
@@ -235,7 +246,8 @@ TEST(AppTest, BenchRepeatEndsWithTheMedianRun) {
 // second count over the first from those medians and round by round.
 TEST(AppTest, BenchThreadListTakesTurnsAndGivesTheSpeedup) {
   const Result r =
-      run("bench --case iso-plate --steps 2 --threads 1,2 --json --repeat 3 --set 'model.spacing=\"0.5 mm\"'");
+      run("bench --case iso-plate --steps 2 --threads 1,2 --json --repeat 3 --set "
+          "'model.spacing=\"0.5 mm\"'");
   ASSERT_EQ(r.code, 0) << r.output;
   std::vector<nlohmann::json> lines;
   std::istringstream in(r.output);
@@ -260,7 +272,8 @@ TEST(AppTest, BenchThreadListTakesTurnsAndGivesTheSpeedup) {
   EXPECT_EQ(s["threads"], 2);
   EXPECT_EQ(s["baseline_threads"], 1);
   EXPECT_EQ(s["runs"], 3);
-  const double speedup = lines[6]["wall_seconds"].get<double>() / lines[7]["wall_seconds"].get<double>();
+  const double speedup =
+      lines[6]["wall_seconds"].get<double>() / lines[7]["wall_seconds"].get<double>();
   EXPECT_DOUBLE_EQ(s["speedup"].get<double>(), speedup);
   EXPECT_DOUBLE_EQ(s["efficiency"].get<double>(), speedup / 2.0);
   ASSERT_EQ(s["round_speedups"].size(), 3u);
@@ -275,8 +288,8 @@ TEST(AppTest, BenchThreadListTakesTurnsAndGivesTheSpeedup) {
 
 TEST(AppTest, RunWritesEveryOutput) {
   const fs::path d = temp_dir("run");
-  const Result r = run("run " + std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml --quiet --threads 2 --out " +
-                       (d / "out").string());
+  const Result r = run("run " + std::string(LAMINA_TEST_DATA) +
+                       "/cases/minimal.toml --quiet --threads 2 --out " + (d / "out").string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* f : {"particles.pvd", "history.csv", "summary.json", "case.resolved.toml",
                         "particles_000000.vtu", "particles_000005.vtu"})
@@ -296,7 +309,8 @@ TEST(AppTest, RunWritesEveryOutput) {
     phases += j["phase_seconds"][p].get<double>();
   }
   EXPECT_GT(j["phase_seconds"]["forces"].get<double>(), 0.0);
-  EXPECT_NEAR(phases, j["wall_seconds"].get<double>(), 0.01 * j["wall_seconds"].get<double>() + 1e-3);
+  EXPECT_NEAR(phases, j["wall_seconds"].get<double>(),
+              0.01 * j["wall_seconds"].get<double>() + 1e-3);
   EXPECT_NEAR(j["projectile"]["initial_velocity"].get<double>(), -100.0, 1e-9);
   EXPECT_GT(j["projectile"]["final_velocity"].get<double>(), -100.0);  // the plate slowed it
   EXPECT_LT(j["energy_balance_error"].get<double>(), 0.01);
@@ -323,7 +337,8 @@ TEST(AppTest, OffAxisLayupWithQuarterSymmetryIsRefused) {
   EXPECT_NE(r.output.find("model.symmetry"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("full"), std::string::npos) << r.output;
   // The full model of the same lay-up is accepted.
-  const Result full = run("check " + f.string() + " --set model.symmetry=full --set model.spacing=0.1e-3");
+  const Result full =
+      run("check " + f.string() + " --set model.symmetry=full --set model.spacing=0.1e-3");
   EXPECT_EQ(full.code, 0) << full.output;
 }
 
@@ -348,19 +363,19 @@ TEST(AppTest, LaminateRunWritesMapsAndDamageNumbers) {
                        " --set 'target.size=[0.004, 0.004, 0.0016]' --set 'run.end_time=0.45e-6'"
                        " --set 'output.map_times=[0.2e-6, 0.4e-6, 1e-6]'");
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* f : {"maps/front_t0.20us.png", "maps/back_t0.40us.png", "maps/n_section_t0.40us.png",
-                        "maps/p_section_t0.40us.png", "maps/projected_t0.40us.png",
-                        "maps/delamination_0_t0.40us.png", "maps/delamination_1_t0.40us.png",
-                        "maps/shear_n_section_t0.40us.png", "maps/shear_p_section_t0.40us.png",
-                        "history.png"})
+  for (const char* f :
+       {"maps/front_t0.20us.png", "maps/back_t0.40us.png", "maps/n_section_t0.40us.png",
+        "maps/p_section_t0.40us.png", "maps/projected_t0.40us.png",
+        "maps/delamination_0_t0.40us.png", "maps/delamination_1_t0.40us.png",
+        "maps/shear_n_section_t0.40us.png", "maps/shear_p_section_t0.40us.png", "history.png"})
     EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
   EXPECT_FALSE(fs::exists(d / "out" / "maps/front_t1.00us.png"));  // past the end time
   std::ifstream in(d / "out" / "summary.json");
   const auto j = nlohmann::json::parse(in);
   for (const char* key : {"residual_velocity", "perforated", "penetration_depth_mm"})
     EXPECT_TRUE(j["projectile"].contains(key)) << key;
-  for (const char* mode : {"fiber_tension", "fiber_compression", "matrix_cracking",
-                           "matrix_crushing", "delamination"})
+  for (const char* mode :
+       {"fiber_tension", "fiber_compression", "matrix_cracking", "matrix_crushing", "delamination"})
     EXPECT_TRUE(j["damage"]["counts"].contains(mode)) << mode;
   ASSERT_EQ(j["damage"]["interfaces"].size(), 2u);
   EXPECT_EQ(j["damage"]["interfaces"][0]["name"], "0/90");
@@ -368,7 +383,8 @@ TEST(AppTest, LaminateRunWritesMapsAndDamageNumbers) {
   for (const char* key : {"z_mm", "area_mm2", "extent_x_mm", "extent_y_mm"})
     EXPECT_TRUE(j["damage"]["interfaces"][0].contains(key)) << key;
   for (const char* face : {"front_face", "back_face"})
-    for (const char* key : {"matrix_extent_x_mm", "matrix_extent_y_mm", "fiber_broken", "matrix_cracks"})
+    for (const char* key :
+         {"matrix_extent_x_mm", "matrix_extent_y_mm", "fiber_broken", "matrix_cracks"})
       EXPECT_TRUE(j["damage"][face].contains(key)) << face << "." << key;
   EXPECT_GT(j["damage"]["counts"]["fiber_tension"].get<double>() +
                 j["damage"]["counts"]["matrix_crushing"].get<double>(),
@@ -407,9 +423,9 @@ TEST(AppTest, SweepWritesTheTableAndResumes) {
 // A hand-written component (damage_metrics.hpp, DamageComponent).
 nlohmann::json component(double cells, double angle, double length, double width, double distance,
                          double extent_x = 1.0, double extent_y = 1.0) {
-  return {{"cells", cells},       {"area_mm2", cells * 0.0256}, {"centroid_x_mm", 0.0},
-          {"centroid_y_mm", 0.0}, {"angle_deg", angle},        {"length_mm", length},
-          {"width_mm", width},    {"extent_x_mm", extent_x},   {"extent_y_mm", extent_y},
+  return {{"cells", cells},         {"area_mm2", cells * 0.0256}, {"centroid_x_mm", 0.0},
+          {"centroid_y_mm", 0.0},   {"angle_deg", angle},         {"length_mm", length},
+          {"width_mm", width},      {"extent_x_mm", extent_x},    {"extent_y_mm", extent_y},
           {"distance_mm", distance}};
 }
 
@@ -436,7 +452,8 @@ nlohmann::json good_summary(int v) {
     back_cracks = {component(12, 0, 2.0, 0.16, 0.1), component(2, 45, 0.4, 0.16, 2.0)};
   } else {
     cracks = v == 885 ? 4 : 2;
-    for (int k = 0; k < cracks; ++k) back_cracks.push_back(component(10, k % 2 ? 4 : -6, 2.0, 0.32, 0.2));
+    for (int k = 0; k < cracks; ++k)
+      back_cracks.push_back(component(10, k % 2 ? 4 : -6, 2.0, 0.32, 0.2));
     back_cracks.push_back(component(2, 45, 0.4, 0.16, 2.0));  // an island: no axis
     fibres = v == 485 ? 0 : v == 600 ? 8 : v == 618 ? 16 : 100;
     if (fibres) back_fibres.push_back(component(fibres, 0, 0.8, 0.8, 0.1));
@@ -447,21 +464,27 @@ nlohmann::json good_summary(int v) {
                     {"matrix_components", back_cracks},
                     {"fiber_components", back_fibres}};
   const double area = v == 344 ? 20 : v == 485 ? 30 : v == 600 ? 40 : v == 618 ? 42 : 50;
-  json upper = {{"name", "0/90"}, {"area_mm2", 0.4 * area}, {"onset_after_contact_s", 0.2e-6},
+  json upper = {{"name", "0/90"},
+                {"area_mm2", 0.4 * area},
+                {"onset_after_contact_s", 0.2e-6},
                 {"largest_patch", component(100, 88, 6.0, 4.0, 0.0, 4.0, 6.0)}};
-  json lower = {{"name", "90/0"}, {"area_mm2", 0.6 * area}, {"onset_after_contact_s", 0.5e-6},
+  json lower = {{"name", "90/0"},
+                {"area_mm2", 0.6 * area},
+                {"onset_after_contact_s", 0.5e-6},
                 {"largest_patch", component(120, 3, 7.0, 4.0, 0.0, 7.0, 4.0)}};
   d["interfaces"] = {upper, lower};
   d["sections"] = {{"p_length_mm", 10.0}, {"n_length_mm", 8.0}};
-  d["shear_share_at_onset"] = {{"fiber_tension", 0.2},    {"fiber_compression", 0.1},
-                               {"matrix_cracking", 0.3},  {"matrix_crushing", 0.2},
+  d["shear_share_at_onset"] = {{"fiber_tension", 0.2},
+                               {"fiber_compression", 0.1},
+                               {"matrix_cracking", 0.3},
+                               {"matrix_crushing", 0.2},
                                {"delamination", 0.8}};
   return {{"status", "completed"}, {"damage", d}};
 }
 
 // The verdicts judge_findings gives a series of good summaries after `change`.
-std::vector<lamina::Finding> judged(const std::string& name,
-                                    const std::function<void(std::map<int, nlohmann::json>&)>& change) {
+std::vector<lamina::Finding> judged(
+    const std::string& name, const std::function<void(std::map<int, nlohmann::json>&)>& change) {
   std::map<int, nlohmann::json> s;
   for (int v : {344, 485, 600, 618, 885}) s[v] = good_summary(v);
   change(s);
@@ -494,30 +517,52 @@ TEST(AppTest, JudgeFindingsPassesTheStatedFindingsAndFailsEachBrokenOne) {
   // figure) and leaves the others.
   using Series = std::map<int, nlohmann::json>;
   const std::vector<std::pair<std::vector<int>, std::function<void(Series&)>>> breaks = {
-      {{1}, [](Series& s) { s[485]["damage"]["front_face"]["fiber_broken"] = 0;
-                          s[485]["damage"]["front_face"]["fiber_components"] = nlohmann::json::array(); }},
-      {{1}, [](Series& s) { s[885]["damage"]["crater"]["width_mm"] = 0.0;
-                          s[885]["damage"]["crater"]["width_y_mm"] = 0.0; }},
-      {{2}, [](Series& s) { s[600]["damage"]["front_face"]["matrix_components"][1]["angle_deg"] = 30.0; }},
-      {{2}, [](Series& s) { s[600]["damage"]["front_face"]["matrix_components"][0]["width_mm"] = 2.5; }},
-      {{2}, [](Series& s) { s[600]["damage"]["front_face"]["matrix_components"][0]["distance_mm"] = 2.0; }},
+      {{1},
+       [](Series& s) {
+         s[485]["damage"]["front_face"]["fiber_broken"] = 0;
+         s[485]["damage"]["front_face"]["fiber_components"] = nlohmann::json::array();
+       }},
+      {{1},
+       [](Series& s) {
+         s[885]["damage"]["crater"]["width_mm"] = 0.0;
+         s[885]["damage"]["crater"]["width_y_mm"] = 0.0;
+       }},
+      {{2},
+       [](Series& s) {
+         s[600]["damage"]["front_face"]["matrix_components"][1]["angle_deg"] = 30.0;
+       }},
+      {{2},
+       [](Series& s) { s[600]["damage"]["front_face"]["matrix_components"][0]["width_mm"] = 2.5; }},
+      {{2},
+       [](Series& s) {
+         s[600]["damage"]["front_face"]["matrix_components"][0]["distance_mm"] = 2.0;
+       }},
       {{3}, [](Series& s) { s[344]["damage"]["back_face"]["matrix_cracks_with_axis"] = 2; }},
       {{3, 5}, [](Series& s) { s[344]["damage"]["back_face"]["fiber_broken"] = 4; }},
       {{4}, [](Series& s) { s[618]["damage"]["back_face"]["matrix_cracks_with_axis"] = 1; }},
       {{5}, [](Series& s) { s[618]["damage"]["back_face"]["fiber_broken"] = 90; }},  // 2.3 mm2
-      {{5}, [](Series& s) { s[618]["damage"]["back_face"]["fiber_components"][0]["distance_mm"] = 1.2; }},
+      {{5},
+       [](Series& s) {
+         s[618]["damage"]["back_face"]["fiber_components"][0]["distance_mm"] = 1.2;
+       }},
       {{5}, [](Series& s) { s[885]["damage"]["back_face"]["fiber_broken"] = 16; }},
       {{6}, [](Series& s) { s[600]["damage"]["interfaces"][0]["onset_after_contact_s"] = 0.6e-6; }},
       {{6}, [](Series& s) { s[600]["damage"]["interfaces"][1]["largest_patch"]["cells"] = 8; }},
       {{6, 8}, [](Series& s) { s[600]["damage"]["interfaces"][1]["largest_patch"] = nullptr; }},
       {{7}, [](Series& s) { s[600]["damage"]["sections"]["p_length_mm"] = 8.0; }},
-      {{8}, [](Series& s) { s[600]["damage"]["interfaces"][0]["largest_patch"]["extent_y_mm"] = 3.0; }},
-      {{8}, [](Series& s) { s[600]["damage"]["interfaces"][0]["largest_patch"]["angle_deg"] = 30.0; }},
-      {{8}, [](Series& s) { s[600]["damage"]["interfaces"][1]["largest_patch"]["extent_y_mm"] = 6.5; }},
+      {{8},
+       [](Series& s) { s[600]["damage"]["interfaces"][0]["largest_patch"]["extent_y_mm"] = 3.0; }},
+      {{8},
+       [](Series& s) { s[600]["damage"]["interfaces"][0]["largest_patch"]["angle_deg"] = 30.0; }},
+      {{8},
+       [](Series& s) { s[600]["damage"]["interfaces"][1]["largest_patch"]["extent_y_mm"] = 6.5; }},
       {{9}, [](Series& s) { s[600]["damage"]["shear_share_at_onset"]["delamination"] = 0.4; }},
       {{9}, [](Series& s) { s[600]["damage"]["shear_share_at_onset"]["matrix_cracking"] = 0.6; }},
       {{9}, [](Series& s) { s[600]["damage"].erase("shear_share_at_onset"); }},  // an older summary
-      {{10}, [](Series& s) { s[885]["damage"]["back_face"]["matrix_components"][2]["angle_deg"] = -25.0; }},
+      {{10},
+       [](Series& s) {
+         s[885]["damage"]["back_face"]["matrix_components"][2]["angle_deg"] = -25.0;
+       }},
       {{11}, [](Series& s) { s[485]["damage"]["interfaces"][0]["area_mm2"] = 1.0; }},
   };
   int n = 0;
@@ -528,8 +573,8 @@ TEST(AppTest, JudgeFindingsPassesTheStatedFindingsAndFailsEachBrokenOne) {
     ASSERT_EQ(verdicts.size(), 11u);
     for (const auto& f : verdicts)
       EXPECT_EQ(f.pass, std::find(broken.begin(), broken.end(), f.number) == broken.end())
-          << "change " << n << " (breaks " << broken.front() << "): " << f.number << " " << f.name << ": "
-          << f.measured;
+          << "change " << n << " (breaks " << broken.front() << "): " << f.number << " " << f.name
+          << ": " << f.measured;
   }
 
   // A missing member is an error, not a verdict.
@@ -546,9 +591,10 @@ TEST(AppTest, CheckShowsLayerAdjustmentsWithTheirSize) {
   const Result r = run("check " + std::string(LAMINA_SOURCE_DIR) +
                        "/cases/paper-coarse-600.toml --set model.spacing=0.12e-3");
   EXPECT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("warning         the 90-degree block of plies 5-12 (0.8 mm) is built 0.72 mm "
-                          "thick (-10.0 %)"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find("warning         the 90-degree block of plies 5-12 (0.8 mm) is built 0.72 mm "
+                    "thick (-10.0 %)"),
+      std::string::npos)
       << r.output;
   // At the paper's spacing nothing needs adjusting.
   const Result paper = run("check " + std::string(LAMINA_SOURCE_DIR) + "/cases/paper-600.toml");
@@ -564,8 +610,8 @@ TEST(AppTest, UnstableRunExitsThreeWithADiagnosis) {
   // 5000 m/s without artificial viscosity at the largest allowed step: the
   // contact shock has nothing to damp it and blows up within tens of steps.
   const fs::path d = temp_dir("unstable");
-  const Result r = run("run " + std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml --quiet --out " +
-                       (d / "out").string() +
+  const Result r = run("run " + std::string(LAMINA_TEST_DATA) +
+                       "/cases/minimal.toml --quiet --out " + (d / "out").string() +
                        " --set projectile.velocity=5000 --set run.cfl=1 --set sph.viscosity_alpha=0"
                        " --set sph.viscosity_beta=0 --set 'run.end_time=2e-6'");
   EXPECT_EQ(r.code, 3) << r.output;

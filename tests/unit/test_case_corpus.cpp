@@ -97,9 +97,11 @@ TEST(CaseCorpusTest, EveryBrokenCaseExitsTwoWithItsExpectedMessage) {
     EXPECT_EQ(r.signal, 0) << file << " died of signal " << r.signal << "\n" << r.errors;
     EXPECT_EQ(r.code, 2) << file << "\n" << r.errors;
     EXPECT_NE(r.errors.find(expected), std::string::npos)
-        << file << ": expected \"" << expected << "\" in\n" << r.errors;
+        << file << ": expected \"" << expected << "\" in\n"
+        << r.errors;
     EXPECT_EQ(r.errors.rfind("error: " + file.string() + ": ", 0), 0u)
-        << file << ": the message names the file\n" << r.errors;
+        << file << ": the message names the file\n"
+        << r.errors;
   }
 }
 

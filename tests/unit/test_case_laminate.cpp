@@ -8,8 +8,8 @@
 #include "lamina/core/error.hpp"
 #include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/case_writer.hpp"
-#include "lamina/solver/material.hpp"
 #include "lamina/setup/model.hpp"
+#include "lamina/solver/material.hpp"
 
 namespace lamina {
 namespace {
@@ -42,12 +42,12 @@ TEST(CaseLaminateTest, ReferenceCaseResolvesThePaperMaterials) {
   const MaterialSpec& ply = c.materials.at("t700s_2521r");
   EXPECT_EQ(ply.model, MaterialModel::orthotropic);
   EXPECT_EQ(ply.damage, DamageRole::ply);
-  EXPECT_DOUBLE_EQ(ply.elastic.e1, 139e9);        // Table 1
+  EXPECT_DOUBLE_EQ(ply.elastic.e1, 139e9);                       // Table 1
   EXPECT_DOUBLE_EQ(ply.ply_strengths.transverse_tension, 84e6);  // Table 3a
   EXPECT_DOUBLE_EQ(ply.degradation.matrix_cracking, 0.2);        // Table 4
   const MaterialSpec& epoxy = c.materials.at("epoxy");
   EXPECT_EQ(epoxy.damage, DamageRole::interlayer);
-  EXPECT_DOUBLE_EQ(epoxy.interlayer_strengths.shear, 50e6);      // Table 3b
+  EXPECT_DOUBLE_EQ(epoxy.interlayer_strengths.shear, 50e6);  // Table 3b
   EXPECT_DOUBLE_EQ(epoxy.density, 1600.0);  // docs/laminate.md: the ply's, keeps the areal mass
 }
 
@@ -74,8 +74,9 @@ TEST(CaseLaminateTest, ErrorsNameTheKey) {
   EXPECT_NE(error_of(text, {"laminate.layp=x"}).find("did you mean \"laminate.layup\""),
             std::string::npos);
   // An orthotropic key on an isotropic material, and an isotropic one on a ply.
-  EXPECT_NE(error_of(text + "\n[materials.x]\nbase = \"steel\"\ne1 = \"1 GPa\"\n").find("materials.x.e1"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(text + "\n[materials.x]\nbase = \"steel\"\ne1 = \"1 GPa\"\n").find("materials.x.e1"),
+      std::string::npos);
   EXPECT_NE(error_of(text + "\n[materials.y]\nbase = \"t700s_2521r\"\nshear_modulus = \"1 GPa\"\n")
                 .find("materials.y.shear_modulus"),
             std::string::npos);
@@ -115,7 +116,8 @@ TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
 }
 
 TEST(CaseLaminateTest, ViscositySpeedIsDirectionalUnlessAskedOtherwise) {
-  EXPECT_EQ(parse_case(reference_text(), "case.toml").sph.viscosity_speed, ViscositySpeed::directional);
+  EXPECT_EQ(parse_case(reference_text(), "case.toml").sph.viscosity_speed,
+            ViscositySpeed::directional);
   const Case largest = expect_key_reads_back("sph.viscosity_speed", "\"largest\"", "\"fast\"");
   EXPECT_EQ(largest.sph.viscosity_speed, ViscositySpeed::largest);
 }
@@ -128,8 +130,8 @@ TEST(CaseLaminateTest, BrokenFibresKeepTheirDensityUnlessAskedOtherwise) {
   // fibre mode keeps its density; without it, only the fully failed ones.
   const MaterialSpec& ply = off.materials.at("t700s_2521r");
   const auto on = std::get<OrthotropicSolid>(make_material(ply).model);
-  const auto without = std::get<OrthotropicSolid>(
-      make_material(ply, {.failed_fiber_density_floor = false}).model);
+  const auto without =
+      std::get<OrthotropicSolid>(make_material(ply, {.failed_fiber_density_floor = false}).model);
   for (int f = 0; f < 32; ++f) {
     const bool fibre = (f & (DamageMode::fiber_tension | DamageMode::fiber_compression)) != 0;
     EXPECT_EQ(on.density_floor[f], fibre) << f;
@@ -147,8 +149,8 @@ TEST(CaseLaminateTest, FullyFailedPliesCarryCompressionOnlyUnlessAskedOtherwise)
   // flag combinations of a ply are compression only, and only when asked.
   const MaterialSpec& ply = table4.materials.at("t700s_2521r");
   const auto on = std::get<OrthotropicSolid>(make_material(ply).model);
-  const auto off = std::get<OrthotropicSolid>(
-      make_material(ply, {.failed_ply_compression_only = false}).model);
+  const auto off =
+      std::get<OrthotropicSolid>(make_material(ply, {.failed_ply_compression_only = false}).model);
   for (int f = 0; f < 32; ++f) {
     EXPECT_EQ(on.compression_only[f], fully_failed_ply(static_cast<std::uint8_t>(f))) << f;
     EXPECT_FALSE(off.compression_only[f]) << f;
@@ -164,15 +166,18 @@ TEST(CaseLaminateTest, DelaminationOpensByDefaultAndCanBeTurnedOff) {
 }
 
 TEST(CaseLaminateTest, FailureIsJudgedOnTheParticlesOwnStressUnlessAskedOtherwise) {
-  EXPECT_EQ(parse_case(reference_text(), "case.toml").laminate.failure_stress, FailureStress::particle);
-  const Case averaged = expect_key_reads_back("laminate.failure_stress", "\"kernel_average\"", "\"smoothed\"");
+  EXPECT_EQ(parse_case(reference_text(), "case.toml").laminate.failure_stress,
+            FailureStress::particle);
+  const Case averaged =
+      expect_key_reads_back("laminate.failure_stress", "\"kernel_average\"", "\"smoothed\"");
   EXPECT_EQ(averaged.laminate.failure_stress, FailureStress::kernel_average);
   // The refusal names the allowed values; a non-string is refused too.
   const std::string error = error_of(reference_text(), {"laminate.failure_stress=\"smoothed\""});
   EXPECT_NE(error.find("\"particle\""), std::string::npos) << error;
   EXPECT_NE(error.find("\"kernel_average\""), std::string::npos) << error;
-  EXPECT_NE(error_of(reference_text(), {"laminate.failure_stress=1"}).find("laminate.failure_stress"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(reference_text(), {"laminate.failure_stress=1"}).find("laminate.failure_stress"),
+      std::string::npos);
   // The solver takes the choice.
   EXPECT_EQ(build_model(averaged).setup.damage.failure_stress, FailureStress::kernel_average);
 }

@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/materials/library.hpp"
 #include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/case_writer.hpp"
-#include "lamina/materials/library.hpp"
 
 namespace lamina {
 namespace {
@@ -284,12 +284,14 @@ TEST(CaseReaderTest, CharactersBeyondAsciiReadInStringsAndCommentsOnly) {
   EXPECT_EQ(c.run.name, "µ \\ \"q\" ±");
   // Multi-line strings, basic and literal, with the quotes that may end them.
   // (In a material's description: run.name, a file name, refuses the newline.)
-  const Case multi = parse(minimal + "\n[materials.resin]\ndescription = '''\nµ'\n±'''''\n"
-                                     "density = \"1.2 g/cm3\"\nyoungs_modulus = \"2.65 GPa\"\n"
-                                     "poisson_ratio = 0.36\neos = \"linear\"\n",
+  const Case multi = parse(minimal +
+                               "\n[materials.resin]\ndescription = '''\nµ'\n±'''''\n"
+                               "density = \"1.2 g/cm3\"\nyoungs_modulus = \"2.65 GPa\"\n"
+                               "poisson_ratio = 0.36\neos = \"linear\"\n",
                            {"target.material=resin"});
   EXPECT_EQ(multi.materials.at("resin").description, "µ'\n±''");
-  EXPECT_EQ(parse(replaced(minimal, "[model]", "name = \"\"\"μ\\\n  x\"\"\"\n[model]")).run.name, "μx");
+  EXPECT_EQ(parse(replaced(minimal, "[model]", "name = \"\"\"μ\\\n  x\"\"\"\n[model]")).run.name,
+            "μx");
   // A quoted key with such a character is a key like any other (and unknown here).
   EXPECT_CONTAINS(error_of(minimal + "\"µ\" = 1\n"), "unknown key \"target.µ\"");
   // Outside strings: refused with line and column, before toml++ sees it.
@@ -297,7 +299,8 @@ TEST(CaseReaderTest, CharactersBeyondAsciiReadInStringsAndCommentsOnly) {
                   "case.toml: TOML syntax error at line 2, column 16: 'µ' outside a quoted string");
   EXPECT_CONTAINS(error_of("[run]\nnamé = 1\n"), "line 2, column 4: 'é' outside a quoted string");
   EXPECT_CONTAINS(error_of("[run]\nname = \"\\µ\"\n"), "after a backslash");
-  EXPECT_CONTAINS(error_of("[run]\nname = \"\xff\"\n"), "line 2, column 9: the byte 0xFF is not UTF-8");
+  EXPECT_CONTAINS(error_of("[run]\nname = \"\xff\"\n"),
+                  "line 2, column 9: the byte 0xFF is not UTF-8");
   EXPECT_CONTAINS(error_of("[run]\nname = \"\xed\xa0\x80\"\n"), "is not UTF-8");  // a surrogate
   // A --set value with such a character outside quotes is a bare string.
   EXPECT_EQ(parse(minimal, {"run.end_time=4 µs"}).run.end_time, 4e-6);
@@ -321,8 +324,9 @@ TEST(CaseReaderTest, DeepNestingIsRefusedWithItsLine) {
                   "line 2: nested 65 levels deep");
   // Brackets, dots and braces inside strings and comments do not count.
   EXPECT_EQ(error_of(replaced(minimal, "[model]",
-                              "name = \"" + std::string(100, '[') + dotted(100) + "{\" # [[[[\n"
-                              "[model]")),
+                              "name = \"" + std::string(100, '[') + dotted(100) +
+                                  "{\" # [[[[\n"
+                                  "[model]")),
             "");
   EXPECT_CONTAINS(error_of(minimal, {dotted(65) + "=1"}), "a key of 65 parts");
   EXPECT_CONTAINS(error_of(minimal, {"run.name=" + std::string(70, '[') + std::string(70, ']')}),
@@ -353,8 +357,8 @@ TEST(CaseReaderTest, MismatchedBracketsAreRefused) {
 TEST(CaseReaderTest, DatesAndTimesAreRefusedBeforeTomlReadsThem) {
   // No key takes one, and toml++ 3.3 asserts on "1979-05-27T" without a time
   // (found by fuzz/).
-  for (const char* value : {"1979-05-27T:07", "1979-05-27t:00", "[1979-05-27T:0]", "1979-05-27",
-                            "07:32:00"})
+  for (const char* value :
+       {"1979-05-27T:07", "1979-05-27t:00", "[1979-05-27T:0]", "1979-05-27", "07:32:00"})
     EXPECT_CONTAINS(error_of(minimal + "x = " + value + "\n"),
                     "case.toml: TOML syntax error at line 16: a date or time");
   // Numbers with exponents and times in strings are no dates.

@@ -142,8 +142,8 @@ TEST(CaseValidationTest, PliesTooThinForTheSpacingAreRefusedWithTheSpacingNeeded
   // Interlayers at every interface make each 0.1 mm ply a block of its own;
   // at 0.16 mm two interfaces fall on one particle layer.
   const std::string e = error_of(laminate, {"laminate.interlayers=every_interface"});
-  EXPECT_CONTAINS(e,
-                  "case.toml: model.spacing: a spacing of 0.16 mm is too coarse for plies of 0.1 mm");
+  EXPECT_CONTAINS(
+      e, "case.toml: model.spacing: a spacing of 0.16 mm is too coarse for plies of 0.1 mm");
   EXPECT_CONTAINS(e, "(from --set laminate.interlayers=every_interface)");
   EXPECT_CONTAINS(e, "make the spacing finer (at most 0.0333 mm");
   // The advised spacing works.
@@ -217,17 +217,17 @@ TEST(CaseValidationTest, BytesPerParticleCoverWhatTheStoreAndListsHold) {
   // and the neighbour lists); the rest of its margin is the measured peak
   // (case_checks.hpp). A store grown by new fields shows up here.
   for (const char* ratio : {"1.2", "2"}) {
-    const Case c = parse_case(minimal, "case.toml", {std::string("model.smoothing_ratio=") + ratio});
+    const Case c =
+        parse_case(minimal, "case.toml", {std::string("model.smoothing_ratio=") + ratio});
     Model m = build_model(c);
     Solver solver(m.setup, m.store);
     const auto& lists = solver.neighbours();
-    const double list_bytes = static_cast<double>(
-        (lists.body.index.capacity() + lists.contact.index.capacity() +
-         lists.body.offset.capacity() + lists.contact.offset.capacity()) *
-        sizeof(std::uint32_t));
-    const double counted =
-        (static_cast<double>(solver.particles().bytes()) + list_bytes) /
-        static_cast<double>(solver.particles().owned());
+    const double list_bytes =
+        static_cast<double>((lists.body.index.capacity() + lists.contact.index.capacity() +
+                             lists.body.offset.capacity() + lists.contact.offset.capacity()) *
+                            sizeof(std::uint32_t));
+    const double counted = (static_cast<double>(solver.particles().bytes()) + list_bytes) /
+                           static_cast<double>(solver.particles().owned());
     const ModelSizeEstimate e = estimate_model_size(c);
     EXPECT_GE(e.neighbours, lists.body.mean_neighbours()) << ratio;
     EXPECT_GE(e.bytes_per_particle, counted) << ratio;
@@ -264,8 +264,8 @@ TEST(CaseValidationTest, HugeModelIsRefusedBeforeAnythingIsAllocated) {
   // 2.5e21 particles: had anything been allocated for them, this would be
   // std::bad_alloc or a crash, not an InputError, and it would not be quick.
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string e = error_of(minimal, {"target.size=[\"100 m\", \"100 m\", \"1 m\"]",
-                                           "model.spacing=1 um"});
+  const std::string e =
+      error_of(minimal, {"target.size=[\"100 m\", \"100 m\", \"1 m\"]", "model.spacing=1 um"});
   EXPECT_CONTAINS(e, "case.toml: model.spacing: the model needs 2.5e+21 particles");
   EXPECT_CONTAINS(e, "make model.spacing at least");
   Case in_code = parse_case(minimal, "case.toml");
@@ -315,7 +315,8 @@ TEST(CaseValidationTest, HeldEdgesThatHoldTheWholePlateAreRefused) {
   EXPECT_CONTAINS(e, "make it smaller than 2.87 mm");
   // Just inside the limit, the built model has free particles left; that is
   // the claim the check rests on.
-  const Model m = build_model(parse_case(minimal, "case.toml", {"target.fixed_edge_width=2.87 mm"}));
+  const Model m =
+      build_model(parse_case(minimal, "case.toml", {"target.fixed_edge_width=2.87 mm"}));
   EXPECT_GT(m.bodies[1].held, 0u);
   EXPECT_LT(m.bodies[1].held, m.bodies[1].particles);
 }
@@ -333,7 +334,8 @@ int exit_code_of(const std::string& args, std::string& output) {
 }
 
 TEST(CaseValidationTest, CheckRunAndSweepRefuseAlikeAndWriteNothing) {
-  const fs::path dir = fs::temp_directory_path() / ("lamina_validation_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("lamina_validation_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const std::string file = std::string(LAMINA_TEST_DATA) + "/cases/minimal.toml";
   const std::string set = " --set contact.distance_ratio=1.5";

@@ -56,8 +56,8 @@ Criterion delamination_value(const DelaminationSettings& settings = {}) {
 /// reaches nothing, at 1.01 exactly `expected` (and the flags hold it). Also
 /// checks the shear share written for the mode at 1.01 x critical (the same
 /// as at the critical point for every criterion but Eq. 5).
-double expect_threshold(const Criterion& criterion, const Evaluate& evaluate,
-                        const Sym3& direction, std::uint8_t expected, double expected_share) {
+double expect_threshold(const Criterion& criterion, const Evaluate& evaluate, const Sym3& direction,
+                        std::uint8_t expected, double expected_share) {
   const double t = critical_scale(criterion, direction);
   EXPECT_NEAR(criterion(t * direction), 1.0, 1e-12);
   {
@@ -123,8 +123,8 @@ TEST(ChangChangTest, ModeFlagsAndNames) {
 }
 
 TEST(ChangChangTest, FiberTensionAtFLt) {
-  const double t = expect_threshold(fiber_value(), ply_evaluator(), Sym3{1, 0, 0, 0, 0, 0},
-                                    fiber_tension, 0.0);
+  const double t =
+      expect_threshold(fiber_value(), ply_evaluator(), Sym3{1, 0, 0, 0, 0, 0}, fiber_tension, 0.0);
   EXPECT_NEAR(t, 2100 * mpa, 1e-3);
 }
 
@@ -136,8 +136,8 @@ TEST(ChangChangTest, FiberCompressionAtFLc) {
 
 TEST(ChangChangTest, FiberShearOnlyAtFLTf) {
   // s13 enters only Eq. 3; s11 = 0 counts as the tension side.
-  const double t = expect_threshold(fiber_value(), ply_evaluator(), Sym3{0, 0, 0, 0, 1, 0},
-                                    fiber_tension, 1.0);
+  const double t =
+      expect_threshold(fiber_value(), ply_evaluator(), Sym3{0, 0, 0, 0, 1, 0}, fiber_tension, 1.0);
   EXPECT_NEAR(t, 450 * mpa, 1e-3);
   // s12 enters Eq. 3 (FLTf 450) and Eq. 4 (FLTs 400): the matrix goes first.
   const double t12 = expect_threshold(matrix_value(), ply_evaluator(), Sym3{0, 0, 0, 0, 0, 1},
@@ -152,9 +152,9 @@ TEST(ChangChangTest, FiberShearOnlyAtFLTf) {
 
 TEST(ChangChangTest, FiberCombinedStress) {
   const Sym3 d{-1.0, 0.0, 0.0, 0.0, 0.1, 0.1};  // s22 = 0, s12 small: matrix far away
-  const double t = expect_threshold(fiber_value(), ply_evaluator(), d, fiber_compression,
-                                    (0.02 / (450.0 * 450.0)) /
-                                        (1.0 / (1500.0 * 1500.0) + 0.02 / (450.0 * 450.0)));
+  const double t = expect_threshold(
+      fiber_value(), ply_evaluator(), d, fiber_compression,
+      (0.02 / (450.0 * 450.0)) / (1.0 / (1500.0 * 1500.0) + 0.02 / (450.0 * 450.0)));
   const double expected = 1.0 / std::sqrt(1.0 / (1500.0 * 1500.0) + 0.02 / (450.0 * 450.0));
   EXPECT_NEAR(t / mpa, expected, 1e-9);
 }
@@ -169,8 +169,7 @@ TEST(ChangChangTest, MatrixCrackingAtFTt) {
   EXPECT_NEAR(t23, 400 * mpa, 1e-3);
   // Mixed: (s22/84)^2 + (s12/400)^2 = 1 with s12 = 2 s22.
   const double share = (4.0 / (400.0 * 400.0)) / (1.0 / (84.0 * 84.0) + 4.0 / (400.0 * 400.0));
-  expect_threshold(matrix_value(), ply_evaluator(), Sym3{0, 1, 0, 0, 0, 2}, matrix_cracking,
-                   share);
+  expect_threshold(matrix_value(), ply_evaluator(), Sym3{0, 1, 0, 0, 0, 2}, matrix_cracking, share);
 }
 
 TEST(ChangChangTest, MatrixCrushingSolvesTheQuadratic) {
@@ -219,24 +218,24 @@ TEST(ChangChangTest, EquationFiveAsWritten) {
 
 TEST(ChangChangTest, DelaminationInterlayerStrengths) {
   const Evaluate eval = interlayer_evaluator();
-  EXPECT_NEAR(expect_threshold(delamination_value(), eval, Sym3{0, 0, 1, 0, 0, 0}, delamination,
-                               0.0),
-              90 * mpa, 1e-3);
-  EXPECT_NEAR(expect_threshold(delamination_value(), eval, Sym3{0, 0, 0, 1, 0, 0}, delamination,
-                               1.0),
-              50 * mpa, 1e-3);
-  EXPECT_NEAR(expect_threshold(delamination_value(), eval, Sym3{0, 0, 0, 0, 1, 0}, delamination,
-                               1.0),
-              50 * mpa, 1e-3);
+  EXPECT_NEAR(
+      expect_threshold(delamination_value(), eval, Sym3{0, 0, 1, 0, 0, 0}, delamination, 0.0),
+      90 * mpa, 1e-3);
+  EXPECT_NEAR(
+      expect_threshold(delamination_value(), eval, Sym3{0, 0, 0, 1, 0, 0}, delamination, 1.0),
+      50 * mpa, 1e-3);
+  EXPECT_NEAR(
+      expect_threshold(delamination_value(), eval, Sym3{0, 0, 0, 0, 1, 0}, delamination, 1.0),
+      50 * mpa, 1e-3);
   // s33 < 0: the normal term is dropped, the critical shear stays FEs.
-  EXPECT_NEAR(expect_threshold(delamination_value(), eval, Sym3{0, 0, -5, 1, 0, 0}, delamination,
-                               1.0),
-              50 * mpa, 1e-3);
+  EXPECT_NEAR(
+      expect_threshold(delamination_value(), eval, Sym3{0, 0, -5, 1, 0, 0}, delamination, 1.0),
+      50 * mpa, 1e-3);
   // In-plane stresses play no part.
-  EXPECT_EQ(delamination_criterion(Sym3{500 * mpa, 300 * mpa, 0, 0, 0, 200 * mpa},
-                                   DelaminationSettings{})
-                .value,
-            0.0);
+  EXPECT_EQ(
+      delamination_criterion(Sym3{500 * mpa, 300 * mpa, 0, 0, 0, 200 * mpa}, DelaminationSettings{})
+          .value,
+      0.0);
 }
 
 TEST(ChangChangTest, DelaminationOptionalCompressiveCheck) {
@@ -251,8 +250,8 @@ TEST(ChangChangTest, DelaminationOptionalCompressiveCheck) {
 
 TEST(ChangChangTest, DelaminationPlyStrengthsAsPrinted) {
   // Distinct FTTs and FLTs show which shear strength goes with which term.
-  const PlyStrengths ply{.transverse_tension = 80e6, .longitudinal_shear = 420e6,
-                         .transverse_shear = 300e6};
+  const PlyStrengths ply{
+      .transverse_tension = 80e6, .longitudinal_shear = 420e6, .transverse_shear = 300e6};
   const DelaminationSettings settings{.ply = ply, .strengths = DelaminationStrengths::ply};
   const Criterion value = delamination_value(settings);
   const Evaluate eval = interlayer_evaluator(settings);
@@ -264,8 +263,8 @@ TEST(ChangChangTest, DelaminationPlyStrengthsAsPrinted) {
               1e-3);  // FLTs for s31
   // The same through the explicit overload.
   const Sym3 s{0, 0, 40e6, 150e6, 210e6, 0};
-  const CriterionValue c = delamination_criterion(s, InterlayerStrengths{}, ply,
-                                                  DelaminationStrengths::ply, false);
+  const CriterionValue c =
+      delamination_criterion(s, InterlayerStrengths{}, ply, DelaminationStrengths::ply, false);
   EXPECT_DOUBLE_EQ(c.value, 0.25 + 0.25 + 0.25);
   EXPECT_DOUBLE_EQ(c.shear, 0.5);
 }
@@ -397,8 +396,8 @@ TEST(ChangChangTest, ReleasedEnergyIsTheComplementaryEnergyRemoved) {
   s = Sym3{0, 90 * mpa, 0, 0, 0, 20 * mpa};
   u = evaluate_ply(s, flags, {}, intact, {}, share);
   ASSERT_EQ(u.newly_reached, matrix_cracking);
-  const double expected = 0.5 * (90 * mpa) * (90 * mpa) / intact.e2 +
-                          0.5 * (20 * mpa) * (20 * mpa) / intact.g12;
+  const double expected =
+      0.5 * (90 * mpa) * (90 * mpa) / intact.e2 + 0.5 * (20 * mpa) * (20 * mpa) / intact.g12;
   EXPECT_NEAR(u.released_energy_density, expected, 1e-9 * expected);
   // Delamination of the epoxy layer: s33 and s31 removed, s11 kept; with
   // s11 = 0 it is 1/2 s33^2/E + 1/2 s31^2/G.
@@ -447,9 +446,10 @@ TEST(ChangChangTest, CompressionOnlyKeepsTheCompressiveNormalsAndNothingElse) {
   EXPECT_EQ(s.xz, 0.0);
   EXPECT_EQ(s.xy, 0.0);
   // The complementary energy removed, with the degraded compliance.
-  EXPECT_NEAR(released,
-              complementary_energy(before, intact, flags, d) - complementary_energy(s, intact, flags, d),
-              1e-12 * released);
+  EXPECT_NEAR(
+      released,
+      complementary_energy(before, intact, flags, d) - complementary_energy(s, intact, flags, d),
+      1e-12 * released);
   EXPECT_GT(released, 0.0);
   // A stress that is compression only already is left exactly as it is.
   Sym3 c{-50 * mpa, -30 * mpa, -20 * mpa, 0, 0, 0};
@@ -467,8 +467,8 @@ TEST(ChangChangTest, ShearShare) {
   const PlyCriteria shear = ply_criteria(Sym3{0, 0, 0, 100 * mpa, 200 * mpa, 300 * mpa}, {});
   EXPECT_DOUBLE_EQ(shear.fiber.shear, shear.fiber.value);
   EXPECT_DOUBLE_EQ(shear.matrix.shear, shear.matrix.value);
-  const CriterionValue delam = delamination_criterion(Sym3{0, 0, 0, 30 * mpa, 20 * mpa, 0},
-                                                      DelaminationSettings{});
+  const CriterionValue delam =
+      delamination_criterion(Sym3{0, 0, 0, 30 * mpa, 20 * mpa, 0}, DelaminationSettings{});
   EXPECT_DOUBLE_EQ(delam.shear, delam.value);
 }
 

@@ -64,7 +64,8 @@ void expect_same_state(const SolverState& a, const SolverState& b) {
   EXPECT_EQ(a.rebuilds, b.rebuilds);
   EXPECT_EQ(a.fallbacks, b.fallbacks);
   EXPECT_EQ(std::memcmp(&a.contact.energy, &b.contact.energy, sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(&a.contact.force_on_projectile, &b.contact.force_on_projectile, sizeof(Vec3)), 0);
+  EXPECT_EQ(
+      std::memcmp(&a.contact.force_on_projectile, &b.contact.force_on_projectile, sizeof(Vec3)), 0);
   EXPECT_EQ(a.contact.active_pairs, b.contact.active_pairs);
 }
 
@@ -141,7 +142,8 @@ TEST(CheckpointTest, RoundTripThroughAFileContinuesBitIdentically) {
     const double da = a.step(), db = b.step();
     ASSERT_EQ(std::memcmp(&da, &db, sizeof da), 0) << "step " << k;
   }
-  EXPECT_GT(a.neighbour_rebuilds(), rebuilds) << "the lists should have been rebuilt after the save";
+  EXPECT_GT(a.neighbour_rebuilds(), rebuilds)
+      << "the lists should have been rebuilt after the save";
   const ParticleStore &pa = a.particles(), &pb = b.particles();
   const std::size_t n = pa.owned();
   EXPECT_TRUE(same_owned(pa.position, pb.position, n));
@@ -191,7 +193,8 @@ TEST(CheckpointTest, SavingAgainAllocatesNothing) {
   solver.step();
   solver.save_state(s);
   EXPECT_EQ(static_cast<const void*>(s.arrays.data()), list);
-  for (std::size_t k = 0; k < s.arrays.size(); ++k) EXPECT_EQ(s.arrays[k].bytes.data(), where[k]) << s.arrays[k].name;
+  for (std::size_t k = 0; k < s.arrays.size(); ++k)
+    EXPECT_EQ(s.arrays[k].bytes.data(), where[k]) << s.arrays[k].name;
   EXPECT_EQ(s.steps, 1);
 }
 

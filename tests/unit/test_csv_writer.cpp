@@ -98,8 +98,7 @@ TEST_F(CsvWriterTest, DropAfterForgetsTheTail) {
   EXPECT_EQ(csv.rows(), 3u);
   csv.add_row({1.25, 99.0});
   csv.flush();
-  EXPECT_EQ(read_file(path_),
-            "# restart test\ntime_s,energy_J\n0,0\n0.5,10\n1,20\n1.25,99\n");
+  EXPECT_EQ(read_file(path_), "# restart test\ntime_s,energy_J\n0,0\n0.5,10\n1,20\n1.25,99\n");
   csv.drop_after(-1.0);
   EXPECT_EQ(csv.rows(), 0u);
   csv.flush();

@@ -4,8 +4,8 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <set>
@@ -185,9 +185,9 @@ TEST_F(DamageMapsTest, SeverityOrderAndPalette) {
 
 TEST_F(DamageMapsTest, WritesEveryViewAtTheExpectedSize) {
   const auto paths = write_damage_maps(model_.store, model_, dir_, "t0.80us", options_);
-  const std::vector<std::string> views{"front",          "back",           "n_section",
-                                       "p_section",      "projected",      "delamination_0",
-                                       "delamination_1", "shear_n_section", "shear_p_section"};
+  const std::vector<std::string> views{
+      "front",          "back",           "n_section",       "p_section",      "projected",
+      "delamination_0", "delamination_1", "shear_n_section", "shear_p_section"};
   EXPECT_EQ(damage_map_views(model_), views);
   ASSERT_EQ(paths.size(), views.size());
   const double plate_px = 4.16 * options_.pixels_per_mm;  // 166.4 px
@@ -406,8 +406,7 @@ TEST_F(DamageMapsHistoryTest, DrawsOnePanelPerQuantityWithItsLines) {
   const Image full = read_png(dir_ / "history.png");
   EXPECT_EQ(full.width, 960);
   // Every series' colour, from the lines and the legends (Tableau 10 order).
-  for (MapColour c : {blue, orange, green, red})
-    EXPECT_GE(full.count(c), 20) << hex(c);
+  for (MapColour c : {blue, orange, green, red}) EXPECT_GE(full.count(c), 20) << hex(c);
 
   // Without velocity and area columns only the energy panel remains.
   write_file_atomically(dir_ / "short.csv", "time_s,kinetic_energy_J\n0,1\n1e-6,0.5\n");

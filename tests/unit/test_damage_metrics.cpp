@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include "lamina/analysis/damage_metrics.hpp"
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/setup/case_reader.hpp"
-#include "lamina/analysis/damage_metrics.hpp"
 #include "lamina/setup/model.hpp"
 
 namespace lamina {
@@ -271,7 +271,7 @@ TEST(DamageMetricsTest, FibreBreaksCountFaceLayerParticlesWholePlate) {
   const DamageMetrics m = measure_damage(model.store, model, 0.0);
   EXPECT_EQ(m.back_face.fiber_broken, 4u * 3u);
   EXPECT_EQ(m.front_face.fiber_broken, 4u * 1u);
-  EXPECT_EQ(m.front_face.matrix_cracks, 4u);  // one cell and its three images
+  EXPECT_EQ(m.front_face.matrix_cracks, 4u);                  // one cell and its three images
   EXPECT_NEAR(m.front_face.matrix_extent_x, 10 * dp, 1e-12);  // 4.5 dp - (-4.5 dp) + dp
   EXPECT_EQ(count(m.counts, fiber_compression), 4u * (1u + 9u + 1u));
 }
@@ -288,7 +288,7 @@ TEST(DamageMetricsTest, CraterDepthIsTheLargestFrontFaceSinkAndWidthItsHalfDepth
     if (k == top_layer && i < 2 && j < 2 && i + j > 0) s.position[p].z -= 0.20 * mm;
     if (k == top_layer && i == 2 && j == 0) s.position[p].z -= 0.10 * mm;  // under half depth
     if (k == top_layer && i == 5 && j == 5) s.position[p].z += 0.50 * mm;  // bulging up
-    if (k == 1 && i == 0 && j == 0) s.position[p].z -= 0.90 * mm;  // not on the face
+    if (k == 1 && i == 0 && j == 0) s.position[p].z -= 0.90 * mm;          // not on the face
   }
   const DamageMetrics m = measure_damage(s, model, 0.0);
   EXPECT_NEAR(m.crater.depth, 0.30 * mm, 1e-12);
@@ -534,9 +534,8 @@ TEST(DamageMetricsTest, DelaminationOnsetIsTheEarliestOfTheDelaminatedParticles)
   ParticleStore& s = model.store;
   constexpr std::size_t delam = 4;  // damage_mode_name(4) == "delamination"
   ASSERT_EQ(std::string(damage_mode_name(static_cast<int>(delam))), "delamination");
-  for (std::size_t p : cells_where(model, [](long i, long j, int k) {
-         return k == upper_interlayer && i < 3 && j < 3;
-       })) {
+  for (std::size_t p : cells_where(
+           model, [](long i, long j, int k) { return k == upper_interlayer && i < 3 && j < 3; })) {
     s.damage[p] |= delamination;
     s.damage_time[p][delam] = cell(s.initial_position[p].x) == 2 ? 0.3e-6f : 0.5e-6f;
   }
@@ -547,9 +546,8 @@ TEST(DamageMetricsTest, DelaminationOnsetIsTheEarliestOfTheDelaminatedParticles)
     s.damage_time[p][delam] = 0.7e-6f;
   }
   // An interlayer particle with a time but no flag does not count.
-  for (std::size_t p : cells_where(model, [](long i, long j, int k) {
-         return k == upper_interlayer && i == 5 && j == 5;
-       }))
+  for (std::size_t p : cells_where(
+           model, [](long i, long j, int k) { return k == upper_interlayer && i == 5 && j == 5; }))
     s.damage_time[p][delam] = 0.1e-6f;
   const DamageMetrics m = measure_damage(s, model, 0.2e-6);
   EXPECT_NEAR(m.interfaces[0].onset_time, 0.3e-6, 1e-12);
@@ -574,9 +572,8 @@ TEST(DamageMetricsTest, ShearShareAtOnsetIsTheMedianOverTheParticlesOfEachMode) 
   // Matrix cracking in five back-face particles with shares 0.1 0.9 0.4 0.2
   // 0.3 (median 0.3), fibre tension in four with 0.1 0.2 0.3 0.9 (median
   // 0.25); a particle without the flag but with a share does not count.
-  const auto row = cells_where(model, [](long i, long j, int k) {
-    return k == bottom_layer && j == 0 && i < 6;
-  });
+  const auto row = cells_where(
+      model, [](long i, long j, int k) { return k == bottom_layer && j == 0 && i < 6; });
   ASSERT_EQ(row.size(), 6u);
   const float cracking[] = {0.1f, 0.9f, 0.4f, 0.2f, 0.3f};
   const float tension[] = {0.1f, 0.2f, 0.3f, 0.9f};
@@ -623,9 +620,8 @@ TEST(DamageMetricsTest, JsonKeysAreTheDocumentedOnes) {
                                        "p_length_mm", "n_length_mm"}));
   EXPECT_EQ(keys(d["sections"]["interfaces"][0]),
             (Keys{"name", "p_delamination_mm", "n_delamination_mm", "p_length_mm", "n_length_mm"}));
-  const Keys component{"cells",     "area_mm2",    "centroid_x_mm", "centroid_y_mm",
-                       "angle_deg", "length_mm",   "width_mm",      "extent_x_mm",
-                       "extent_y_mm", "distance_mm"};
+  const Keys component{"cells",     "area_mm2", "centroid_x_mm", "centroid_y_mm", "angle_deg",
+                       "length_mm", "width_mm", "extent_x_mm",   "extent_y_mm",   "distance_mm"};
   EXPECT_EQ(keys(d["interfaces"][0]["largest_patch"]), component);
   EXPECT_EQ(keys(d["interfaces"][0]["components"][0]), component);
   EXPECT_EQ(keys(d["back_face"]["matrix_components"][0]), component);
@@ -636,10 +632,10 @@ TEST(DamageMetricsTest, JsonKeysAreTheDocumentedOnes) {
   EXPECT_EQ(keys(d["counts_per_ply"][0]), ply);
   EXPECT_EQ(d["counts_per_ply"][15]["ply"].get<int>(), 15);
   EXPECT_EQ(d["counts"]["delamination"].get<std::size_t>(), 4u * 18u);
-  EXPECT_EQ(keys(d["interfaces"][0]),
-            (Keys{"name", "z_mm", "area_mm2", "extent_x_mm", "extent_y_mm", "particles",
-                  "onset_time_s", "onset_after_contact_s", "patches", "largest_patch",
-                  "components"}));
+  EXPECT_EQ(
+      keys(d["interfaces"][0]),
+      (Keys{"name", "z_mm", "area_mm2", "extent_x_mm", "extent_y_mm", "particles", "onset_time_s",
+            "onset_after_contact_s", "patches", "largest_patch", "components"}));
   EXPECT_EQ(d["interfaces"][0]["name"].get<std::string>(), "0/90");
   for (const char* face : {"front_face", "back_face"})
     EXPECT_EQ(keys(d[face]),

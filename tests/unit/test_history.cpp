@@ -14,21 +14,39 @@ namespace lamina {
 namespace {
 
 Model coarse_model() {
-  return build_model(read_case(std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml",
-                               {"model.spacing=0.13 mm", "target.size=[\"4 mm\", \"4 mm\", \"1.6 mm\"]"}));
+  return build_model(
+      read_case(std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml",
+                {"model.spacing=0.13 mm", "target.size=[\"4 mm\", \"4 mm\", \"1.6 mm\"]"}));
 }
 
 TEST(History, ColumnsAreTheDocumentedOnesInOrder) {
   const Model model = coarse_model();
-  const std::vector<std::string> expected = {
-      "time_s", "dt_s", "step", "kinetic_energy_J", "internal_energy_J", "contact_energy_J",
-      "total_energy_J", "momentum_x_kg_m_s", "momentum_y_kg_m_s", "momentum_z_kg_m_s",
-      "projectile_z_m", "projectile_velocity_z_m_s", "contact_force_z_N", "penetration_depth_m",
-      "damage_released_J", "fiber_tension", "fiber_compression", "matrix_cracking",
-      "matrix_crushing", "delamination", "delaminated_area_mm2", "delaminated_area_0_mm2",
-      "delaminated_area_1_mm2"};
+  const std::vector<std::string> expected = {"time_s",
+                                             "dt_s",
+                                             "step",
+                                             "kinetic_energy_J",
+                                             "internal_energy_J",
+                                             "contact_energy_J",
+                                             "total_energy_J",
+                                             "momentum_x_kg_m_s",
+                                             "momentum_y_kg_m_s",
+                                             "momentum_z_kg_m_s",
+                                             "projectile_z_m",
+                                             "projectile_velocity_z_m_s",
+                                             "contact_force_z_N",
+                                             "penetration_depth_m",
+                                             "damage_released_J",
+                                             "fiber_tension",
+                                             "fiber_compression",
+                                             "matrix_cracking",
+                                             "matrix_crushing",
+                                             "delamination",
+                                             "delaminated_area_mm2",
+                                             "delaminated_area_0_mm2",
+                                             "delaminated_area_1_mm2"};
   EXPECT_EQ(column_names(history_table(model)), expected);
-  for (const HistoryColumn& column : history_table(model)) EXPECT_FALSE(column.unit.empty()) << column.name;
+  for (const HistoryColumn& column : history_table(model))
+    EXPECT_FALSE(column.unit.empty()) << column.name;
 }
 
 TEST(History, ARowHoldsTheSamplesValuesForTheWholeSystem) {
@@ -44,8 +62,12 @@ TEST(History, ARowHoldsTheSamplesValuesForTheWholeSystem) {
   m.interfaces.resize(2);
   m.interfaces[0].area = 1e-6;  // 1 mm2
   m.interfaces[1].area = 3e-6;
-  const HistorySample sample{.time = 2e-6, .dt = 1e-9, .step = 42, .diagnostics = d,
-                             .system = system_state(d, model), .damage = m,
+  const HistorySample sample{.time = 2e-6,
+                             .dt = 1e-9,
+                             .step = 42,
+                             .diagnostics = d,
+                             .system = system_state(d, model),
+                             .damage = m,
                              .symmetry_factor = model.symmetry_factor};
   const auto table = history_table(model);
   const std::vector<double> row = history_row(table, sample);
@@ -58,8 +80,8 @@ TEST(History, ARowHoldsTheSamplesValuesForTheWholeSystem) {
   };
   EXPECT_EQ(value("time_s"), 2e-6);
   EXPECT_EQ(value("step"), 42.0);
-  EXPECT_EQ(value("kinetic_energy_J"), 4.0);     // the modelled part x 4
-  EXPECT_EQ(value("contact_force_z_N"), 10.0);   // likewise
+  EXPECT_EQ(value("kinetic_energy_J"), 4.0);    // the modelled part x 4
+  EXPECT_EQ(value("contact_force_z_N"), 10.0);  // likewise
   EXPECT_EQ(value("damage_released_J"), 1.0);
   EXPECT_EQ(value("projectile_velocity_z_m_s"), -600.0);  // a mean: not scaled
   EXPECT_EQ(value("matrix_crushing"), 4.0);

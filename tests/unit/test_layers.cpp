@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -28,13 +28,12 @@ const std::map<std::string, std::set<std::string>>& allowed() {
       {"materials", {"core"}},
       {"damage", {"core", "materials"}},
       {"solver", {"core", "particles", "neighbours", "sph", "geometry", "materials", "damage"}},
-      {"setup",
-       {"core", "io", "particles", "geometry", "materials", "damage", "solver"}},
+      {"setup", {"core", "io", "particles", "geometry", "materials", "damage", "solver"}},
       {"analysis",
        {"core", "io", "particles", "geometry", "materials", "damage", "solver", "setup"}},
       {"run",
-       {"core", "io", "particles", "neighbours", "sph", "geometry", "materials", "damage",
-        "solver", "setup", "analysis"}},
+       {"core", "io", "particles", "neighbours", "sph", "geometry", "materials", "damage", "solver",
+        "setup", "analysis"}},
       {"app", {"core", "io", "setup", "run"}},
   };
   return table;
@@ -113,7 +112,8 @@ TEST(Layers, TheTableHasNoCycle) {
     state[folder] = 2;
     return true;
   };
-  for (const auto& [folder, _] : allowed()) EXPECT_TRUE(acyclic(folder)) << "cycle through " << folder;
+  for (const auto& [folder, _] : allowed())
+    EXPECT_TRUE(acyclic(folder)) << "cycle through " << folder;
 }
 
 }  // namespace

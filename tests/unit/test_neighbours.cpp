@@ -32,7 +32,8 @@ TEST(NeighbourTest, CellListEqualsBruteForceWithGhostsAndTwoBodies) {
     ParticleStore s = random_store(1500, seed, seed == 4u);
     make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.2e-3);
     ASSERT_GT(s.ghosts(), 0u);
-    const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3, .contact_skin = 0.02e-3};
+    const NeighbourCriteria c{
+        .support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3, .contact_skin = 0.02e-3};
     NeighbourLists cell, brute;
     build_neighbour_lists(s, c, cell);
     build_neighbour_lists_brute_force(s, c, brute);
@@ -51,7 +52,8 @@ TEST(NeighbourTest, CellListEqualsBruteForceWithGhostsAndTwoBodies) {
 TEST(NeighbourTest, HalfListIsTheFullListAboveTheDiagonal) {
   ParticleStore s = random_store(1500, 7u);
   make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.2e-3);
-  NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3, .contact_skin = 0.02e-3};
+  NeighbourCriteria c{
+      .support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3, .contact_skin = 0.02e-3};
   NeighbourLists full;
   build_neighbour_lists(s, c, full);
   c.half_body = true;
@@ -98,8 +100,11 @@ TEST(NeighbourTest, RebuildsIntoTheOldStorageEqualBruteForceAsRowsShift) {
     omp_set_num_threads(threads);
     ParticleStore s = random_store(2000, 11u, true);
     const std::size_t n = s.owned();
-    const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.01e-3,
-                              .contact_skin = 0.02e-3, .half_body = true};
+    const NeighbourCriteria c{.support = 2.0,
+                              .contact_ratio = 1.0,
+                              .skin = 0.01e-3,
+                              .contact_skin = 0.02e-3,
+                              .half_body = true};
     NeighbourLists cell;
     auto check = [&](const char* what) {
       SCOPED_TRACE(testing::Message() << threads << " threads, " << what);
@@ -117,7 +122,8 @@ TEST(NeighbourTest, RebuildsIntoTheOldStorageEqualBruteForceAsRowsShift) {
     // rows grow) or away from it.
     auto scale = [&](std::size_t a, std::size_t b, double k) {
       for (std::size_t i = a; i < b; ++i)
-        s.position[i] = Vec3{0.5e-3, 0.5e-3, 0.5e-3} + k * (s.position[i] - Vec3{0.5e-3, 0.5e-3, 0.5e-3});
+        s.position[i] =
+            Vec3{0.5e-3, 0.5e-3, 0.5e-3} + k * (s.position[i] - Vec3{0.5e-3, 0.5e-3, 0.5e-3});
     };
     build_neighbour_lists(s, c, cell);
     check("first build");
@@ -171,7 +177,9 @@ TEST(NeighbourTest, DefaultSkinListsNoMoreLatticePairsThanATenthOfTheSupport) {
   for (const Vec3& x : plate_lattice({2e-3, 2e-3, 1e-3}, dp, Symmetry::full))
     s.add(x, {}, 1.0, 1000.0, h, dp, 0, 0);
   auto pairs = [&](double skin_ratio) {
-    const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = skin_ratio * 2.0 * h,
+    const NeighbourCriteria c{.support = 2.0,
+                              .contact_ratio = 1.0,
+                              .skin = skin_ratio * 2.0 * h,
                               .contact_skin = 0.5 * dp};
     NeighbourLists l;
     build_neighbour_lists(s, c, l);
@@ -235,7 +243,8 @@ TEST(NeighbourTest, MirrorGhostsAreTheSameForAnyThreadCount) {
           EXPECT_LT(std::abs(x[planes[k].axis] - planes[k].offset), range);
           x = mirror(x, planes[k]);
         }
-        EXPECT_TRUE(s.position[g].x == x.x && s.position[g].y == x.y && s.position[g].z == x.z) << g;
+        EXPECT_TRUE(s.position[g].x == x.x && s.position[g].y == x.y && s.position[g].z == x.z)
+            << g;
         corners += link.planes == 3u;
       }
       EXPECT_GT(corners, 0u);

@@ -147,8 +147,9 @@ TEST(OrthotropicTest, ThirtyDegreePlySpeedAlongX) {
                      s * s * s * s * c[1][1];
   const double c66 = co * co * s * s * (c[0][0] + c[1][1] - 2 * c[0][1] - 2 * c[5][5]) +
                      (co * co * co * co + s * s * s * s) * c[5][5];
-  const double c16 = co * s * (co * co * (c[0][0] - c[0][1] - 2 * c[5][5]) -
-                               s * s * (c[1][1] - c[0][1] - 2 * c[5][5]));
+  const double c16 =
+      co * s *
+      (co * co * (c[0][0] - c[0][1] - 2 * c[5][5]) - s * s * (c[1][1] - c[0][1] - 2 * c[5][5]));
   EXPECT_NEAR(g[0][0], c11, 1e-9 * c11);
   EXPECT_NEAR(g[5][5], c66, 1e-9 * c11);
   EXPECT_NEAR(std::abs(g[0][5]), std::abs(c16), 1e-9 * c11);
@@ -159,8 +160,8 @@ TEST(OrthotropicTest, ThirtyDegreePlySpeedAlongX) {
   EXPECT_NEAR(speed, std::sqrt(lambda / ply_density), 1e-6);
   EXPECT_NEAR(speed, 8186.7, 0.1);  // measured; the bar-like sqrt(C11'/rho) would be 7310
   // Along its own fibre the rotated ply is as fast as the 0-degree one.
-  EXPECT_NEAR(longitudinal_wave_speed(g, ply_density, {co, s, 0}),
-              std::sqrt(c[0][0] / ply_density), 1e-6);
+  EXPECT_NEAR(longitudinal_wave_speed(g, ply_density, {co, s, 0}), std::sqrt(c[0][0] / ply_density),
+              1e-6);
 }
 
 TEST(OrthotropicTest, NonlinearShearFollowsEquationSeven) {
@@ -177,8 +178,8 @@ TEST(OrthotropicTest, NonlinearShearFollowsEquationSeven) {
 TEST(OrthotropicTest, NonlinearShearTangentMatchesFiniteDifferences) {
   for (double gamma : {0.0005, 0.003, 0.01, 0.02, 0.04, -0.015}) {
     const double h = 1e-7;
-    const double fd = (nonlinear_shear_stress(gamma + h) - nonlinear_shear_stress(gamma - h)) /
-                      (2 * h);
+    const double fd =
+        (nonlinear_shear_stress(gamma + h) - nonlinear_shear_stress(gamma - h)) / (2 * h);
     EXPECT_NEAR(nonlinear_shear_tangent(gamma), fd, 1e-6 * nonlinear_shear_tangent(0.0)) << gamma;
   }
   // Initial tangent 54.96 MPa/% = 5.496 GPa, close to G12 = 5.25 GPa (Appendix).

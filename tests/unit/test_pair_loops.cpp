@@ -12,8 +12,8 @@
 #include <omp.h>
 
 #include "lamina/geometry/builders.hpp"
-#include "lamina/setup/case_reader.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/model.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
@@ -35,9 +35,10 @@ ParticleStore lattice(bool two_spacings, bool opened = false) {
     const double h = two_spacings && x.x > 0.6e-3 ? 1.3 * dp : 1.2 * dp;
     const double sp = two_spacings && x.x > 0.6e-3 ? 1.1 * dp : dp;
     const std::size_t i = s.add(x, {}, 1600.0 * dp * dp * dp, 1600.0, h, sp, 0, 1);
-    s.velocity[i] = {40.0 * std::sin(x.x * 3e3), -25.0 * std::cos(x.y * 4e3), 60.0 * std::sin(x.z * 5e3)};
-    s.stress[i] = {1e8 * std::sin(x.x * 2e3), -5e7 * std::cos(x.z * 3e3), 3e7, 1e7, -3e6 * x.y * 1e3,
-                   4e6};
+    s.velocity[i] = {40.0 * std::sin(x.x * 3e3), -25.0 * std::cos(x.y * 4e3),
+                     60.0 * std::sin(x.z * 5e3)};
+    s.stress[i] = {
+        1e8 * std::sin(x.x * 2e3), -5e7 * std::cos(x.z * 3e3), 3e7, 1e7, -3e6 * x.y * 1e3, 4e6};
     s.density[i] = 1600.0 * (1.0 + 1e-3 * std::sin(x.z * 6e3));
     s.sound_speed[i] = 4800.0 + 100.0 * std::cos(x.x * 2e3);
     // Half the particles anisotropic (a ply's wave_axis, turned), half not.
@@ -81,8 +82,9 @@ struct Forms {
 };
 
 void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
-  SCOPED_TRACE(testing::Message() << threads << " threads, density form " << static_cast<int>(forms.density)
-                                  << ", energy form " << static_cast<int>(forms.energy) << ", exponent "
+  SCOPED_TRACE(testing::Message() << threads << " threads, density form "
+                                  << static_cast<int>(forms.density) << ", energy form "
+                                  << static_cast<int>(forms.energy) << ", exponent "
                                   << forms.exponent);
   ParticleStore ref = lattice(two_spacings, forms.opened);
   ASSERT_GT(ref.ghosts(), 0u);
@@ -95,11 +97,13 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   const auto in_tension = [](const Sym3& r) {
     return r.xx != 0 || r.yy != 0 || r.zz != 0 || r.yz != 0 || r.xz != 0 || r.xy != 0;
   };
-  const auto tensile = std::count_if(ref.artificial_stress.begin(), ref.artificial_stress.end(), in_tension);
+  const auto tensile =
+      std::count_if(ref.artificial_stress.begin(), ref.artificial_stress.end(), in_tension);
   ASSERT_GT(tensile, 0) << "no particle in tension: the artificial stress's pairs go untested";
   ASSERT_LT(static_cast<std::size_t>(tensile), ref.size()) << "every particle in tension";
   ParticleStore opt = ref;
-  const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3, .contact_skin = 0.05e-3};
+  const NeighbourCriteria c{
+      .support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3, .contact_skin = 0.05e-3};
   NeighbourCriteria half = c;
   half.half_body = true;
   NeighbourLists brute, brute_half, cells;
@@ -134,7 +138,8 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
     std::size_t last = e;  // one past the largest owned j of the range's pairs
     for (std::size_t i = b; i < e; ++i)
       for (std::uint32_t p = cells.body.offset[i]; p < cells.body.offset[i + 1]; ++p)
-        if (cells.body.index[p] < owned) last = std::max(last, std::size_t{cells.body.index[p]} + 1);
+        if (cells.body.index[p] < owned)
+          last = std::max(last, std::size_t{cells.body.index[p]} + 1);
     EXPECT_EQ(sched.reach[t], last - e) << "range " << t;
     if (t + 2 <= ranges) {
       EXPECT_LE(last, sched.begin[t + 2]) << "range " << t << " reaches past the next";
@@ -174,7 +179,8 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
   for (std::size_t i = 0; i < ref.owned(); ++i) {
     for (int a = 0; a < 3; ++a) {
       for (int b = 0; b < 3; ++b)
-        ASSERT_NEAR(opt.velocity_gradient[i](a, b), ref.velocity_gradient[i](a, b), 1e-12 * sl) << i;
+        ASSERT_NEAR(opt.velocity_gradient[i](a, b), ref.velocity_gradient[i](a, b), 1e-12 * sl)
+            << i;
       ASSERT_NEAR(opt.acceleration[i][a], ref.acceleration[i][a], 1e-12 * sacc) << i;
     }
     ASSERT_NEAR(opt.density_rate[i], ref.density_rate[i], 1e-12 * srho) << i;
@@ -198,7 +204,8 @@ TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceInEachForm) {
     for (DensityForm density : {DensityForm::velocity_gradient, DensityForm::continuity}) {
       for (EnergyForm energy : {EnergyForm::pair, EnergyForm::strain_rate}) {
         for (double exponent : {4.0, 3.0}) {
-          for (int threads : {1, 2}) expect_loops_agree(two_spacings, threads, {density, energy, exponent});
+          for (int threads : {1, 2})
+            expect_loops_agree(two_spacings, threads, {density, energy, exponent});
         }
       }
     }
@@ -214,7 +221,8 @@ std::vector<std::size_t> chain_range_pairs(std::size_t n, std::size_t reach) {
   l.generation = 1;
   l.offset.push_back(0);
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = i + 1; j <= std::min(i + reach, n - 1); ++j) l.index.push_back(static_cast<std::uint32_t>(j));
+    for (std::size_t j = i + 1; j <= std::min(i + reach, n - 1); ++j)
+      l.index.push_back(static_cast<std::uint32_t>(j));
     l.offset.push_back(static_cast<std::uint32_t>(l.index.size()));
   }
   SymmetricSchedule sched;
@@ -243,12 +251,14 @@ TEST(PairLoopsTest, OddRangesTakeHalfTheEvenOnesPairsWhereTheReachAllows) {
   // A reach of 400 does not fit in 333 rows, but fits in the 500 of equal ranges.
   const std::vector<std::size_t> equal = chain_range_pairs(n, 400);
   ASSERT_EQ(equal.size(), 32u);
-  for (std::size_t t = 0; t + 2 < equal.size(); ++t) EXPECT_NEAR(double(equal[t]), double(equal[0]), 2 * 400) << t;
+  for (std::size_t t = 0; t + 2 < equal.size(); ++t)
+    EXPECT_NEAR(double(equal[t]), double(equal[0]), 2 * 400) << t;
 }
 
 TEST(PairLoopsTest, LoopsRefuseTheWrongKindOfList) {
   ParticleStore s = lattice(false);
-  const NeighbourCriteria full{.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0};
+  const NeighbourCriteria full{
+      .support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0};
   NeighbourCriteria half = full;
   half.half_body = true;
   NeighbourLists f, h;
@@ -256,7 +266,8 @@ TEST(PairLoopsTest, LoopsRefuseTheWrongKindOfList) {
   build_neighbour_lists(s, half, h);
   SphSettings settings;
   PairScratch scratch;
-  EXPECT_THROW(velocity_gradient_loop<CubicSplineKernel>(s, f.body, settings, true, scratch), std::logic_error);
+  EXPECT_THROW(velocity_gradient_loop<CubicSplineKernel>(s, f.body, settings, true, scratch),
+               std::logic_error);
   EXPECT_THROW(force_loop<CubicSplineKernel>(s, f.body, settings, true, scratch), std::logic_error);
   EXPECT_THROW(compute_velocity_gradient<CubicSplineKernel>(s, h.body, settings), std::logic_error);
   EXPECT_THROW(compute_forces<CubicSplineKernel>(s, h.body, settings), std::logic_error);
@@ -269,8 +280,11 @@ TEST(PairLoopsTest, LoopsRefuseTheWrongKindOfList) {
 TEST(PairLoopsTest, ResultsAreBitIdenticalForAFixedThreadCount) {
   const ParticleStore start = lattice(false);
   SphSettings settings;
-  const NeighbourCriteria c{.support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3,
-                            .contact_skin = 0.05e-3, .half_body = true};
+  const NeighbourCriteria c{.support = 2.0,
+                            .contact_ratio = 1.0,
+                            .skin = 0.02e-3,
+                            .contact_skin = 0.05e-3,
+                            .half_body = true};
   auto evaluate = [&](int threads) {
     ParticleStore s = start;
     compute_artificial_stress(s, settings);
@@ -290,8 +304,10 @@ TEST(PairLoopsTest, ResultsAreBitIdenticalForAFixedThreadCount) {
     for (int k = 0; k < 3; ++k) {
       ASSERT_EQ(a.acceleration[i][k], b.acceleration[i][k]) << i;  // bit for bit
       amax = std::max(amax, std::abs(a.acceleration[i][k]));
-      largest_difference = std::max(largest_difference, std::abs(a.acceleration[i][k] - other.acceleration[i][k]));
-      for (int l = 0; l < 3; ++l) ASSERT_EQ(a.velocity_gradient[i](k, l), b.velocity_gradient[i](k, l)) << i;
+      largest_difference =
+          std::max(largest_difference, std::abs(a.acceleration[i][k] - other.acceleration[i][k]));
+      for (int l = 0; l < 3; ++l)
+        ASSERT_EQ(a.velocity_gradient[i](k, l), b.velocity_gradient[i](k, l)) << i;
     }
     ASSERT_EQ(a.energy_rate[i], b.energy_rate[i]) << i;
     ASSERT_EQ(a.density_rate[i], b.density_rate[i]) << i;
@@ -350,7 +366,8 @@ ply_thickness = "0.1 mm"
       ASSERT_NEAR(a.position[i][k], b.position[i][k], 1e-12 * 1.6e-3) << i;
       ASSERT_NEAR(a.velocity[i][k], b.velocity[i][k], 1e-9 * vmax) << i;
     }
-    for (int k = 0; k < 6; ++k) ASSERT_NEAR(a.stress[i].voigt(k), b.stress[i].voigt(k), 1e-9 * smax) << i;
+    for (int k = 0; k < 6; ++k)
+      ASSERT_NEAR(a.stress[i].voigt(k), b.stress[i].voigt(k), 1e-9 * smax) << i;
     ASSERT_EQ(a.damage[i], b.damage[i]) << i;
     damaged += b.damage[i] != 0;
   }

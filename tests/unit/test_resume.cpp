@@ -135,14 +135,25 @@ std::vector<std::string> minimal_run(const fs::path& out, long steps, long check
 // plies, interlayers, damage, and with the small skin neighbour rebuilds
 // every few steps, so that a resume has to rebuild the lists as they were.
 std::vector<std::string> laminate_run(const fs::path& out, long steps, long checkpoint_every) {
-  return {"run", std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml", "--quiet",
-          "--threads", "2", "--out", out.string(),
-          "--set", "target.size=[0.004, 0.004, 0.0016]",
-          "--set", "model.skin_ratio=0.02",
-          "--set", "run.output_interval=5e-8",
-          "--set", "run.max_steps=" + std::to_string(steps),
-          "--set", "checkpoint.interval_steps=" + std::to_string(checkpoint_every),
-          "--set", "output.maps=false"};
+  return {"run",
+          std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml",
+          "--quiet",
+          "--threads",
+          "2",
+          "--out",
+          out.string(),
+          "--set",
+          "target.size=[0.004, 0.004, 0.0016]",
+          "--set",
+          "model.skin_ratio=0.02",
+          "--set",
+          "run.output_interval=5e-8",
+          "--set",
+          "run.max_steps=" + std::to_string(steps),
+          "--set",
+          "checkpoint.interval_steps=" + std::to_string(checkpoint_every),
+          "--set",
+          "output.maps=false"};
 }
 
 std::vector<std::string> resume_args(const fs::path& out, int threads = 2) {
@@ -228,7 +239,8 @@ TEST(ResumeTest, ResumeAfterSigintEqualsTheUninterruptedRun) {
                           checkpoint_path(d / "b" / "checkpoints", steps));
   const Checkpoint final_b = read_checkpoint(checkpoint_path(d / "b" / "checkpoints", steps));
   EXPECT_GT(final_b.solver.rebuilds, 5u);  // the lists were rebuilt after the resume too
-  const auto rows_a = data_rows(d / "a" / "history.csv"), rows_b = data_rows(d / "b" / "history.csv");
+  const auto rows_a = data_rows(d / "a" / "history.csv"),
+             rows_b = data_rows(d / "b" / "history.csv");
   expect_no_duplicate_times(rows_b);
   EXPECT_EQ(rows_a, rows_b);
   EXPECT_GT(rows_a.size(), 10u);
@@ -336,8 +348,9 @@ TEST(ResumeTest, UnstableRunStopsWithTheLastGoodState) {
     EXPECT_GT(fs::file_size(f), 10000u) << f;
   }
   for (const char* key : {"failing_frame", "last_good_frame"})
-    EXPECT_NE(read_text(out / files[key].get<std::string>()).find("<VTKFile type=\"UnstructuredGrid\""),
-              std::string::npos);
+    EXPECT_NE(
+        read_text(out / files[key].get<std::string>()).find("<VTKFile type=\"UnstructuredGrid\""),
+        std::string::npos);
   const Checkpoint good = read_checkpoint(out / files["last_good_checkpoint"].get<std::string>());
   EXPECT_LT(good.solver.steps, j["steps"].get<long>());
   EXPECT_EQ(good.solver.steps, files["last_good_step"].get<long>());

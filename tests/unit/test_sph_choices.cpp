@@ -6,9 +6,9 @@
 
 #include "lamina/core/case.hpp"
 #include "lamina/materials/library.hpp"
-#include "lamina/solver/material.hpp"
 #include "lamina/materials/orthotropic.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/solver/material.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
 
@@ -54,9 +54,10 @@ TEST(SphChoicesTest, KernelsAreNormalisedWithSupportTwoH) {
     // The derivative is the derivative of the value.
     for (double q : {0.3, 0.9, 1.2, 1.7}) {
       const double r = q * h, e = 1e-6 * h;
-      EXPECT_NEAR(CubicSplineKernel::derivative(r, h),
-                  (CubicSplineKernel::value(r + e, h) - CubicSplineKernel::value(r - e, h)) / (2 * e),
-                  1e-6 * std::abs(CubicSplineKernel::derivative(r, h)) + 1e-9);
+      EXPECT_NEAR(
+          CubicSplineKernel::derivative(r, h),
+          (CubicSplineKernel::value(r + e, h) - CubicSplineKernel::value(r - e, h)) / (2 * e),
+          1e-6 * std::abs(CubicSplineKernel::derivative(r, h)) + 1e-9);
       EXPECT_NEAR(WendlandC2Kernel::derivative(r, h),
                   (WendlandC2Kernel::value(r + e, h) - WendlandC2Kernel::value(r - e, h)) / (2 * e),
                   1e-6 * std::abs(WendlandC2Kernel::derivative(r, h)) + 1e-9);
@@ -76,7 +77,8 @@ struct ExpandingBlock {
           const Vec3 x{i * dp, j * dp, k * dp};
           store.add(x, rate * x, 1600.0 * dp * dp * dp, 1600.0, 1.2 * dp, dp, 0, 0);
         }
-    build_neighbour_lists(store, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
+    build_neighbour_lists(
+        store, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
   }
 };
 
@@ -107,7 +109,8 @@ TEST(SphChoicesTest, ArtificialStressActsOnTensionOnly) {
   SphSettings settings;
   compute_artificial_stress(s, settings);
   // Monaghan 2000: R_a = -eps sigma_a / rho^2 for tensile principal stresses.
-  EXPECT_NEAR(s.artificial_stress[0].xx, -settings.artificial_stress_epsilon * 100e6 / (2000.0 * 2000.0), 1e-9);
+  EXPECT_NEAR(s.artificial_stress[0].xx,
+              -settings.artificial_stress_epsilon * 100e6 / (2000.0 * 2000.0), 1e-9);
   EXPECT_NEAR(s.artificial_stress[0].yy, 0.0, 1e-9);
   EXPECT_EQ(s.artificial_stress[1].xx, 0.0);
   // A rotated tensile state gives the rotated R (frame independence).
@@ -115,8 +118,7 @@ TEST(SphChoicesTest, ArtificialStressActsOnTensionOnly) {
   s.stress[1] = rotate(q, s.stress[0]);
   compute_artificial_stress(s, settings);
   const Sym3 expected = rotate(q, s.artificial_stress[0]);
-  for (int c = 0; c < 6; ++c)
-    EXPECT_NEAR(s.artificial_stress[1].voigt(c), expected.voigt(c), 1e-9);
+  for (int c = 0; c < 6; ++c) EXPECT_NEAR(s.artificial_stress[1].voigt(c), expected.voigt(c), 1e-9);
   settings.artificial_stress = false;
   compute_artificial_stress(s, settings);
   EXPECT_EQ(s.artificial_stress[0].xx, 0.0);
@@ -131,7 +133,8 @@ TEST(SphChoicesTest, IsolatedPairForcesAreEqualAndOpposite) {
   s.stress[1] = {4e8, -1e8, 2e8, -3e7, 1e7, 2e7};
   s.sound_speed[0] = s.sound_speed[1] = steel.wave_speed;
   NeighbourLists lists;
-  build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
+  build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0},
+                        lists);
   ASSERT_EQ(lists.body.pairs(), 2u);
   SphSettings settings;
   compute_artificial_stress(s, settings);
@@ -164,17 +167,21 @@ TEST(SphChoicesTest, DirectionalWaveSpeedFollowsTheMaterialAxes) {
   const Mat3 q = ply_axes(30.0);
   const Stiffness global = rotate_stiffness(c, q);
   const Vec3 a = ply.axis_excess_speed * Vec3{q.m[0][0], q.m[1][0], q.m[2][0]};
-  auto speed = [&](const Vec3& d) { return directional_wave_speed(ply.wave_speed, a, d, 1.0 / dot(d, d)); };
+  auto speed = [&](const Vec3& d) {
+    return directional_wave_speed(ply.wave_speed, a, d, 1.0 / dot(d, d));
+  };
   const Vec3 fibre{q.m[0][0], q.m[1][0], q.m[2][0]}, across{q.m[0][1], q.m[1][1], q.m[2][1]};
-  EXPECT_NEAR(speed(2e-4 * fibre), std::sqrt(c[0][0] / rho), 1e-9 * ply.wave_speed);   // 9.39 km/s
+  EXPECT_NEAR(speed(2e-4 * fibre), std::sqrt(c[0][0] / rho), 1e-9 * ply.wave_speed);    // 9.39 km/s
   EXPECT_NEAR(speed(-3e-5 * across), std::sqrt(c[1][1] / rho), 1e-9 * ply.wave_speed);  // 2.70 km/s
-  EXPECT_NEAR(speed({0, 0, 1e-4}), std::sqrt(c[2][2] / rho), 1e-9 * ply.wave_speed);   // through the thickness
+  EXPECT_NEAR(speed({0, 0, 1e-4}), std::sqrt(c[2][2] / rho),
+              1e-9 * ply.wave_speed);  // through the thickness
   EXPECT_NEAR(std::sqrt(c[1][1] / rho), 2696.0, 1.0);
   double worst = 0.0, lowest = 1.0;
   for (int t = 0; t <= 36; ++t)
     for (int p = 0; p <= 36; ++p) {
       const double theta = M_PI * t / 36.0, phi = 2.0 * M_PI * p / 36.0;
-      const Vec3 d{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+      const Vec3 d{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                   std::cos(theta)};
       const double exact = longitudinal_wave_speed(global, rho, d);
       const double ours = speed(1.7e-4 * d);
       worst = std::max(worst, ours / exact - 1.0);
@@ -203,7 +210,8 @@ TEST(SphChoicesTest, ViscosityAcrossTheFibresUsesTheTransverseWaveSpeed) {
       s.wave_axis[i] = {ply.axis_excess_speed, 0.0, 0.0};  // a 0-degree ply
     }
     NeighbourLists lists;
-    build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
+    build_neighbour_lists(
+        s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
     SphSettings settings;
     settings.viscosity_beta = 0.0;  // the linear term alone: proportional to c_ij
     settings.artificial_stress = false;
@@ -245,8 +253,10 @@ TEST(SphChoicesTest, InterfaceContactStartsUnloadedAndOnlyPushes) {
   fresh.acceleration.assign(2, Vec3{});
   const ContactResult second = compute_interface_contact(fresh, pairs, settings, {modulus});
   const double rest = laminate_rest_share(fresh.laminate_tag[0]) * dp;
-  EXPECT_NEAR(m * fresh.acceleration[0].z, modulus * rest * (rest - 0.8 * dp), 1e-9 * modulus * dp * dp);
-  EXPECT_NEAR(m * (fresh.acceleration[0].z + fresh.acceleration[1].z), 0.0, 1e-12 * modulus * dp * dp);
+  EXPECT_NEAR(m * fresh.acceleration[0].z, modulus * rest * (rest - 0.8 * dp),
+              1e-9 * modulus * dp * dp);
+  EXPECT_NEAR(m * (fresh.acceleration[0].z + fresh.acceleration[1].z), 0.0,
+              1e-12 * modulus * dp * dp);
   EXPECT_NEAR(second.energy, 0.5 * modulus * rest * (rest - 0.8 * dp) * (rest - 0.8 * dp),
               1e-9 * modulus * dp * dp * dp);
   // Cut before and now at 0.9 dp: it pushes from d0 = dp.

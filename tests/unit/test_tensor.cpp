@@ -15,8 +15,8 @@ namespace {
 
 Sym3 by_jacobi(const Sym3& s) {
   const Eigen3 e = eigen(s);
-  return rotate(e.vectors,
-                Sym3{std::max(e.values.x, 0.0), std::max(e.values.y, 0.0), std::max(e.values.z, 0.0), 0, 0, 0});
+  return rotate(e.vectors, Sym3{std::max(e.values.x, 0.0), std::max(e.values.y, 0.0),
+                                std::max(e.values.z, 0.0), 0, 0, 0});
 }
 
 double norm(const Sym3& s) { return std::sqrt(contract(s, s)); }
@@ -26,17 +26,20 @@ Sym3 with_eigenvalues(double l1, double l2, double l3, Vec3 axis, double angle) 
   axis = (1.0 / std::sqrt(dot(axis, axis))) * axis;
   const double c = std::cos(angle), s = std::sin(angle), t = 1.0 - c;
   Mat3 q;
-  q.m = {{{c + axis.x * axis.x * t, axis.x * axis.y * t - axis.z * s, axis.x * axis.z * t + axis.y * s},
-          {axis.y * axis.x * t + axis.z * s, c + axis.y * axis.y * t, axis.y * axis.z * t - axis.x * s},
-          {axis.z * axis.x * t - axis.y * s, axis.z * axis.y * t + axis.x * s, c + axis.z * axis.z * t}}};
+  q.m = {{{c + axis.x * axis.x * t, axis.x * axis.y * t - axis.z * s,
+           axis.x * axis.z * t + axis.y * s},
+          {axis.y * axis.x * t + axis.z * s, c + axis.y * axis.y * t,
+           axis.y * axis.z * t - axis.x * s},
+          {axis.z * axis.x * t - axis.y * s, axis.z * axis.y * t + axis.x * s,
+           c + axis.z * axis.z * t}}};
   return rotate(q, Sym3{l1, l2, l3, 0, 0, 0});
 }
 
 void expect_positive_part(const Sym3& s, double expected_trace) {
   const Sym3 p = positive_part(s), j = by_jacobi(s);
   const double scale = std::max(norm(s), 1e-300);
-  EXPECT_LE(norm(p - j), 1e-12 * scale) << s.xx << " " << s.yy << " " << s.zz << " " << s.yz << " "
-                                        << s.xz << " " << s.xy;
+  EXPECT_LE(norm(p - j), 1e-12 * scale)
+      << s.xx << " " << s.yy << " " << s.zz << " " << s.yz << " " << s.xz << " " << s.xy;
   EXPECT_NEAR(trace(p), expected_trace, 1e-12 * scale);
 }
 
@@ -54,14 +57,16 @@ TEST(TensorTest, PositivePartOfKnownEigenvaluesKeepsTheTensileOnes) {
   expect_positive_part(Sym3{-4e7, -4e7, -4e7, 0, 0, 0}, 0.0);
   expect_positive_part(Sym3{}, 0.0);
   // Nearly repeated and nearly zero eigenvalues.
-  expect_positive_part(with_eigenvalues(2e8, 2e8 * (1 + 1e-9), -1e8, axis, 0.4), 4e8 * (1 + 0.5e-9));
+  expect_positive_part(with_eigenvalues(2e8, 2e8 * (1 + 1e-9), -1e8, axis, 0.4),
+                       4e8 * (1 + 0.5e-9));
   expect_positive_part(with_eigenvalues(1e8, 1e4, -1e4, axis, 0.4), 1e8 + 1e4);
   expect_positive_part(with_eigenvalues(3e4, -3e4, -3e8, axis, 0.4), 3e4);
   // A double eigenvalue at or within round-off of zero, across which the
   // tensile part changes form (uniaxial and plane states, common in a plate
   // far from the impact): the eigenvector asked for is not determined there.
   for (const double tiny : {0.0, 1e-30, 1e-17, 1e-14, 1e-11}) {
-    expect_positive_part(with_eigenvalues(3e8, tiny * 3e8, -tiny * 3e8, axis, 0.9), 3e8 * (1 + tiny));
+    expect_positive_part(with_eigenvalues(3e8, tiny * 3e8, -tiny * 3e8, axis, 0.9),
+                         3e8 * (1 + tiny));
     expect_positive_part(with_eigenvalues(3e8, 2e8, tiny * 2e8, axis, 0.9), 5e8 * (1 + 0.4 * tiny));
     expect_positive_part(with_eigenvalues(-3e8, tiny * 3e8, -tiny * 3e8, axis, 0.9), tiny * 3e8);
     expect_positive_part(with_eigenvalues(3e8, -2e8, -tiny * 2e8, axis, 0.9), 3e8);
@@ -78,7 +83,8 @@ TEST(TensorTest, PositivePartOfKnownEigenvaluesKeepsTheTensileOnes) {
 Sym3 random_stress(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double scale = std::pow(10.0, 4.0 + 6.0 * (0.5 + 0.5 * u(rng)));
-  return {scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng)};
+  return {scale * u(rng), scale * u(rng), scale * u(rng),
+          scale * u(rng), scale * u(rng), scale * u(rng)};
 }
 
 TEST(TensorTest, PositivePartAgreesWithJacobiOnRandomTensors) {

@@ -242,12 +242,12 @@ TEST(VtkParticleFields, OwnedParticlesOnlyInVtkTensorOrder) {
     names.push_back(f.name);
     EXPECT_EQ(f.size(), s.owned() * static_cast<std::size_t>(f.components)) << f.name;
   }
-  std::vector<std::string> expected_names{"id", "body", "material", "velocity",
-                                          "displacement", "density", "pressure", "stress",
-                                          "von_mises", "mass", "internal_energy",
-                                          "smoothing", "held", "ply", "ply_angle", "interface", "damage"};
-  for (const char* mode : {"fiber_tension", "fiber_compression", "matrix_cracking",
-                           "matrix_crushing", "delamination"})
+  std::vector<std::string> expected_names{
+      "id",       "body",   "material",  "velocity",  "displacement",    "density",
+      "pressure", "stress", "von_mises", "mass",      "internal_energy", "smoothing",
+      "held",     "ply",    "ply_angle", "interface", "damage"};
+  for (const char* mode :
+       {"fiber_tension", "fiber_compression", "matrix_cracking", "matrix_crushing", "delamination"})
     for (const char* prefix : {"damage_", "onset_", "shear_share_"})
       expected_names.push_back(std::string(prefix) + mode);
   EXPECT_EQ(names, expected_names);
@@ -280,8 +280,10 @@ TEST_F(VtkWriterTest, MeshioReadsPointsAndFields) {
   const ParticleStore s = sample_store();
   std::vector<PointField> fields = particle_fields(s);
   // Fields a later caller appends, in the types not covered above.
-  fields.push_back({.name = "extra_int", .unit = "", .values = std::vector<std::int32_t>{-1, 0, 7}});
-  fields.push_back({.name = "extra_float", .unit = "1", .values = std::vector<float>{0.f, .5f, 1.f}});
+  fields.push_back(
+      {.name = "extra_int", .unit = "", .values = std::vector<std::int32_t>{-1, 0, 7}});
+  fields.push_back(
+      {.name = "extra_float", .unit = "1", .values = std::vector<float>{0.f, .5f, 1.f}});
   const fs::path file = dir_ / "frame.vtu";
   write_vtu(file, owned_positions(s), fields, 1.25e-6);
 

@@ -31,10 +31,12 @@ namespace {
 const std::set<int> holding_at_coarse = {1, 6, 8, 9, 10, 11};
 
 TEST(PaperFindingsTest, CoarseSeriesReportsEveryFindingAndTheOnesThatHold) {
-  const auto out = std::filesystem::temp_directory_path() / ("lamina_validate_" + std::to_string(::getpid()));
+  const auto out =
+      std::filesystem::temp_directory_path() / ("lamina_validate_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
-  const std::string command = std::string(LAMINA_BINARY) + " validate --resolution coarse --quiet --out " +
-                              out.string() + " 2>&1";
+  const std::string command = std::string(LAMINA_BINARY) +
+                              " validate --resolution coarse --quiet --out " + out.string() +
+                              " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string output;

@@ -14,7 +14,8 @@ namespace lamina::testing {
 /// lateral faces at x = 0, nx dp and y = 0, ny dp.
 inline void add_column(ParticleStore& s, int nx, int ny, int nz, double dp, double z_top,
                        const Material& mat, std::int32_t material, std::int32_t body,
-                       const std::function<Vec3(const Vec3&)>& velocity, double smoothing_ratio = 1.2) {
+                       const std::function<Vec3(const Vec3&)>& velocity,
+                       double smoothing_ratio = 1.2) {
   const double rho = mat.spec.density;
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
@@ -45,7 +46,8 @@ class Arrival {
   explicit Arrival(double threshold) : threshold_(threshold) {}
   void sample(double t, double value) {
     if (time_ < 0.0 && value >= threshold_)
-      time_ = previous_time_ + (t - previous_time_) * (threshold_ - previous_) / (value - previous_);
+      time_ =
+          previous_time_ + (t - previous_time_) * (threshold_ - previous_) / (value - previous_);
     previous_ = value;
     previous_time_ = t;
   }
@@ -71,7 +73,8 @@ void drive_rigid_rotation(ParticleStore& s, const Vec3& centre, const Vec3& axis
       s.position[i] = centre + r * (x0[i] - centre);
       s.velocity[i] = omega * cross(axis, s.position[i] - centre);
     }
-    build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
+    build_neighbour_lists(
+        s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
     update(lists, dt);
   }
 }

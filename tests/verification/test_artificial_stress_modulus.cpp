@@ -91,13 +91,16 @@ const Material& ply() {
   return m;
 }
 const Stiffness& ply_stiffness() { return std::get<OrthotropicSolid>(ply().model).stiffness[0]; }
-const PlyStrengths& ply_strengths() { return std::get<OrthotropicSolid>(ply().model).ply_strengths; }
+const PlyStrengths& ply_strengths() {
+  return std::get<OrthotropicSolid>(ply().model).ply_strengths;
+}
 
 /// sigma = C:eps for uniaxial strain `strain` along `axis` (material axes = global).
 Sym3 uniaxial_strain_stress(int axis, double strain) {
   const Stiffness& c = ply_stiffness();
   Sym3 s;
-  for (int k = 0; k < 3; ++k) s.voigt(k) = c[static_cast<std::size_t>(k)][static_cast<std::size_t>(axis)] * strain;
+  for (int k = 0; k < 3; ++k)
+    s.voigt(k) = c[static_cast<std::size_t>(k)][static_cast<std::size_t>(axis)] * strain;
   return s;
 }
 
@@ -118,7 +121,8 @@ Block stressed_block(int axis, double strain, int n_load, int n_lat, bool free_e
   const double rho0 = mat.spec.density, stretch = 1.0 + strain;
   for (int k = 0; k < 3; ++k) {
     b.cells[static_cast<std::size_t>(k)] = k == axis ? n_load : n_lat;
-    b.side[static_cast<std::size_t>(k)] = b.cells[static_cast<std::size_t>(k)] * dp * (k == axis ? stretch : 1.0);
+    b.side[static_cast<std::size_t>(k)] =
+        b.cells[static_cast<std::size_t>(k)] * dp * (k == axis ? stretch : 1.0);
   }
   const Sym3 sigma = uniaxial_strain_stress(axis, strain);
   b.sigma = sigma.voigt(axis);
@@ -234,19 +238,21 @@ double lattice_mean_f() { return lattice_moment(0, 0.0, true) / lattice_moment(0
 /// last two are what compute_forces makes of a stress sigma_i - <f> rho_i^2 R_i
 /// (with a per-particle mean, -(<f>_i R_i + <f>_j R_j): as symmetric in i, j,
 /// so momentum is kept exactly).
-void candidate_forces(ParticleStore& s, const std::vector<MirrorPlane>& planes, const Candidate& c) {
+void candidate_forces(ParticleStore& s, const std::vector<MirrorPlane>& planes,
+                      const Candidate& c) {
   const double h = smoothing_ratio * dp;
   make_mirror_ghosts(s, planes, 2.0 * h + 0.1 * dp);
   NeighbourLists lists;
-  build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0}, lists);
+  build_neighbour_lists(s, {.support = 2.0, .contact_ratio = 1.0, .skin = 0.0, .contact_skin = 0.0},
+                        lists);
   compute_artificial_stress(s, c.sph);
   const std::size_t n = s.owned();
   if (c.threshold > 0.0) {
     const PlyStrengths& st = ply_strengths();
     for (std::size_t i = 0; i < n; ++i) {
       const Sym3& m = s.material_stress[i];
-      const double index = std::max({m.xx / st.fiber_tension, m.yy / st.transverse_tension,
-                                     m.zz / st.transverse_tension});
+      const double index = std::max(
+          {m.xx / st.fiber_tension, m.yy / st.transverse_tension, m.zz / st.transverse_tension});
       if (index < c.threshold) s.artificial_stress[i] = Sym3{};
     }
   }
@@ -263,7 +269,8 @@ void candidate_forces(ParticleStore& s, const std::vector<MirrorPlane>& planes, 
           const Vec3 dx = s.position[i] - s.position[j];
           const double r = norm(dx);
           if (r >= 2.0 * h || r == 0.0) continue;
-          const double f = std::pow(CubicSplineKernel::value(r, h) / CubicSplineKernel::value(dp, h), exponent);
+          const double f =
+              std::pow(CubicSplineKernel::value(r, h) / CubicSplineKernel::value(dp, h), exponent);
           // V_j (x_j - x_i) . grad_i W_ij = V_j (-dx) . (W'/r) dx
           const double term = s.mass[j] / s.density[j] * -r * CubicSplineKernel::derivative(r, h);
           weighted += f * term;
@@ -303,7 +310,8 @@ double mode_stiffness(int axis, double strain, const Candidate& c, int displacem
   for (std::size_t p = 0; p < s.owned(); ++p) {
     int parity = 0;
     for (int k = 0; k < 3; ++k) {
-      const int index = static_cast<int>(std::floor(s.position[p][k] / (b.side[static_cast<std::size_t>(k)] / n)));
+      const int index = static_cast<int>(
+          std::floor(s.position[p][k] / (b.side[static_cast<std::size_t>(k)] / n)));
       if (pattern == 3 || pattern == k) parity += index;
     }
     sign[p] = parity % 2 == 0 ? 1.0 : -1.0;
@@ -327,7 +335,8 @@ double mode_stiffness(int axis, double strain, const Candidate& c, int displacem
 
 /// The twelve zero-energy modes (displacement along each axis, pattern
 /// along each axis or all three): their stiffness and names.
-std::vector<std::pair<double, std::string>> zero_energy_modes(int axis, double strain, const Candidate& c) {
+std::vector<std::pair<double, std::string>> zero_energy_modes(int axis, double strain,
+                                                              const Candidate& c) {
   std::vector<std::pair<double, std::string>> modes;
   const char* const d[3] = {"x", "y", "z"};
   const char* const p[4] = {"x", "y", "z", "xyz"};
@@ -355,16 +364,19 @@ double standing_wave_ratio(int axis, double prestrain, const SphSettings& sph) {
   const int n = 48;
   Block b = stressed_block(axis, prestrain, n, 4, false);
   const double length = b.side[static_cast<std::size_t>(axis)];
-  const double c = std::sqrt(ply_stiffness()[static_cast<std::size_t>(axis)][static_cast<std::size_t>(axis)] /
-                             ply().spec.density);
+  const double c =
+      std::sqrt(ply_stiffness()[static_cast<std::size_t>(axis)][static_cast<std::size_t>(axis)] /
+                ply().spec.density);
   const double v0 = 1e-5 * c;
   const double k = std::numbers::pi / length;
-  for (std::size_t p = 0; p < b.store.owned(); ++p) b.store.velocity[p][axis] = v0 * std::sin(k * b.store.position[p][axis]);
+  for (std::size_t p = 0; p < b.store.owned(); ++p)
+    b.store.velocity[p][axis] = v0 * std::sin(k * b.store.position[p][axis]);
   Solver solver(ply_setup(b, sph, false), b.store);
   auto amplitude = [&] {
     const auto& s = solver.particles();
     double sum = 0.0;
-    for (std::size_t p = 0; p < s.owned(); ++p) sum += s.mass[p] * s.velocity[p][axis] * std::sin(k * s.initial_position[p][axis]);
+    for (std::size_t p = 0; p < s.owned(); ++p)
+      sum += s.mass[p] * s.velocity[p][axis] * std::sin(k * s.initial_position[p][axis]);
     return sum;
   };
   // A(t) ~ cos(omega t): crossings at T/4, 3T/4, ...; the 1st to the 5th is two periods.
@@ -384,7 +396,8 @@ double standing_wave_ratio(int axis, double prestrain, const SphSettings& sph) {
   const double period = 0.5 * (crossings[4] - crossings[0]);
   const double rho = ply().spec.density / (1.0 + prestrain);
   const double speed = 2.0 * length / period;
-  return rho * speed * speed / ply_stiffness()[static_cast<std::size_t>(axis)][static_cast<std::size_t>(axis)];
+  return rho * speed * speed /
+         ply_stiffness()[static_cast<std::size_t>(axis)][static_cast<std::size_t>(axis)];
 }
 
 constexpr double strains[2] = {1e-3, 1e-2};
@@ -396,10 +409,11 @@ TEST(ArtificialStressModulusTest, TractionWithoutArtificialStressIsC11AndC22) {
     for (double strain : strains) {
       const double ratio = solver_ratio(axis, strain, artificial_stress(false));
       const double reference = solver_ratio(axis, strain, artificial_stress(false), true);
-      std::printf("artificial stress off, %-15s strain %.0e: traction / sigma = %.4f\n", axis_name[axis], strain,
-                  ratio);
-      RecordProperty(std::string("off_") + (axis == 0 ? "x_" : "y_") + (strain < 5e-3 ? "1e-3" : "1e-2"),
-                     std::to_string(ratio));
+      std::printf("artificial stress off, %-15s strain %.0e: traction / sigma = %.4f\n",
+                  axis_name[axis], strain, ratio);
+      RecordProperty(
+          std::string("off_") + (axis == 0 ? "x_" : "y_") + (strain < 5e-3 ? "1e-3" : "1e-2"),
+          std::to_string(ratio));
       EXPECT_NEAR(ratio, 1.0, 0.02) << axis_name[axis] << ", strain " << strain;
       EXPECT_NEAR(reference, ratio, 1e-9);
       // The measurement is the lattice sum M0 (see the file comment).
@@ -413,33 +427,41 @@ TEST(ArtificialStressModulusTest, TractionWithoutArtificialStressIsC11AndC22) {
 // Monaghan's term without the mean gave 0.894).
 void check_artificial_stress_on(int axis) {
   for (const double eps : {SphSettings{}.artificial_stress_epsilon, 0.3}) {
-  const SphSettings on = mean_free(eps);
-  double worst = 1.0;
-  std::string report;
-  for (double strain : strains) {
-    const double ratio = solver_ratio(axis, strain, on);
-    const double off = solver_ratio(axis, strain, artificial_stress(false));
-    std::printf("artificial stress on (eps %.4f), %-15s strain %.0e: traction / sigma = %.4f (%.4f of the ratio "
-                "off)\n",
-                eps, axis_name[axis], strain, ratio, ratio / off);
-    ::testing::Test::RecordProperty(std::string("on_") + (eps == 0.3 ? "eps_0_3_" : "") + (axis == 0 ? "x_" : "y_") +
-                                        (strain < 5e-3 ? "1e-3" : "1e-2"),
-                                    std::to_string(ratio));
-    // A check of the measurement itself: both paths give it.
-    EXPECT_NEAR(solver_ratio(axis, strain, on, true), ratio, 1e-9);
-    char line[160];
-    std::snprintf(line, sizeof line, "%s%.4f at strain %.0e (%.4f of the ratio off)", report.empty() ? "" : "; ",
-                  ratio, strain, ratio / off);
-    report += line;
-    if (std::abs(ratio - 1.0) > std::abs(worst - 1.0)) worst = ratio;
-  }
-  EXPECT_NEAR(worst, 1.0, 0.02) << "artificial stress on (eps " << eps << ", n 4), " << axis_name[axis]
-                                 << ": effective tensile modulus / C = " << report;
+    const SphSettings on = mean_free(eps);
+    double worst = 1.0;
+    std::string report;
+    for (double strain : strains) {
+      const double ratio = solver_ratio(axis, strain, on);
+      const double off = solver_ratio(axis, strain, artificial_stress(false));
+      std::printf(
+          "artificial stress on (eps %.4f), %-15s strain %.0e: traction / sigma = %.4f (%.4f of "
+          "the ratio "
+          "off)\n",
+          eps, axis_name[axis], strain, ratio, ratio / off);
+      ::testing::Test::RecordProperty(std::string("on_") + (eps == 0.3 ? "eps_0_3_" : "") +
+                                          (axis == 0 ? "x_" : "y_") +
+                                          (strain < 5e-3 ? "1e-3" : "1e-2"),
+                                      std::to_string(ratio));
+      // A check of the measurement itself: both paths give it.
+      EXPECT_NEAR(solver_ratio(axis, strain, on, true), ratio, 1e-9);
+      char line[160];
+      std::snprintf(line, sizeof line, "%s%.4f at strain %.0e (%.4f of the ratio off)",
+                    report.empty() ? "" : "; ", ratio, strain, ratio / off);
+      report += line;
+      if (std::abs(ratio - 1.0) > std::abs(worst - 1.0)) worst = ratio;
+    }
+    EXPECT_NEAR(worst, 1.0, 0.02) << "artificial stress on (eps " << eps << ", n 4), "
+                                  << axis_name[axis]
+                                  << ": effective tensile modulus / C = " << report;
   }
 }
 
-TEST(ArtificialStressModulusTest, ArtificialStressOnInTensionFibre) { check_artificial_stress_on(0); }
-TEST(ArtificialStressModulusTest, ArtificialStressOnInTensionTransverse) { check_artificial_stress_on(1); }
+TEST(ArtificialStressModulusTest, ArtificialStressOnInTensionFibre) {
+  check_artificial_stress_on(0);
+}
+TEST(ArtificialStressModulusTest, ArtificialStressOnInTensionTransverse) {
+  check_artificial_stress_on(1);
+}
 
 // The dynamic check of the traction measurement: the period of a small
 // standing wave about a uniform prestrain. In tension the softening of the
@@ -451,12 +473,14 @@ TEST(ArtificialStressModulusTest, StandingWaveShowsTheSameSoftening) {
     const double off = standing_wave_ratio(axis, 1e-3, artificial_stress(false));
     const double on = standing_wave_ratio(axis, 1e-3, mean_free());
     const double compression = standing_wave_ratio(axis, -1e-3, mean_free());
-    const double traction = solver_ratio(axis, 1e-3, mean_free()) /
-                            solver_ratio(axis, 1e-3, artificial_stress(false));
-    std::printf("standing wave, %-15s: modulus / C off %.4f, on in tension %.4f (%.4f of off; traction "
-                "measurement %.4f), on in compression %.4f\n",
-                axis_name[axis], off, on, on / off, traction, compression);
-    RecordProperty(std::string("wave_") + (axis == 0 ? "x" : "y") + "_on_over_off", std::to_string(on / off));
+    const double traction =
+        solver_ratio(axis, 1e-3, mean_free()) / solver_ratio(axis, 1e-3, artificial_stress(false));
+    std::printf(
+        "standing wave, %-15s: modulus / C off %.4f, on in tension %.4f (%.4f of off; traction "
+        "measurement %.4f), on in compression %.4f\n",
+        axis_name[axis], off, on, on / off, traction, compression);
+    RecordProperty(std::string("wave_") + (axis == 0 ? "x" : "y") + "_on_over_off",
+                   std::to_string(on / off));
     EXPECT_NEAR(off, 1.0, 0.025);
     EXPECT_NEAR(on / off, traction, 0.005);
     EXPECT_NEAR(compression / off, 1.0, 0.002);
@@ -487,11 +511,13 @@ TEST(ArtificialStressModulusTest, ZeroEnergyModesUnderTension) {
   for (int axis : axes) {
     const auto off = zero_energy_modes(axis, 1e-3, {"off", artificial_stress(false)});
     const auto on = zero_energy_modes(axis, 1e-3, {"on", mean_free()});
-    std::printf("zero-energy modes under %s tension, k rho dp^2 / sigma, off / on:\n", axis_name[axis]);
+    std::printf("zero-energy modes under %s tension, k rho dp^2 / sigma, off / on:\n",
+                axis_name[axis]);
     for (std::size_t m = 0; m < off.size(); ++m)
       std::printf("  %-30s %+.4f %+.4f\n", off[m].second.c_str(), off[m].first, on[m].first);
     auto least = [](const auto& modes) {
-      return *std::min_element(modes.begin(), modes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      return *std::min_element(modes.begin(), modes.end(),
+                               [](const auto& a, const auto& b) { return a.first < b.first; });
     };
     const auto [off_k, off_mode] = least(off);
     const auto [on_k, on_mode] = least(on);
@@ -502,15 +528,16 @@ TEST(ArtificialStressModulusTest, ZeroEnergyModesUnderTension) {
     if (on_k < 0.0) {
       held = false;
       char line[200];
-      std::snprintf(line, sizeof line, "%s%s tension: %+.4f (%s; off %+.4f)", report.empty() ? "" : "; ",
-                    axis_name[axis], on_k, on_mode.c_str(), off_k);
+      std::snprintf(line, sizeof line, "%s%s tension: %+.4f (%s; off %+.4f)",
+                    report.empty() ? "" : "; ", axis_name[axis], on_k, on_mode.c_str(), off_k);
       report += line;
     }
   }
   if (!held)
-    GTEST_SKIP() << "the default artificial stress leaves zero-energy modes with negative stiffness under "
-                    "tension, softest k rho dp^2 / sigma = "
-                 << report << "; not asserted, for the lead to decide";
+    GTEST_SKIP()
+        << "the default artificial stress leaves zero-energy modes with negative stiffness under "
+           "tension, softest k rho dp^2 / sigma = "
+        << report << "; not asserted, for the lead to decide";
 }
 
 /// Growth of the longitudinal zero-energy mode (u along x, alternating along
@@ -564,12 +591,15 @@ TEST(ArtificialStressModulusTest, LongitudinalModeInARun) {
   const double as_c = mode_growth_in_a_run(artificial_stress(true, 0.271), steps).first;
   const double off = mode_growth_in_a_run(artificial_stress(false), steps).first;
   const double k = mode_stiffness(0, 1e-3, {"on", mean_free()}, 0, 0);
-  const double lambda = std::sqrt(-k * uniaxial_strain_stress(0, 1e-3).xx / ply().spec.density) / dp;
+  const double lambda =
+      std::sqrt(-k * uniaxial_strain_stress(0, 1e-3).xx / ply().spec.density) / dp;
   const double predicted = std::cosh(lambda * time);
-  std::printf("longitudinal zero-energy mode after %d steps (%.3g s) under fibre tension, amplitude / initial: "
-              "defaults %.3g; viscosity off %.3g (cosh(lambda t) from the static stiffness %+.4f: %.3g); "
-              "eps 0.271 (stands for (c)) %.3g; artificial stress off %.3g\n",
-              steps, time, defaults, without_viscosity, k, predicted, as_c, off);
+  std::printf(
+      "longitudinal zero-energy mode after %d steps (%.3g s) under fibre tension, amplitude / "
+      "initial: "
+      "defaults %.3g; viscosity off %.3g (cosh(lambda t) from the static stiffness %+.4f: %.3g); "
+      "eps 0.271 (stands for (c)) %.3g; artificial stress off %.3g\n",
+      steps, time, defaults, without_viscosity, k, predicted, as_c, off);
   RecordProperty("mode_run_defaults", std::to_string(defaults));
   RecordProperty("mode_run_inviscid", std::to_string(without_viscosity));
   RecordProperty("mode_run_inviscid_predicted", std::to_string(predicted));
@@ -593,15 +623,18 @@ TEST(ArtificialStressModulusTest, CandidateCorrections) {
   const double solver_on = solver_ratio(0, 1e-3, artificial_stress(true));
   const double solver_off = solver_ratio(0, 1e-3, artificial_stress(false));
   // That term's ratio is the lattice sum M0 - eps Mf (the file comment).
-  EXPECT_NEAR(solver_on, lattice_moment(0, 1e-3, false) - 0.3 * lattice_moment(0, 1e-3, true), 1e-9);
+  EXPECT_NEAR(solver_on, lattice_moment(0, 1e-3, false) - 0.3 * lattice_moment(0, 1e-3, true),
+              1e-9);
   const double m0 = lattice_moment(0, 0.0, false), mf = lattice_moment(0, 0.0, true);
   const double mean_f = mf / m0;
   // (a) The ratio is M0 - eps Mf: within 2 % of C takes eps <= (M0 - 0.98)/Mf;
   // within 2 % of the ratio off (the softening the term adds) eps <= 0.02 M0/Mf.
   const double eps_of_c = (m0 - 0.98) / mf, eps_of_off = 0.02 * m0 / mf;
-  std::printf("M0 = %.5f, Mf = %.5f, <f^n> = Mf/M0 = %.5f; eps for 2 %% of C: %.4f, for 2 %% of the ratio off: "
-              "%.4f\n",
-              m0, mf, mean_f, eps_of_c, eps_of_off);
+  std::printf(
+      "M0 = %.5f, Mf = %.5f, <f^n> = Mf/M0 = %.5f; eps for 2 %% of C: %.4f, for 2 %% of the ratio "
+      "off: "
+      "%.4f\n",
+      m0, mf, mean_f, eps_of_c, eps_of_off);
   RecordProperty("mean_f", std::to_string(mean_f));
   RecordProperty("eps_within_2pct_of_C", std::to_string(eps_of_c));
   RecordProperty("eps_within_2pct_of_off", std::to_string(eps_of_off));
@@ -619,11 +652,12 @@ TEST(ArtificialStressModulusTest, CandidateCorrections) {
       for (double strain : strains) m.ratio[k++] = candidate_ratio(axis, strain, c);
     const auto [stiffness, mode] = softest_mode(0, 1e-3, c);
     m.mode = stiffness;
-    std::printf("%-48s %8.4f %8.4f %8.4f %8.4f   %+.4f (%s)\n", c.name.c_str(), m.ratio[0], m.ratio[1], m.ratio[2],
-                m.ratio[3], stiffness, mode.c_str());
-    ::testing::Test::RecordProperty(key(c.name), std::to_string(m.ratio[0]) + " " + std::to_string(m.ratio[1]) + " " +
-                                                     std::to_string(m.ratio[2]) + " " + std::to_string(m.ratio[3]) +
-                                                     " mode " + std::to_string(stiffness));
+    std::printf("%-48s %8.4f %8.4f %8.4f %8.4f   %+.4f (%s)\n", c.name.c_str(), m.ratio[0],
+                m.ratio[1], m.ratio[2], m.ratio[3], stiffness, mode.c_str());
+    ::testing::Test::RecordProperty(
+        key(c.name), std::to_string(m.ratio[0]) + " " + std::to_string(m.ratio[1]) + " " +
+                         std::to_string(m.ratio[2]) + " " + std::to_string(m.ratio[3]) + " mode " +
+                         std::to_string(stiffness));
     return m;
   };
   auto eps_name = [](const char* what, double eps) {
@@ -633,11 +667,13 @@ TEST(ArtificialStressModulusTest, CandidateCorrections) {
   };
   const Measured off = measure({"off", artificial_stress(false)});
   const Measured on = measure({"published (eps 0.3, n 4)"});
-  const Measured a_off = measure({eps_name("(a)", eps_of_off), artificial_stress(true, eps_of_off)});
+  const Measured a_off =
+      measure({eps_name("(a)", eps_of_off), artificial_stress(true, eps_of_off)});
   const Measured a_c = measure({eps_name("(a)", eps_of_c), artificial_stress(true, eps_of_c)});
   const Measured b5 = measure({"(b) R where index >= 0.5", artificial_stress(true), 0.5});
   const Measured b8 = measure({"(b) R where index >= 0.8", artificial_stress(true), 0.8});
-  const Measured c1 = measure({"(c) f^n - <f^n>, lattice constant", artificial_stress(true), 0.0, 1});
+  const Measured c1 =
+      measure({"(c) f^n - <f^n>, lattice constant", artificial_stress(true), 0.0, 1});
   const Measured c2 = measure({"(c) f^n - <f^n>_i, per particle", artificial_stress(true), 0.0, 2});
   // (c) moves the longitudinal mode's stiffness linearly in eps (the R term
   // holds it, the (1 + <f> eps) sigma of the stress term drives it): the eps
@@ -645,10 +681,10 @@ TEST(ArtificialStressModulusTest, CandidateCorrections) {
   // mode (where a shear-pattern mode is the softest, as with the plain term).
   const double slope = (c1.mode - off.mode) / 0.3;
   const double eps_same = (on.mode - off.mode) / slope, eps_held = -off.mode / slope;
-  const Measured c_same =
-      measure({eps_name("(c) constant <f^n>, as stable,", eps_same), artificial_stress(true, eps_same), 0.0, 1});
-  const Measured c_held =
-      measure({eps_name("(c) constant <f^n>, x-mode held,", eps_held), artificial_stress(true, eps_held), 0.0, 1});
+  const Measured c_same = measure({eps_name("(c) constant <f^n>, as stable,", eps_same),
+                                   artificial_stress(true, eps_same), 0.0, 1});
+  const Measured c_held = measure({eps_name("(c) constant <f^n>, x-mode held,", eps_held),
+                                   artificial_stress(true, eps_held), 0.0, 1});
   RecordProperty("c_eps_same_stability", std::to_string(eps_same));
   RecordProperty("c_eps_mode_held", std::to_string(eps_held));
   // The same for the per-particle mean (src/'s default form): its modes
@@ -662,7 +698,8 @@ TEST(ArtificialStressModulusTest, CandidateCorrections) {
   // src/'s default (eps SphSettings{}), through its own operators: the
   // candidate (c) per particle, made there.
   const double eps_default = SphSettings{}.artificial_stress_epsilon;
-  const Measured src_default = measure({eps_name("src/ default: per-particle <f^n>_i,", eps_default), mean_free()});
+  const Measured src_default =
+      measure({eps_name("src/ default: per-particle <f^n>_i,", eps_default), mean_free()});
   const Measured src_03 = measure({"src/ per-particle <f^n>_i, eps 0.3", mean_free(0.3)});
   for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(src_03.ratio[k], c2.ratio[k], 1e-9);
   EXPECT_NEAR(src_03.mode, c2.mode, 1e-6);

@@ -40,14 +40,15 @@ struct Pull {
 // ply needs to cross one half: an intact bond would have stopped the halves.
 Pull pull(bool compression_only, double direction, std::uint8_t flags = fully_failed,
           bool fibre_floor = true) {
-  const Material ply = make_material(*library_material("t700s_2521r"),
-                                     {.failed_ply_compression_only = compression_only,
-                                      .failed_fiber_density_floor = fibre_floor});
+  const Material ply = make_material(
+      *library_material("t700s_2521r"),
+      {.failed_ply_compression_only = compression_only, .failed_fiber_density_floor = fibre_floor});
   const int n = 4, half = 6;
   const double v = 5.0 * direction;
   ParticleStore store;
-  add_column(store, n, n, 2 * half, dp, 0.0, ply, 0, 1,
-             [&](const Vec3& x) { return Vec3{0.0, 0.0, x.z > -half * dp ? v : -v}; });
+  add_column(store, n, n, 2 * half, dp, 0.0, ply, 0, 1, [&](const Vec3& x) {
+    return Vec3{0.0, 0.0, x.z > -half * dp ? v : -v};
+  });
   for (std::size_t i = 0; i < store.owned(); ++i) store.damage[i] = flags;
   SolverSetup setup = default_setup({ply}, column_planes(n, n, dp));
   setup.damage.enabled = false;

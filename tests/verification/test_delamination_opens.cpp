@@ -22,8 +22,8 @@ constexpr double dp = 1e-4;
 
 // A block of `above` ply layers, one interlayer layer and `below` ply
 // layers (with below < 0: the `above` ply layers alone), nx x ny particles a
-// layer, top face at z = 0: levels 0, 1 and 2 of laminate_tag. With `delaminated`, every interlayer particle has
-// delaminated (Table 4: no stiffness, no stress) before the first step.
+// layer, top face at z = 0: levels 0, 1 and 2 of laminate_tag. With `delaminated`, every interlayer
+// particle has delaminated (Table 4: no stiffness, no stress) before the first step.
 struct Block {
   ParticleStore store;
   std::vector<Material> materials;
@@ -42,8 +42,8 @@ Block laminated_block(const Material& ply, const Material& interlayer, int nx, i
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const Vec3 x{(i + 0.5) * dp, (j + 0.5) * dp, -(k + 0.5) * dp};
-        const std::size_t n = b.store.add(x, velocity(x, level), rho * dp * dp * dp, rho, 1.2 * dp, dp,
-                                          level == 1 ? 1 : 0, 1);
+        const std::size_t n = b.store.add(x, velocity(x, level), rho * dp * dp * dp, rho, 1.2 * dp,
+                                          dp, level == 1 ? 1 : 0, 1);
         b.store.laminate_tag[n] = static_cast<std::uint32_t>(level);
         b.store.ply[n] = level == 2 ? 1 : 0;
         b.store.interface[n] = level == 1 ? 0 : -1;
@@ -81,9 +81,9 @@ double total_energy(const Solver& solver) { return solver.diagnostics().total();
 // the upper block at sqrt(C33 / rho): an ideal bond would have stopped it
 // all by then; the soft epoxy layer delays the wave.)
 struct Flatwise {
-  double momentum_left;  ///< upper plies' z-momentum after the run / at the start
-  double gap_mm;         ///< mean distance of the facing ply layers, mm
-  double energy_error;   ///< |E - E0| / E0
+  double momentum_left;              ///< upper plies' z-momentum after the run / at the start
+  double gap_mm;                     ///< mean distance of the facing ply layers, mm
+  double energy_error;               ///< |E - E0| / E0
   double interlayer_density_change;  ///< largest |rho - rho0| / rho0 of the interlayer particles
 };
 
@@ -92,9 +92,10 @@ Flatwise flatwise(bool delaminated, double direction) {
   const Material epoxy = library("epoxy");
   const int n = 4, above = 6, below = 6;
   const double v = 5.0 * direction;  // > 0: apart
-  Block b = laminated_block(ply, epoxy, n, n, above, below, delaminated, [&](const Vec3&, int level) {
-    return Vec3{0.0, 0.0, level == 0 ? v : level == 2 ? -v : 0.0};
-  });
+  Block b =
+      laminated_block(ply, epoxy, n, n, above, below, delaminated, [&](const Vec3&, int level) {
+        return Vec3{0.0, 0.0, level == 0 ? v : level == 2 ? -v : 0.0};
+      });
   Solver solver(opening_setup(b.materials, column_planes(n, n, dp)), std::move(b.store));
   const double p0 = momentum_z(solver.particles(), 0), e0 = total_energy(solver);
   // Through the thickness a 0-degree ply carries waves at sqrt(C33 / rho).
@@ -116,9 +117,10 @@ Flatwise flatwise(bool delaminated, double direction) {
       drho = std::max(drho, std::abs(s.density[i] / epoxy.spec.density - 1.0));
   const Flatwise r{momentum_z(s, 0) / p0, 1e3 * (z_up / up - z_down / down),
                    std::abs(total_energy(solver) - e0) / e0, drho};
-  std::cout << (delaminated ? "delaminated" : "intact") << (direction > 0 ? " tension" : " compression")
-            << ": momentum kept " << r.momentum_left << ", gap " << r.gap_mm << " mm, energy error "
-            << r.energy_error << "\n";
+  std::cout << (delaminated ? "delaminated" : "intact")
+            << (direction > 0 ? " tension" : " compression") << ": momentum kept "
+            << r.momentum_left << ", gap " << r.gap_mm << " mm, energy error " << r.energy_error
+            << "\n";
   return r;
 }
 
@@ -170,13 +172,16 @@ double quarter_period(const Material& ply, const Material& interlayer, int above
     const double xi = beta * x / length;
     return std::cosh(xi) + std::cos(xi) - sigma * (std::sinh(xi) + std::sin(xi));
   };
-  Block b = laminated_block(ply, interlayer, nx, ny, above, below, delaminated,
-                            [&](const Vec3& x, int) { return Vec3{0.0, 0.0, 1.0 * mode(x.x)}; });
+  Block b =
+      laminated_block(ply, interlayer, nx, ny, above, below, delaminated, [&](const Vec3& x, int) {
+        return Vec3{0.0, 0.0, 1.0 * mode(x.x)};
+      });
   Solver solver(opening_setup(b.materials, {}), std::move(b.store));
   auto modal = [&]() {
     const ParticleStore& s = solver.particles();
     double q = 0.0;
-    for (std::size_t i = 0; i < s.owned(); ++i) q += s.mass[i] * s.velocity[i].z * mode(s.initial_position[i].x);
+    for (std::size_t i = 0; i < s.owned(); ++i)
+      q += s.mass[i] * s.velocity[i].z * mode(s.initial_position[i].x);
     return q;
   };
   double previous = modal(), t_previous = 0.0;

@@ -25,7 +25,9 @@ constexpr int side = 8;  // 8 dp: an interior particle lies 3.5 dp (> 2h = 2.4 d
 // x, y = 0 and 8 dp; particle (i, j, k) has index i + 8 j + 64 k. `stress`
 // gives each particle's material-frame stress (axes = the global ones) and
 // `material` its material index.
-std::size_t at(int i, int j, int k) { return static_cast<std::size_t>(i + side * j + side * side * k); }
+std::size_t at(int i, int j, int k) {
+  return static_cast<std::size_t>(i + side * j + side * side * k);
+}
 
 ParticleStore held_block(const std::vector<Material>& materials,
                          const std::function<std::int32_t(int, int, int)>& material,
@@ -36,16 +38,16 @@ ParticleStore held_block(const std::vector<Material>& materials,
       for (int i = 0; i < side; ++i) {
         const std::int32_t m = material(i, j, k);
         const double rho = materials[static_cast<std::size_t>(m)].spec.density;
-        const std::size_t p = s.add({(i + 0.5) * dp, (j + 0.5) * dp, -(k + 0.5) * dp}, {}, rho * dp * dp * dp, rho,
-                                    1.2 * dp, dp, m, 1);
+        const std::size_t p = s.add({(i + 0.5) * dp, (j + 0.5) * dp, -(k + 0.5) * dp}, {},
+                                    rho * dp * dp * dp, rho, 1.2 * dp, dp, m, 1);
         s.held[p] = 1;
         s.material_stress[p] = stress(i, j, k);
       }
   return s;
 }
 
-SolverSetup held_setup(std::vector<Material> materials, std::vector<MirrorPlane> planes, FailureStress judged,
-                       bool reference = false) {
+SolverSetup held_setup(std::vector<Material> materials, std::vector<MirrorPlane> planes,
+                       FailureStress judged, bool reference = false) {
   SolverSetup setup = default_setup(std::move(materials), std::move(planes));
   setup.damage.failure_stress = judged;
   setup.reference_path = reference;
@@ -53,7 +55,8 @@ SolverSetup held_setup(std::vector<Material> materials, std::vector<MirrorPlane>
 }
 
 double max_abs(const Sym3& a) {
-  return std::max({std::abs(a.xx), std::abs(a.yy), std::abs(a.zz), std::abs(a.yz), std::abs(a.xz), std::abs(a.xy)});
+  return std::max({std::abs(a.xx), std::abs(a.yy), std::abs(a.zz), std::abs(a.yz), std::abs(a.xz),
+                   std::abs(a.xy)});
 }
 
 // A uniform field is kept to round-off (Shepard consistency) at every
@@ -63,14 +66,17 @@ double max_abs(const Sym3& a) {
 TEST(FailureStressTest, UniformFieldIsKeptEverywhere) {
   const Material ply = library("t700s_2521r");
   const Sym3 sigma{30e6, -20e6, 10e6, 0.0, 0.0, 0.0};
-  ParticleStore s = held_block({ply}, [](int, int, int) { return 0; }, [&](int, int, int) { return sigma; });
-  Solver solver(held_setup({ply}, {{0, 0.0}, {1, 0.0}}, FailureStress::kernel_average), std::move(s));
+  ParticleStore s = held_block(
+      {ply}, [](int, int, int) { return 0; }, [&](int, int, int) { return sigma; });
+  Solver solver(held_setup({ply}, {{0, 0.0}, {1, 0.0}}, FailureStress::kernel_average),
+                std::move(s));
   ASSERT_GT(solver.particles().ghosts(), 0u);
   solver.step();
   const auto& judged = solver.judged_stress();
   ASSERT_EQ(judged.size(), solver.particles().owned());
   double worst = 0.0;
-  for (std::size_t i = 0; i < solver.particles().owned(); ++i) worst = std::max(worst, max_abs(judged[i] - sigma));
+  for (std::size_t i = 0; i < solver.particles().owned(); ++i)
+    worst = std::max(worst, max_abs(judged[i] - sigma));
   std::printf("uniform field: worst |sbar - sigma| %.3e Pa of %.0f MPa\n", worst, 30.0);
   EXPECT_LT(worst, 1e-8 * 30e6);
 }
@@ -84,15 +90,18 @@ TEST(FailureStressTest, MirrorGhostsCarryTheReflectedTrialStress) {
   const Material ply = library("t700s_2521r");
   const Sym3 sigma{0.0, 0.0, 0.0, 0.0, 0.0, 50e6};
   auto make = [&](bool reference) {
-    ParticleStore s = held_block({ply}, [](int, int, int) { return 0; }, [&](int, int, int) { return sigma; });
-    return Solver(held_setup({ply}, {{0, 0.0}}, FailureStress::kernel_average, reference), std::move(s));
+    ParticleStore s = held_block(
+        {ply}, [](int, int, int) { return 0; }, [&](int, int, int) { return sigma; });
+    return Solver(held_setup({ply}, {{0, 0.0}}, FailureStress::kernel_average, reference),
+                  std::move(s));
   };
   Solver fast = make(false), reference = make(true);
   fast.step();
   reference.step();
   const auto& judged = fast.judged_stress();
   const double beside = judged[at(0, 4, 4)].xy, inside = judged[at(4, 4, 4)].xy;
-  std::printf("s12 = 50 MPa: average beside the plane %.2f MPa, inside %.2f MPa\n", beside / 1e6, inside / 1e6);
+  std::printf("s12 = 50 MPa: average beside the plane %.2f MPa, inside %.2f MPa\n", beside / 1e6,
+              inside / 1e6);
   EXPECT_LT(beside, 0.8 * sigma.xy);
   EXPECT_NEAR(inside, sigma.xy, 1e-8 * sigma.xy);
   double worst = 0.0;
@@ -114,11 +123,13 @@ struct SpikeCase {
 
 std::size_t failed(FailureStress judged, const SpikeCase& c, double background, double spike) {
   const Material mat = library(c.material);
-  ParticleStore s = held_block({mat}, [](int, int, int) { return 0; }, [&](int i, int j, int k) {
-    Sym3 t;
-    t.*c.component = (i == 4 && j == 4 && k == 4) ? spike : background;
-    return t;
-  });
+  ParticleStore s = held_block(
+      {mat}, [](int, int, int) { return 0; },
+      [&](int i, int j, int k) {
+        Sym3 t;
+        t.*c.component = (i == 4 && j == 4 && k == 4) ? spike : background;
+        return t;
+      });
   Solver solver(held_setup({mat}, {}, judged), std::move(s));
   solver.step();
   std::size_t count = 0;
@@ -178,12 +189,14 @@ TEST(FailureStressTest, CoarseImpactConservesWithTheAverage) {
     while (solver.time() < c.run.end_time) solver.step();
     const Diagnostics d = solver.diagnostics();
     std::size_t damaged = 0;
-    for (std::size_t i = 0; i < solver.particles().owned(); ++i) damaged += solver.particles().damage[i] != 0;
+    for (std::size_t i = 0; i < solver.particles().owned(); ++i)
+      damaged += solver.particles().damage[i] != 0;
     const double energy = std::abs(d.total() - d0.total()) / d0.total();
     const double momentum = std::abs(d.momentum.z - d0.momentum.z) / std::abs(d0.momentum.z);
-    std::printf("coarse 600 m/s to 1.2 us, %s: %zu damaged particles (quarter), energy error %.3f %%, "
-                "z-momentum drift %.2e\n",
-                to_string(judged).c_str(), damaged, 100.0 * energy, momentum);
+    std::printf(
+        "coarse 600 m/s to 1.2 us, %s: %zu damaged particles (quarter), energy error %.3f %%, "
+        "z-momentum drift %.2e\n",
+        to_string(judged).c_str(), damaged, 100.0 * energy, momentum);
     EXPECT_GT(damaged, 0u);
     EXPECT_LT(energy, 0.01);
     EXPECT_LT(momentum, 1e-12);

@@ -25,8 +25,9 @@ TEST(HugoniotTest, SymmetricSteelImpactAt600) {
   const int n = 4, flyer_layers = 80, target_layers = 240;
   ParticleStore s;
   // Flyer (body 0) above z = 0 moving down at V; target (body 1) at rest below.
-  add_column(s, n, n, flyer_layers, dp, flyer_layers * dp, steel, 0, 0,
-             [&](const Vec3&) { return Vec3{0.0, 0.0, -v}; });
+  add_column(s, n, n, flyer_layers, dp, flyer_layers * dp, steel, 0, 0, [&](const Vec3&) {
+    return Vec3{0.0, 0.0, -v};
+  });
   add_column(s, n, n, target_layers, dp, 0.0, steel, 0, 1, [](const Vec3&) { return Vec3{}; });
   Solver solver(default_setup({steel}, column_planes(n, n, dp)), s);
 
@@ -63,8 +64,8 @@ TEST(HugoniotTest, SymmetricSteelImpactAt600) {
   ASSERT_GT(plateau_samples, 10);
   const double shock_speed = (z1 - z2) / (a2.time() - a1.time());
   const double pressure = plateau / plateau_samples;
-  std::printf("shock speed %.1f m/s (exact %.1f), pressure %.3f GPa (exact %.3f)\n", shock_speed, us,
-              pressure / 1e9, p_exact / 1e9);
+  std::printf("shock speed %.1f m/s (exact %.1f), pressure %.3f GPa (exact %.3f)\n", shock_speed,
+              us, pressure / 1e9, p_exact / 1e9);
   EXPECT_NEAR(shock_speed / us, 1.0, 0.03);
   EXPECT_NEAR(pressure / p_exact, 1.0, 0.03);
   // The target's particle velocity behind the shock is V/2.

@@ -8,11 +8,11 @@
 
 #include "column.hpp"
 #include "lamina/damage/chang_chang.hpp"
-#include "lamina/setup/case_reader.hpp"
 #include "lamina/materials/orthotropic_update.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/model.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
-#include "lamina/setup/model.hpp"
 
 namespace lamina::testing {
 namespace {
@@ -68,7 +68,7 @@ TEST(LaminateWaveTest, ZeroDegreeBlockCarriesC11AlongAndC22Across) {
   const Material mat = ply_material();
   const Stiffness& c = std::get<OrthotropicSolid>(mat.model).stiffness[0];
   const double along = std::sqrt(c[0][0] / 1600.0), across = std::sqrt(c[1][1] / 1600.0);
-  EXPECT_NEAR(along, 9390.0, 10.0);   // docs/physics.md 8
+  EXPECT_NEAR(along, 9390.0, 10.0);  // docs/physics.md 8
   EXPECT_NEAR(across, 2700.0, 10.0);
   const double dp = 0.1e-3;
   const int n = 4, length = 100;
@@ -77,9 +77,12 @@ TEST(LaminateWaveTest, ZeroDegreeBlockCarriesC11AlongAndC22Across) {
   const std::vector<MirrorPlane> planes = {{1, 0.0}, {1, n * dp}, {2, 0.0}, {2, -n * dp}};
   const double fibre = pulse_speed(0.0, {1, 0, 0}, length, n, n, dp, planes, 3.05e-3, 8.05e-3);
   // Across the fibres: the same block turned by 90 degrees, pulse along x.
-  const double transverse = pulse_speed(90.0, {1, 0, 0}, length, n, n, dp, planes, 3.05e-3, 8.05e-3);
-  std::printf("0-degree block: along the fibres %.0f m/s (sqrt(C11/rho) %.0f), across %.0f m/s "
-              "(sqrt(C22/rho) %.0f)\n", fibre, along, transverse, across);
+  const double transverse =
+      pulse_speed(90.0, {1, 0, 0}, length, n, n, dp, planes, 3.05e-3, 8.05e-3);
+  std::printf(
+      "0-degree block: along the fibres %.0f m/s (sqrt(C11/rho) %.0f), across %.0f m/s "
+      "(sqrt(C22/rho) %.0f)\n",
+      fibre, along, transverse, across);
   EXPECT_NEAR(fibre / along, 1.0, 0.02);
   EXPECT_NEAR(transverse / across, 1.0, 0.02);
 }
@@ -102,12 +105,14 @@ TEST(LaminateWaveTest, ThirtyDegreeBlockGivesTheRotatedStiffnessSpeed) {
   const double dp = 0.15e-3;
   const int nx = 56, ny = 80, nz = 4;
   const std::vector<MirrorPlane> planes = {{2, 0.0}, {2, -nz * dp}};
-  const double measured = pulse_speed(30.0, p, nx, ny, nz, dp, planes, 2.475e-3, 6.075e-3, 0.45, 0.75);
+  const double measured =
+      pulse_speed(30.0, p, nx, ny, nz, dp, planes, 2.475e-3, 6.075e-3, 0.45, 0.75);
   std::printf("30-degree block along x: %.0f m/s (Christoffel %.0f, polarisation %.3f %.3f)\n",
               measured, expected, p.x, p.y);
   EXPECT_NEAR(measured / expected, 1.0, 0.02);
   // Not the 0-degree answer: the rotation mattered.
-  EXPECT_LT(measured, 0.93 * std::sqrt(std::get<OrthotropicSolid>(mat.model).stiffness[0][0][0] / 1600.0));
+  EXPECT_LT(measured,
+            0.93 * std::sqrt(std::get<OrthotropicSolid>(mat.model).stiffness[0][0][0] / 1600.0));
 }
 
 TEST(LaminateRotationTest, RigidSpinKeepsTheMaterialFrameStress) {
@@ -127,14 +132,16 @@ TEST(LaminateRotationTest, RigidSpinKeepsTheMaterialFrameStress) {
   const int steps = 400;
   const double dt = 0.5 * std::numbers::pi / omega / steps;
   SphSettings settings;
-  drive_rigid_rotation(s, centre, axis, omega, steps, dt, [&](const NeighbourLists& lists, double h) {
-    compute_velocity_gradient<CubicSplineKernel>(s, lists.body, settings);
-    for (std::size_t i = 0; i < s.owned(); ++i) {
-      const OrthotropicStep step = orthotropic_step(c, q[i], stress[i], s.velocity_gradient[i], h);
-      q[i] = step.axes;
-      stress[i] = step.stress;
-    }
-  });
+  drive_rigid_rotation(s, centre, axis, omega, steps, dt,
+                       [&](const NeighbourLists& lists, double h) {
+                         compute_velocity_gradient<CubicSplineKernel>(s, lists.body, settings);
+                         for (std::size_t i = 0; i < s.owned(); ++i) {
+                           const OrthotropicStep step =
+                               orthotropic_step(c, q[i], stress[i], s.velocity_gradient[i], h);
+                           q[i] = step.axes;
+                           stress[i] = step.stress;
+                         }
+                       });
   const Mat3 r = rotation(axis, omega * steps * dt);
   const Sym3 expected_global = rotate(r * q0, s0);
   double worst_material = 0.0, worst_global = 0.0, worst_axes = 0.0;
@@ -142,16 +149,19 @@ TEST(LaminateRotationTest, RigidSpinKeepsTheMaterialFrameStress) {
     const Sym3 global = rotate(q[i], stress[i]);
     for (int comp = 0; comp < 6; ++comp) {
       worst_material = std::max(worst_material, std::abs(stress[i].voigt(comp) - s0.voigt(comp)));
-      worst_global = std::max(worst_global, std::abs(global.voigt(comp) - expected_global.voigt(comp)));
+      worst_global =
+          std::max(worst_global, std::abs(global.voigt(comp) - expected_global.voigt(comp)));
     }
     const Mat3 qtq = transpose(q[i]) * q[i];
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) worst_axes = std::max(worst_axes, std::abs(qtq(a, b) - (a == b)));
   }
-  std::printf("laminate rigid quarter turn: material-frame stress change %.3e Pa, global error "
-              "%.3e MPa, axes orthonormal to %.1e\n", worst_material, worst_global / 1e6, worst_axes);
-  EXPECT_LT(worst_material, 1.0);          // Pa, of stresses of hundreds of MPa
-  EXPECT_LT(worst_global, 0.5e6);          // the stress turned with the body
+  std::printf(
+      "laminate rigid quarter turn: material-frame stress change %.3e Pa, global error "
+      "%.3e MPa, axes orthonormal to %.1e\n",
+      worst_material, worst_global / 1e6, worst_axes);
+  EXPECT_LT(worst_material, 1.0);  // Pa, of stresses of hundreds of MPa
+  EXPECT_LT(worst_global, 0.5e6);  // the stress turned with the body
   EXPECT_LT(worst_axes, 1e-12);
 }
 
@@ -208,8 +218,10 @@ TEST(LaminateModelTest, PaperLatticeAt0089And016) {
     std::size_t plies[16] = {}, interlayers[2] = {};
     for (std::size_t i = 0; i < m.store.owned(); ++i) {
       if (m.store.body[i] != 1) continue;
-      if (m.store.interface[i] >= 0) ++interlayers[m.store.interface[i]];
-      else ++plies[m.store.ply[i]];
+      if (m.store.interface[i] >= 0)
+        ++interlayers[m.store.interface[i]];
+      else
+        ++plies[m.store.ply[i]];
     }
     EXPECT_EQ(interlayers[0], 56u * 56u);
     EXPECT_EQ(interlayers[1], 56u * 56u);
@@ -238,17 +250,19 @@ TEST(LaminateImpactTest, CoarseReferenceAt600ReachesEveryDamageMode) {
   for (std::size_t i = 0; i < p.owned(); ++i) {
     for (int mode = 0; mode < damage_mode_count; ++mode)
       if (p.damage[i] & damage_mode_flag(mode)) ++counts[static_cast<std::size_t>(mode)];
-    if ((p.damage[i] & DamageMode::delamination) && p.interface[i] < 0) ++delamination_outside_interlayers;
+    if ((p.damage[i] & DamageMode::delamination) && p.interface[i] < 0)
+      ++delamination_outside_interlayers;
     if (p.damage[i] & DamageMode::delamination) {
       EXPECT_GT(p.damage_time[i][4], 0.0f);
     }
   }
   const double error = std::abs(solver.diagnostics().total() - e0) / e0;
-  std::printf("coarse 600 m/s to 2 us: %ld steps; fibre tension %zu, fibre compression %zu, matrix "
-              "cracking %zu, crushing %zu, delamination %zu (quarter); energy error %.2f %%; "
-              "ball at %.1f m/s\n",
-              solver.steps(), counts[0], counts[1], counts[2], counts[3], counts[4], 100 * error,
-              solver.diagnostics().projectile_velocity.z);
+  std::printf(
+      "coarse 600 m/s to 2 us: %ld steps; fibre tension %zu, fibre compression %zu, matrix "
+      "cracking %zu, crushing %zu, delamination %zu (quarter); energy error %.2f %%; "
+      "ball at %.1f m/s\n",
+      solver.steps(), counts[0], counts[1], counts[2], counts[3], counts[4], 100 * error,
+      solver.diagnostics().projectile_velocity.z);
   for (int mode = 0; mode < damage_mode_count; ++mode)
     EXPECT_GT(counts[static_cast<std::size_t>(mode)], 0u) << damage_mode_name(mode);
   EXPECT_EQ(delamination_outside_interlayers, 0u);

@@ -27,7 +27,7 @@ TEST(RotationTest, PrestressedBodyKeepsInvariantsUnderRigidSpin) {
     const Vec3 a{1.0, 2.0, 3.0};
     return (1.0 / norm(a)) * a;
   }();
-  const double omega = 2.0e5;  // rad/s: a quarter turn in 7.9 us
+  const double omega = 2.0e5;                             // rad/s: a quarter turn in 7.9 us
   const Sym3 s0{120e6, -40e6, -80e6, 30e6, -25e6, 50e6};  // deviatoric, Pa
   std::vector<Sym3> dev(s.owned(), s0);
 
@@ -36,10 +36,12 @@ TEST(RotationTest, PrestressedBodyKeepsInvariantsUnderRigidSpin) {
   const double quarter_turn = 0.5 * std::numbers::pi / omega;
   const int steps = 400;
   const double dt = quarter_turn / steps;
-  drive_rigid_rotation(s, centre, axis, omega, steps, dt, [&](const NeighbourLists& lists, double h) {
-    compute_velocity_gradient<CubicSplineKernel>(s, lists.body, settings);
-    for (std::size_t i = 0; i < s.owned(); ++i) dev[i] = strength.update(dev[i], s.velocity_gradient[i], h);
-  });
+  drive_rigid_rotation(s, centre, axis, omega, steps, dt,
+                       [&](const NeighbourLists& lists, double h) {
+                         compute_velocity_gradient<CubicSplineKernel>(s, lists.body, settings);
+                         for (std::size_t i = 0; i < s.owned(); ++i)
+                           dev[i] = strength.update(dev[i], s.velocity_gradient[i], h);
+                       });
   const Mat3 r = rotation(axis, omega * steps * dt);
   const Sym3 expected = rotate(r, s0);
   double worst_j2 = 0.0, worst_det = 0.0, worst_component = 0.0;
@@ -47,7 +49,8 @@ TEST(RotationTest, PrestressedBodyKeepsInvariantsUnderRigidSpin) {
     worst_j2 = std::max(worst_j2, std::abs(j2(dev[i]) / j2(s0) - 1.0));
     worst_det = std::max(worst_det, std::abs(determinant(dev[i]) / determinant(s0) - 1.0));
     for (int c = 0; c < 6; ++c)
-      worst_component = std::max(worst_component, std::abs(dev[i].voigt(c) - expected.voigt(c)) / 1e6);
+      worst_component =
+          std::max(worst_component, std::abs(dev[i].voigt(c) - expected.voigt(c)) / 1e6);
   }
   std::printf("rigid quarter turn: J2 error %.2e, det error %.2e, worst component error %.3e MPa\n",
               worst_j2, worst_det, worst_component);

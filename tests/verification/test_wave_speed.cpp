@@ -17,8 +17,9 @@ double measured_wave_speed(double dp) {
   const double length = 10.0e-3, pulse = 1.0e-3, v0 = 1.0;
   const int n = 4, nz = static_cast<int>(std::lround(length / dp));
   ParticleStore s;
-  add_column(s, n, n, nz, dp, 0.0, steel, 0, 0,
-             [&](const Vec3& x) { return Vec3{0.0, 0.0, x.z > -pulse ? -v0 : 0.0}; });
+  add_column(s, n, n, nz, dp, 0.0, steel, 0, 0, [&](const Vec3& x) {
+    return Vec3{0.0, 0.0, x.z > -pulse ? -v0 : 0.0};
+  });
   Solver solver(default_setup({steel}, column_planes(n, n, dp)), s);
   const double z1 = -3.0e-3, z2 = -8.0e-3;
   // The pulse splits into two halves; the front is where |v| reaches half of v0/2.
@@ -59,7 +60,8 @@ TEST(WaveSpeedTest, SteelUniaxialStrainPulseConverges) {
   for (int k = 0; k < 3; ++k) {
     const double c = measured_wave_speed(dps[k]);
     error[k] = std::abs(c - exact) / exact;
-    std::printf("wave speed at dp %.3f mm: %.1f m/s (error %.2f %%)\n", dps[k] * 1e3, c, 100 * error[k]);
+    std::printf("wave speed at dp %.3f mm: %.1f m/s (error %.2f %%)\n", dps[k] * 1e3, c,
+                100 * error[k]);
   }
   EXPECT_LT(error[2], 0.02);  // within 2 % at dp = 0.05 mm
   EXPECT_GT(error[0], error[1]);

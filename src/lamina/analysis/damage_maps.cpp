@@ -30,19 +30,19 @@ using namespace canvas;
 // matrix modes, crushing (compressive, under the projectile) cracking.
 constexpr std::array<int, damage_mode_count> severity_order{0, 1, 4, 3, 2};
 
-constexpr int max_image_width = 2400;  // px; wider plates get a smaller scale
+constexpr int max_image_width = 2400;    // px; wider plates get a smaller scale
 constexpr double deformed_reach = 2e-3;  // m beyond the faces a deformed section may show
 
 // Layout of a map, px.
-constexpr int margin_left = 70;    // tick labels and the rotated axis label
+constexpr int margin_left = 70;  // tick labels and the rotated axis label
 constexpr int margin_right = 28;
-constexpr int title_height = 56;   // title and caption lines
-constexpr int below_plot = 44;     // tick labels and the axis label
+constexpr int title_height = 56;  // title and caption lines
+constexpr int below_plot = 44;    // tick labels and the axis label
 constexpr int legend_row = 22;
 constexpr int colour_bar_row = 40;
 constexpr int scale_row = 30;
 constexpr int bottom_pad = 6;
-constexpr int min_width = 600;     // so that a thin section still has room for its legend
+constexpr int min_width = 600;  // so that a thin section still has room for its legend
 
 std::uint32_t to_pixel(MapColour c) {
   return 0xff000000u | (std::uint32_t{c.r} << 16) | (std::uint32_t{c.g} << 8) | std::uint32_t{c.b};
@@ -73,10 +73,10 @@ struct View {
   std::string heading;  // after the title
   std::string caption;  // the second line: what is shown
   Selection selection;
-  int horizontal;       // axis drawn left to right
-  int vertical;         // axis drawn bottom to top
-  bool shear;           // colour by shear share instead of by mode
-  int interface;        // for Selection::interface
+  int horizontal;  // axis drawn left to right
+  int vertical;    // axis drawn bottom to top
+  bool shear;      // colour by shear share instead of by mode
+  int interface;   // for Selection::interface
   bool section() const { return vertical == 2; }
 };
 
@@ -157,12 +157,17 @@ bool selected(const ParticleStore& s, std::size_t i, const View& v, const Plate&
     return deformed && v.section() && near_plane(x0, plane_axis(), dp);
   if (s.body[i] != 1) return false;
   switch (v.selection) {
-    case Selection::front: return layer_of(x0.z, dp) == 0;
-    case Selection::back: return layer_of(x0.z, dp) == plate.layers - 1;
+    case Selection::front:
+      return layer_of(x0.z, dp) == 0;
+    case Selection::back:
+      return layer_of(x0.z, dp) == plate.layers - 1;
     case Selection::n_section:
-    case Selection::p_section: return near_plane(x0, plane_axis(), dp);
-    case Selection::all: return true;
-    case Selection::interface: return s.interface[i] == v.interface;
+    case Selection::p_section:
+      return near_plane(x0, plane_axis(), dp);
+    case Selection::all:
+      return true;
+    case Selection::interface:
+      return s.interface[i] == v.interface;
   }
   return false;
 }
@@ -308,8 +313,9 @@ MapFrame frame_of(const View& v, const Plate& plate, const Model& model, const P
   f.horizontal_axis = v.horizontal;
   f.vertical_axis = v.vertical;
   const auto extent = [&](int axis) {
-    if (axis < 2) return std::pair{-0.5 * plate.size[static_cast<std::size_t>(axis)],
-                                   0.5 * plate.size[static_cast<std::size_t>(axis)]};
+    if (axis < 2)
+      return std::pair{-0.5 * plate.size[static_cast<std::size_t>(axis)],
+                       0.5 * plate.size[static_cast<std::size_t>(axis)]};
     return std::pair{-plate.size[2], 0.0};
   };
   std::tie(f.horizontal_min, f.horizontal_max) = extent(v.horizontal);
@@ -327,8 +333,8 @@ MapFrame frame_of(const View& v, const Plate& plate, const Model& model, const P
   }
   const double width_mm = (f.horizontal_max - f.horizontal_min) * 1e3;
   const double height_mm = (f.vertical_max - f.vertical_min) * 1e3;
-  f.pixels_per_mm = std::min(options.pixels_per_mm,
-                             (max_image_width - margin_left - margin_right) / width_mm);
+  f.pixels_per_mm =
+      std::min(options.pixels_per_mm, (max_image_width - margin_left - margin_right) / width_mm);
   f.plot_width = std::max(1, static_cast<int>(std::ceil(width_mm * f.pixels_per_mm - 1e-6)));
   f.plot_height = std::max(1, static_cast<int>(std::ceil(height_mm * f.pixels_per_mm - 1e-6)));
 
@@ -519,12 +525,18 @@ std::string series_label(std::string name, std::string_view unit_suffix) {
 
 MapColour damage_mode_colour(int mode_index) {
   switch (mode_index) {
-    case 0: return {0xd6, 0x27, 0x28};  // fibre tension
-    case 1: return {0x94, 0x67, 0xbd};  // fibre compression
-    case 2: return {0x1f, 0x77, 0xb4};  // matrix cracking
-    case 3: return {0xff, 0x7f, 0x0e};  // matrix crushing
-    case 4: return {0x2c, 0xa0, 0x2c};  // delamination
-    default: return {0, 0, 0};  // black
+    case 0:
+      return {0xd6, 0x27, 0x28};  // fibre tension
+    case 1:
+      return {0x94, 0x67, 0xbd};  // fibre compression
+    case 2:
+      return {0x1f, 0x77, 0xb4};  // matrix cracking
+    case 3:
+      return {0xff, 0x7f, 0x0e};  // matrix crushing
+    case 4:
+      return {0x2c, 0xa0, 0x2c};  // delamination
+    default:
+      return {0, 0, 0};  // black
   }
 }
 
@@ -537,10 +549,14 @@ int most_severe_mode(std::uint8_t flags) {
 MapColour shear_share_colour(double share) {
   // Viridis (van der Walt & Smith, matplotlib) at nine stops, linearly
   // interpolated: perceptually uniform and readable without colour vision.
-  static constexpr std::array<MapColour, 9> stops{{{0x44, 0x01, 0x54}, {0x48, 0x28, 0x78},
-                                                   {0x3e, 0x49, 0x89}, {0x31, 0x68, 0x8e},
-                                                   {0x26, 0x82, 0x8e}, {0x1f, 0x9e, 0x89},
-                                                   {0x35, 0xb7, 0x79}, {0x6e, 0xce, 0x58},
+  static constexpr std::array<MapColour, 9> stops{{{0x44, 0x01, 0x54},
+                                                   {0x48, 0x28, 0x78},
+                                                   {0x3e, 0x49, 0x89},
+                                                   {0x31, 0x68, 0x8e},
+                                                   {0x26, 0x82, 0x8e},
+                                                   {0x1f, 0x9e, 0x89},
+                                                   {0x35, 0xb7, 0x79},
+                                                   {0x6e, 0xce, 0x58},
                                                    {0xfd, 0xe7, 0x25}}};
   if (!std::isfinite(share)) share = 0.0;
   const double t = std::clamp(share, 0.0, 1.0) * static_cast<double>(stops.size() - 1);

@@ -26,8 +26,8 @@ class ParticleStore;
 struct Model;
 
 struct MapOptions {
-  std::string title;           ///< e.g. "600 m/s, 0.8 us after contact"; the view name is added
-  double pixels_per_mm = 40;   ///< reduced where the image would be wider than ~2400 px
+  std::string title;          ///< e.g. "600 m/s, 0.8 us after contact"; the view name is added
+  double pixels_per_mm = 40;  ///< reduced where the image would be wider than ~2400 px
   /// false: particles at their initial positions (the paper's maps are drawn
   /// on the undeformed plate); true: at their current positions.
   bool deformed = false;
@@ -57,19 +57,19 @@ MapColour shear_share_colour(double share);
 /// Where a view puts the plate in its image: the plot area and the map from
 /// plate coordinates (m) to pixels.
 struct MapFrame {
-  int width = 0;                  ///< px, whole image
-  int height = 0;                 ///< px
-  double pixels_per_mm = 0.0;     ///< the scale used (after the width cap)
-  int horizontal_axis = 0;        ///< 0 x, 1 y, 2 z
-  int vertical_axis = 1;          ///< 0 x, 1 y, 2 z
-  double horizontal_min = 0.0;    ///< m, at the plot's left edge
-  double horizontal_max = 0.0;    ///< m, at its right edge
-  double vertical_min = 0.0;      ///< m, at its bottom edge
-  double vertical_max = 0.0;      ///< m, at its top edge
-  int plot_left = 0;              ///< px, column of horizontal_min
-  int plot_top = 0;               ///< px, row of vertical_max
-  int plot_width = 0;             ///< px
-  int plot_height = 0;            ///< px
+  int width = 0;                ///< px, whole image
+  int height = 0;               ///< px
+  double pixels_per_mm = 0.0;   ///< the scale used (after the width cap)
+  int horizontal_axis = 0;      ///< 0 x, 1 y, 2 z
+  int vertical_axis = 1;        ///< 0 x, 1 y, 2 z
+  double horizontal_min = 0.0;  ///< m, at the plot's left edge
+  double horizontal_max = 0.0;  ///< m, at its right edge
+  double vertical_min = 0.0;    ///< m, at its bottom edge
+  double vertical_max = 0.0;    ///< m, at its top edge
+  int plot_left = 0;            ///< px, column of horizontal_min
+  int plot_top = 0;             ///< px, row of vertical_max
+  int plot_width = 0;           ///< px
+  int plot_height = 0;          ///< px
 
   /// (column, row) in pixels of a point in the plate frame (m); the pixel
   /// that holds it is (floor(column), floor(row)).

@@ -13,8 +13,8 @@ namespace {
 constexpr double infinity = std::numeric_limits<double>::infinity();
 constexpr std::uint8_t fiber_flags = fiber_tension | fiber_compression;
 constexpr std::uint8_t matrix_flags = matrix_cracking | matrix_crushing;
-constexpr double mm = 1e3;    // m -> mm
-constexpr double mm2 = 1e6;   // m2 -> mm2
+constexpr double mm = 1e3;   // m -> mm
+constexpr double mm2 = 1e6;  // m2 -> mm2
 
 // Call f on x and on each of its mirror images across `planes` (every subset of
 // the planes once, applied in increasing plane index): the whole plate's copies
@@ -264,8 +264,8 @@ DamageMetrics measure_damage(const ParticleStore& s, const Model& model, double 
   const std::size_t n = s.owned();
   const std::vector<MirrorPlane>& planes = model.setup.planes;
   const double dp = model.setup.model.spacing > 0.0 ? model.setup.model.spacing
-                    : n > 0                          ? s.spacing[0]
-                                                     : 0.0;
+                    : n > 0                         ? s.spacing[0]
+                                                    : 0.0;
   const auto factor = static_cast<std::size_t>(std::lround(model.symmetry_factor));
   out.spacing = dp;
 
@@ -307,7 +307,8 @@ DamageMetrics measure_damage(const ParticleStore& s, const Model& model, double 
     add_modes(counts, flags);
     for (int m = 0; m < damage_mode_count; ++m)
       if (flags & damage_mode_flag(m))
-        shares[static_cast<std::size_t>(m)].push_back(s.shear_share[i][static_cast<std::size_t>(m)]);
+        shares[static_cast<std::size_t>(m)].push_back(
+            s.shear_share[i][static_cast<std::size_t>(m)]);
     const std::int32_t ply = s.ply[i], interface = s.interface[i];
     if (interface < 0 && ply >= 0 && static_cast<std::size_t>(ply) < ply_counts.size())
       add_modes(ply_counts[static_cast<std::size_t>(ply)], flags);

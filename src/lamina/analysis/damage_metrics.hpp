@@ -89,7 +89,7 @@ struct PlyDamage {
 
 /// The delamination of one interface that has an interlayer.
 struct InterfaceDamage {
-  std::string name;      ///< "angle above/angle below", e.g. "0/90" (LaminateInterface::name)
+  std::string name;  ///< "angle above/angle below", e.g. "0/90" (LaminateInterface::name)
   /// m, the nominal interface plane (LaminateInterface::z_nominal; negative,
   /// e.g. -0.4 mm for the upper interface of the reference case).
   double z = 0.0;
@@ -213,8 +213,7 @@ struct DamageMetrics {
 /// (NaN when unknown: the onsets after contact are then NaN). Cost O(owned
 /// particles x mirror images), plus a grid over the bounding box of each
 /// damaged set (faces, interfaces) for the components.
-DamageMetrics measure_damage(const ParticleStore& store, const Model& model,
-                             double contact_time);
+DamageMetrics measure_damage(const ParticleStore& store, const Model& model, double contact_time);
 
 /// The metrics as JSON, lengths in mm and areas in mm2:
 /// {"damage": {"counts": {"fiber_tension", "fiber_compression",

@@ -12,10 +12,10 @@
 
 #include <malloc.h>
 
+#include "lamina/core/error.hpp"
 #include "lamina/run/bench.hpp"
 #include "lamina/run/simulation.hpp"
 #include "lamina/run/study.hpp"
-#include "lamina/core/error.hpp"
 #include "lamina/setup/case_reader.hpp"
 
 namespace {
@@ -83,9 +83,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   run->add_flag("--quiet", quiet, "no progress lines");
   bool overwrite = false;
-  run->add_flag("--overwrite", overwrite, "replace the results of an earlier run in the output folder");
+  run->add_flag("--overwrite", overwrite,
+                "replace the results of an earlier run in the output folder");
 
-  std::string velocities, resolution = "coarse", cases_dir = std::string(LAMINA_SOURCE_DIR) + "/cases";
+  std::string velocities, resolution = "coarse",
+                          cases_dir = std::string(LAMINA_SOURCE_DIR) + "/cases";
   auto* sweep = app.add_subcommand("sweep", "run a case at several impact velocities");
   sweep->add_option("case", case_path, "the case file (TOML)")->required();
   sweep->add_option("--velocities", velocities, "impact speeds in m/s, e.g. 217,344,485,600,885")
@@ -109,18 +111,22 @@ int main(int argc, char** argv) {
   check->add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 4096));
 
   BenchOptions bench_options;
-  auto* bench = app.add_subcommand("bench", "time fixed cases and print speed, phase split and memory");
+  auto* bench =
+      app.add_subcommand("bench", "time fixed cases and print speed, phase split and memory");
   bench->add_option("--case", bench_options.cases, "paper, paper-coarse or iso-plate (repeatable)")
       ->check(CLI::IsMember(bench_case_names()));
   bench->add_option("--steps", bench_options.steps, "steps from first contact (default: per case)")
       ->check(CLI::Range(1L, 100000000L));
-  bench->add_option("--threads", bench_options.threads,
-                    "OpenMP threads; several (--threads 1,2) run in turn and give the speedup over the first")
+  bench
+      ->add_option(
+          "--threads", bench_options.threads,
+          "OpenMP threads; several (--threads 1,2) run in turn and give the speedup over the first")
       ->delimiter(',')
       ->check(CLI::Range(1, 4096));
   bench->add_flag("--json", bench_options.json, "one JSON object per line");
-  bench->add_option("--repeat", bench_options.repeat,
-                    "runs of each case; the last line is the median run (by wall time)")
+  bench
+      ->add_option("--repeat", bench_options.repeat,
+                   "runs of each case; the last line is the median run (by wall time)")
       ->check(CLI::Range(1, 1000));
   bench->add_option("--set", bench_options.sets,
                     "override a key of the bench case, e.g. --set model.spacing=\"0.12 mm\"");
@@ -154,9 +160,9 @@ int main(int argc, char** argv) {
         options.velocities = parse_velocities(velocities);
         options.sets = sets;
         options.run = run_options;
-        options.out = out_dir.empty()
-                          ? std::filesystem::path("out") / (read_case(case_path, sets).run.name + "-sweep")
-                          : std::filesystem::path(out_dir);
+        options.out = out_dir.empty() ? std::filesystem::path("out") /
+                                            (read_case(case_path, sets).run.name + "-sweep")
+                                      : std::filesystem::path(out_dir);
         ok = run_sweep(case_path, options);
         std::fprintf(stderr, "sweep: table in %s\n", (options.out / "sweep.csv").c_str());
       } else {
@@ -203,14 +209,17 @@ int main(int argc, char** argv) {
     // asks before it replaces a job's files); the studies' members and
     // --resume decide for themselves.
     if (!overwrite)
-      for (const char* file : {"summary.json", "history.csv", "particles.pvd", "case.resolved.toml", "checkpoints"})
+      for (const char* file :
+           {"summary.json", "history.csv", "particles.pvd", "case.resolved.toml", "checkpoints"})
         if (std::filesystem::exists(options.out / file))
-          throw InputError(fmt::format("--out {}: the folder already holds the results of a run ({}); pass "
-                                       "--overwrite to replace them, or go on with that run with "
-                                       "lamina run --resume {}",
-                                       options.out.string(), file, options.out.string()));
-    if (!quiet) std::fprintf(stderr, "%s: running case \"%s\" into %s\n", version_string().c_str(),
-                             c.run.name.c_str(), options.out.c_str());
+          throw InputError(
+              fmt::format("--out {}: the folder already holds the results of a run ({}); pass "
+                          "--overwrite to replace them, or go on with that run with "
+                          "lamina run --resume {}",
+                          options.out.string(), file, options.out.string()));
+    if (!quiet)
+      std::fprintf(stderr, "%s: running case \"%s\" into %s\n", version_string().c_str(),
+                   c.run.name.c_str(), options.out.c_str());
     return finish_run(run_simulation(c, options), options);
   } catch (const InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -4,9 +4,12 @@ namespace lamina {
 
 std::string to_string(Symmetry s) {
   switch (s) {
-    case Symmetry::full: return "full";
-    case Symmetry::half: return "half";
-    case Symmetry::quarter: return "quarter";
+    case Symmetry::full:
+      return "full";
+    case Symmetry::half:
+      return "half";
+    case Symmetry::quarter:
+      return "quarter";
   }
   return "?";
 }
@@ -18,16 +21,23 @@ std::string to_string(DensityForm f) {
 }
 std::string to_string(EnergyForm f) { return f == EnergyForm::pair ? "pair" : "strain_rate"; }
 std::string to_string(Integrator) { return "leapfrog"; }
-std::string to_string(ViscositySpeed v) { return v == ViscositySpeed::directional ? "directional" : "largest"; }
-std::string to_string(ArtificialStressMean m) { return m == ArtificialStressMean::particle ? "particle" : "none"; }
+std::string to_string(ViscositySpeed v) {
+  return v == ViscositySpeed::directional ? "directional" : "largest";
+}
+std::string to_string(ArtificialStressMean m) {
+  return m == ArtificialStressMean::particle ? "particle" : "none";
+}
 std::string to_string(MaterialModel m) {
   return m == MaterialModel::isotropic ? "isotropic" : "orthotropic";
 }
 std::string to_string(DamageRole r) {
   switch (r) {
-    case DamageRole::none: return "none";
-    case DamageRole::ply: return "ply";
-    case DamageRole::interlayer: return "interlayer";
+    case DamageRole::none:
+      return "none";
+    case DamageRole::ply:
+      return "ply";
+    case DamageRole::interlayer:
+      return "interlayer";
   }
   return "?";
 }

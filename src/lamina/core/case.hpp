@@ -34,13 +34,13 @@ enum class ArtificialStressMean { particle, none };
 enum class Integrator { leapfrog };
 
 struct RunSettings {
-  std::string name;               ///< shown in titles and summary.json "case"
-  double end_time = 0.0;          ///< s, simulated time at which the run stops
-  double output_interval = 0.0;   ///< s, between VTK frames and history rows
-  double cfl = 0.3;               ///< docs/physics.md 3: C in dt = C min h/(c+|v|)
-  double acceleration_cfl = 0.0;  ///< 0: off; else dt <= C_a sqrt(h/|a|)
-  long max_steps = 0;             ///< 0: unlimited; else stop after this many steps
-  double progress_interval = 1.0; ///< s of wall time between progress lines
+  std::string name;                ///< shown in titles and summary.json "case"
+  double end_time = 0.0;           ///< s, simulated time at which the run stops
+  double output_interval = 0.0;    ///< s, between VTK frames and history rows
+  double cfl = 0.3;                ///< docs/physics.md 3: C in dt = C min h/(c+|v|)
+  double acceleration_cfl = 0.0;   ///< 0: off; else dt <= C_a sqrt(h/|a|)
+  long max_steps = 0;              ///< 0: unlimited; else stop after this many steps
+  double progress_interval = 1.0;  ///< s of wall time between progress lines
   /// Stop as unstable when |E - E0| / E0 exceeds this (0: never). 10 %: far
   /// above the 0.3-0.5 % of the reference runs (docs/numerics.md), so only a
   /// run that is going wrong trips it.
@@ -54,9 +54,9 @@ struct RunSettings {
 };
 
 struct ModelSettings {
-  double spacing = 0.0;                 ///< m, lattice spacing dp
+  double spacing = 0.0;  ///< m, lattice spacing dp
   Symmetry symmetry = Symmetry::quarter;
-  double smoothing_ratio = 1.2;         ///< docs/physics.md 2: h = 1.2 dp (pinned by tests)
+  double smoothing_ratio = 1.2;  ///< docs/physics.md 2: h = 1.2 dp (pinned by tests)
   KernelKind kernel = KernelKind::cubic_spline;
   /// Verlet skin as a fraction of the support 2h. 0.15: with h = 1.2 dp the
   /// listing distance 2h (1 + skin) = 2.76 dp stays below the cubic
@@ -80,7 +80,7 @@ struct SphSettings {
   /// none (the published term) by default while the per-particle mean costs
   /// its own pass over the pairs (docs/numerics.md).
   ArtificialStressMean artificial_stress_mean = ArtificialStressMean::none;
-  bool gradient_correction = true;  ///< Randles-Libersky / Bonet-Lok L = G M^-1
+  bool gradient_correction = true;           ///< Randles-Libersky / Bonet-Lok L = G M^-1
   double correction_min_determinant = 1e-3;  ///< det(M) below this: fall back to M = I
   DensityForm density = DensityForm::velocity_gradient;
   EnergyForm energy = EnergyForm::pair;
@@ -166,8 +166,8 @@ struct DegradationSpec {
 /// orthotropic elastic one (docs/physics.md 4.1, 4.2), with its damage role.
 struct MaterialSpec {
   std::string name;
-  std::string description;   ///< where the values come from
-  double density = 0.0;      ///< rho0, kg/m3
+  std::string description;  ///< where the values come from
+  double density = 0.0;     ///< rho0, kg/m3
   MaterialModel model = MaterialModel::isotropic;
   // isotropic
   double shear_modulus = 0.0;  ///< G, Pa (0: a fluid, as in the Hugoniot check)
@@ -207,13 +207,13 @@ inline std::string to_string(FailureStress f) {
 /// A laminated target (docs/physics.md 1, 4.1, 4.2, 5): plies of the ply material
 /// at the lay-up's angles, with interlaminar layers between them.
 struct LaminateSpec {
-  std::string layup;          ///< notation such as "[0_4/90_4]s"; empty: no laminate
-  double ply_thickness = 0.0; ///< m
+  std::string layup;           ///< notation such as "[0_4/90_4]s"; empty: no laminate
+  double ply_thickness = 0.0;  ///< m
   std::string ply_material = "t700s_2521r";
   std::string interlayer_material = "epoxy";
   InterlayerPlacement interlayers = InterlayerPlacement::between_angles;
-  bool damage = true;                  ///< judge the criteria of docs/physics.md 5
-  bool nonlinear_shear = false;        ///< Appendix, Eq. 7
+  bool damage = true;            ///< judge the criteria of docs/physics.md 5
+  bool nonlinear_shear = false;  ///< Appendix, Eq. 7
   DelaminationStrengths delamination_strengths = DelaminationStrengths::interlayer;
   bool delamination_compression = false;  ///< add (s33/FEc)^2 in compression (not in Eq. 6)
   /// Matrix cracking and crushing also degrade E3 and G13 (not in Table 4,
@@ -241,10 +241,10 @@ struct LaminateSpec {
 
 struct ProjectileSpec {
   std::string shape = "sphere";
-  double diameter = 0.0;   ///< m
-  double velocity = 0.0;   ///< m/s, speed toward the target (moves along -z)
-  std::string material;    ///< a name in the library or in [materials]
-  double gap = 0.0;        ///< m, surface-to-surface distance at t = 0
+  double diameter = 0.0;  ///< m
+  double velocity = 0.0;  ///< m/s, speed toward the target (moves along -z)
+  std::string material;   ///< a name in the library or in [materials]
+  double gap = 0.0;       ///< m, surface-to-surface distance at t = 0
 
   bool operator==(const ProjectileSpec&) const = default;
 };
@@ -260,9 +260,9 @@ struct TargetSpec {
 };
 
 struct OutputSettings {
-  bool vtk = true;     ///< particles.pvd and one .vtu per output time
-  bool history = true; ///< history.csv
-  bool maps = true;    ///< damage maps (PNG) at map_times, and the history plot
+  bool vtk = true;      ///< particles.pvd and one .vtu per output time
+  bool history = true;  ///< history.csv
+  bool maps = true;     ///< damage maps (PNG) at map_times, and the history plot
   /// s after first contact: the paper's 0.4, 0.8, 2.0 and 4.0 us (docs/physics.md 1).
   std::vector<double> map_times = {0.4e-6, 0.8e-6, 2.0e-6, 4.0e-6};
   bool deformed_maps = false;  ///< draw particles where they are, not on the initial lattice
@@ -275,10 +275,10 @@ struct OutputSettings {
 /// interval_wall seconds of wall time, whichever comes first, and when the
 /// run is interrupted or goes unstable.
 struct CheckpointSettings {
-  long interval_steps = 0;       ///< 0: not by step count
-  double interval_wall = 1800.0; ///< s of wall-clock time; 0: not by wall time
-  long keep = 2;                 ///< how many of the newest checkpoints to keep (>= 1)
-  bool on_interrupt = true;      ///< write one when SIGINT / SIGTERM stops the run
+  long interval_steps = 0;        ///< 0: not by step count
+  double interval_wall = 1800.0;  ///< s of wall-clock time; 0: not by wall time
+  long keep = 2;                  ///< how many of the newest checkpoints to keep (>= 1)
+  bool on_interrupt = true;       ///< write one when SIGINT / SIGTERM stops the run
 
   bool operator==(const CheckpointSettings&) const = default;
 };

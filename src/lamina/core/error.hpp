@@ -8,10 +8,10 @@ namespace lamina {
 /// Exit codes of the `lamina` command (docs/case-format.md lists them).
 enum class ExitCode : int {
   success = 0,
-  failure = 1,       ///< an internal error (a bug): please report it
-  bad_input = 2,     ///< the case file or the command line is wrong
-  unstable = 3,      ///< the run went unstable and was stopped
-  io_failure = 4,    ///< an output could not be written
+  failure = 1,     ///< an internal error (a bug): please report it
+  bad_input = 2,   ///< the case file or the command line is wrong
+  unstable = 3,    ///< the run went unstable and was stopped
+  io_failure = 4,  ///< an output could not be written
 };
 
 /// A problem with user input: the message names the file, key and expectation.

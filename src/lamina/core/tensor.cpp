@@ -18,7 +18,8 @@ Eigen3 eigen(const Sym3& s) {
         const double apq = a.m[p][q];
         if (apq == 0.0) continue;
         const double theta = (a.m[q][q] - a.m[p][p]) / (2.0 * apq);
-        const double t = (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double t =
+            (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
         const double c = 1.0 / std::sqrt(t * t + 1.0);
         const double sn = t * c;
         for (int k = 0; k < 3; ++k) {  // a <- a J
@@ -46,7 +47,8 @@ namespace {
 
 Sym3 positive_part_by_jacobi(const Sym3& s) {
   const Eigen3 e = eigen(s);
-  const Sym3 d{std::max(e.values.x, 0.0), std::max(e.values.y, 0.0), std::max(e.values.z, 0.0), 0, 0, 0};
+  const Sym3 d{
+      std::max(e.values.x, 0.0), std::max(e.values.y, 0.0), std::max(e.values.z, 0.0), 0, 0, 0};
   return rotate(e.vectors, d);
 }
 

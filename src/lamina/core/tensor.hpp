@@ -17,9 +17,24 @@ struct Vec3 {
 
   constexpr double operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
   constexpr double& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
-  constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  constexpr Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  constexpr Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  constexpr Vec3& operator-=(const Vec3& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  constexpr Vec3& operator*=(double s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
 };
 
 constexpr Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }
@@ -126,30 +141,52 @@ struct Sym3 {
   }
   constexpr double voigt(int k) const {
     switch (k) {
-      case 0: return xx;
-      case 1: return yy;
-      case 2: return zz;
-      case 3: return yz;
-      case 4: return xz;
-      default: return xy;
+      case 0:
+        return xx;
+      case 1:
+        return yy;
+      case 2:
+        return zz;
+      case 3:
+        return yz;
+      case 4:
+        return xz;
+      default:
+        return xy;
     }
   }
   constexpr double& voigt(int k) {
     switch (k) {
-      case 0: return xx;
-      case 1: return yy;
-      case 2: return zz;
-      case 3: return yz;
-      case 4: return xz;
-      default: return xy;
+      case 0:
+        return xx;
+      case 1:
+        return yy;
+      case 2:
+        return zz;
+      case 3:
+        return yz;
+      case 4:
+        return xz;
+      default:
+        return xy;
     }
   }
   constexpr Sym3& operator+=(const Sym3& o) {
-    xx += o.xx; yy += o.yy; zz += o.zz; yz += o.yz; xz += o.xz; xy += o.xy;
+    xx += o.xx;
+    yy += o.yy;
+    zz += o.zz;
+    yz += o.yz;
+    xz += o.xz;
+    xy += o.xy;
     return *this;
   }
   constexpr Sym3& operator*=(double s) {
-    xx *= s; yy *= s; zz *= s; yz *= s; xz *= s; xy *= s;
+    xx *= s;
+    yy *= s;
+    zz *= s;
+    yz *= s;
+    xz *= s;
+    xy *= s;
     return *this;
   }
   static constexpr Sym3 isotropic(double v) { return {v, v, v, 0.0, 0.0, 0.0}; }
@@ -170,8 +207,12 @@ constexpr double contract(const Sym3& a, const Sym3& b) {
   return a.xx * b.xx + a.yy * b.yy + a.zz * b.zz + 2.0 * (a.yz * b.yz + a.xz * b.xz + a.xy * b.xy);
 }
 constexpr Sym3 symmetric_part(const Mat3& a) {
-  return {a.m[0][0], a.m[1][1], a.m[2][2], 0.5 * (a.m[1][2] + a.m[2][1]),
-          0.5 * (a.m[0][2] + a.m[2][0]), 0.5 * (a.m[0][1] + a.m[1][0])};
+  return {a.m[0][0],
+          a.m[1][1],
+          a.m[2][2],
+          0.5 * (a.m[1][2] + a.m[2][1]),
+          0.5 * (a.m[0][2] + a.m[2][0]),
+          0.5 * (a.m[0][1] + a.m[1][0])};
 }
 constexpr Mat3 to_mat(const Sym3& s) {
   Mat3 r;
@@ -306,8 +347,10 @@ namespace detail {
   // would leave round-off there, and a zero that is not exact makes the
   // force loop take the artificial-stress term for nothing).
   const double axy = std::abs(s.xy), axz = std::abs(s.xz), ayz = std::abs(s.yz);
-  const bool below = std::max(std::max(s.xx + axy + axz, s.yy + axy + ayz), s.zz + axz + ayz) <= 0.0;
-  const bool above = std::min(std::min(s.xx - axy - axz, s.yy - axy - ayz), s.zz - axz - ayz) >= 0.0;
+  const bool below =
+      std::max(std::max(s.xx + axy + axz, s.yy + axy + ayz), s.zz + axz + ayz) <= 0.0;
+  const bool above =
+      std::min(std::min(s.xx - axy - axz, s.yy - axy - ayz), s.zz - axz - ayz) >= 0.0;
   determined = compressive | tensile | isotropic | below | above | found;
   const bool all = tensile | above | (isotropic & (m > 0.0));
   const bool none = compressive | below | (isotropic & !(m > 0.0));

@@ -39,12 +39,12 @@ Factors factors(std::uint8_t flags, const Degradation& d) {
   if (flags & matrix_cracking) matrix *= d.matrix_cracking;     // Table 4
   if (flags & matrix_crushing) matrix *= d.matrix_crushing;     // Table 4
   const double follow = d.matrix_degrades_e3_g13 ? matrix : 1.0;
-  f.direction[0] = e1;      // E1
-  f.direction[1] = matrix;  // E2
-  f.direction[2] = follow;  // E3
-  f.direction[3] = matrix;  // G23
-  f.direction[4] = follow;  // G13
-  f.direction[5] = matrix;  // G12
+  f.direction[0] = e1;                                     // E1
+  f.direction[1] = matrix;                                 // E2
+  f.direction[2] = follow;                                 // E3
+  f.direction[3] = matrix;                                 // G23
+  f.direction[4] = follow;                                 // G13
+  f.direction[5] = matrix;                                 // G12
   if (flags & delamination) f.uniform = d.delamination_e;  // Table 4: interlayer E x 0
   return f;
 }
@@ -78,10 +78,11 @@ std::string InterlayerStrengths::validate() const {
 }
 
 std::string Degradation::validate() const {
-  const std::pair<const char*, double> values[] = {
-      {"fiber_tension_e1", fiber_tension_e1}, {"fiber_compression_e1", fiber_compression_e1},
-      {"matrix_cracking", matrix_cracking},   {"matrix_crushing", matrix_crushing},
-      {"delamination_e", delamination_e}};
+  const std::pair<const char*, double> values[] = {{"fiber_tension_e1", fiber_tension_e1},
+                                                   {"fiber_compression_e1", fiber_compression_e1},
+                                                   {"matrix_cracking", matrix_cracking},
+                                                   {"matrix_crushing", matrix_crushing},
+                                                   {"delamination_e", delamination_e}};
   for (const auto& [name, v] : values) {
     if (!(v >= 0.0 && v <= 1.0)) return std::string(name) + " must be a factor in [0, 1]";
   }
@@ -123,8 +124,7 @@ PlyCriteria ply_criteria(const Sym3& s, const PlyStrengths& p) {
 }
 
 CriterionValue delamination_criterion(const Sym3& s, double tension, double shear_23,
-                                      double shear_31, bool compressive_check,
-                                      double compression) {
+                                      double shear_31, bool compressive_check, double compression) {
   // Yashiro et al., Eq. 6; the s33 term is dropped for s33 < 0 (section 3.2),
   // or replaced by the optional compressive check (docs/physics.md 5).
   const double s33 = s.zz, q23 = s.yz / shear_23, q31 = s.xz / shear_31;
@@ -231,8 +231,8 @@ Sym3 zero_stresses(const Sym3& s, std::uint8_t newly_reached) {
   return r;
 }
 
-double complementary_energy(const Sym3& s, const EngineeringConstants& intact,
-                            std::uint8_t flags, const Degradation& degradation) {
+double complementary_energy(const Sym3& s, const EngineeringConstants& intact, std::uint8_t flags,
+                            const Degradation& degradation) {
   const Factors f = factors(flags, degradation);
   if (f.uniform == 0.0) return 0.0;
   Factors safe = f;
@@ -311,7 +311,8 @@ std::uint8_t judge_ply(const Sym3& judged, std::uint8_t flags, const PlyStrength
   return newly;
 }
 
-std::uint8_t judge_interlayer(const Sym3& judged, std::uint8_t flags, const DelaminationSettings& settings,
+std::uint8_t judge_interlayer(const Sym3& judged, std::uint8_t flags,
+                              const DelaminationSettings& settings,
                               float shear_share_out[damage_mode_count]) {
   if (flags & delamination) return 0;
   const CriterionValue c = delamination_criterion(judged, settings);
@@ -320,9 +321,8 @@ std::uint8_t judge_interlayer(const Sym3& judged, std::uint8_t flags, const Dela
   return delamination;
 }
 
-DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags,
-                          const PlyStrengths& strengths, const EngineeringConstants& intact,
-                          const Degradation& degradation,
+DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags, const PlyStrengths& strengths,
+                          const EngineeringConstants& intact, const Degradation& degradation,
                           float shear_share_out[damage_mode_count]) {
   const std::uint8_t newly = judge_ply(material_stress, flags, strengths, shear_share_out);
   return apply_damage(material_stress, flags, newly, intact, degradation);
@@ -330,8 +330,7 @@ DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags,
 
 DamageUpdate evaluate_interlayer(Sym3& stress, std::uint8_t& flags,
                                  const DelaminationSettings& settings,
-                                 const EngineeringConstants& intact,
-                                 const Degradation& degradation,
+                                 const EngineeringConstants& intact, const Degradation& degradation,
                                  float shear_share_out[damage_mode_count]) {
   const std::uint8_t newly = judge_interlayer(stress, flags, settings, shear_share_out);
   return apply_damage(stress, flags, newly, intact, degradation);

@@ -17,13 +17,13 @@ namespace lamina {
 
 /// Ply strengths, Pa (Yashiro et al., Table 3a).
 struct PlyStrengths {
-  double fiber_tension = 2100e6;           ///< FLt, Table 3a
-  double fiber_compression = 1500e6;       ///< FLc, Table 3a
-  double transverse_tension = 84e6;        ///< FTt, Table 3a
-  double transverse_compression = 248e6;   ///< FTc, Table 3a
-  double fiber_shear = 450e6;              ///< FLTf (fibre criterion, Eq. 3), Table 3a
-  double longitudinal_shear = 400e6;       ///< FLTs (matrix criteria, Eqs. 4-5), Table 3a
-  double transverse_shear = 400e6;         ///< FTTs (Eq. 4), Table 3a
+  double fiber_tension = 2100e6;          ///< FLt, Table 3a
+  double fiber_compression = 1500e6;      ///< FLc, Table 3a
+  double transverse_tension = 84e6;       ///< FTt, Table 3a
+  double transverse_compression = 248e6;  ///< FTc, Table 3a
+  double fiber_shear = 450e6;             ///< FLTf (fibre criterion, Eq. 3), Table 3a
+  double longitudinal_shear = 400e6;      ///< FLTs (matrix criteria, Eqs. 4-5), Table 3a
+  double transverse_shear = 400e6;        ///< FTTs (Eq. 4), Table 3a
 
   /// Empty when every strength is positive and finite, else what is wrong.
   std::string validate() const;
@@ -67,10 +67,10 @@ struct CriterionValue {
 
 /// The ply criteria at one stress state.
 struct PlyCriteria {
-  CriterionValue fiber;              ///< Eq. 3
-  bool fiber_tension_side = true;    ///< s11 >= 0: FL = FLt and a failure is fibre tension
-  CriterionValue matrix;             ///< Eq. 4 if matrix_tension_side, else Eq. 5
-  bool matrix_tension_side = true;   ///< s22 >= 0 (s22 = 0 counts as cracking)
+  CriterionValue fiber;             ///< Eq. 3
+  bool fiber_tension_side = true;   ///< s11 >= 0: FL = FLt and a failure is fibre tension
+  CriterionValue matrix;            ///< Eq. 4 if matrix_tension_side, else Eq. 5
+  bool matrix_tension_side = true;  ///< s22 >= 0 (s22 = 0 counts as cracking)
 };
 
 /// Yashiro et al., Eqs. 3-5 on the material-frame stress s:
@@ -89,8 +89,7 @@ PlyCriteria ply_criteria(const Sym3& s, const PlyStrengths& strengths);
 /// hence the value (for shear_23 = shear_31) do not change under a rotation
 /// about axis 3, so ply and laminate frames give the same answer.
 CriterionValue delamination_criterion(const Sym3& s, double tension, double shear_23,
-                                      double shear_31, bool compressive_check,
-                                      double compression);
+                                      double shear_31, bool compressive_check, double compression);
 
 /// Everything that selects the delamination criterion of an interlayer.
 struct DelaminationSettings {
@@ -179,8 +178,8 @@ Sym3 zero_stresses(const Sym3& s, std::uint8_t newly_reached);
 /// The complementary energy density 1/2 s : S : s, J/m3, with the compliance
 /// S of the state `flags` (degraded() of `intact`). Directions whose modulus
 /// is zero (infinite compliance; their stress is zero there) are left out.
-double complementary_energy(const Sym3& s, const EngineeringConstants& intact,
-                            std::uint8_t flags, const Degradation& degradation);
+double complementary_energy(const Sym3& s, const EngineeringConstants& intact, std::uint8_t flags,
+                            const Degradation& degradation);
 
 /// A ply particle has reached every ply mode (fibre tension and compression,
 /// matrix cracking and crushing): the criteria have nothing left to judge in
@@ -191,7 +190,8 @@ double complementary_energy(const Sym3& s, const EngineeringConstants& intact,
 /// coarse 600 m/s case far more (residual velocity +50 %, delaminated area
 /// -37 %) than this does (+7 %, +2 %); docs/numerics.md, "Debris".
 constexpr bool fully_failed_ply(std::uint8_t flags) {
-  constexpr std::uint8_t all = fiber_tension | fiber_compression | matrix_cracking | matrix_crushing;
+  constexpr std::uint8_t all =
+      fiber_tension | fiber_compression | matrix_cracking | matrix_crushing;
   return (flags & all) == all;
 }
 
@@ -230,7 +230,8 @@ std::uint8_t judge_ply(const Sym3& judged, std::uint8_t flags, const PlyStrength
 /// The judging half of evaluate_interlayer: DamageMode::delamination where
 /// `flags` lacks it and `judged` reaches Eq. 6 (shear_share_out[4] written),
 /// else 0.
-std::uint8_t judge_interlayer(const Sym3& judged, std::uint8_t flags, const DelaminationSettings& settings,
+std::uint8_t judge_interlayer(const Sym3& judged, std::uint8_t flags,
+                              const DelaminationSettings& settings,
                               float shear_share_out[damage_mode_count]);
 
 /// The applying half of evaluate_ply and evaluate_interlayer: zero the
@@ -253,9 +254,8 @@ DamageUpdate apply_damage(Sym3& stress, std::uint8_t& flags, std::uint8_t newly,
 /// compression (and the two E1 factors then multiply), likewise cracking and
 /// crushing. After this call the caller uses degraded_stiffness(intact,
 /// flags, degradation) (or the table) when newly_reached != 0.
-DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags,
-                          const PlyStrengths& strengths, const EngineeringConstants& intact,
-                          const Degradation& degradation,
+DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags, const PlyStrengths& strengths,
+                          const EngineeringConstants& intact, const Degradation& degradation,
                           float shear_share_out[damage_mode_count]);
 
 /// One interlaminar particle's damage step (Eq. 6 only; "Eq. (6) is applied
@@ -264,8 +264,7 @@ DamageUpdate evaluate_ply(Sym3& material_stress, std::uint8_t& flags,
 /// shear_share_out[4] written; `intact` is the layer's (epoxy) set.
 DamageUpdate evaluate_interlayer(Sym3& stress, std::uint8_t& flags,
                                  const DelaminationSettings& settings,
-                                 const EngineeringConstants& intact,
-                                 const Degradation& degradation,
+                                 const EngineeringConstants& intact, const Degradation& degradation,
                                  float shear_share_out[damage_mode_count]);
 
 }  // namespace lamina

@@ -9,9 +9,7 @@
 namespace lamina {
 namespace {
 
-long layers(double length, double spacing) {
-  return std::max(1L, std::lround(length / spacing));
-}
+long layers(double length, double spacing) { return std::max(1L, std::lround(length / spacing)); }
 
 // Coordinates of n lattice points centred on 0 at half-integer spacings,
 // keeping only the positive half when `half` (n is then taken even).
@@ -45,7 +43,9 @@ std::vector<Vec3> plate_lattice(const std::array<double, 3>& size, double spacin
   const long nz = layers(size[2], spacing);
   std::vector<Vec3> out;
   out.reserve(xs.size() * ys.size() * static_cast<std::size_t>(nz));
-  auto point = [&](double x, double y, long k) { return Vec3{x, y, -(static_cast<double>(k) + 0.5) * spacing}; };
+  auto point = [&](double x, double y, long k) {
+    return Vec3{x, y, -(static_cast<double>(k) + 0.5) * spacing};
+  };
   if (static_cast<long>(ys.size()) >= nz) {
     // x fastest, then z, then y: a particle's neighbours lie within a few
     // x-z slabs of it (nx * nz particles each), much closer in memory than a
@@ -70,7 +70,8 @@ std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Sy
   for (long k = -n; k < n; ++k)
     for (long j = -n; j < n; ++j)
       for (long i = -n; i < n; ++i) {
-        const Vec3 p{(static_cast<double>(i) + 0.5) * spacing, (static_cast<double>(j) + 0.5) * spacing,
+        const Vec3 p{(static_cast<double>(i) + 0.5) * spacing,
+                     (static_cast<double>(j) + 0.5) * spacing,
                      (static_cast<double>(k) + 0.5) * spacing};
         if (dot(p, p) > radius * radius) continue;
         if (symmetry == Symmetry::quarter && p.x < 0.0) continue;
@@ -85,14 +86,18 @@ std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Sy
 
 std::vector<MirrorPlane> symmetry_planes(Symmetry symmetry) {
   switch (symmetry) {
-    case Symmetry::quarter: return {{0, 0.0}, {1, 0.0}};
-    case Symmetry::half: return {{1, 0.0}};
-    case Symmetry::full: return {};
+    case Symmetry::quarter:
+      return {{0, 0.0}, {1, 0.0}};
+    case Symmetry::half:
+      return {{1, 0.0}};
+    case Symmetry::full:
+      return {};
   }
   return {};
 }
 
-void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& planes, double range) {
+void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& planes,
+                        double range) {
   store.clear_ghosts();
   // Count first, so that the arrays grow once, to the size they need. An image
   // is made for each increasing sequence of planes whose every plane lies
@@ -119,7 +124,9 @@ void make_mirror_ghosts(ParticleStore& store, const std::vector<MirrorPlane>& pl
   for (std::size_t k = 0; k < planes.size(); ++k) {
     const MirrorPlane& plane = planes[k];
     const std::size_t existing = store.size();
-    auto near = [&](std::size_t p) { return std::abs(store.position[p][plane.axis] - plane.offset) < range; };
+    auto near = [&](std::size_t p) {
+      return std::abs(store.position[p][plane.axis] - plane.offset) < range;
+    };
 #pragma omp parallel
     {
       const auto nt = static_cast<std::size_t>(omp_get_num_threads());

@@ -50,8 +50,7 @@ void sync_directory(const std::filesystem::path& dir) {
 }  // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path path)
-    : path_(std::move(path)),
-      temporary_(path_.string() + ".tmp." + std::to_string(::getpid())) {
+    : path_(std::move(path)), temporary_(path_.string() + ".tmp." + std::to_string(::getpid())) {
   fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd_ < 0) {
     const int error = errno;
@@ -141,8 +140,7 @@ void ensure_directory(const std::filesystem::path& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   if (ec) {
-    throw IoError(fmt::format("cannot create output folder '{}': {}", path.string(),
-                              ec.message()));
+    throw IoError(fmt::format("cannot create output folder '{}': {}", path.string(), ec.message()));
   }
   if (!std::filesystem::is_directory(path, ec)) {
     throw IoError(fmt::format("output folder '{}' exists but is not a folder", path.string()));

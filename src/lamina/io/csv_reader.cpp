@@ -36,7 +36,8 @@ std::optional<std::size_t> CsvTable::find(std::string_view name) const {
   return std::nullopt;
 }
 
-CsvTable read_csv(const std::filesystem::path& path, std::span<const std::string> expected_columns) {
+CsvTable read_csv(const std::filesystem::path& path,
+                  std::span<const std::string> expected_columns) {
   const std::string text = read_file(path);
   const auto fail = [&](std::size_t line, std::string_view why) {
     return IoError(fmt::format("'{}', line {}: {}", path.string(), line, why));
@@ -56,11 +57,12 @@ CsvTable read_csv(const std::filesystem::path& path, std::span<const std::string
   }
   if (line == lines.size()) throw fail(line + 1, "no header line of column names");
 
-  for (const std::string_view name : split(lines[line], ',')) table.columns.emplace_back(trim(name));
+  for (const std::string_view name : split(lines[line], ','))
+    table.columns.emplace_back(trim(name));
   if (!expected_columns.empty() && !std::ranges::equal(table.columns, expected_columns)) {
-    throw fail(line + 1, fmt::format("columns '{}' differ from the expected '{}'",
-                                     fmt::join(table.columns, ","),
-                                     fmt::join(expected_columns, ",")));
+    throw fail(line + 1,
+               fmt::format("columns '{}' differ from the expected '{}'",
+                           fmt::join(table.columns, ","), fmt::join(expected_columns, ",")));
   }
 
   const std::vector<std::string>& columns = table.columns;
@@ -75,8 +77,7 @@ CsvTable read_csv(const std::filesystem::path& path, std::span<const std::string
       // from_chars, unlike strtod, ignores the locale; it reads nan and inf too.
       const auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
       if (error != std::errc() || end != cell.data() + cell.size() || cell.empty()) {
-        throw fail(line + 1, fmt::format("'{}' in column '{}' is not a number", cell,
-                                         columns[k]));
+        throw fail(line + 1, fmt::format("'{}' in column '{}' is not a number", cell, columns[k]));
       }
       table.values.push_back(value);
     }

@@ -55,8 +55,8 @@ hid_t hdf5_file_access(bool latest_format) {
 // Writing.
 
 void Hdf5Writer::fail(std::string_view what) const {
-  throw IoError(fmt::format("cannot write {} '{}': {}: {}", kind, path.string(), what,
-                            hdf5_error()));
+  throw IoError(
+      fmt::format("cannot write {} '{}': {}: {}", kind, path.string(), what, hdf5_error()));
 }
 
 void Hdf5Writer::check(herr_t status, std::string_view what) const {
@@ -204,11 +204,13 @@ std::string Hdf5Reader::string_attribute(hid_t object, const char* name) const {
   Hid attr = open_attribute(object, name);
   Hid type(H5Aget_type(attr), H5Tclose);
   if (!type.ok()) damaged(name);
-  return text(type, name, [&](hid_t memory, void* buffer) { return H5Aread(attr, memory, buffer); });
+  return text(type, name,
+              [&](hid_t memory, void* buffer) { return H5Aread(attr, memory, buffer); });
 }
 
 std::string Hdf5Reader::string_dataset(hid_t file, const char* name) const {
-  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) fail(fmt::format("the dataset \"{}\" is missing", name));
+  if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
+    fail(fmt::format("the dataset \"{}\" is missing", name));
   Hid set(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
   if (!set.ok()) damaged(name);
   Hid type(H5Dget_type(set), H5Tclose);

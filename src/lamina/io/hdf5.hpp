@@ -22,7 +22,8 @@ namespace lamina {
 class Hid {
  public:
   Hid(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Hid(Hid&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)), close_(other.close_) {}
+  Hid(Hid&& other) noexcept
+      : id_(std::exchange(other.id_, H5I_INVALID_HID)), close_(other.close_) {}
   Hid(const Hid&) = delete;
   Hid& operator=(const Hid&) = delete;
   Hid& operator=(Hid&&) = delete;
@@ -65,7 +66,7 @@ struct Hdf5Writer {
   void attribute(hid_t object, const char* name, hid_t type, const void* value,
                  std::size_t count = 1) const;
   void attribute(hid_t object, const char* name, double value) const;
-  void attribute(hid_t object, const char* name, long value) const;        ///< as int64
+  void attribute(hid_t object, const char* name, long value) const;         ///< as int64
   void attribute(hid_t object, const char* name, std::size_t value) const;  ///< as uint64
   void attribute(hid_t object, const char* name, const Vec3& value) const;  ///< 3 doubles
   /// A fixed-length string, so that h5py and h5dump show it as plain text.

@@ -22,8 +22,8 @@ std::vector<std::pair<std::string, std::string>> parse_attributes(std::string_vi
   std::vector<std::pair<std::string, std::string>> attributes;
   std::size_t i = 0;
   for (;;) {
-    while (i < text.size() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\n' ||
-                               text[i] == '\r')) {
+    while (i < text.size() &&
+           (text[i] == ' ' || text[i] == '\t' || text[i] == '\n' || text[i] == '\r')) {
       ++i;
     }
     if (i >= text.size() || text[i] == '/' || text[i] == '>') break;
@@ -72,8 +72,8 @@ PvdWriter PvdWriter::resume(const std::filesystem::path& pvd_path) {
       }
     }
     if (!has_time || frame.file.empty()) {
-      throw IoError(fmt::format("'{}': a DataSet entry lacks a valid timestep or file",
-                                pvd_path.string()));
+      throw IoError(
+          fmt::format("'{}': a DataSet entry lacks a valid timestep or file", pvd_path.string()));
     }
     writer.frames_.push_back(std::move(frame));
     at = end;

@@ -35,12 +35,18 @@ using BlockHeader = std::uint64_t;
 
 template <class T>
 constexpr std::string_view vtk_type_name() {
-  if constexpr (std::is_same_v<T, double>) return "Float64";
-  else if constexpr (std::is_same_v<T, float>) return "Float32";
-  else if constexpr (std::is_same_v<T, std::int64_t>) return "Int64";
-  else if constexpr (std::is_same_v<T, std::int32_t>) return "Int32";
-  else if constexpr (std::is_same_v<T, std::uint32_t>) return "UInt32";
-  else if constexpr (std::is_same_v<T, std::uint8_t>) return "UInt8";
+  if constexpr (std::is_same_v<T, double>)
+    return "Float64";
+  else if constexpr (std::is_same_v<T, float>)
+    return "Float32";
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return "Int64";
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return "Int32";
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return "UInt32";
+  else if constexpr (std::is_same_v<T, std::uint8_t>)
+    return "UInt8";
 }
 
 // "--" may not appear inside an XML comment.
@@ -95,8 +101,8 @@ LazyField lazy_view(const PointField& field) {
 void check_field(const PointField& field, std::size_t points) {
   if (field.name.empty()) throw std::invalid_argument("write_vtu: a point field has no name");
   if (field.components < 1) {
-    throw std::invalid_argument(fmt::format("write_vtu: field '{}' has {} components",
-                                            field.name, field.components));
+    throw std::invalid_argument(
+        fmt::format("write_vtu: field '{}' has {} components", field.name, field.components));
   }
   const std::size_t expected = points * static_cast<std::size_t>(field.components);
   if (field.size() != expected) {
@@ -106,9 +112,9 @@ void check_field(const PointField& field, std::size_t points) {
   }
   if (!field.component_names.empty() &&
       field.component_names.size() != static_cast<std::size_t>(field.components)) {
-    throw std::invalid_argument(
-        fmt::format("write_vtu: field '{}' names {} of its {} components", field.name,
-                    field.component_names.size(), field.components));
+    throw std::invalid_argument(fmt::format("write_vtu: field '{}' names {} of its {} components",
+                                            field.name, field.component_names.size(),
+                                            field.components));
   }
 }
 
@@ -168,8 +174,9 @@ void write_frame(AtomicFile& file, std::span<const Vec3> points,
                        field.unit.empty() ? "-" : comment_safe(field.unit));
   }
   xml += "-->\n";
-  xml += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-         "header_type=\"UInt64\">\n";
+  xml +=
+      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n";
   xml += "  <UnstructuredGrid>\n";
   // ParaView takes a FieldData array named TimeValue as the frame's time;
   // {} is the shortest text that reads back as the same double.
@@ -227,14 +234,14 @@ void write_frame(AtomicFile& file, std::span<const Vec3> points,
 
 PointField materialise(const LazyField& field, std::size_t points) {
   const std::size_t size = points * static_cast<std::size_t>(field.components);
-  return with_values<PointField>(
-      field, std::visit(
-                 [&](const auto& source) -> PointField::Values {
-                   std::vector<value_type_of<decltype(source)>> values(size);
-                   source.fill(0, points, values.data());
-                   return values;
-                 },
-                 field.values));
+  return with_values<PointField>(field,
+                                 std::visit(
+                                     [&](const auto& source) -> PointField::Values {
+                                       std::vector<value_type_of<decltype(source)>> values(size);
+                                       source.fill(0, points, values.data());
+                                       return values;
+                                     },
+                                     field.values));
 }
 
 std::size_t PointField::size() const {

@@ -29,9 +29,8 @@ namespace lamina {
 /// UInt32, UInt8). Add a field with designated initialisers, e.g.
 ///   fields.push_back({.name = "ply", .unit = "1", .values = std::move(ply)});
 struct PointField {
-  using Values = std::variant<std::vector<double>, std::vector<float>,
-                              std::vector<std::int32_t>, std::vector<std::uint32_t>,
-                              std::vector<std::uint8_t>>;
+  using Values = std::variant<std::vector<double>, std::vector<float>, std::vector<std::int32_t>,
+                              std::vector<std::uint32_t>, std::vector<std::uint8_t>>;
 
   std::string name;
   std::string unit;    ///< SI unit, "1" for dimensionless, "" for labels and flags

@@ -22,11 +22,16 @@ using namespace canvas;
 constexpr Rgb grid_grey{0xe6, 0xe6, 0xe6};
 
 // Tableau 10, as in the maps.
-constexpr std::array<Rgb, 10> line_colours{{{0x1f, 0x77, 0xb4}, {0xff, 0x7f, 0x0e},
-                                            {0x2c, 0xa0, 0x2c}, {0xd6, 0x27, 0x28},
-                                            {0x94, 0x67, 0xbd}, {0x8c, 0x56, 0x4b},
-                                            {0xe3, 0x77, 0xc2}, {0x7f, 0x7f, 0x7f},
-                                            {0xbc, 0xbd, 0x22}, {0x17, 0xbe, 0xcf}}};
+constexpr std::array<Rgb, 10> line_colours{{{0x1f, 0x77, 0xb4},
+                                            {0xff, 0x7f, 0x0e},
+                                            {0x2c, 0xa0, 0x2c},
+                                            {0xd6, 0x27, 0x28},
+                                            {0x94, 0x67, 0xbd},
+                                            {0x8c, 0x56, 0x4b},
+                                            {0xe3, 0x77, 0xc2},
+                                            {0x7f, 0x7f, 0x7f},
+                                            {0xbc, 0xbd, 0x22},
+                                            {0x17, 0xbe, 0xcf}}};
 
 std::pair<double, double> finite_range(const std::vector<double>& values, double lo, double hi) {
   for (double v : values)
@@ -41,8 +46,8 @@ constexpr int plot_width_px = 960;
 constexpr int plot_left_px = 88;
 constexpr int plot_right_px = 24;
 constexpr int plot_title_px = 36;
-constexpr int panel_legend_px = 24;  // the legend row above each panel
-constexpr int panel_gap_px = 56;  // tick labels and the horizontal axis label below each panel
+constexpr int panel_legend_px = 24;    // the legend row above each panel
+constexpr int panel_gap_px = 56;       // tick labels and the horizontal axis label below each panel
 constexpr double marker_radius = 4.5;  // px
 
 void draw_panel(cairo_t* cr, double left, double top, double width, double height,
@@ -173,8 +178,8 @@ void write_xy_figure(const XyFigure& figure, const std::filesystem::path& png) {
     put_text(cr, text_pad, plot_title_px + 40.0, figure.empty_note, text_size, Anchor::left);
   double top = plot_title_px;
   for (const auto& p : panels) {
-    draw_panel(cr, plot_left_px, top + panel_legend_px, plot_width_px - plot_left_px - plot_right_px,
-               p.height, p);
+    draw_panel(cr, plot_left_px, top + panel_legend_px,
+               plot_width_px - plot_left_px - plot_right_px, p.height, p);
     top += panel_legend_px + p.height + panel_gap_px;
   }
   if (cairo_status(cr) != CAIRO_STATUS_SUCCESS)

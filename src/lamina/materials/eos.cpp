@@ -14,7 +14,9 @@ EosModel make_eos(const EosSpec& spec, double rho0) {
 
 double reference_bulk_modulus(const EosModel& eos) {
   return std::visit(
-      [](const auto& m) { return m.sound_speed_squared(m.reference_density, 0.0) * m.reference_density; },
+      [](const auto& m) {
+        return m.sound_speed_squared(m.reference_density, 0.0) * m.reference_density;
+      },
       eos);
 }
 

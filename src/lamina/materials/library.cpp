@@ -39,19 +39,19 @@ std::vector<MaterialSpec> entries() {
   // Yashiro et al., Table 2, as printed. Note (docs/physics.md 4.3): c0, Gamma0
   // and s are the aluminium 2024 Hugoniot fit to the digit; the reference
   // case keeps them because that is what reproduces the paper.
-  out.push_back(isotropic("steel",
-                          "steel ball, Yashiro et al. Table 2 as printed (Mie-Gruneisen c0 5.33 "
-                          "km/s, Gamma0 2.0, s 1.338)",
-                          7810.0, 81.0e9,
-                          MieGruneisenEos{.sound_speed = 5330.0, .gruneisen = 2.0,
-                                          .hugoniot_slope = 1.338}));
+  out.push_back(
+      isotropic("steel",
+                "steel ball, Yashiro et al. Table 2 as printed (Mie-Gruneisen c0 5.33 "
+                "km/s, Gamma0 2.0, s 1.338)",
+                7810.0, 81.0e9,
+                MieGruneisenEos{.sound_speed = 5330.0, .gruneisen = 2.0, .hugoniot_slope = 1.338}));
   // Steinberg's 4340 steel fit (docs/physics.md 4.3): a better steel Hugoniot.
-  out.push_back(isotropic("steel_4340",
-                          "4340 steel, Steinberg's Mie-Gruneisen fit (c0 4.578 km/s, Gamma0 1.67, "
-                          "s 1.33)",
-                          7810.0, 81.0e9,
-                          MieGruneisenEos{.sound_speed = 4578.0, .gruneisen = 1.67,
-                                          .hugoniot_slope = 1.33}));
+  out.push_back(
+      isotropic("steel_4340",
+                "4340 steel, Steinberg's Mie-Gruneisen fit (c0 4.578 km/s, Gamma0 1.67, "
+                "s 1.33)",
+                7810.0, 81.0e9,
+                MieGruneisenEos{.sound_speed = 4578.0, .gruneisen = 1.67, .hugoniot_slope = 1.33}));
   // The CFRP lamina T700S/#2521R: Yashiro et al., Table 1 (elastic constants,
   // density), Table 3a (strengths); the degradation factors of Table 4 are
   // DegradationSpec's defaults.

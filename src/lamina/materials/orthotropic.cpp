@@ -108,8 +108,8 @@ Stiffness rotate_stiffness(const Stiffness& material, const Mat3& q) {
     const int i = voigt_pair[big_i][0], j = voigt_pair[big_i][1];
     for (int big_j = 0; big_j < 6; ++big_j) {
       const int p = voigt_pair[big_j][0], r = voigt_pair[big_j][1];
-      m[big_i][big_j] = p == r ? q.m[i][p] * q.m[j][p]
-                               : q.m[i][p] * q.m[j][r] + q.m[i][r] * q.m[j][p];
+      m[big_i][big_j] =
+          p == r ? q.m[i][p] * q.m[j][p] : q.m[i][p] * q.m[j][r] + q.m[i][r] * q.m[j][p];
     }
   }
   Stiffness mt{};
@@ -132,8 +132,12 @@ double longitudinal_wave_speed(const Stiffness& global, double rho, Vec3 directi
           sum += global[voigt_index(i, j)][voigt_index(k, l)] * n[j] * n[l];
       gamma[i][k] = sum;
     }
-  const Sym3 g{gamma[0][0], gamma[1][1], gamma[2][2], 0.5 * (gamma[1][2] + gamma[2][1]),
-               0.5 * (gamma[0][2] + gamma[2][0]), 0.5 * (gamma[0][1] + gamma[1][0])};
+  const Sym3 g{gamma[0][0],
+               gamma[1][1],
+               gamma[2][2],
+               0.5 * (gamma[1][2] + gamma[2][1]),
+               0.5 * (gamma[0][2] + gamma[2][0]),
+               0.5 * (gamma[0][1] + gamma[1][0])};
   const Vec3 values = eigen(g).values;
   const double largest = std::max({values.x, values.y, values.z});
   return std::sqrt(largest / rho);

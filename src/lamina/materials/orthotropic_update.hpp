@@ -12,9 +12,9 @@
 namespace lamina {
 
 struct OrthotropicStep {
-  Mat3 axes;            ///< Q at the end of the step
-  Sym3 strain_rate;     ///< D' in the material axes at mid-step, 1/s
-  Sym3 stress;          ///< s' at the end of the step, Pa (before any damage)
+  Mat3 axes;         ///< Q at the end of the step
+  Sym3 strain_rate;  ///< D' in the material axes at mid-step, 1/s
+  Sym3 stress;       ///< s' at the end of the step, Pa (before any damage)
 };
 
 inline OrthotropicStep orthotropic_step(const Stiffness& c, const Mat3& axes,

@@ -72,7 +72,8 @@ void sort_row(std::uint32_t* v, std::size_t n, std::vector<std::uint64_t>& bitma
   std::size_t out = 0;
   for (std::size_t w = 0; w < words; ++w) {
     for (std::uint64_t b = bits[w]; b != 0; b &= b - 1)
-      v[out++] = lo + static_cast<std::uint32_t>(64 * w + static_cast<std::size_t>(std::countr_zero(b)));
+      v[out++] =
+          lo + static_cast<std::uint32_t>(64 * w + static_cast<std::size_t>(std::countr_zero(b)));
     bits[w] = 0;
   }
   // A row never lists a particle twice (each cell is scanned once per row),
@@ -109,7 +110,8 @@ class RowSink {
       return;
     }
     spilled_ = true;
-    if (spill_.size() < spill_used_ + length) spill_.resize(std::max(2 * spill_.size(), spill_used_ + length));
+    if (spill_.size() < spill_used_ + length)
+      spill_.resize(std::max(2 * spill_.size(), spill_used_ + length));
     std::copy_n(row, length, spill_.data() + spill_used_);
     spill_used_ += length;
   }
@@ -134,7 +136,8 @@ class RowSink {
 /// them; so a rebuild needs no second copy of the list. Otherwise the list
 /// grows by 5 %, not by the doubling of insert(): the body list is a sixth of
 /// the memory per particle.
-NeighbourList::Join join_rows(std::vector<std::uint32_t>& storage, const std::vector<std::size_t>& slot,
+NeighbourList::Join join_rows(std::vector<std::uint32_t>& storage,
+                              const std::vector<std::size_t>& slot,
                               const std::vector<RowSink>& sinks) {
   const std::size_t nt = sinks.size();
   NeighbourList::Join join;
@@ -146,7 +149,8 @@ NeighbourList::Join join_rows(std::vector<std::uint32_t>& storage, const std::ve
   const std::size_t total = to[nt];
   auto move_slot = [&](std::size_t t) {
     if (to[t] == slot[t] || sinks[t].in_slot() == 0) return;
-    std::memmove(storage.data() + to[t], storage.data() + slot[t], sinks[t].in_slot() * sizeof(std::uint32_t));
+    std::memmove(storage.data() + to[t], storage.data() + slot[t],
+                 sinks[t].in_slot() * sizeof(std::uint32_t));
     ++(to[t] > slot[t] ? join.moved_right : join.moved_left);
   };
   if (total <= storage.size()) {
@@ -155,7 +159,8 @@ NeighbourList::Join join_rows(std::vector<std::uint32_t>& storage, const std::ve
     for (std::size_t t = 0; t < nt; ++t)
       if (to[t] < slot[t]) move_slot(t);
     for (std::size_t t = 0; t < nt; ++t)
-      std::copy_n(sinks[t].spill(), sinks[t].spilled(), storage.data() + to[t] + sinks[t].in_slot());
+      std::copy_n(sinks[t].spill(), sinks[t].spilled(),
+                  storage.data() + to[t] + sinks[t].in_slot());
     storage.resize(total);
     return join;
   }
@@ -163,7 +168,8 @@ NeighbourList::Join join_rows(std::vector<std::uint32_t>& storage, const std::ve
   std::vector<std::uint32_t> grown;
   grown.reserve(total + total / 20);
   for (std::size_t t = 0; t < nt; ++t) {
-    grown.insert(grown.end(), storage.data() + slot[t], storage.data() + slot[t] + sinks[t].in_slot());
+    grown.insert(grown.end(), storage.data() + slot[t],
+                 storage.data() + slot[t] + sinks[t].in_slot());
     grown.insert(grown.end(), sinks[t].spill(), sinks[t].spill() + sinks[t].spilled());
   }
   storage.swap(grown);
@@ -182,7 +188,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   // the work that differs). One chunk when there is one thread.
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   const std::size_t chunks = std::max<std::size_t>(
-      1, std::min(owned / min_rebuild_chunk, max_threads > 1 ? rebuild_chunks_per_thread * max_threads : 1));
+      1, std::min(owned / min_rebuild_chunk,
+                  max_threads > 1 ? rebuild_chunks_per_thread * max_threads : 1));
   const auto chunk_begin = [owned, chunks](std::size_t c) { return owned * c / chunks; };
   // The old rows' share of the list at each chunk's first particle: the new
   // rows are written where the old ones were, in slots of that share.
@@ -193,7 +200,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
         share.push_back(double(l.offset[chunk_begin(c)]) / double(l.offset[owned]));
     return share;
   };
-  const std::vector<double> body_share = old_share(lists.body), contact_share = old_share(lists.contact);
+  const std::vector<double> body_share = old_share(lists.body),
+                            contact_share = old_share(lists.contact);
   lists.body.offset.assign(owned + 1, 0);
   lists.contact.offset.assign(owned + 1, 0);
   lists.body.half = criteria.half_body;
@@ -212,8 +220,10 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   double box_lo[3], box_hi[3];
   std::fill_n(box_lo, 3, std::numeric_limits<double>::max());
   std::fill_n(box_hi, 3, std::numeric_limits<double>::lowest());
-#pragma omp parallel for schedule(static) reduction(min : hmin, dpmin, box_lo[:3]) \
-    reduction(max : hmax, dpmax, box_hi[:3])
+#pragma omp parallel for schedule(static) reduction(min                        \
+                                                    : hmin, dpmin, box_lo[:3]) \
+    reduction(max                                                              \
+              : hmax, dpmax, box_hi[:3])
   for (std::size_t i = 0; i < n; ++i) {
     hmin = std::min(hmin, store.smoothing[i]);
     hmax = std::max(hmax, store.smoothing[i]);
@@ -318,7 +328,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
 #pragma omp parallel reduction(+ : ghost_pairs)
   {
     std::vector<std::uint32_t> near(512);  // one row's candidates, as sorted positions
-    std::vector<std::uint32_t> staging;    // the counting pass's rows, and rows that may not fit their slot
+    std::vector<std::uint32_t>
+        staging;  // the counting pass's rows, and rows that may not fit their slot
     std::vector<std::uint64_t> row_bits(row_bitmap_words, 0);
     for (int pass = count_first ? 0 : 1; pass < 2; ++pass) {
       const bool counting = pass == 0;
@@ -332,7 +343,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
             std::size_t total = 0;
             share.assign(chunks + 1, 0.0);
             for (std::size_t u = 0; u < chunks; ++u) {
-              for (std::size_t i = chunk_begin(u); i < chunk_begin(u + 1); ++i) total += counts[i + 1];
+              for (std::size_t i = chunk_begin(u); i < chunk_begin(u + 1); ++i)
+                total += counts[i + 1];
               share[u + 1] = double(total);
             }
             for (double& x : share) x = total > 0 ? x / double(total) : 0.0;
@@ -361,8 +373,10 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
         // took 12 ms each for half the particles that one thread lists in 11 ms).
         RowSink brow, crow;
         if (!counting) {
-          brow = RowSink(lists.body.index.data() + body_slot[ch], body_slot[ch + 1] - body_slot[ch]);
-          crow = RowSink(lists.contact.index.data() + contact_slot[ch], contact_slot[ch + 1] - contact_slot[ch]);
+          brow =
+              RowSink(lists.body.index.data() + body_slot[ch], body_slot[ch + 1] - body_slot[ch]);
+          crow = RowSink(lists.contact.index.data() + contact_slot[ch],
+                         contact_slot[ch + 1] - contact_slot[ch]);
         }
         for (std::size_t i = chunk_begin(ch); i < chunk_begin(ch + 1); ++i) {
           const Vec3 x = store.position[i];
@@ -381,7 +395,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
                 long a = x0, z = x1;
                 auto skip = [&](long cx) {
                   const std::uint32_t q0 = cell_start[row + cx], q1 = cell_start[row + cx + 1];
-                  return q0 == q1 || (sorted[q1 - 1] < i && cell_body[static_cast<std::size_t>(row + cx)] == bi);
+                  return q0 == q1 || (sorted[q1 - 1] < i &&
+                                      cell_body[static_cast<std::size_t>(row + cx)] == bi);
                 };
                 while (a <= z && skip(a)) ++a;
                 while (z >= a && skip(z)) --z;
@@ -400,7 +415,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
                 const Vec3 d = x - sorted_position[p];
                 const double r2 = dot(d, d);
                 const std::uint32_t j = sorted[p];
-                const bool other_row = half & (j < i) & (sorted_body[p] == bi);  // listed in j's row
+                const bool other_row =
+                    half & (j < i) & (sorted_body[p] == bi);  // listed in j's row
                 near[m] = p;
                 m += (r2 < max_cut2) & (j != i) & !other_row;
               }
@@ -408,7 +424,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
           }
           if (staging.size() < 2 * m) staging.resize(2 * m);
           std::uint32_t* brow_out = counting ? staging.data() : brow.open(m, staging.data());
-          std::uint32_t* crow_out = counting ? staging.data() + m : crow.open(m, staging.data() + m);
+          std::uint32_t* crow_out =
+              counting ? staging.data() + m : crow.open(m, staging.data() + m);
           std::size_t nb = 0, nc = 0;
           for (std::size_t q = 0; q < m; ++q) {
             const std::uint32_t p = near[q];
@@ -453,7 +470,8 @@ void build_neighbour_lists(const ParticleStore& store, const NeighbourCriteria& 
   }
   lists.body.last_join = join_rows(lists.body.index, body_slot, body_sinks);
   lists.contact.last_join = join_rows(lists.contact.index, contact_slot, contact_sinks);
-  lists.body.full_entries = half ? 2 * lists.body.index.size() - ghost_pairs : lists.body.index.size();
+  lists.body.full_entries =
+      half ? 2 * lists.body.index.size() - ghost_pairs : lists.body.index.size();
   lists.contact.full_entries = lists.contact.index.size();
 }
 

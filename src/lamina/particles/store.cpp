@@ -8,24 +8,55 @@ namespace {
 // Apply `f(vector)` to every field that exists for all particles, owned and ghost.
 template <class Store, class F>
 void for_each_hot(Store& s, F&& f) {
-  f(s.position); f(s.velocity); f(s.mass); f(s.density); f(s.smoothing); f(s.spacing);
-  f(s.sound_speed); f(s.wave_axis); f(s.pressure); f(s.stress); f(s.artificial_stress); f(s.material); f(s.body);
+  f(s.position);
+  f(s.velocity);
+  f(s.mass);
+  f(s.density);
+  f(s.smoothing);
+  f(s.spacing);
+  f(s.sound_speed);
+  f(s.wave_axis);
+  f(s.pressure);
+  f(s.stress);
+  f(s.artificial_stress);
+  f(s.material);
+  f(s.body);
   f(s.laminate_tag);
 }
 template <class Store, class F>
 void for_each_owned_only(Store& s, F&& f) {
-  f(s.acceleration); f(s.internal_energy); f(s.energy_rate); f(s.density_rate);
-  f(s.velocity_gradient); f(s.material_stress); f(s.material_axes); f(s.held); f(s.id);
-  f(s.initial_position); f(s.ply); f(s.interface); f(s.ply_angle); f(s.damage); f(s.damage_time);
-  f(s.shear_share); f(s.shear_strain);
+  f(s.acceleration);
+  f(s.internal_energy);
+  f(s.energy_rate);
+  f(s.density_rate);
+  f(s.velocity_gradient);
+  f(s.material_stress);
+  f(s.material_axes);
+  f(s.held);
+  f(s.id);
+  f(s.initial_position);
+  f(s.ply);
+  f(s.interface);
+  f(s.ply_angle);
+  f(s.damage);
+  f(s.damage_time);
+  f(s.shear_share);
+  f(s.shear_strain);
 }
 
 // Mirror a stress across a plane normal to `axis`: the reflection R = I - 2 n n
 // gives R s R, which negates exactly the shear components with one index on the axis.
 Sym3 mirror_stress(Sym3 s, int axis) {
-  if (axis == 0) { s.xy = -s.xy; s.xz = -s.xz; }
-  else if (axis == 1) { s.xy = -s.xy; s.yz = -s.yz; }
-  else { s.xz = -s.xz; s.yz = -s.yz; }
+  if (axis == 0) {
+    s.xy = -s.xy;
+    s.xz = -s.xz;
+  } else if (axis == 1) {
+    s.xy = -s.xy;
+    s.yz = -s.yz;
+  } else {
+    s.xz = -s.xz;
+    s.yz = -s.yz;
+  }
   return s;
 }
 

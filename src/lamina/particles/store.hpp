@@ -49,8 +49,8 @@ class ParticleStore {
   /// sqrt(sound_speed^2 - |a|^2 + (a . n)^2) (sph/operators.hpp,
   /// directional_wave_speed).
   std::vector<Vec3> wave_axis;
-  std::vector<double> pressure;     ///< Pa (EOS materials; 0 otherwise)
-  std::vector<Sym3> stress;         ///< Cauchy stress, global frame, tension positive, Pa
+  std::vector<double> pressure;         ///< Pa (EOS materials; 0 otherwise)
+  std::vector<Sym3> stress;             ///< Cauchy stress, global frame, tension positive, Pa
   std::vector<Sym3> artificial_stress;  ///< R_i of Monaghan 2000, Pa m6/kg2
   std::vector<std::int32_t> material;   ///< index into the solver's material table
   std::vector<std::int32_t> body;       ///< 0: projectile, 1: target, ...
@@ -68,24 +68,24 @@ class ParticleStore {
   std::vector<std::uint32_t> laminate_tag;
 
   // --- owned-only fields, owned entries ---
-  std::vector<Vec3> acceleration;        ///< m/s2
-  std::vector<double> internal_energy;   ///< J/kg, specific
-  std::vector<double> energy_rate;       ///< J/(kg s)
-  std::vector<double> density_rate;      ///< kg/(m3 s)
-  std::vector<Mat3> velocity_gradient;   ///< L = grad v, 1/s
+  std::vector<Vec3> acceleration;       ///< m/s2
+  std::vector<double> internal_energy;  ///< J/kg, specific
+  std::vector<double> energy_rate;      ///< J/(kg s)
+  std::vector<double> density_rate;     ///< kg/(m3 s)
+  std::vector<Mat3> velocity_gradient;  ///< L = grad v, 1/s
   /// The stress each material integrates, Pa: the deviator S of isotropic
   /// (EOS) materials; the whole stress in the material axes for orthotropic ones.
   std::vector<Sym3> material_stress;
-  std::vector<Mat3> material_axes;       ///< Q: columns are material axes 1, 2, 3 (docs/physics.md 4.1)
-  std::vector<std::uint8_t> held;        ///< 1: velocity held at zero (fixed region)
-  std::vector<std::uint32_t> id;         ///< stable particle number (output, restart)
-  std::vector<Vec3> initial_position;    ///< m, for displacements and bounding checks
+  std::vector<Mat3> material_axes;  ///< Q: columns are material axes 1, 2, 3 (docs/physics.md 4.1)
+  std::vector<std::uint8_t> held;   ///< 1: velocity held at zero (fixed region)
+  std::vector<std::uint32_t> id;    ///< stable particle number (output, restart)
+  std::vector<Vec3> initial_position;  ///< m, for displacements and bounding checks
 
   // --- laminate and damage history (cold), owned entries ---
-  std::vector<std::int32_t> ply;         ///< ply index from the top (0), -1 outside a laminate
-  std::vector<std::int32_t> interface;   ///< interface index of an interlayer particle, else -1
-  std::vector<float> ply_angle;          ///< degrees, the fibre angle of the particle's ply (0 outside)
-  std::vector<std::uint8_t> damage;      ///< damage mode flags (damage/chang_chang.hpp), permanent
+  std::vector<std::int32_t> ply;        ///< ply index from the top (0), -1 outside a laminate
+  std::vector<std::int32_t> interface;  ///< interface index of an interlayer particle, else -1
+  std::vector<float> ply_angle;      ///< degrees, the fibre angle of the particle's ply (0 outside)
+  std::vector<std::uint8_t> damage;  ///< damage mode flags (damage/chang_chang.hpp), permanent
   std::vector<std::array<float, 5>> damage_time;  ///< s, when each mode was reached; -1: not
   std::vector<std::array<float, 5>> shear_share;  ///< shear part of the criterion at onset (Fig. 7)
   /// Engineering shear strains 12 and 31 and their largest magnitudes so far,
@@ -100,14 +100,15 @@ class ParticleStore {
   std::size_t ghosts() const { return size() - owned_; }
 
   /// Append one owned particle (all ghosts must have been dropped first).
-  std::size_t add(const Vec3& x, const Vec3& v, double mass, double density, double h,
-                  double dp, std::int32_t material, std::int32_t body);
+  std::size_t add(const Vec3& x, const Vec3& v, double mass, double density, double h, double dp,
+                  std::int32_t material, std::int32_t body);
 
   /// Drop every ghost.
   void clear_ghosts();
   /// Append `count` ghosts, ghost k mirroring `links[k].source` across
   /// `links[k].planes`, their fields filled by threads (refresh_ghost).
-  void add_ghosts(const GhostLink* links, std::size_t count, const std::vector<MirrorPlane>& planes);
+  void add_ghosts(const GhostLink* links, std::size_t count,
+                  const std::vector<MirrorPlane>& planes);
   /// Copy the hot fields of ghost g from its source, with the mirror transform.
   void refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes);
   /// Copy the hot fields of every ghost from its source, with the mirror

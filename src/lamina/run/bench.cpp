@@ -4,22 +4,22 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <malloc.h>
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <malloc.h>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 #include "lamina/core/error.hpp"
 #include "lamina/io/background_writer.hpp"
-#include "lamina/setup/case_reader.hpp"
 #include "lamina/io/vtk_writer.hpp"
 #include "lamina/run/particle_frames.hpp"
+#include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/model.hpp"
 
 namespace lamina {
@@ -44,7 +44,10 @@ const std::vector<BenchCase>& bench_cases() {
       {"paper-coarse", "paper-coarse-600.toml", {}, 300},
       // The comparison case for other codes (docs/performance.md): the whole 9 x 9 x 1.6 mm
       // isotropic plate at 0.178 mm, about 22,800 particles.
-      {"iso-plate", "iso-plate-600.toml", {"model.spacing=\"0.178 mm\"", "model.symmetry=\"full\""}, 600},
+      {"iso-plate",
+       "iso-plate-600.toml",
+       {"model.spacing=\"0.178 mm\"", "model.symmetry=\"full\""},
+       600},
   };
   return cases;
 }
@@ -103,7 +106,8 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
       // As a run writes them: from the particles here, committed on the
       // writer's thread.
       frames.wait();
-      frames.submit_commit(write_particle_frame(scratch / "frame.vtu", solver.particles(), solver.time()));
+      frames.submit_commit(
+          write_particle_frame(scratch / "frame.vtu", solver.particles(), solver.time()));
       next_output += c.run.output_interval;
     }
     output += omp_get_wtime() - o0;
@@ -189,7 +193,8 @@ nlohmann::ordered_json median_run(const std::vector<nlohmann::ordered_json>& run
   auto median = runs[order[(order.size() - 1) / 2]];
   median["statistic"] = "median";
   median["runs"] = runs.size();
-  median["wall_seconds_range"] = {runs[order.front()]["wall_seconds"], runs[order.back()]["wall_seconds"]};
+  median["wall_seconds_range"] = {runs[order.front()]["wall_seconds"],
+                                  runs[order.back()]["wall_seconds"]};
   return median;
 }
 
@@ -201,13 +206,14 @@ void run_bench(const BenchOptions& options) {
   for (std::size_t a = 0; a < counts.size(); ++a)
     for (std::size_t b = a + 1; b < counts.size(); ++b)
       if (counts[a] == counts[b])
-        throw InputError(fmt::format("lamina bench: --threads lists {} twice; give each count once", counts[a]));
+        throw InputError(
+            fmt::format("lamina bench: --threads lists {} twice; give each count once", counts[a]));
   std::vector<std::string> names = options.cases;
   if (names.empty()) names = {"iso-plate", "paper-coarse"};
   if (!options.json)
-    std::printf("%-19s %9s %6s %6s %9s %11s %9s %6s %8s %7s %7s  %s\n", "case", "particles", "neigh",
-                "steps", "wall_s", "p-steps/s", "pairs/s", "thr", "rss_MB", "B/part", "peakB/p",
-                "s/step: neigh grad mat force integ out | projected s");
+    std::printf("%-19s %9s %6s %6s %9s %11s %9s %6s %8s %7s %7s  %s\n", "case", "particles",
+                "neigh", "steps", "wall_s", "p-steps/s", "pairs/s", "thr", "rss_MB", "B/part",
+                "peakB/p", "s/step: neigh grad mat force integ out | projected s");
   const int repeat = std::max(options.repeat, 1);
   for (const auto& name : names) {
     const auto it = std::find_if(bench_cases().begin(), bench_cases().end(),
@@ -223,8 +229,10 @@ void run_bench(const BenchOptions& options) {
         omp_set_num_threads(counts[c]);
         auto j = run_case(*it, options, counts[c]);
         if (repeat > 1) j["run"] = r;
-        if (options.json) std::printf("%s\n", j.dump().c_str());
-        else print_row(repeat > 1 ? fmt::format("{} #{}", name, r) : name, j, counts[c]);
+        if (options.json)
+          std::printf("%s\n", j.dump().c_str());
+        else
+          print_row(repeat > 1 ? fmt::format("{} #{}", name, r) : name, j, counts[c]);
         std::fflush(stdout);
         runs[c].push_back(std::move(j));
       }
@@ -235,8 +243,10 @@ void run_bench(const BenchOptions& options) {
       if (repeat == 1) continue;
       const auto median = median_run(runs[c]);
       median_wall[c] = median["wall_seconds"].get<double>();
-      if (options.json) std::printf("%s\n", median.dump().c_str());
-      else print_row(fmt::format("{} median", name), median, counts[c]);
+      if (options.json)
+        std::printf("%s\n", median.dump().c_str());
+      else
+        print_row(fmt::format("{} median", name), median, counts[c]);
       std::fflush(stdout);
     }
     // Each count's speedup over the first: of the median runs, and of the
@@ -262,12 +272,13 @@ void run_bench(const BenchOptions& options) {
       } else {
         std::string each;
         for (double x : rounds) each += fmt::format(" {:.2f}", x);
-        std::printf("%s\n", fmt::format("{} speedup, {} threads over {}: {:.2f} x ({}: {:.3g} / {:.3g} s), "
-                                        "efficiency {:.0f} %; by round:{}",
-                                        name, counts[c], counts[0], speedup,
-                                        repeat > 1 ? "median runs" : "runs", median_wall[0], median_wall[c],
-                                        100.0 * efficiency, each)
-                                .c_str());
+        std::printf(
+            "%s\n",
+            fmt::format("{} speedup, {} threads over {}: {:.2f} x ({}: {:.3g} / {:.3g} s), "
+                        "efficiency {:.0f} %; by round:{}",
+                        name, counts[c], counts[0], speedup, repeat > 1 ? "median runs" : "runs",
+                        median_wall[0], median_wall[c], 100.0 * efficiency, each)
+                .c_str());
       }
       std::fflush(stdout);
     }

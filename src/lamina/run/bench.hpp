@@ -14,11 +14,11 @@ struct BenchOptions {
   /// --repeat runs the case once with each count, in the order given, and
   /// the lines end with the speedup of each count over the first.
   std::vector<int> threads;
-  bool json = false;               ///< one JSON object per line instead of a table row
+  bool json = false;  ///< one JSON object per line instead of a table row
   /// Runs of each case (each from a fresh model); above 1, each run's line
   /// carries its number and a last line the median run (docs/performance.md).
   int repeat = 1;
-  std::vector<std::string> sets;   ///< case overrides after the bench case's own (--set)
+  std::vector<std::string> sets;  ///< case overrides after the bench case's own (--set)
 };
 
 /// The names `lamina bench --case` accepts.

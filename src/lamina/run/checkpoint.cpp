@@ -29,11 +29,16 @@ constexpr std::string_view file_kind = "checkpoint";
 
 hid_t native_type(StateScalar s) {
   switch (s) {
-    case StateScalar::float64: return H5T_NATIVE_DOUBLE;
-    case StateScalar::float32: return H5T_NATIVE_FLOAT;
-    case StateScalar::int32: return H5T_NATIVE_INT32;
-    case StateScalar::uint32: return H5T_NATIVE_UINT32;
-    case StateScalar::uint8: return H5T_NATIVE_UINT8;
+    case StateScalar::float64:
+      return H5T_NATIVE_DOUBLE;
+    case StateScalar::float32:
+      return H5T_NATIVE_FLOAT;
+    case StateScalar::int32:
+      return H5T_NATIVE_INT32;
+    case StateScalar::uint32:
+      return H5T_NATIVE_UINT32;
+    case StateScalar::uint8:
+      return H5T_NATIVE_UINT8;
   }
   return H5T_NATIVE_DOUBLE;
 }
@@ -56,9 +61,10 @@ void write_contents(hid_t file, const Hdf5Writer& w, const SolverState& s, const
   for (const StateArray& a : s.arrays) {
     const std::size_t row = a.components * scalar_bytes(a.scalar);
     if (row == 0 || a.bytes.size() != s.particles * row)
-      throw IoError(fmt::format("cannot write checkpoint '{}': array {} holds {} bytes for {} "
-                                "particles",
-                                w.path.string(), a.name, a.bytes.size(), s.particles));
+      throw IoError(
+          fmt::format("cannot write checkpoint '{}': array {} holds {} bytes for {} "
+                      "particles",
+                      w.path.string(), a.name, a.bytes.size(), s.particles));
     w.dataset(file, a.name, native_type(a.scalar), s.particles, a.components, a.bytes.data());
   }
 
@@ -155,7 +161,8 @@ void read_arrays(const Hdf5Reader& r, hid_t file, const char* group_name, std::s
     if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(space, dims, nullptr) < 0)
       r.fail(fmt::format("the dataset \"{}\" is not a table of particles", name));
     if (dims[0] != particles)
-      r.fail(fmt::format("the dataset \"{}\" has {} rows for {} particles", name, dims[0], particles));
+      r.fail(
+          fmt::format("the dataset \"{}\" has {} rows for {} particles", name, dims[0], particles));
     a.components = rank == 2 ? dims[1] : 1;
     a.bytes.resize(particles * a.components * scalar_bytes(a.scalar));
     if (particles > 0 &&
@@ -191,12 +198,13 @@ void write_checkpoint(const fs::path& path, const SolverState& solver, const Run
     if (fd < 0 || ::fsync(fd) != 0) {
       const int error = errno;
       if (fd >= 0) ::close(fd);
-      throw IoError(fmt::format("cannot write checkpoint '{}': {}", path.string(), std::strerror(error)));
+      throw IoError(
+          fmt::format("cannot write checkpoint '{}': {}", path.string(), std::strerror(error)));
     }
     ::close(fd);
     if (::rename(temporary.c_str(), path.c_str()) != 0)
-      throw IoError(fmt::format("cannot write checkpoint '{}': {}", path.string(),
-                                std::strerror(errno)));
+      throw IoError(
+          fmt::format("cannot write checkpoint '{}': {}", path.string(), std::strerror(errno)));
   } catch (...) {
     std::error_code ec;
     fs::remove(temporary, ec);
@@ -223,7 +231,8 @@ Checkpoint read_checkpoint(const fs::path& path) {
   if (r.string_attribute(file, "format") != format_name) r.fail("not a lamina checkpoint");
   const long version = r.integer(file, "format_version");
   if (version != format_version)
-    r.fail(fmt::format("format version {}; this program reads version {}", version, format_version));
+    r.fail(
+        fmt::format("format version {}; this program reads version {}", version, format_version));
 
   Checkpoint c;
   c.version = r.string_attribute(file, "version");
@@ -282,8 +291,8 @@ std::vector<CheckpointFile> list_checkpoints(const fs::path& dir) {
       continue;
     const std::string_view digits =
         std::string_view(name).substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-    if (digits.size() > 18 || !std::all_of(digits.begin(), digits.end(),
-                                           [](char ch) { return ch >= '0' && ch <= '9'; }))
+    if (digits.size() > 18 ||
+        !std::all_of(digits.begin(), digits.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
       continue;
     files.push_back({std::stol(std::string(digits)), it->path()});
   }

@@ -24,18 +24,18 @@ namespace lamina {
 /// The run driver's state (run/simulation.cpp) at a checkpoint, so that a
 /// resumed run continues its outputs and its summary describes the whole run.
 struct RunProgress {
-  double next_output = 0.0;       ///< s, the next output time
-  std::size_t frames = 0;         ///< scheduled history rows and frames so far (the next frame's index)
-  std::size_t next_map = 0;       ///< index of the next damage-map time
-  double last_record_time = 0.0;  ///< s, time of the last scheduled history row and frame
+  double next_output = 0.0;  ///< s, the next output time
+  std::size_t frames = 0;    ///< scheduled history rows and frames so far (the next frame's index)
+  std::size_t next_map = 0;  ///< index of the next damage-map time
+  double last_record_time = 0.0;    ///< s, time of the last scheduled history row and frame
   double worst_energy_error = 0.0;  ///< the largest |E - E0| / E0 so far
   /// Whole-system energies (J) and momentum (kg m/s) at t = 0, the reference
   /// of the energy balance and the momentum drift.
   double initial_kinetic = 0.0, initial_internal = 0.0, initial_contact = 0.0, initial_total = 0.0;
   Vec3 initial_momentum{};
   double initial_projectile_velocity = 0.0;  ///< m/s, z
-  double wall_seconds = 0.0;      ///< wall time of the run up to the checkpoint, all sessions
-  long resumes = 0;               ///< how many times the run was resumed before
+  double wall_seconds = 0.0;           ///< wall time of the run up to the checkpoint, all sessions
+  long resumes = 0;                    ///< how many times the run was resumed before
   std::vector<std::string> map_files;  ///< maps drawn so far, relative to the output folder
 };
 

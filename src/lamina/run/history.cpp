@@ -34,7 +34,8 @@ std::vector<HistoryColumn> history_table(const Model& model) {
       {"contact_force_z_N", "N",
        [](S s) { return s.symmetry_factor * s.diagnostics.contact_force.z; }},
       {"penetration_depth_m", "m", [](S s) { return s.damage.projectile.penetration_depth; }},
-      {"damage_released_J", "J", [](S s) { return s.symmetry_factor * s.diagnostics.damage_released; }},
+      {"damage_released_J", "J",
+       [](S s) { return s.symmetry_factor * s.diagnostics.damage_released; }},
   };
   // Particles per damage mode, whole plate, named as the modes are.
   for (int mode = 0; mode < damage_mode_count; ++mode) {
@@ -62,7 +63,8 @@ std::vector<std::string> column_names(const std::vector<HistoryColumn>& table) {
   return names;
 }
 
-std::vector<double> history_row(const std::vector<HistoryColumn>& table, const HistorySample& sample) {
+std::vector<double> history_row(const std::vector<HistoryColumn>& table,
+                                const HistorySample& sample) {
   std::vector<double> row;
   row.reserve(table.size());
   for (const HistoryColumn& c : table) row.push_back(c.value(sample));
@@ -75,12 +77,12 @@ std::string history_comment(const Case& c, const Model& model, std::string_view 
   if (model.laminate)
     for (const auto& i : model.laminate->interfaces)
       interfaces += fmt::format("{} delaminated_area_{}_mm2 is the {} interface at z = {:g} mm",
-                                interfaces.empty() ? ";" : ",", i.index, i.name,
-                                i.z_nominal * 1e3);
-  return fmt::format("lamina history of case \"{}\"; {}; SI units; energies and momentum of the "
-                     "whole system (the modelled part x {}); damage counts and areas of the whole "
-                     "plate{}",
-                     c.run.name, version, model.symmetry_factor, interfaces);
+                                interfaces.empty() ? ";" : ",", i.index, i.name, i.z_nominal * 1e3);
+  return fmt::format(
+      "lamina history of case \"{}\"; {}; SI units; energies and momentum of the "
+      "whole system (the modelled part x {}); damage counts and areas of the whole "
+      "plate{}",
+      c.run.name, version, model.symmetry_factor, interfaces);
 }
 
 }  // namespace lamina

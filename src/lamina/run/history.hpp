@@ -54,7 +54,8 @@ std::vector<HistoryColumn> history_table(const Model& model);
 std::vector<std::string> column_names(const std::vector<HistoryColumn>& table);
 
 /// The row of a sample, one value per column.
-std::vector<double> history_row(const std::vector<HistoryColumn>& table, const HistorySample& sample);
+std::vector<double> history_row(const std::vector<HistoryColumn>& table,
+                                const HistorySample& sample);
 
 /// The comment line at the top of history.csv: the case, the program, the
 /// units and which interface each area column is.

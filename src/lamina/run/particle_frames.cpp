@@ -41,7 +41,6 @@ ValueSource<double> vectors(F vector) {
   }};
 }
 
-
 // The standard output fields of particle_fields (see its comment), the one
 // definition that both the fields in memory and the frames written straight
 // from the particles come from. The fields refer to `store`.

@@ -33,17 +33,17 @@ std::string progress_text(const ProgressState& p, const StudyProgress* study, bo
   // the mean member so far (or as this one will have taken).
   std::string study_left;
   if (study) {
-    const double per_member = study->seconds_per_member > 0.0 ? study->seconds_per_member
-                                                               : p.elapsed + p.left;
+    const double per_member =
+        study->seconds_per_member > 0.0 ? study->seconds_per_member : p.elapsed + p.left;
     study_left = duration_text(p.left + static_cast<double>(study->members_after) * per_member);
   }
   if (!terminal) {
     // The plain line as lamina has always printed it, so that scripts that
     // read it go on working; a study's member and time left around it.
-    std::string line = fmt::format("t = {} / {}  step {}  dt {}  elapsed {}  left ~{}",
-                                   time_text(p.time), time_text(p.end_time), p.step,
-                                   time_text(p.dt), duration_text(p.elapsed),
-                                   duration_text(p.left));
+    std::string line =
+        fmt::format("t = {} / {}  step {}  dt {}  elapsed {}  left ~{}", time_text(p.time),
+                    time_text(p.end_time), p.step, time_text(p.dt), duration_text(p.elapsed),
+                    duration_text(p.left));
     if (study) line = fmt::format("{}: {}  study left ~{}", study->label, line, study_left);
     return line + "\n";
   }
@@ -54,8 +54,8 @@ std::string progress_text(const ProgressState& p, const StudyProgress* study, bo
                              ? fmt::format("  {:.3g} ms/step", p.seconds_per_step * 1e3)
                              : std::string();
   std::string line = fmt::format("[{}] {:3.0f}%  t = {} / {}  step {}{}  left ~{}", bar,
-                                 100.0 * fraction, time_text(p.time), time_text(p.end_time),
-                                 p.step, per_step, duration_text(p.left));
+                                 100.0 * fraction, time_text(p.time), time_text(p.end_time), p.step,
+                                 per_step, duration_text(p.left));
   if (study) line = fmt::format("{}  {}  study left ~{}", study->label, line, study_left);
   return "\r" + line + "\x1b[K";
 }

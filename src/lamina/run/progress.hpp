@@ -13,8 +13,8 @@ namespace lamina {
 
 /// Where a run stands within a study.
 struct StudyProgress {
-  std::string label;                ///< e.g. "validate 2/5, 485 m/s"
-  std::size_t members_after = 0;    ///< members still to run after this one
+  std::string label;              ///< e.g. "validate 2/5, 485 m/s"
+  std::size_t members_after = 0;  ///< members still to run after this one
   /// Mean wall time of the members this study ran so far, s; 0 when none
   /// has run yet (the member's own projected total then stands for each).
   double seconds_per_member = 0.0;
@@ -22,8 +22,8 @@ struct StudyProgress {
 
 /// One moment of a run, as the progress shows it.
 struct ProgressState {
-  double time = 0.0;              ///< s, simulated
-  double end_time = 0.0;          ///< s
+  double time = 0.0;      ///< s, simulated
+  double end_time = 0.0;  ///< s
   long step = 0;
   double dt = 0.0;                ///< s, the last step's
   double seconds_per_step = 0.0;  ///< wall s per step lately (0: not known yet)

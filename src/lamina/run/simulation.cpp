@@ -10,25 +10,25 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
-#include "lamina/core/error.hpp"
-#include "lamina/core/text.hpp"
-#include "lamina/damage/chang_chang.hpp"
-#include "lamina/core/version.hpp"
-#include "lamina/io/atomic_file.hpp"
-#include "lamina/setup/case_reader.hpp"
-#include "lamina/io/background_writer.hpp"
-#include "lamina/run/checkpoint.hpp"
-#include "lamina/setup/case_writer.hpp"
-#include "lamina/io/csv_writer.hpp"
 #include "lamina/analysis/damage_maps.hpp"
 #include "lamina/analysis/damage_metrics.hpp"
-#include "lamina/setup/units.hpp"
+#include "lamina/core/error.hpp"
+#include "lamina/core/text.hpp"
+#include "lamina/core/version.hpp"
+#include "lamina/damage/chang_chang.hpp"
+#include "lamina/io/atomic_file.hpp"
+#include "lamina/io/background_writer.hpp"
+#include "lamina/io/csv_writer.hpp"
 #include "lamina/io/vtk_writer.hpp"
+#include "lamina/run/checkpoint.hpp"
 #include "lamina/run/history.hpp"
 #include "lamina/run/particle_frames.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/case_writer.hpp"
+#include "lamina/setup/units.hpp"
 
 namespace lamina {
 namespace {
@@ -38,7 +38,6 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
 
 }  // namespace
 
@@ -75,16 +74,19 @@ std::string describe_model(const Case& c, int threads) {
                        b.name, b.particles, b.material, b.mass,
                        b.held ? fmt::format("  ({} held)", b.held) : "");
   out += fmt::format("particles       {} owned + {} mirror ghosts\n", p.owned(), p.ghosts());
-  out += fmt::format("neighbours      {:.1f} per particle (within the body), {} contact pairs\n",
-                     solver.neighbours().body.mean_neighbours(), solver.neighbours().contact.pairs());
+  out +=
+      fmt::format("neighbours      {:.1f} per particle (within the body), {} contact pairs\n",
+                  solver.neighbours().body.mean_neighbours(), solver.neighbours().contact.pairs());
   for (const auto& m : model.setup.materials)
     out += fmt::format("material        {:<12} wave speed {}  ({})\n", m.spec.name,
                        format_quantity(m.wave_speed, Dimension::velocity), m.spec.description);
-  out += fmt::format("time step       {} (CFL {})\n", format_quantity(dt, Dimension::time), c.run.cfl);
-  out += fmt::format("end time        {}  ~{} steps, {} output frames\n",
-                     format_quantity(c.run.end_time, Dimension::time),
-                     static_cast<long>(std::ceil(c.run.end_time / dt)),
-                     static_cast<long>(std::floor(c.run.end_time / c.run.output_interval + 1e-9)) + 1);
+  out +=
+      fmt::format("time step       {} (CFL {})\n", format_quantity(dt, Dimension::time), c.run.cfl);
+  out +=
+      fmt::format("end time        {}  ~{} steps, {} output frames\n",
+                  format_quantity(c.run.end_time, Dimension::time),
+                  static_cast<long>(std::ceil(c.run.end_time / dt)),
+                  static_cast<long>(std::floor(c.run.end_time / c.run.output_interval + 1e-9)) + 1);
   out += fmt::format("memory          {:.1f} MB ({:.0f} bytes per particle)\n", bytes / 1e6,
                      bytes / static_cast<double>(p.owned()));
   if (model.laminate) {
@@ -176,7 +178,8 @@ void check_bounds(const Solver& solver, const Bounds& b) {
   std::size_t worst = 0;
   double most = -1.0;
   for (std::size_t i = 0; i < s.owned(); ++i) {
-    const double specific = 0.5 * dot(s.velocity[i], s.velocity[i]) + std::abs(s.internal_energy[i]);
+    const double specific =
+        0.5 * dot(s.velocity[i], s.velocity[i]) + std::abs(s.internal_energy[i]);
     if (specific > most) most = specific, worst = i;
   }
   throw InstabilityError(fmt::format(
@@ -279,10 +282,10 @@ class Session {
     if (max_dt > stable && max_dt < 2.0 * stable) max_dt = 0.5 * max_dt;
     last_dt_ = solver_.step(max_dt);  // checks finiteness and density itself
     if (last_dt_ < 1e-6 * dt0_)
-      throw InstabilityError(fmt::format(
-          "the time step collapsed to {} (from {} at the start) {}",
-          format_quantity(last_dt_, Dimension::time), format_quantity(dt0_, Dimension::time),
-          time_and_step(solver_)));
+      throw InstabilityError(fmt::format("the time step collapsed to {} (from {} at the start) {}",
+                                         format_quantity(last_dt_, Dimension::time),
+                                         format_quantity(dt0_, Dimension::time),
+                                         time_and_step(solver_)));
     check_bounds(solver_, bounds_);
     check_energy();
 
@@ -332,9 +335,9 @@ class Session {
     result.status = RunStatus::interrupted;
     result.message = fmt::format("interrupted {}", time_and_step(solver_));
     if (c_.checkpoint.on_interrupt)
-      result.message += fmt::format("; checkpoint {} written (go on with lamina run --resume {})",
-                                    fs::relative(checkpoint(), options_.out).string(),
-                                    options_.out.string());
+      result.message +=
+          fmt::format("; checkpoint {} written (go on with lamina run --resume {})",
+                      fs::relative(checkpoint(), options_.out).string(), options_.out.string());
     return result;
   }
 
@@ -354,9 +357,9 @@ class Session {
     if (c_.output.vtk) {
       frames_.wait();  // the last frame's error surfaces here
       std::string name = pvd_.frame_file_name(progress_.frames);
-      frames_.submit_commit(
-          write_particle_frame(pvd_.path().parent_path() / name, solver_.particles(), solver_.time()),
-          [&pvd = pvd_, time = solver_.time(), name] { pvd.add(time, name); });
+      frames_.submit_commit(write_particle_frame(pvd_.path().parent_path() / name,
+                                                 solver_.particles(), solver_.time()),
+                            [&pvd = pvd_, time = solver_.time(), name] { pvd.add(time, name); });
     }
     ++progress_.frames;
     // A resumed run drops what came after the last scheduled record, so that
@@ -369,9 +372,11 @@ class Session {
     map_options.title = fmt::format("{}: {:g} m/s, {:.2f} us after contact", c_.run.name,
                                     c_.projectile.velocity, after_contact * 1e6);
     map_options.deformed = c_.output.deformed_maps;
-    const auto files = write_damage_maps(solver_.particles(), model_, options_.out / "maps",
-                                         fmt::format("t{:.2f}us", after_contact * 1e6), map_options);
-    for (const auto& f : files) progress_.map_files.push_back(fs::relative(f, options_.out).string());
+    const auto files =
+        write_damage_maps(solver_.particles(), model_, options_.out / "maps",
+                          fmt::format("t{:.2f}us", after_contact * 1e6), map_options);
+    for (const auto& f : files)
+      progress_.map_files.push_back(fs::relative(f, options_.out).string());
   }
 
   // The last state that passed every check, for the diagnosis of a blow-up.
@@ -444,9 +449,9 @@ class Session {
     nlohmann::ordered_json j;
     j["case"] = c_.run.name;
     j["version"] = version_string();
-    j["status"] = result.status == RunStatus::completed     ? "completed"
-                  : result.status == RunStatus::unstable    ? "unstable"
-                                                            : "interrupted";
+    j["status"] = result.status == RunStatus::completed  ? "completed"
+                  : result.status == RunStatus::unstable ? "unstable"
+                                                         : "interrupted";
     if (!result.message.empty()) j["message"] = result.message;
     j["warnings"] = model_.laminate ? model_.laminate->warnings : std::vector<std::string>{};
     j["particles"] = solver_.particles().owned();
@@ -466,10 +471,10 @@ class Session {
       // Where this session's wall time went: the solver's phases, and the rest
       // (output, diagnostics, snapshots, checkpoints, maps).
       const PhaseTimes& ph = solver_.phase_times();
-      j["phase_seconds"] = {{"neighbours", ph.neighbours}, {"gradient", ph.gradient},
-                            {"material", ph.material},     {"forces", ph.forces},
-                            {"integration", ph.integration},
-                            {"other", std::max(session_wall - ph.total(), 0.0)}};
+      j["phase_seconds"] = {
+          {"neighbours", ph.neighbours},   {"gradient", ph.gradient},
+          {"material", ph.material},       {"forces", ph.forces},
+          {"integration", ph.integration}, {"other", std::max(session_wall - ph.total(), 0.0)}};
     }
     j["resumes"] = progress_.resumes;
     if (resumed_from_) j["resumed_from"] = fs::relative(*resumed_from_, options_.out).string();
@@ -564,8 +569,9 @@ RunResult drive(const Case& c, const RunOptions& options, const Model& model, So
 }  // namespace
 
 bool resume_settable_key(std::string_view key) {
-  for (std::string_view k : {"run.end_time", "run.max_steps", "run.output_interval",
-                             "run.progress_interval", "run.energy_error_limit", "run.bounds_margin"})
+  for (std::string_view k :
+       {"run.end_time", "run.max_steps", "run.output_interval", "run.progress_interval",
+        "run.energy_error_limit", "run.bounds_margin"})
     if (key == k) return true;
   return (key.starts_with("output.") && key.size() > 7) ||
          (key.starts_with("checkpoint.") && key.size() > 11);
@@ -654,7 +660,8 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
   }
   if (!loaded)
     throw InputError(fmt::format("--resume '{}': no checkpoint in '{}' could be read:\n  {}",
-                                 dir.string(), checkpoint_dir.string(), fmt::join(problems, "\n  ")));
+                                 dir.string(), checkpoint_dir.string(),
+                                 fmt::join(problems, "\n  ")));
   for (const auto& f : files) {
     if (f.path == from) break;
     fs::path aside = f.path;
@@ -673,7 +680,8 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
   const Case base = parse_case(ck.case_toml, from.string());
   const Case c = parse_case(ck.case_toml, from.string(), overrides);
   Model model = build_model(c);
-  const Bounds bounds = bounding_region(model.store, c.run);  // of the initial state, as the run had
+  const Bounds bounds =
+      bounding_region(model.store, c.run);  // of the initial state, as the run had
   Solver solver(model.setup, std::move(model.store));
   model.store = ParticleStore{};
   try {
@@ -688,8 +696,8 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
   try {
     history = CsvWriter::resume(history_path, column_names(history_table(model)));
   } catch (const IoError& e) {
-    throw InputError(fmt::format("--resume '{}': cannot continue the history: {}", dir.string(),
-                                 e.what()));
+    throw InputError(
+        fmt::format("--resume '{}': cannot continue the history: {}", dir.string(), e.what()));
   }
   history->drop_after(ck.run.last_record_time);
   history->flush();
@@ -699,8 +707,8 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
     try {
       pvd = PvdWriter::resume(pvd_path);
     } catch (const IoError& e) {
-      throw InputError(fmt::format("--resume '{}': cannot continue the frames: {}", dir.string(),
-                                   e.what()));
+      throw InputError(
+          fmt::format("--resume '{}': cannot continue the frames: {}", dir.string(), e.what()));
     }
     pvd->drop_after(ck.run.last_record_time);
   } else {

@@ -12,13 +12,13 @@
 #include <numbers>
 #include <sstream>
 
+#include "lamina/analysis/damage_metrics.hpp"
 #include "lamina/core/error.hpp"
 #include "lamina/damage/chang_chang.hpp"
-#include "lamina/analysis/damage_metrics.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/io/xy_plot.hpp"
 #include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/case_writer.hpp"
-#include "lamina/io/xy_plot.hpp"
 
 namespace lamina {
 namespace {
@@ -85,9 +85,10 @@ std::vector<double> parse_velocities(const std::string& text) {
       if (used != item.size() || !(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument(item);
       out.push_back(v);
     } catch (const std::exception&) {
-      throw InputError(fmt::format("--velocities: \"{}\" is not a positive speed in m/s; expected "
-                                   "a list such as 217,344,485,600,885",
-                                   item));
+      throw InputError(
+          fmt::format("--velocities: \"{}\" is not a positive speed in m/s; expected "
+                      "a list such as 217,344,485,600,885",
+                      item));
     }
   }
   if (out.empty())
@@ -111,17 +112,19 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
     c.run.name = fmt::format("{}-{}", c.run.name, velocity_folder(v));
     const std::filesystem::path dir = options.out / velocity_folder(v);
     if (member_done(dir, c)) {
-      if (!options.run.quiet) std::fprintf(stderr, "sweep: %g m/s already done in %s\n", v, dir.c_str());
+      if (!options.run.quiet)
+        std::fprintf(stderr, "sweep: %g m/s already done in %s\n", v, dir.c_str());
     } else {
-      if (!options.run.quiet) std::fprintf(stderr, "sweep: running %g m/s into %s\n", v, dir.c_str());
+      if (!options.run.quiet)
+        std::fprintf(stderr, "sweep: running %g m/s into %s\n", v, dir.c_str());
       RunOptions run = options.run;
       run.out = dir;
       const StudyProgress study{
-          .label = fmt::format("{} {}/{}, {:g} m/s", options.study, k + 1,
-                               options.velocities.size(), v),
+          .label =
+              fmt::format("{} {}/{}, {:g} m/s", options.study, k + 1, options.velocities.size(), v),
           .members_after = options.velocities.size() - k - 1,
-          .seconds_per_member = members_run > 0 ? member_seconds / static_cast<double>(members_run)
-                                                : 0.0};
+          .seconds_per_member =
+              members_run > 0 ? member_seconds / static_cast<double>(members_run) : 0.0};
       run.study = &study;
       const auto start = std::chrono::steady_clock::now();
       const RunResult r = run_simulation(c, run);
@@ -147,10 +150,12 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
     if (s.contains("damage") && s["damage"].contains("interfaces"))
       interfaces = std::max(interfaces, s["damage"]["interfaces"].size());
   for (std::size_t k = 0; k < interfaces; ++k)
-    csv += fmt::format(",interface{0}_area_mm2,interface{0}_extent_x_mm,interface{0}_extent_y_mm", k);
-  csv += ",front_matrix_extent_x_mm,front_matrix_extent_y_mm,front_fiber_broken,front_matrix_cracks"
-         ",back_matrix_extent_x_mm,back_matrix_extent_y_mm,back_fiber_broken,back_matrix_cracks"
-         ",crater_depth_mm,crater_width_mm,energy_balance_error,wall_seconds\n";
+    csv +=
+        fmt::format(",interface{0}_area_mm2,interface{0}_extent_x_mm,interface{0}_extent_y_mm", k);
+  csv +=
+      ",front_matrix_extent_x_mm,front_matrix_extent_y_mm,front_fiber_broken,front_matrix_cracks"
+      ",back_matrix_extent_x_mm,back_matrix_extent_y_mm,back_fiber_broken,back_matrix_cracks"
+      ",crater_depth_mm,crater_width_mm,energy_balance_error,wall_seconds\n";
   XySeries area{"delaminated area (all interfaces)", {}, {}}, residual{"residual velocity", {}, {}};
   std::vector<XySeries> per_interface(interfaces);
   for (const auto& s : summaries) {
@@ -178,24 +183,30 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
       }
     }
     for (const char* face : {"front_face", "back_face"})
-      for (const char* key : {"matrix_extent_x_mm", "matrix_extent_y_mm", "fiber_broken", "matrix_cracks"})
+      for (const char* key :
+           {"matrix_extent_x_mm", "matrix_extent_y_mm", "fiber_broken", "matrix_cracks"})
         csv += fmt::format(",{:.6g}", number(s, {"damage", face, key}));
-    csv += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", number(s, {"damage", "crater", "depth_mm"}),
-                       number(s, {"damage", "crater", "width_mm"}),
-                       number(s, {"energy_balance_error"}), number(s, {"wall_seconds"}));
+    csv +=
+        fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", number(s, {"damage", "crater", "depth_mm"}),
+                    number(s, {"damage", "crater", "width_mm"}),
+                    number(s, {"energy_balance_error"}), number(s, {"wall_seconds"}));
     area.x.push_back(v);
     area.y.push_back(total_delaminated_area(s));
     residual.x.push_back(v);
     residual.y.push_back(number(s, {"projectile", "residual_velocity"}));
   }
   write_file_atomically(options.out / "sweep.csv", csv);
-  XyPlot area_plot{"Delaminated area against impact velocity", "impact velocity (m/s)",
-                   "delaminated area, whole plate (mm2)", {area}};
+  XyPlot area_plot{"Delaminated area against impact velocity",
+                   "impact velocity (m/s)",
+                   "delaminated area, whole plate (mm2)",
+                   {area}};
   for (auto& s : per_interface)
     if (!s.x.empty()) area_plot.series.push_back(s);
   write_xy_plot(area_plot, options.out / "delamination_area.png");
-  write_xy_plot({"Residual velocity against impact velocity", "impact velocity (m/s)",
-                 "projectile velocity into the plate at the end (m/s)", {residual}},
+  write_xy_plot({"Residual velocity against impact velocity",
+                 "impact velocity (m/s)",
+                 "projectile velocity into the plate at the end (m/s)",
+                 {residual}},
                 options.out / "residual_velocity.png");
   return all;
 }
@@ -241,8 +252,8 @@ struct Shape {
 };
 
 Shape shape(const json& c) {
-  return {number(c, {"cells"}),      number(c, {"angle_deg"}),   number(c, {"length_mm"}),
-          number(c, {"width_mm"}),   number(c, {"extent_x_mm"}), number(c, {"extent_y_mm"}),
+  return {number(c, {"cells"}),       number(c, {"angle_deg"}),     number(c, {"length_mm"}),
+          number(c, {"width_mm"}),    number(c, {"extent_x_mm"}),   number(c, {"extent_y_mm"}),
           number(c, {"distance_mm"}), number(c, {"centroid_x_mm"}), number(c, {"centroid_y_mm"})};
 }
 
@@ -270,7 +281,8 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
   std::map<double, json> s;
   for (double v : validation_velocities) {
     auto summary = read_json(series / velocity_folder(v) / "summary.json");
-    if (!summary) throw IoError(fmt::format("{}: no summary of the {:g} m/s run", series.string(), v));
+    if (!summary)
+      throw IoError(fmt::format("{}: no summary of the {:g} m/s run", series.string(), v));
     s[v] = std::move(*summary);
   }
   std::vector<Finding> out;
@@ -297,11 +309,15 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
       const double reach = patches.empty() ? NAN : patches.front().distance;
       const bool ok = r > 0 && broken > 0 && reach <= r;
       pass = pass && ok;
-      text += fmt::format("{}{:g} m/s: {:.2f} mm deep, {:.2f} mm wide, {:g} broken, nearest {:.2f} mm",
-                          text.empty() ? "" : "; ", v, depth, 2 * r, broken, reach);
-      values.push_back({{"velocity", v}, {"crater_depth_mm", value(depth)},
-                        {"crater_radius_mm", value(r)}, {"fiber_broken", value(broken)},
-                        {"largest_patch_distance_mm", value(reach)}, {"pass", ok}});
+      text +=
+          fmt::format("{}{:g} m/s: {:.2f} mm deep, {:.2f} mm wide, {:g} broken, nearest {:.2f} mm",
+                      text.empty() ? "" : "; ", v, depth, 2 * r, broken, reach);
+      values.push_back({{"velocity", v},
+                        {"crater_depth_mm", value(depth)},
+                        {"crater_radius_mm", value(r)},
+                        {"fiber_broken", value(broken)},
+                        {"largest_patch_distance_mm", value(reach)},
+                        {"pass", ok}});
     }
     add("a crater with fibre breaks in the top ply at every velocity", text, pass, values);
   }
@@ -320,16 +336,21 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
     std::string text;
     nlohmann::ordered_json list = nlohmann::ordered_json::array();
     for (const Shape& p : parts) {
-      if (!(p.cells >= static_cast<double>(crack_min_cells) && p.cells >= main_share * total)) continue;
+      if (!(p.cells >= static_cast<double>(crack_min_cells) && p.cells >= main_share * total))
+        continue;
       ++mains;
       const bool ok = std::abs(p.angle) <= along_fibre_deg && p.length > slender_ratio * p.width &&
                       p.distance <= r + dp;
       pass = pass && ok;
-      text += fmt::format("{}{:g} cells at {:.0f} deg, {:.2f} x {:.2f} mm, {:.2f} mm from the axis",
-                          text.empty() ? "" : "; ", p.cells, p.angle, p.length, p.width, p.distance);
-      list.push_back({{"cells", p.cells}, {"angle_deg", value(p.angle)},
-                      {"length_mm", value(p.length)}, {"width_mm", value(p.width)},
-                      {"distance_mm", value(p.distance)}, {"pass", ok}});
+      text +=
+          fmt::format("{}{:g} cells at {:.0f} deg, {:.2f} x {:.2f} mm, {:.2f} mm from the axis",
+                      text.empty() ? "" : "; ", p.cells, p.angle, p.length, p.width, p.distance);
+      list.push_back({{"cells", p.cells},
+                      {"angle_deg", value(p.angle)},
+                      {"length_mm", value(p.length)},
+                      {"width_mm", value(p.width)},
+                      {"distance_mm", value(p.distance)},
+                      {"pass", ok}});
     }
     pass = pass && mains > 0;
     add("front-face matrix damage starting at the crater's edges and running along the fibres (x) "
@@ -337,7 +358,9 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
         fmt::format("{} main of {} components ({:g} cells), crater radius {:.2f} mm: {}", mains,
                     parts.size(), total, r, text.empty() ? "none" : text),
         pass,
-        {{"components", parts.size()}, {"matrix_cells", total}, {"crater_radius_mm", value(r)},
+        {{"components", parts.size()},
+         {"matrix_cells", total},
+         {"crater_radius_mm", value(r)},
          {"main", list}});
   }
 
@@ -347,10 +370,13 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
     const double islands = number(s[344], {"damage", "back_face", "matrix_cracks"});
     const double fibres = number(s[344], {"damage", "back_face", "fiber_broken"});
     add("a single back-face matrix crack and no back-face fibre breaks at 344 m/s",
-        fmt::format("{:g} cracks of {} cells or more ({:g} components), {:g} broken fibre particles",
-                    cracks, crack_min_cells, islands, fibres),
+        fmt::format(
+            "{:g} cracks of {} cells or more ({:g} components), {:g} broken fibre particles",
+            cracks, crack_min_cells, islands, fibres),
         cracks == 1 && fibres == 0,
-        {{"cracks", value(cracks)}, {"components", value(islands)}, {"fiber_broken", value(fibres)}});
+        {{"cracks", value(cracks)},
+         {"components", value(islands)},
+         {"fiber_broken", value(fibres)}});
   }
 
   // 4. Multiple back-face matrix cracks at 600 m/s and above.
@@ -364,8 +390,8 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
       text += fmt::format("{}{:g} at {:g} m/s", text.empty() ? "" : ", ", cracks, v);
       values[fmt::format("cracks_{:g}", v)] = value(cracks);
     }
-    add("multiple back-face matrix cracks at 600 m/s and above", text + " (cracks of 3 cells or more)",
-        pass, values);
+    add("multiple back-face matrix cracks at 600 m/s and above",
+        text + " (cracks of 3 cells or more)", pass, values);
   }
 
   // 5. Back-face fibre breaks: none at 344 m/s, small beneath the impact point
@@ -376,38 +402,49 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
     const double f618 = number(s[618], {"damage", "back_face", "fiber_broken"});
     const double f885 = number(s[885], {"damage", "back_face", "fiber_broken"});
     const double dp = number(s[618], {"damage", "spacing_mm"});
-    const double area = f618 * dp * dp, section = std::numbers::pi * 0.25 * ball_diameter_mm * ball_diameter_mm;
+    const double area = f618 * dp * dp,
+                 section = std::numbers::pi * 0.25 * ball_diameter_mm * ball_diameter_mm;
     const auto patches = shapes(node(s[618], {"damage", "back_face", "fiber_components"}));
     const double reach = patches.empty() ? NAN : patches.front().distance;
-    const bool pass = f344 == 0 && f618 > 0 && area <= section && reach <= 0.5 * ball_diameter_mm &&
-                      f885 > f618;
-    add("back-face fibre breaks none at 344 m/s, small beneath the impact point at 618 m/s, more at "
+    const bool pass =
+        f344 == 0 && f618 > 0 && area <= section && reach <= 0.5 * ball_diameter_mm && f885 > f618;
+    add("back-face fibre breaks none at 344 m/s, small beneath the impact point at 618 m/s, more "
+        "at "
         "885 m/s",
-        fmt::format("{:g} at 344 m/s; {:g} at 618 m/s ({:.2f} mm2 against the ball's {:.2f}, largest "
-                    "patch {:.2f} mm from the axis); {:g} at 885 m/s",
-                    f344, f618, area, section, reach, f885),
+        fmt::format(
+            "{:g} at 344 m/s; {:g} at 618 m/s ({:.2f} mm2 against the ball's {:.2f}, largest "
+            "patch {:.2f} mm from the axis); {:g} at 885 m/s",
+            f344, f618, area, section, reach, f885),
         pass,
-        {{"fiber_broken_344", value(f344)}, {"fiber_broken_618", value(f618)},
-         {"area_618_mm2", value(area)}, {"ball_section_mm2", section},
-         {"largest_patch_distance_618_mm", value(reach)}, {"fiber_broken_885", value(f885)}});
+        {{"fiber_broken_344", value(f344)},
+         {"fiber_broken_618", value(f618)},
+         {"area_618_mm2", value(area)},
+         {"ball_section_mm2", section},
+         {"largest_patch_distance_618_mm", value(reach)},
+         {"fiber_broken_885", value(f885)}});
   }
 
   // 6. Both interfaces delaminated at 600 m/s, each with a real patch, the
   // upper one first and by 0.4 us after contact (Fig. 6a).
   {
     const json &upper = interface_at(s[600], 0), &lower = interface_at(s[600], 1);
-    const double cu = number(upper, {"largest_patch", "cells"}), cl = number(lower, {"largest_patch", "cells"});
-    const double tu = number(upper, {"onset_after_contact_s"}), tl = number(lower, {"onset_after_contact_s"});
+    const double cu = number(upper, {"largest_patch", "cells"}),
+                 cl = number(lower, {"largest_patch", "cells"});
+    const double tu = number(upper, {"onset_after_contact_s"}),
+                 tl = number(lower, {"onset_after_contact_s"});
     const bool pass = cu >= static_cast<double>(real_patch_cells) &&
                       cl >= static_cast<double>(real_patch_cells) && tu < tl &&
                       tu <= upper_onset_by_s * (1.0 + 1e-6);
     add("both interfaces delaminated at 600 m/s, the upper one first",
-        fmt::format("largest patches {:g} and {:g} cells (at least {} each), onsets {:.3f} and {:.3f} us "
-                    "after contact (the upper first, by {:.1f} us)",
-                    cu, cl, real_patch_cells, tu * 1e6, tl * 1e6, upper_onset_by_s * 1e6),
+        fmt::format(
+            "largest patches {:g} and {:g} cells (at least {} each), onsets {:.3f} and {:.3f} us "
+            "after contact (the upper first, by {:.1f} us)",
+            cu, cl, real_patch_cells, tu * 1e6, tl * 1e6, upper_onset_by_s * 1e6),
         pass,
-        {{"upper_largest_patch_cells", value(cu)}, {"lower_largest_patch_cells", value(cl)},
-         {"upper_onset_after_contact_s", value(tu)}, {"lower_onset_after_contact_s", value(tl)}});
+        {{"upper_largest_patch_cells", value(cu)},
+         {"lower_largest_patch_cells", value(cl)},
+         {"upper_onset_after_contact_s", value(tu)},
+         {"lower_onset_after_contact_s", value(tl)}});
   }
 
   // 7. More delamination in the P-section (y = 0) than in the N-section
@@ -417,8 +454,8 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
     const double p = number(s[600], {"damage", "sections", "p_length_mm"});
     const double n = number(s[600], {"damage", "sections", "n_length_mm"});
     add("delamination larger in the P-section (y = 0) than in the N-section (x = 0) at 600 m/s",
-        fmt::format("P {:.2f} mm, N {:.2f} mm of delaminated length (both interfaces)", p, n), p > n,
-        {{"p_length_mm", value(p)}, {"n_length_mm", value(n)}});
+        fmt::format("P {:.2f} mm, N {:.2f} mm of delaminated length (both interfaces)", p, n),
+        p > n, {{"p_length_mm", value(p)}, {"n_length_mm", value(n)}});
   }
 
   // 8. Fig. 8b, c on the largest patches at 600 m/s: the upper longer along y
@@ -427,17 +464,22 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
   {
     const Shape u = shape(node(interface_at(s[600], 0), {"largest_patch"}));
     const Shape l = shape(node(interface_at(s[600], 1), {"largest_patch"}));
-    const bool pass = u.extent_y > u.extent_x && std::abs(u.angle) > 45.0 && u.extent_y > l.extent_y &&
-                      l.extent_x > l.extent_y && std::abs(l.angle) < 45.0;
+    const bool pass = u.extent_y > u.extent_x && std::abs(u.angle) > 45.0 &&
+                      u.extent_y > l.extent_y && l.extent_x > l.extent_y &&
+                      std::abs(l.angle) < 45.0;
     add("upper (0/90) delamination longer along y and reaching farther in y than the lower one, "
         "lower (90/0) longer along x, at 600 m/s",
-        fmt::format("largest patches: upper x {:.2f} by y {:.2f} mm, axis {:.0f} deg; lower x {:.2f} by "
-                    "y {:.2f} mm, axis {:.0f} deg",
-                    u.extent_x, u.extent_y, u.angle, l.extent_x, l.extent_y, l.angle),
+        fmt::format(
+            "largest patches: upper x {:.2f} by y {:.2f} mm, axis {:.0f} deg; lower x {:.2f} by "
+            "y {:.2f} mm, axis {:.0f} deg",
+            u.extent_x, u.extent_y, u.angle, l.extent_x, l.extent_y, l.angle),
         pass,
-        {{"upper_extent_x_mm", value(u.extent_x)}, {"upper_extent_y_mm", value(u.extent_y)},
-         {"upper_angle_deg", value(u.angle)}, {"lower_extent_x_mm", value(l.extent_x)},
-         {"lower_extent_y_mm", value(l.extent_y)}, {"lower_angle_deg", value(l.angle)}});
+        {{"upper_extent_x_mm", value(u.extent_x)},
+         {"upper_extent_y_mm", value(u.extent_y)},
+         {"upper_angle_deg", value(u.angle)},
+         {"lower_extent_x_mm", value(l.extent_x)},
+         {"lower_extent_y_mm", value(l.extent_y)},
+         {"lower_angle_deg", value(l.angle)}});
   }
 
   // 9. Shear terms dominant only for delamination (Fig. 7), at 600 m/s.
@@ -452,8 +494,8 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
       text += fmt::format("{}{} {:.2f}", text.empty() ? "" : ", ", mode, share);
       values[mode] = value(share);
     }
-    add("shear terms dominant only for delamination at 600 m/s", "median shear share at onset " + text,
-        pass, values);
+    add("shear terms dominant only for delamination at 600 m/s",
+        "median shear share at onset " + text, pass, values);
   }
 
   // 10. Better than the paper, whose coarse model shows oblique back-face
@@ -470,8 +512,9 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
       pass = pass && std::abs(p.angle) <= straight_deg;
     }
     add("no oblique back-face matrix cracks at 885 m/s (better than the paper)",
-        fmt::format("{} cracks of {} cells or more, the largest angle from x {:.1f} deg (at most {:g})",
-                    cracks, crack_min_cells, worst, straight_deg),
+        fmt::format(
+            "{} cracks of {} cells or more, the largest angle from x {:.1f} deg (at most {:g})",
+            cracks, crack_min_cells, worst, straight_deg),
         pass, {{"cracks", cracks}, {"largest_angle_deg", worst}});
   }
 
@@ -482,21 +525,25 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
     add("delaminated area growing with velocity (344 < 485 < 600 < 885 m/s)",
         fmt::format("{:.2f}, {:.2f}, {:.2f}, {:.2f} mm2", a[0], a[1], a[2], a[3]),
         a[0] < a[1] && a[1] < a[2] && a[2] < a[3],
-        {{"area_344_mm2", a[0]}, {"area_485_mm2", a[1]}, {"area_600_mm2", a[2]}, {"area_885_mm2", a[3]}});
+        {{"area_344_mm2", a[0]},
+         {"area_485_mm2", a[1]},
+         {"area_600_mm2", a[2]},
+         {"area_885_mm2", a[3]}});
   }
   return out;
 }
 
 bool run_validate(const ValidateOptions& options) {
   if (options.resolution != "coarse" && options.resolution != "paper")
-    throw InputError(fmt::format("--resolution: \"{}\" is not \"coarse\" or \"paper\"",
-                                 options.resolution));
+    throw InputError(
+        fmt::format("--resolution: \"{}\" is not \"coarse\" or \"paper\"", options.resolution));
   const std::string stem = options.resolution == "coarse" ? "paper-coarse-" : "paper-";
   const std::filesystem::path base = options.cases / (stem + "600.toml");
   if (!std::filesystem::exists(base))
-    throw InputError(fmt::format("{}: the validation case is missing (--cases names the folder "
-                                 "of the paper's cases)",
-                                 base.string()));
+    throw InputError(
+        fmt::format("{}: the validation case is missing (--cases names the folder "
+                    "of the paper's cases)",
+                    base.string()));
   SweepOptions sweep;
   sweep.out = options.out;
   sweep.velocities = validation_velocities;
@@ -509,12 +556,16 @@ bool run_validate(const ValidateOptions& options) {
   std::string report;
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const auto& f : findings) {
-    const std::string line = fmt::format("{}  {}: {}", f.pass ? "PASS" : "FAIL", f.name, f.measured);
+    const std::string line =
+        fmt::format("{}  {}: {}", f.pass ? "PASS" : "FAIL", f.name, f.measured);
     std::printf("%s\n", line.c_str());
     report += line + "\n";
     all = all && f.pass;
-    list.push_back({{"number", f.number}, {"name", f.name}, {"pass", f.pass},
-                    {"measured", f.values}, {"text", f.measured}});
+    list.push_back({{"number", f.number},
+                    {"name", f.name},
+                    {"pass", f.pass},
+                    {"measured", f.values},
+                    {"text", f.measured}});
   }
   write_file_atomically(options.out / "validation.txt", report);
   nlohmann::ordered_json j;

@@ -13,11 +13,11 @@
 namespace lamina {
 
 struct SweepOptions {
-  std::filesystem::path out;      ///< one folder per velocity below it, and the table
-  std::vector<double> velocities; ///< m/s
-  std::vector<std::string> sets;  ///< --set overrides for every member
-  RunOptions run;                 ///< threads, quiet, stop flag (out is set per member)
-  std::string study = "sweep";    ///< the study's name in the progress ("sweep", "validate")
+  std::filesystem::path out;       ///< one folder per velocity below it, and the table
+  std::vector<double> velocities;  ///< m/s
+  std::vector<std::string> sets;   ///< --set overrides for every member
+  RunOptions run;                  ///< threads, quiet, stop flag (out is set per member)
+  std::string study = "sweep";     ///< the study's name in the progress ("sweep", "validate")
 };
 
 /// Run `case_file` at each velocity into out/v<velocity>/, skipping members
@@ -33,13 +33,14 @@ std::vector<double> parse_velocities(const std::string& text);
 struct ValidateOptions {
   std::string resolution = "coarse";  ///< "coarse" (0.16 mm) or "paper" (0.089 mm)
   std::filesystem::path out;
-  std::filesystem::path cases;        ///< folder with paper-coarse-<v>.toml and paper-<v>.toml
+  std::filesystem::path cases;  ///< folder with paper-coarse-<v>.toml and paper-<v>.toml
   RunOptions run;
 };
 
 /// One finding of the paper, measured.
 struct Finding {
-  int number = 0;        ///< 1-10 the paper's findings in the order of docs/validation.md, 11 the extra one
+  int number =
+      0;  ///< 1-10 the paper's findings in the order of docs/validation.md, 11 the extra one
   std::string name;      ///< what the paper states (no ':', the report's separator)
   std::string measured;  ///< the figures it was judged on, as text
   bool pass = false;

@@ -12,8 +12,8 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/laminate.hpp"
-#include "lamina/setup/units.hpp"
 #include "lamina/materials/library.hpp"
+#include "lamina/setup/units.hpp"
 
 namespace lamina {
 namespace {
@@ -219,7 +219,8 @@ class Checker {
                        "the impact; set projectile.gap to at least {} or contact.distance_ratio "
                        "to at most {:.4g}",
                        format_quantity(closest, Dimension::length),
-                       format_quantity(d0, Dimension::length), format_quantity(round3(d0 - dp, true), Dimension::length), closest / dp),
+                       format_quantity(d0, Dimension::length),
+                       format_quantity(round3(d0 - dp, true), Dimension::length), closest / dp),
            {"contact.distance_ratio", "model.spacing"});
   }
 
@@ -263,9 +264,9 @@ class Checker {
                        format_quantity(nominal, Dimension::length),
                        format_quantity(nominal, Dimension::length)),
            {"laminate.ply_thickness", "laminate.layup"});
-    for (const auto& [name, key] : {std::pair{c_.laminate.ply_material, "laminate.ply_material"},
-                                    std::pair{c_.laminate.interlayer_material,
-                                              "laminate.interlayer_material"}}) {
+    for (const auto& [name, key] :
+         {std::pair{c_.laminate.ply_material, "laminate.ply_material"},
+          std::pair{c_.laminate.interlayer_material, "laminate.interlayer_material"}}) {
       const MaterialSpec m = resolve_material(c_, name, key);
       if (m.model != MaterialModel::orthotropic)
         fail(key, fmt::format("\"{}\" is an isotropic EOS material; a laminate needs an "
@@ -310,13 +311,14 @@ class Checker {
     const double entries = e.total() * e.neighbours;
     if (!(entries <= list_limit))
       fail("model.spacing",
-           fmt::format("the model needs {} with up to {:.0f} neighbours each, {} neighbour-list "
-                       "entries, more than the {:.0f} that the 32-bit lists can index; make "
-                       "model.spacing at least {}, or use {}",
-                       particles, e.neighbours, count_text(entries), list_limit,
-                       spacing_for(entries, list_limit,
-                                   [](const ModelSizeEstimate& m) { return m.total() * m.neighbours; }),
-                       smaller),
+           fmt::format(
+               "the model needs {} with up to {:.0f} neighbours each, {} neighbour-list "
+               "entries, more than the {:.0f} that the 32-bit lists can index; make "
+               "model.spacing at least {}, or use {}",
+               particles, e.neighbours, count_text(entries), list_limit,
+               spacing_for(entries, list_limit,
+                           [](const ModelSizeEstimate& m) { return m.total() * m.neighbours; }),
+               smaller),
            {"target.size", "model.smoothing_ratio", "model.skin_ratio"});
 
     const std::optional<AvailableMemory> memory =

@@ -89,8 +89,9 @@ Case parse_case(std::string_view toml_text, std::string source_name,
                 "a laminated target takes its materials from [laminate] (ply_material, "
                 "interlayer_material); remove target.material");
   if (!c.laminate.present() && c.target.material.empty())
-    ctx.fail("missing required key \"target.material\" (a material name: one of [materials] or of "
-             "the library; or describe a laminate in [laminate])");
+    ctx.fail(
+        "missing required key \"target.material\" (a material name: one of [materials] or of "
+        "the library; or describe a laminate in [laminate])");
   if (auto* materials = root.get_as<toml::table>("materials"))
     for (auto&& [name, n] : *materials)
       c.materials[std::string(name.str())] =

@@ -28,8 +28,8 @@ const std::vector<SectionSchema>& schema() {
       {"sph",
        false,
        {"viscosity_alpha", "viscosity_beta", "artificial_stress", "artificial_stress_epsilon",
-        "artificial_stress_exponent", "artificial_stress_mean", "gradient_correction", "correction_min_determinant",
-        "density", "energy", "integrator", "viscosity_speed"},
+        "artificial_stress_exponent", "artificial_stress_mean", "gradient_correction",
+        "correction_min_determinant", "density", "energy", "integrator", "viscosity_speed"},
        {}},
       {"contact", false, {"stiffness", "distance_ratio", "damping"}, {}},
       {"projectile",
@@ -53,13 +53,28 @@ const std::vector<SectionSchema>& schema() {
 
 const std::vector<std::string_view> isotropic_keys = {
     "shear_modulus", "eos", "bulk_modulus", "sound_speed", "gruneisen", "hugoniot_slope"};
-const std::vector<std::string_view> orthotropic_keys = {
-    "e1", "e2", "g12", "g23", "nu12", "nu23", "damage",
-    "fiber_tension_strength", "fiber_compression_strength", "transverse_tension_strength",
-    "transverse_compression_strength", "fiber_shear_strength", "longitudinal_shear_strength",
-    "transverse_shear_strength", "tension_strength", "compression_strength", "shear_strength",
-    "fiber_tension_degradation", "fiber_compression_degradation", "matrix_cracking_degradation",
-    "matrix_crushing_degradation", "delamination_degradation"};
+const std::vector<std::string_view> orthotropic_keys = {"e1",
+                                                        "e2",
+                                                        "g12",
+                                                        "g23",
+                                                        "nu12",
+                                                        "nu23",
+                                                        "damage",
+                                                        "fiber_tension_strength",
+                                                        "fiber_compression_strength",
+                                                        "transverse_tension_strength",
+                                                        "transverse_compression_strength",
+                                                        "fiber_shear_strength",
+                                                        "longitudinal_shear_strength",
+                                                        "transverse_shear_strength",
+                                                        "tension_strength",
+                                                        "compression_strength",
+                                                        "shear_strength",
+                                                        "fiber_tension_degradation",
+                                                        "fiber_compression_degradation",
+                                                        "matrix_cracking_degradation",
+                                                        "matrix_crushing_degradation",
+                                                        "delamination_degradation"};
 const std::vector<std::string_view> linear_eos_keys = {"bulk_modulus"};
 const std::vector<std::string_view> mie_gruneisen_keys = {"sound_speed", "gruneisen",
                                                           "hugoniot_slope"};
@@ -68,8 +83,8 @@ namespace {
 
 /// Every key a [materials.NAME] table may hold.
 const std::vector<std::string_view> material_keys = [] {
-  std::vector<std::string_view> keys = {"base", "description", "density", "model",
-                                        "youngs_modulus", "poisson_ratio"};
+  std::vector<std::string_view> keys = {"base",  "description",    "density",
+                                        "model", "youngs_modulus", "poisson_ratio"};
   keys.insert(keys.end(), isotropic_keys.begin(), isotropic_keys.end());
   keys.insert(keys.end(), orthotropic_keys.begin(), orthotropic_keys.end());
   return keys;

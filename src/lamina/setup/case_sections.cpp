@@ -63,8 +63,9 @@ void read_sph(const Section& s, SphSettings& sph) {
   assign(sph.artificial_stress, s.boolean("artificial_stress"));
   assign(sph.artificial_stress_epsilon, s.number("artificial_stress_epsilon", plain, non_negative));
   assign(sph.artificial_stress_exponent, s.number("artificial_stress_exponent", plain, positive));
-  assign(sph.artificial_stress_mean, s.enumeration("artificial_stress_mean", {ArtificialStressMean::particle,
-                                                                             ArtificialStressMean::none}));
+  assign(sph.artificial_stress_mean,
+         s.enumeration("artificial_stress_mean",
+                       {ArtificialStressMean::particle, ArtificialStressMean::none}));
   assign(sph.gradient_correction, s.boolean("gradient_correction"));
   assign(sph.correction_min_determinant, s.number("correction_min_determinant", plain, positive));
   assign(sph.density,
@@ -147,12 +148,13 @@ void read_output(const Context& ctx, const Section& s, OutputSettings& output) {
     if (!array)
       ctx.fail_at(s.key("map_times"),
                   fmt::format("expected an array of times after contact such as [\"0.4 us\", "
-                              "\"0.8 us\"], got {}", describe_value(*n)));
+                              "\"0.8 us\"], got {}",
+                              describe_value(*n)));
     output.map_times.clear();
     for (std::size_t i = 0; i < array->size(); ++i)
-      output.map_times.push_back(s.quantity(*array->get(i), fmt::format("{}[{}]", s.key("map_times"), i),
-                                            fmt::format("map_times[{}]", i), Dimension::time,
-                                            non_negative));
+      output.map_times.push_back(
+          s.quantity(*array->get(i), fmt::format("{}[{}]", s.key("map_times"), i),
+                     fmt::format("map_times[{}]", i), Dimension::time, non_negative));
   }
 }
 

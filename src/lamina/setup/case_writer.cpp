@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
-#include "lamina/setup/units.hpp"
 #include "lamina/materials/library.hpp"
+#include "lamina/setup/units.hpp"
 
 namespace lamina {
 namespace {
@@ -25,11 +25,21 @@ std::string toml_string(std::string_view s) {
   for (char ch : s) {
     auto c = static_cast<unsigned char>(ch);
     switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (c < 0x20 || c == 0x7f)
           out += fmt::format("\\u{:04X}", c);
@@ -248,9 +258,9 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
   if (c.laminate.present()) {
     materials.emplace(c.laminate.ply_material,
                       resolve_material(c, c.laminate.ply_material, "laminate.ply_material"));
-    materials.emplace(c.laminate.interlayer_material,
-                      resolve_material(c, c.laminate.interlayer_material,
-                                       "laminate.interlayer_material"));
+    materials.emplace(
+        c.laminate.interlayer_material,
+        resolve_material(c, c.laminate.interlayer_material, "laminate.interlayer_material"));
   }
   for (const auto& [name, m] : materials) {
     MaterialSpec named = m;

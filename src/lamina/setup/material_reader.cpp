@@ -31,29 +31,40 @@ void read_orthotropic(const Context& ctx, const Section& s, MaterialSpec& m, boo
   auto poisson = s.number("poisson_ratio", Dimension::dimensionless,
                           {.low = -1.0, .high = 0.5, .low_open = true, .high_open = true});
   if (youngs.has_value() != poisson.has_value())
-    s.missing(youngs ? "poisson_ratio" : "youngs_modulus", " (youngs_modulus and poisson_ratio go together)");
+    s.missing(youngs ? "poisson_ratio" : "youngs_modulus",
+              " (youngs_modulus and poisson_ratio go together)");
   if (youngs) {
     for (auto k : {"e1", "e2", "g12", "g23", "nu12", "nu23"})
       if (s.has(k))
-        ctx.fail_at(s.key(k), "give either youngs_modulus and poisson_ratio or e1 ... nu23, not both");
+        ctx.fail_at(s.key(k),
+                    "give either youngs_modulus and poisson_ratio or e1 ... nu23, not both");
     // An isotropic layer in the orthotropic model: E1 = E2, G = E / (2 (1 + nu)).
-    e = {.e1 = *youngs, .e2 = *youngs, .g12 = *youngs / (2.0 * (1.0 + *poisson)),
-         .g23 = *youngs / (2.0 * (1.0 + *poisson)), .nu12 = *poisson, .nu23 = *poisson};
+    e = {.e1 = *youngs,
+         .e2 = *youngs,
+         .g12 = *youngs / (2.0 * (1.0 + *poisson)),
+         .g23 = *youngs / (2.0 * (1.0 + *poisson)),
+         .nu12 = *poisson,
+         .nu23 = *poisson};
   } else {
     const Range ratio{.low = -1.0, .high = 1.0, .low_open = true, .high_open = true};
     const std::pair<const char*, double*> moduli[] = {
         {"e1", &e.e1}, {"e2", &e.e2}, {"g12", &e.g12}, {"g23", &e.g23}};
     for (auto [k, target] : moduli) {
-      if (auto v = s.number(k, Dimension::pressure, positive)) *target = *v;
-      else if (!have_base) s.missing(k, " (a modulus such as \"139 GPa\")" + base_hint);
+      if (auto v = s.number(k, Dimension::pressure, positive))
+        *target = *v;
+      else if (!have_base)
+        s.missing(k, " (a modulus such as \"139 GPa\")" + base_hint);
     }
     const std::pair<const char*, double*> ratios[] = {{"nu12", &e.nu12}, {"nu23", &e.nu23}};
     for (auto [k, target] : ratios) {
-      if (auto v = s.number(k, Dimension::dimensionless, ratio)) *target = *v;
-      else if (!have_base) s.missing(k, " (a Poisson's ratio such as 0.25)" + base_hint);
+      if (auto v = s.number(k, Dimension::dimensionless, ratio))
+        *target = *v;
+      else if (!have_base)
+        s.missing(k, " (a Poisson's ratio such as 0.25)" + base_hint);
     }
   }
-  if (auto role = s.enumeration("damage", {DamageRole::none, DamageRole::ply, DamageRole::interlayer}))
+  if (auto role =
+          s.enumeration("damage", {DamageRole::none, DamageRole::ply, DamageRole::interlayer}))
     m.damage = *role;
   const std::pair<const char*, double*> strengths[] = {
       {"fiber_tension_strength", &m.ply_strengths.fiber_tension},
@@ -127,7 +138,8 @@ MaterialSpec read_material(const Context& ctx, const std::string& name, const to
 
   if (auto model = s.enumeration("model", {MaterialModel::isotropic, MaterialModel::orthotropic}))
     m.model = *model;
-  const auto& foreign_keys = m.model == MaterialModel::isotropic ? orthotropic_keys : isotropic_keys;
+  const auto& foreign_keys =
+      m.model == MaterialModel::isotropic ? orthotropic_keys : isotropic_keys;
   for (auto k : foreign_keys)
     if (s.has(k))
       ctx.fail_at(s.key(k), fmt::format("does not apply to model = \"{}\"", to_string(m.model)));

@@ -7,8 +7,8 @@
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
 #include "lamina/geometry/laminate.hpp"
-#include "lamina/setup/case_checks.hpp"
 #include "lamina/materials/library.hpp"
+#include "lamina/setup/case_checks.hpp"
 
 namespace lamina {
 
@@ -18,12 +18,12 @@ std::int32_t material_index(std::vector<Material>& materials, const Case& c,
     if (materials[k].spec.name == name) return static_cast<std::int32_t>(k);
   MaterialSpec spec = resolve_material(c, name, key);
   spec.name = name;
-  materials.push_back(make_material(
-      spec, {.delamination = c.laminate.delamination_strengths,
-             .delamination_compression = c.laminate.delamination_compression,
-             .matrix_degrades_e3_g13 = c.laminate.matrix_degrades_e3_g13,
-             .failed_ply_compression_only = c.laminate.failed_ply_compression_only,
-             .failed_fiber_density_floor = c.laminate.failed_fiber_density_floor}));
+  materials.push_back(
+      make_material(spec, {.delamination = c.laminate.delamination_strengths,
+                           .delamination_compression = c.laminate.delamination_compression,
+                           .matrix_degrades_e3_g13 = c.laminate.matrix_degrades_e3_g13,
+                           .failed_ply_compression_only = c.laminate.failed_ply_compression_only,
+                           .failed_fiber_density_floor = c.laminate.failed_fiber_density_floor}));
   return static_cast<std::int32_t>(materials.size() - 1);
 }
 
@@ -50,12 +50,16 @@ void build_laminate(const Case& c, Model& model, const std::vector<Vec3>& plate,
   // the b-th block of plies between interlayers, 2k + 1 in interface k's
   // interlayer.
   if (plan.interfaces.size() > (laminate_level_mask - 1) / 2)
-    throw InputError(fmt::format("{}laminate.layup: {} interfaces with interlayers; lamina takes at "
-                                 "most {}", where, plan.interfaces.size(), (laminate_level_mask - 1) / 2));
+    throw InputError(
+        fmt::format("{}laminate.layup: {} interfaces with interlayers; lamina takes at "
+                    "most {}",
+                    where, plan.interfaces.size(), (laminate_level_mask - 1) / 2));
   std::vector<std::uint32_t> level(plan.layers.size());
   for (std::size_t k = 0, above = 0; k < plan.layers.size(); ++k) {
-    if (plan.layers[k].interlayer) level[k] = static_cast<std::uint32_t>(2 * above++ + 1);
-    else level[k] = static_cast<std::uint32_t>(2 * above);
+    if (plan.layers[k].interlayer)
+      level[k] = static_cast<std::uint32_t>(2 * above++ + 1);
+    else
+      level[k] = static_cast<std::uint32_t>(2 * above);
   }
   for (const auto& x : plate) {
     const long k = std::lround(-x.z / dp - 0.5);
@@ -91,7 +95,8 @@ Model build_model(const Case& c) {
   const double dp = c.model.spacing;
   const double h = c.model.smoothing_ratio * dp;
 
-  const std::int32_t pm = material_index(setup.materials, c, c.projectile.material, "projectile.material");
+  const std::int32_t pm =
+      material_index(setup.materials, c, c.projectile.material, "projectile.material");
   setup.damage = {.enabled = c.laminate.damage,
                   .nonlinear_shear = c.laminate.nonlinear_shear,
                   .delamination_opens = c.laminate.delamination_opens,
@@ -127,7 +132,8 @@ Model build_model(const Case& c) {
     return i;
   };
   if (!c.laminate.present()) {
-    const std::int32_t tm = material_index(setup.materials, c, c.target.material, "target.material");
+    const std::int32_t tm =
+        material_index(setup.materials, c, c.target.material, "target.material");
     for (const auto& x : plate) add_target_particle(x, tm);
   } else {
     build_laminate(c, model, plate, add_target_particle);

@@ -45,8 +45,8 @@ void apply_override(Context& ctx, toml::table& root, const std::string& text) {
           fmt::format("--set \"{}\": \"{}\" is not a dotted key such as run.end_time", text, key));
 
   if (parts.size() > max_nesting)
-    ctx.fail(fmt::format("--set \"{}\": a key of {} parts; lamina reads at most {}", text.substr(0, 200),
-                         parts.size(), max_nesting));
+    ctx.fail(fmt::format("--set \"{}\": a key of {} parts; lamina reads at most {}",
+                         text.substr(0, 200), parts.size(), max_nesting));
 
   // The value as TOML if it is one (2e-6, "2 us", true, [1, 2]), else a bare string.
   const std::string value_toml = fmt::format("value = {}", value_text);

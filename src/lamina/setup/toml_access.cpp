@@ -47,8 +47,7 @@ std::string describe_value(const toml::node& n) {
 
 std::string Range::relation(std::string_view name, Dimension d) const {
   auto bound = [d](double b) {
-    return b == 0.0 || d == Dimension::dimensionless ? fmt::format("{}", b)
-                                                     : format_quantity(b, d);
+    return b == 0.0 || d == Dimension::dimensionless ? fmt::format("{}", b) : format_quantity(b, d);
   };
   const bool has_low = std::isfinite(low), has_high = std::isfinite(high);
   if (has_low && has_high)
@@ -79,8 +78,7 @@ double Section::quantity(const toml::node& n, const std::string& full_key, std::
     throw InputError(e.what() + origin);
   }
   if (!r.contains(v)) {
-    auto shown =
-        n.is_string() ? fmt::format("\"{}\"", n.as_string()->get()) : fmt::format("{}", v);
+    auto shown = n.is_string() ? fmt::format("\"{}\"", n.as_string()->get()) : fmt::format("{}", v);
     ctx_.fail_at(full_key,
                  fmt::format("{} is out of range; expected {}", shown, r.relation(name, d)));
   }

@@ -28,15 +28,15 @@ namespace {
 
 struct StructureProblem {
   std::size_t line;
-  std::size_t depth;  ///< nesting depth reached, when that is the problem
+  std::size_t depth;        ///< nesting depth reached, when that is the problem
   std::string_view syntax;  ///< else the syntax error, for the message
 };
 
 /// The first place where `text` nests keys, tables, arrays or inline tables
 /// more than max_nesting deep, has a table header that does not start with a
-/// name, or closes an array with "}" or an inline table with "]". A small TOML scanner: it tracks strings, comments, headers, keys
-/// and value brackets, and stops quietly at anything malformed that toml++
-/// reports safely.
+/// name, or closes an array with "}" or an inline table with "]". A small TOML scanner: it tracks
+/// strings, comments, headers, keys and value brackets, and stops quietly at anything malformed
+/// that toml++ reports safely.
 std::optional<StructureProblem> structure_problem(std::string_view text) {
   std::size_t i = 0, line = 1;
   std::size_t table_depth = 0;  // of the table that the last header opened
@@ -234,12 +234,13 @@ AsciiToml ascii_toml(std::string_view text) {
     const std::string shown = fmt::format("'{}'", text.substr(i, length));
     out.stray = Stray{
         line, column,
-        length == 0 ? fmt::format("the byte 0x{:02X} is not UTF-8; a case file must be UTF-8 text",
-                                  byte(i))
-        : escaping  ? shown + " after a backslash, which makes no escape sequence"
-                    : shown + " outside a quoted string; TOML allows characters beyond ASCII "
-                              "only in strings and comments (write units in quotes, e.g. "
-                              "\"4 µs\")"};
+        length == 0
+            ? fmt::format("the byte 0x{:02X} is not UTF-8; a case file must be UTF-8 text", byte(i))
+        : escaping ? shown + " after a backslash, which makes no escape sequence"
+                   : shown +
+                         " outside a quoted string; TOML allows characters beyond ASCII "
+                         "only in strings and comments (write units in quotes, e.g. "
+                         "\"4 µs\")"};
   };
   const auto escape = [](char32_t cp) {
     return cp <= 0xFFFF ? fmt::format("\\u{:04X}", static_cast<unsigned>(cp))
@@ -285,7 +286,8 @@ AsciiToml ascii_toml(std::string_view text) {
       const bool ascii = std::all_of(body.begin(), body.end(),
                                      [](char b) { return static_cast<unsigned char>(b) < 0x80; });
       const bool rewrite = !ascii && c == '\'';
-      const std::string quote = rewrite ? std::string(open, '"') : std::string(text.substr(i, open));
+      const std::string quote =
+          rewrite ? std::string(open, '"') : std::string(text.substr(i, open));
       out.text += quote;
       bool escaping = false;  // after a backslash of a basic string
       for (std::size_t k = i + open; k < end;) {
@@ -339,10 +341,12 @@ void check_text_structure(const Context& ctx, std::string_view text, std::string
   const auto problem = structure_problem(text);
   if (!problem) return;
   if (!problem->syntax.empty())
-    ctx.fail(fmt::format("{}TOML syntax error at line {}: {}", what, problem->line, problem->syntax));
-  ctx.fail(fmt::format("{}line {}: nested {} levels deep (keys, tables, arrays and inline tables "
-                       "together); a case file needs at most 4 and lamina reads at most {}",
-                       what, problem->line, problem->depth, max_nesting));
+    ctx.fail(
+        fmt::format("{}TOML syntax error at line {}: {}", what, problem->line, problem->syntax));
+  ctx.fail(
+      fmt::format("{}line {}: nested {} levels deep (keys, tables, arrays and inline tables "
+                  "together); a case file needs at most 4 and lamina reads at most {}",
+                  what, problem->line, problem->depth, max_nesting));
 }
 
 }  // namespace lamina::reader

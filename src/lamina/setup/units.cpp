@@ -25,16 +25,26 @@ struct Dims {
 
 Dims dims_of(Dimension d) {
   switch (d) {
-    case Dimension::dimensionless: return {};
-    case Dimension::length: return {.length = 1};
-    case Dimension::time: return {.time = 1};
-    case Dimension::mass: return {.mass = 1};
-    case Dimension::velocity: return {.length = 1, .time = -1};
-    case Dimension::acceleration: return {.length = 1, .time = -2};
-    case Dimension::pressure: return {.length = -1, .mass = 1, .time = -2};
-    case Dimension::density: return {.length = -3, .mass = 1};
-    case Dimension::energy: return {.length = 2, .mass = 1, .time = -2};
-    case Dimension::specific_energy: return {.length = 2, .time = -2};
+    case Dimension::dimensionless:
+      return {};
+    case Dimension::length:
+      return {.length = 1};
+    case Dimension::time:
+      return {.time = 1};
+    case Dimension::mass:
+      return {.mass = 1};
+    case Dimension::velocity:
+      return {.length = 1, .time = -1};
+    case Dimension::acceleration:
+      return {.length = 1, .time = -2};
+    case Dimension::pressure:
+      return {.length = -1, .mass = 1, .time = -2};
+    case Dimension::density:
+      return {.length = -3, .mass = 1};
+    case Dimension::energy:
+      return {.length = 2, .mass = 1, .time = -2};
+    case Dimension::specific_energy:
+      return {.length = 2, .time = -2};
   }
   return {};
 }
@@ -96,8 +106,6 @@ std::optional<Unit> lookup_symbol(std::string_view s) {
   }
   return std::nullopt;
 }
-
-
 
 bool is_symbol_char(std::string_view s) {
   unsigned char c = static_cast<unsigned char>(s.front());
@@ -161,16 +169,26 @@ std::optional<Unit> parse_unit(std::string_view s) {
 
 std::string_view example(Dimension d) {
   switch (d) {
-    case Dimension::dimensionless: return "0.3";
-    case Dimension::length: return "0.089 mm";
-    case Dimension::time: return "4 us";
-    case Dimension::mass: return "14.2 mg";
-    case Dimension::velocity: return "600 m/s";
-    case Dimension::acceleration: return "9.81 m/s2";
-    case Dimension::pressure: return "2.65 GPa";
-    case Dimension::density: return "7810 kg/m3";
-    case Dimension::energy: return "1.5 J";
-    case Dimension::specific_energy: return "1 kJ/kg";
+    case Dimension::dimensionless:
+      return "0.3";
+    case Dimension::length:
+      return "0.089 mm";
+    case Dimension::time:
+      return "4 us";
+    case Dimension::mass:
+      return "14.2 mg";
+    case Dimension::velocity:
+      return "600 m/s";
+    case Dimension::acceleration:
+      return "9.81 m/s2";
+    case Dimension::pressure:
+      return "2.65 GPa";
+    case Dimension::density:
+      return "7810 kg/m3";
+    case Dimension::energy:
+      return "1.5 J";
+    case Dimension::specific_energy:
+      return "1 kJ/kg";
   }
   return "";
 }
@@ -181,16 +199,26 @@ std::string_view example(Dimension d) {
 
 std::string_view toml_type_name(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time of day";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time of day";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -201,32 +229,52 @@ double power_of_ten(int n) { return std::pow(10.0, n); }
 
 std::string describe(Dimension d) {
   switch (d) {
-    case Dimension::dimensionless: return "a plain number";
-    case Dimension::length: return "a length";
-    case Dimension::time: return "a time";
-    case Dimension::mass: return "a mass";
-    case Dimension::velocity: return "a velocity";
-    case Dimension::acceleration: return "an acceleration";
-    case Dimension::pressure: return "a pressure";
-    case Dimension::density: return "a density";
-    case Dimension::energy: return "an energy";
-    case Dimension::specific_energy: return "a specific energy";
+    case Dimension::dimensionless:
+      return "a plain number";
+    case Dimension::length:
+      return "a length";
+    case Dimension::time:
+      return "a time";
+    case Dimension::mass:
+      return "a mass";
+    case Dimension::velocity:
+      return "a velocity";
+    case Dimension::acceleration:
+      return "an acceleration";
+    case Dimension::pressure:
+      return "a pressure";
+    case Dimension::density:
+      return "a density";
+    case Dimension::energy:
+      return "an energy";
+    case Dimension::specific_energy:
+      return "a specific energy";
   }
   return "a quantity";
 }
 
 std::string_view si_unit(Dimension d) {
   switch (d) {
-    case Dimension::dimensionless: return "";
-    case Dimension::length: return "m";
-    case Dimension::time: return "s";
-    case Dimension::mass: return "kg";
-    case Dimension::velocity: return "m/s";
-    case Dimension::acceleration: return "m/s2";
-    case Dimension::pressure: return "Pa";
-    case Dimension::density: return "kg/m3";
-    case Dimension::energy: return "J";
-    case Dimension::specific_energy: return "J/kg";
+    case Dimension::dimensionless:
+      return "";
+    case Dimension::length:
+      return "m";
+    case Dimension::time:
+      return "s";
+    case Dimension::mass:
+      return "kg";
+    case Dimension::velocity:
+      return "m/s";
+    case Dimension::acceleration:
+      return "m/s2";
+    case Dimension::pressure:
+      return "Pa";
+    case Dimension::density:
+      return "kg/m3";
+    case Dimension::energy:
+      return "J";
+    case Dimension::specific_energy:
+      return "J/kg";
   }
   return "";
 }
@@ -305,18 +353,35 @@ std::string format_quantity(double si, Dimension d) {
   // shows as "18 mm"; values below the smallest take the smallest, zero the SI unit.
   std::vector<Choice> choices;
   switch (d) {
-    case Dimension::dimensionless: return fmt::format("{:.6g}", si);
-    case Dimension::length: choices = {{"m", 0}, {"mm", -3}, {"um", -6}, {"nm", -9}}; break;
-    case Dimension::time: choices = {{"s", 0}, {"ms", -3}, {"us", -6}, {"ns", -9}}; break;
-    case Dimension::mass: choices = {{"kg", 0}, {"g", -3}, {"mg", -6}}; break;
-    case Dimension::velocity: choices = {{"km/s", 3}, {"m/s", 0}}; break;
-    case Dimension::acceleration: choices = {{"m/s2", 0}}; break;
-    case Dimension::pressure: choices = {{"GPa", 9}, {"MPa", 6}, {"kPa", 3}, {"Pa", 0}}; break;
-    case Dimension::density: choices = {{"kg/m3", 0}}; break;
+    case Dimension::dimensionless:
+      return fmt::format("{:.6g}", si);
+    case Dimension::length:
+      choices = {{"m", 0}, {"mm", -3}, {"um", -6}, {"nm", -9}};
+      break;
+    case Dimension::time:
+      choices = {{"s", 0}, {"ms", -3}, {"us", -6}, {"ns", -9}};
+      break;
+    case Dimension::mass:
+      choices = {{"kg", 0}, {"g", -3}, {"mg", -6}};
+      break;
+    case Dimension::velocity:
+      choices = {{"km/s", 3}, {"m/s", 0}};
+      break;
+    case Dimension::acceleration:
+      choices = {{"m/s2", 0}};
+      break;
+    case Dimension::pressure:
+      choices = {{"GPa", 9}, {"MPa", 6}, {"kPa", 3}, {"Pa", 0}};
+      break;
+    case Dimension::density:
+      choices = {{"kg/m3", 0}};
+      break;
     case Dimension::energy:
       choices = {{"MJ", 6}, {"kJ", 3}, {"J", 0}, {"mJ", -3}, {"uJ", -6}};
       break;
-    case Dimension::specific_energy: choices = {{"MJ/kg", 6}, {"kJ/kg", 3}, {"J/kg", 0}}; break;
+    case Dimension::specific_energy:
+      choices = {{"MJ/kg", 6}, {"kJ/kg", 3}, {"J/kg", 0}};
+      break;
   }
   if (choices.empty()) return fmt::format("{:.6g}", si);
   Choice pick = choices.back();

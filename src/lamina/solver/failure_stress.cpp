@@ -35,8 +35,9 @@ Sym3 reflect(Sym3 s, int axis) {
 /// lanes. With Uniform (one h for all), the kernel's norm / h^3 is left out:
 /// it cancels in the Shepard ratio.
 template <class Kernel, bool Uniform>
-inline void row_weights(const Vec3* pos, const double* hs, const std::int32_t* mat, const std::uint32_t* index,
-                        std::uint32_t p0, std::uint32_t p1, std::size_t i, double inv_h_uniform, double* w) {
+inline void row_weights(const Vec3* pos, const double* hs, const std::int32_t* mat,
+                        const std::uint32_t* index, std::uint32_t p0, std::uint32_t p1,
+                        std::size_t i, double inv_h_uniform, double* w) {
   const Vec3 xi = pos[i];
   const double hi = hs[i];
   const std::int32_t mi = mat[i];
@@ -76,9 +77,10 @@ void mirror_to_ghosts(const ParticleStore& s, const std::vector<MirrorPlane>& pl
 namespace {
 
 template <class Kernel, bool Uniform>
-void average_impl(const ParticleStore& s, const NeighbourList& body, const std::vector<Sym3>& stress,
-                  const std::vector<double>& volume, const std::vector<std::uint8_t>& averaged,
-                  bool cut_open_pairs, SymmetricSchedule& schedule, std::vector<Sym3>& average,
+void average_impl(const ParticleStore& s, const NeighbourList& body,
+                  const std::vector<Sym3>& stress, const std::vector<double>& volume,
+                  const std::vector<std::uint8_t>& averaged, bool cut_open_pairs,
+                  SymmetricSchedule& schedule, std::vector<Sym3>& average,
                   std::vector<double>& weight) {
   const std::size_t n = s.owned();
   const Vec3* pos = s.position.data();
@@ -94,7 +96,8 @@ void average_impl(const ParticleStore& s, const NeighbourList& body, const std::
   double* wsum = weight.data();
   const double inv_h_uniform = 1.0 / hs[0];
   std::size_t longest = 0;
-  for (std::size_t i = 0; i < n; ++i) longest = std::max(longest, std::size_t{offset[i + 1] - offset[i]});
+  for (std::size_t i = 0; i < n; ++i)
+    longest = std::max(longest, std::size_t{offset[i + 1] - offset[i]});
   // Row i's sums: its own term (W(0)) and its pairs', in list order; with a
   // half list each pair's share also goes to j (an owned j only: a ghost
   // carries no sums).
@@ -162,7 +165,8 @@ void average_impl(const ParticleStore& s, const NeighbourList& body, const std::
   }
   // The sum always holds i's own term, so the weight is positive. (With
   // Uniform the weight gets the norm / h^3 left out of the sums.)
-  const double scale = Uniform ? Kernel::norm * (inv_h_uniform * inv_h_uniform * inv_h_uniform) : 1.0;
+  const double scale =
+      Uniform ? Kernel::norm * (inv_h_uniform * inv_h_uniform * inv_h_uniform) : 1.0;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     if (!wanted[mat[i]]) continue;
@@ -174,27 +178,32 @@ void average_impl(const ParticleStore& s, const NeighbourList& body, const std::
 }  // namespace
 
 template <class Kernel>
-void kernel_average_stress(const ParticleStore& s, const NeighbourList& body, const std::vector<Sym3>& stress,
-                           const std::vector<double>& volume, const std::vector<std::uint8_t>& averaged,
-                           bool cut_open_pairs, SymmetricSchedule& schedule, std::vector<Sym3>& average,
+void kernel_average_stress(const ParticleStore& s, const NeighbourList& body,
+                           const std::vector<Sym3>& stress, const std::vector<double>& volume,
+                           const std::vector<std::uint8_t>& averaged, bool cut_open_pairs,
+                           SymmetricSchedule& schedule, std::vector<Sym3>& average,
                            std::vector<double>& weight) {
   const std::size_t n = s.owned();
   if (average.size() < n) average.resize(n);
   if (weight.size() < n) weight.resize(n);
   if (n == 0) return;
   if (uniform_resolution(s))
-    average_impl<Kernel, true>(s, body, stress, volume, averaged, cut_open_pairs, schedule, average, weight);
+    average_impl<Kernel, true>(s, body, stress, volume, averaged, cut_open_pairs, schedule, average,
+                               weight);
   else
-    average_impl<Kernel, false>(s, body, stress, volume, averaged, cut_open_pairs, schedule, average, weight);
+    average_impl<Kernel, false>(s, body, stress, volume, averaged, cut_open_pairs, schedule,
+                                average, weight);
 }
 
 template void kernel_average_stress<CubicSplineKernel>(const ParticleStore&, const NeighbourList&,
-                                                       const std::vector<Sym3>&, const std::vector<double>&,
+                                                       const std::vector<Sym3>&,
+                                                       const std::vector<double>&,
                                                        const std::vector<std::uint8_t>&, bool,
                                                        SymmetricSchedule&, std::vector<Sym3>&,
                                                        std::vector<double>&);
 template void kernel_average_stress<WendlandC2Kernel>(const ParticleStore&, const NeighbourList&,
-                                                      const std::vector<Sym3>&, const std::vector<double>&,
+                                                      const std::vector<Sym3>&,
+                                                      const std::vector<double>&,
                                                       const std::vector<std::uint8_t>&, bool,
                                                       SymmetricSchedule&, std::vector<Sym3>&,
                                                       std::vector<double>&);
@@ -207,13 +216,13 @@ void Solver::average_trial_stress() {
   switch (setup_.model.kernel) {
     case KernelKind::cubic_spline:
       kernel_average_stress<CubicSplineKernel>(store_, lists_.body, trial_stress_, trial_volume_,
-                                               averaged_material_, cut, scratch_.schedule, judged_stress_,
-                                               judged_weight_);
+                                               averaged_material_, cut, scratch_.schedule,
+                                               judged_stress_, judged_weight_);
       break;
     case KernelKind::wendland_c2:
       kernel_average_stress<WendlandC2Kernel>(store_, lists_.body, trial_stress_, trial_volume_,
-                                              averaged_material_, cut, scratch_.schedule, judged_stress_,
-                                              judged_weight_);
+                                              averaged_material_, cut, scratch_.schedule,
+                                              judged_stress_, judged_weight_);
       break;
   }
 }

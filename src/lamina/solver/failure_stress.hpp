@@ -41,9 +41,10 @@ void mirror_to_ghosts(const ParticleStore& s, const std::vector<MirrorPlane>& pl
 /// their own). The sums run in an order fixed by the list and the thread
 /// count, so the result is deterministic for a fixed thread count.
 template <class Kernel>
-void kernel_average_stress(const ParticleStore& s, const NeighbourList& body, const std::vector<Sym3>& stress,
-                           const std::vector<double>& volume, const std::vector<std::uint8_t>& averaged,
-                           bool cut_open_pairs, SymmetricSchedule& schedule, std::vector<Sym3>& average,
+void kernel_average_stress(const ParticleStore& s, const NeighbourList& body,
+                           const std::vector<Sym3>& stress, const std::vector<double>& volume,
+                           const std::vector<std::uint8_t>& averaged, bool cut_open_pairs,
+                           SymmetricSchedule& schedule, std::vector<Sym3>& average,
                            std::vector<double>& weight);
 
 }  // namespace lamina

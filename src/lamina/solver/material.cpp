@@ -10,8 +10,15 @@
 namespace lamina {
 
 EngineeringConstants engineering_constants(const OrthotropicSpec& s) {
-  return {.e1 = s.e1, .e2 = s.e2, .e3 = s.e2, .g12 = s.g12, .g13 = s.g12, .g23 = s.g23,
-          .nu12 = s.nu12, .nu13 = s.nu12, .nu23 = s.nu23};
+  return {.e1 = s.e1,
+          .e2 = s.e2,
+          .e3 = s.e2,
+          .g12 = s.g12,
+          .g13 = s.g12,
+          .g23 = s.g23,
+          .nu12 = s.nu12,
+          .nu13 = s.nu12,
+          .nu23 = s.nu23};
 }
 
 Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
@@ -39,8 +46,8 @@ Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
                            .longitudinal_shear = ps.longitudinal_shear,
                            .transverse_shear = ps.transverse_shear};
     const auto& is = spec.interlayer_strengths;
-    solid.delamination.interlayer = {.tension = is.tension, .compression = is.compression,
-                                     .shear = is.shear};
+    solid.delamination.interlayer = {
+        .tension = is.tension, .compression = is.compression, .shear = is.shear};
     solid.delamination.ply = solid.ply_strengths;
     solid.delamination.strengths = options.delamination;
     solid.delamination.compressive_check = options.delamination_compression;

@@ -28,7 +28,6 @@ Vec3 wave_axis(const Material& mat, const Mat3& q) {
 
 }  // namespace
 
-
 Solver::Solver(SolverSetup setup, ParticleStore store)
     : setup_(std::move(setup)), store_(std::move(store)) {
   store_.clear_ghosts();
@@ -38,8 +37,8 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   for (std::size_t i = 0; i < n; ++i) {
     const auto m = static_cast<std::size_t>(store_.material[i]);
     if (m >= setup_.materials.size())
-      throw InputError(fmt::format("particle {} refers to material {} of {}", i, m,
-                                   setup_.materials.size()));
+      throw InputError(
+          fmt::format("particle {} refers to material {} of {}", i, m, setup_.materials.size()));
     groups_[m].push_back(static_cast<std::uint32_t>(i));
   }
   for (const auto& mat : setup_.materials) {
@@ -55,8 +54,8 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
       if (solid && solid->role != DamageRole::none) averaged_material_[m] = 1;
     }
   }
-  average_failure_stress_ =
-      std::find(averaged_material_.begin(), averaged_material_.end(), 1) != averaged_material_.end();
+  average_failure_stress_ = std::find(averaged_material_.begin(), averaged_material_.end(), 1) !=
+                            averaged_material_.end();
   if (average_failure_stress_) trial_old_density_.resize(n);
 
   double hmax = 0.0;
@@ -78,7 +77,8 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
                           setup_.contact.distance_ratio * dpmax + criteria_.contact_skin);
   for (std::size_t i = 0; i < n; ++i) body_count_ = std::max(body_count_, store_.body[i] + 1);
   uniform_ = uniform_resolution(store_);  // no ghosts yet; they copy their sources' h and dp
-  for (const auto& plane : setup_.planes) mirrored_axis_[static_cast<std::size_t>(plane.axis)] = true;
+  for (const auto& plane : setup_.planes)
+    mirrored_axis_[static_cast<std::size_t>(plane.axis)] = true;
   half_velocity_.resize(n);
   if (setup_.sph.energy == EnergyForm::strain_rate) strain_power_.assign(n, 0.0);
   if (setup_.damage.delamination_opens) build_opening_columns();
@@ -171,9 +171,11 @@ void Solver::update_openings() {
 std::size_t Solver::bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t total = store_.bytes() + scratch_.bytes();
-  for (const NeighbourList* l : {&lists_.body, &lists_.contact}) total += b(l->offset) + b(l->index);
+  for (const NeighbourList* l : {&lists_.body, &lists_.contact})
+    total += b(l->offset) + b(l->index);
   total += b(reference_position_) + b(half_velocity_) + b(strain_power_);
-  total += b(trial_stress_) + b(trial_volume_) + b(trial_old_density_) + b(judged_stress_) + b(judged_weight_);
+  total += b(trial_stress_) + b(trial_volume_) + b(trial_old_density_) + b(judged_stress_) +
+           b(judged_weight_);
   for (const auto& g : groups_) total += b(g);
   return total;
 }
@@ -198,8 +200,10 @@ double Solver::contact_time_step() const {
 
 void Solver::rebuild_neighbours() {
   make_mirror_ghosts(store_, setup_.planes, ghost_range_);
-  if (setup_.reference_path) build_neighbour_lists_brute_force(store_, criteria_, lists_);
-  else build_neighbour_lists(store_, criteria_, lists_);
+  if (setup_.reference_path)
+    build_neighbour_lists_brute_force(store_, criteria_, lists_);
+  else
+    build_neighbour_lists(store_, criteria_, lists_);
   reference_position_.assign(store_.position.begin(),
                              store_.position.begin() + static_cast<long>(store_.owned()));
   ++rebuilds_;
@@ -234,8 +238,10 @@ void Solver::maybe_rebuild() {
     std::fill(lo, lo + 3 * max_bodies, std::numeric_limits<double>::max());
     std::fill(hi, hi + 3 * max_bodies, std::numeric_limits<double>::lowest());
     std::fill(r2, r2 + max_bodies, 0.0);
-#pragma omp parallel for schedule(static) reduction(min : lo[:3 * max_bodies]) \
-    reduction(max : hi[:3 * max_bodies])
+#pragma omp parallel for schedule(static) reduction(min                    \
+                                                    : lo[:3 * max_bodies]) \
+    reduction(max                                                          \
+              : hi[:3 * max_bodies])
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 d = store_.position[i] - reference_position_[i];
       const int b = 3 * store_.body[i];
@@ -247,7 +253,8 @@ void Solver::maybe_rebuild() {
     Vec3 u[max_bodies];
     for (int b = 0; b < nb; ++b) {
       if (lo[3 * b] > hi[3 * b]) continue;  // no particles in this body
-      for (int a = 0; a < 3; ++a) u[b][a] = mirrored_axis_[a] ? 0.0 : 0.5 * (lo[3 * b + a] + hi[3 * b + a]);
+      for (int a = 0; a < 3; ++a)
+        u[b][a] = mirrored_axis_[a] ? 0.0 : 0.5 * (lo[3 * b + a] + hi[3 * b + a]);
     }
 #pragma omp parallel for schedule(static) reduction(max : r2[:max_bodies])
     for (std::size_t i = 0; i < n; ++i) {
@@ -272,8 +279,12 @@ void Solver::maybe_rebuild() {
 void Solver::refresh_state() {
   update_sound_speed_and_stress();
   switch (setup_.model.kernel) {
-    case KernelKind::cubic_spline: evaluate_forces<CubicSplineKernel>(); break;
-    case KernelKind::wendland_c2: evaluate_forces<WendlandC2Kernel>(); break;
+    case KernelKind::cubic_spline:
+      evaluate_forces<CubicSplineKernel>();
+      break;
+    case KernelKind::wendland_c2:
+      evaluate_forces<WendlandC2Kernel>();
+      break;
   }
 }
 
@@ -329,7 +340,8 @@ void Solver::evaluate_forces() {
     if (cut) {
       // The force loop's cut pairs, range after range: row order.
       cut_pairs_.clear();
-      for (const auto& range : scratch_.cut_pairs) cut_pairs_.insert(cut_pairs_.end(), range.begin(), range.end());
+      for (const auto& range : scratch_.cut_pairs)
+        cut_pairs_.insert(cut_pairs_.end(), range.begin(), range.end());
     }
   }
   contact_ = compute_contact_forces(store_, lists_.contact, setup_.contact, plane_wave_modulus_);
@@ -367,7 +379,8 @@ void Solver::update_materials(double dt) {
       if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
         update_isotropic(*iso, groups_[m], dt);
       else
-        update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat, groups_[m], dt);
+        update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat,
+                                                groups_[m], dt);
     }
     return;
   }
@@ -382,9 +395,11 @@ void Solver::update_materials(double dt) {
     if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
       update_isotropic(*iso, groups_[m], dt);
     else if (averaged_material_[m])
-      update_orthotropic<MaterialPass::trial>(std::get<OrthotropicSolid>(mat.model), mat, groups_[m], dt);
+      update_orthotropic<MaterialPass::trial>(std::get<OrthotropicSolid>(mat.model), mat,
+                                              groups_[m], dt);
     else
-      update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat, groups_[m], dt);
+      update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat,
+                                              groups_[m], dt);
   }
   average_trial_stress();
   for (std::size_t m = 0; m < groups_.size(); ++m)
@@ -393,15 +408,15 @@ void Solver::update_materials(double dt) {
                                               setup_.materials[m], groups_[m], dt);
 }
 
-void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
-                              double dt) {
+void Solver::update_isotropic(const IsotropicSolid& solid,
+                              const std::vector<std::uint32_t>& members, double dt) {
   const bool continuity = setup_.sph.density == DensityForm::continuity;
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
   std::visit(
       [&](const auto& eos) {
         const double shear_term = 4.0 / 3.0 * solid.strength.shear_modulus;
-        // (A static share: with dynamic chunks this light update and the
-        // loops after it took longer on iso-plate; docs/performance.md.)
+    // (A static share: with dynamic chunks this light update and the
+    // loops after it took longer on iso-plate; docs/performance.md.)
 #pragma omp parallel for schedule(static)
         for (std::size_t k = 0; k < members.size(); ++k) {
           const std::size_t i = members[k];
@@ -431,7 +446,8 @@ void Solver::update_isotropic(const IsotropicSolid& solid, const std::vector<std
           store_.material_stress[i] = s_new;
           store_.pressure[i] = p;
           store_.stress[i] = sig;
-          store_.sound_speed[i] = std::sqrt(eos.sound_speed_squared(rho, e_pred) + shear_term / rho);
+          store_.sound_speed[i] =
+              std::sqrt(eos.sound_speed_squared(rho, e_pred) + shear_term / rho);
         }
       },
       solid.eos);
@@ -459,7 +475,8 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t q = 0; q < chunks; ++q) {
     double released = 0.0;
-    for (std::size_t k = q * material_chunk; k < std::min(members.size(), (q + 1) * material_chunk); ++k) {
+    for (std::size_t k = q * material_chunk; k < std::min(members.size(), (q + 1) * material_chunk);
+         ++k) {
       const std::size_t i = members[k];
       const Mat3& l = store_.velocity_gradient[i];
       std::uint8_t flags = store_.damage[i];
@@ -507,7 +524,8 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
             const bool loading = std::abs(g[comp]) >= g[2 + comp];
             if (loading) g[2 + comp] = std::abs(g[comp]);
             const double tangent = loading ? nonlinear_shear_tangent(g[comp]) : initial_tangent;
-            (comp == 0 ? s_new.xy : s_new.xz) += dt * (ratio * tangent - c[comp == 0 ? 5 : 4][comp == 0 ? 5 : 4]) * rate;
+            (comp == 0 ? s_new.xy : s_new.xz) +=
+                dt * (ratio * tangent - c[comp == 0 ? 5 : 4][comp == 0 ? 5 : 4]) * rate;
           }
         }
         if constexpr (trial) {
@@ -539,16 +557,18 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
           u = apply_damage(s_new, flags, newly, solid.intact, solid.degradation);
         } else {
           u = solid.role == DamageRole::ply
-                  ? evaluate_ply(s_new, flags, solid.ply_strengths, solid.intact, solid.degradation, share)
-                  : evaluate_interlayer(s_new, flags, solid.delamination, solid.intact, solid.degradation,
-                                        share);
+                  ? evaluate_ply(s_new, flags, solid.ply_strengths, solid.intact, solid.degradation,
+                                 share)
+                  : evaluate_interlayer(s_new, flags, solid.delamination, solid.intact,
+                                        solid.degradation, share);
         }
         if (u.newly_reached) {
           for (int mode = 0; mode < damage_mode_count; ++mode)
             if (u.newly_reached & damage_mode_flag(mode)) store_.damage_time[i][mode] = onset;
           // A fully delaminated layer (factor 0) has no stiffness left and so
           // cannot hold the in-plane stresses Table 4 leaves either.
-          if ((u.newly_reached & DamageMode::delamination) && solid.degradation.delamination_e == 0.0)
+          if ((u.newly_reached & DamageMode::delamination) &&
+              solid.degradation.delamination_e == 0.0)
             s_new = Sym3{};
           released += u.released_energy_density * store_.mass[i] / rho;
           store_.damage[i] = flags;
@@ -598,8 +618,12 @@ double Solver::step(double max_dt) {
   const double dt = std::min(stable_time_step(), max_dt);
   phases_.integration += omp_get_wtime() - t0;
   switch (setup_.model.kernel) {
-    case KernelKind::cubic_spline: step_impl<CubicSplineKernel>(dt); break;
-    case KernelKind::wendland_c2: step_impl<WendlandC2Kernel>(dt); break;
+    case KernelKind::cubic_spline:
+      step_impl<CubicSplineKernel>(dt);
+      break;
+    case KernelKind::wendland_c2:
+      step_impl<WendlandC2Kernel>(dt);
+      break;
   }
   return dt;
 }
@@ -618,8 +642,10 @@ void Solver::step_impl(double dt) {
   // Kick and drift.
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    if (s.held[i]) s.velocity[i] = Vec3{};
-    else s.velocity[i] += half * s.acceleration[i];
+    if (s.held[i])
+      s.velocity[i] = Vec3{};
+    else
+      s.velocity[i] += half * s.acceleration[i];
     half_velocity_[i] = s.velocity[i];
     s.position[i] += dt * s.velocity[i];
   }
@@ -628,9 +654,10 @@ void Solver::step_impl(double dt) {
   lap(phases_.neighbours);
 
   // Rates at mid-step velocity, state to n+1.
-  fallbacks_ = setup_.reference_path
-                   ? compute_velocity_gradient<Kernel>(s, lists_.body, setup_.sph, scratch_.cut_open_pairs)
-                   : velocity_gradient_loop<Kernel>(s, lists_.body, setup_.sph, uniform_, scratch_);
+  fallbacks_ =
+      setup_.reference_path
+          ? compute_velocity_gradient<Kernel>(s, lists_.body, setup_.sph, scratch_.cut_open_pairs)
+          : velocity_gradient_loop<Kernel>(s, lists_.body, setup_.sph, uniform_, scratch_);
   lap(phases_.gradient);
   update_materials(dt);
   update_openings();
@@ -674,9 +701,9 @@ void Solver::check_finite() const {
   }
   if (bad == n) return;
   const std::size_t i = bad;
-  const char* what = !(s.density[i] > 0.0) ? "density"
-                     : !std::isfinite(norm(s.position[i])) ? "position"
-                     : !std::isfinite(norm(s.velocity[i])) ? "velocity"
+  const char* what = !(s.density[i] > 0.0)                  ? "density"
+                     : !std::isfinite(norm(s.position[i]))  ? "position"
+                     : !std::isfinite(norm(s.velocity[i]))  ? "velocity"
                      : !std::isfinite(s.internal_energy[i]) ? "internal energy"
                                                             : "stress";
   const bool density = !(s.density[i] > 0.0);

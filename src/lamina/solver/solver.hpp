@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "lamina/core/case.hpp"
-#include "lamina/solver/material.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/particles/store.hpp"
+#include "lamina/solver/material.hpp"
 #include "lamina/sph/operators.hpp"
 #include "lamina/sph/pair_loops.hpp"
 
@@ -35,12 +35,14 @@ struct DamageSettings {
   /// across its column from the gradient and the momentum equation, and
   /// the cut pairs push as contact (docs/laminate.md, "Delamination that
   /// opens"; particles/store.hpp, laminate_tag).
-  bool delamination_opens = LaminateSpec{}.delamination_opens;  ///< the case's default, in one place
+  bool delamination_opens =
+      LaminateSpec{}.delamination_opens;  ///< the case's default, in one place
   /// The stress the criteria are judged on: the particle's own, or the
   /// Shepard average of the trial stress over its same-material neighbours
   /// (solver/failure_stress.hpp); the degradation acts on the particle's own
   /// stress either way.
-  FailureStress failure_stress = LaminateSpec{}.failure_stress;  ///< the case's default, in one place
+  FailureStress failure_stress =
+      LaminateSpec{}.failure_stress;  ///< the case's default, in one place
 };
 
 /// Everything the solver needs besides the particles.
@@ -64,11 +66,11 @@ struct Diagnostics {
   double internal = 0.0;  ///< J, sum m e (elastic strain energy and heat)
   double contact = 0.0;   ///< J, energy stored in the contact springs
   double total() const { return kinetic + internal + contact; }
-  Vec3 momentum{};        ///< kg m/s
-  double projectile_mass = 0.0;       ///< kg, of the modelled part of body 0
-  Vec3 projectile_velocity{};         ///< m/s, mass-weighted mean of body 0
-  Vec3 projectile_position{};         ///< m, centroid of body 0
-  Vec3 contact_force{};               ///< N, contact force on body 0
+  Vec3 momentum{};               ///< kg m/s
+  double projectile_mass = 0.0;  ///< kg, of the modelled part of body 0
+  Vec3 projectile_velocity{};    ///< m/s, mass-weighted mean of body 0
+  Vec3 projectile_position{};    ///< m, centroid of body 0
+  Vec3 contact_force{};          ///< N, contact force on body 0
   /// J, elastic energy released when damage zeroed stresses (Table 4). Part of
   /// `internal` already (which integrates the work done); reported apart.
   double damage_released = 0.0;
@@ -103,15 +105,15 @@ struct StateArray {
 /// rebuild and the solver's counters. Ghosts and neighbour lists are not in
 /// it; restore_state rebuilds them.
 struct SolverState {
-  std::size_t particles = 0;      ///< owned particles
+  std::size_t particles = 0;  ///< owned particles
   std::vector<StateArray> arrays;
-  double time = 0.0;              ///< s
+  double time = 0.0;  ///< s
   long steps = 0;
-  double first_dt = 0.0;          ///< s, for the time-step collapse check
-  double damage_released = 0.0;   ///< J
+  double first_dt = 0.0;         ///< s, for the time-step collapse check
+  double damage_released = 0.0;  ///< J
   std::size_t rebuilds = 0;
   std::size_t fallbacks = 0;
-  ContactResult contact;          ///< of the last force evaluation (diagnostics read it)
+  ContactResult contact;  ///< of the last force evaluation (diagnostics read it)
 };
 // --- end of checkpoint state ---
 
@@ -170,8 +172,10 @@ class Solver {
   // --- end of checkpoint state ---
 
  private:
-  template <class Kernel> void step_impl(double dt);
-  template <class Kernel> void evaluate_forces();
+  template <class Kernel>
+  void step_impl(double dt);
+  template <class Kernel>
+  void evaluate_forces();
   void update_materials(double dt);
   void update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
                         double dt);
@@ -204,9 +208,9 @@ class Solver {
   NeighbourLists lists_;
   NeighbourCriteria criteria_;
   std::vector<std::vector<std::uint32_t>> groups_;  ///< owned particles per material
-  std::vector<double> plane_wave_modulus_;           ///< per material, for contact
-  std::vector<double> through_thickness_modulus_;    ///< per material, for interface contact
-  std::vector<Vec3> reference_position_;             ///< positions at the last rebuild
+  std::vector<double> plane_wave_modulus_;          ///< per material, for contact
+  std::vector<double> through_thickness_modulus_;   ///< per material, for interface contact
+  std::vector<Vec3> reference_position_;            ///< positions at the last rebuild
   std::vector<Vec3> half_velocity_;
   std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
   /// The orthotropic material update's particles go to the threads in

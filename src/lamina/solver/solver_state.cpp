@@ -15,49 +15,64 @@ namespace lamina {
 namespace {
 
 // The scalar type and the number of scalars of one particle's value.
-template <class T> struct Element;
-template <> struct Element<double> {
+template <class T>
+struct Element;
+template <>
+struct Element<double> {
   static constexpr StateScalar scalar = StateScalar::float64;
   static constexpr std::size_t components = 1;
 };
-template <> struct Element<float> {
+template <>
+struct Element<float> {
   static constexpr StateScalar scalar = StateScalar::float32;
   static constexpr std::size_t components = 1;
 };
-template <> struct Element<std::int32_t> {
+template <>
+struct Element<std::int32_t> {
   static constexpr StateScalar scalar = StateScalar::int32;
   static constexpr std::size_t components = 1;
 };
-template <> struct Element<std::uint32_t> {
+template <>
+struct Element<std::uint32_t> {
   static constexpr StateScalar scalar = StateScalar::uint32;
   static constexpr std::size_t components = 1;
 };
-template <> struct Element<std::uint8_t> {
+template <>
+struct Element<std::uint8_t> {
   static constexpr StateScalar scalar = StateScalar::uint8;
   static constexpr std::size_t components = 1;
 };
-template <> struct Element<Vec3> {
+template <>
+struct Element<Vec3> {
   static constexpr StateScalar scalar = StateScalar::float64;
   static constexpr std::size_t components = 3;
 };
-template <> struct Element<Sym3> {  // Voigt order xx, yy, zz, yz, xz, xy
+template <>
+struct Element<Sym3> {  // Voigt order xx, yy, zz, yz, xz, xy
   static constexpr StateScalar scalar = StateScalar::float64;
   static constexpr std::size_t components = 6;
 };
-template <> struct Element<Mat3> {  // row-major
+template <>
+struct Element<Mat3> {  // row-major
   static constexpr StateScalar scalar = StateScalar::float64;
   static constexpr std::size_t components = 9;
 };
-template <class T, std::size_t N> struct Element<std::array<T, N>> {
+template <class T, std::size_t N>
+struct Element<std::array<T, N>> {
   static constexpr StateScalar scalar = Element<T>::scalar;
   static constexpr std::size_t components = N * Element<T>::components;
 };
 
 constexpr std::size_t scalar_size(StateScalar s) {
   switch (s) {
-    case StateScalar::float64: return 8;
-    case StateScalar::float32: case StateScalar::int32: case StateScalar::uint32: return 4;
-    case StateScalar::uint8: return 1;
+    case StateScalar::float64:
+      return 8;
+    case StateScalar::float32:
+    case StateScalar::int32:
+    case StateScalar::uint32:
+      return 4;
+    case StateScalar::uint8:
+      return 1;
   }
   return 0;
 }
@@ -114,11 +129,16 @@ static_assert(sizeof(ParticleStore) == listed_fields * sizeof(std::vector<double
 
 const char* scalar_name(StateScalar s) {
   switch (s) {
-    case StateScalar::float64: return "float64";
-    case StateScalar::float32: return "float32";
-    case StateScalar::int32: return "int32";
-    case StateScalar::uint32: return "uint32";
-    case StateScalar::uint8: return "uint8";
+    case StateScalar::float64:
+      return "float64";
+    case StateScalar::float32:
+      return "float32";
+    case StateScalar::int32:
+      return "int32";
+    case StateScalar::uint32:
+      return "uint32";
+    case StateScalar::uint8:
+      return "uint8";
   }
   return "?";
 }
@@ -176,8 +196,8 @@ void Solver::save_state(SolverState& state) const {
 void Solver::restore_state(const SolverState& state) {
   const std::size_t n = store_.owned();
   if (state.particles != n)
-    throw InputError(fmt::format("the saved state has {} particles; the model its case builds has {}",
-                                 state.particles, n));
+    throw InputError(fmt::format(
+        "the saved state has {} particles; the model its case builds has {}", state.particles, n));
   std::vector<bool> used(state.arrays.size(), false);
   auto find = [&](std::string_view name) -> const StateArray& {
     for (std::size_t k = 0; k < state.arrays.size(); ++k)
@@ -203,17 +223,19 @@ void Solver::restore_state(const SolverState& state) {
   check("solver/reference_position", reference_position_);
   for (std::size_t k = 0; k < used.size(); ++k)
     if (!used[k])
-      throw InputError(fmt::format("the saved state holds the array \"{}\", which this version "
-                                   "does not know",
-                                   state.arrays[k].name));
+      throw InputError(
+          fmt::format("the saved state holds the array \"{}\", which this version "
+                      "does not know",
+                      state.arrays[k].name));
   // The material groups and the setup were made for this model: its particles
   // must be the saved ones, in the same order.
   auto same = [&](std::string_view name, const auto& values) {
     const StateArray& a = find(name);
     if (std::memcmp(values.data(), a.bytes.data(), a.bytes.size()) != 0)
-      throw InputError(fmt::format("the saved \"{}\" differs from the model its case builds (was "
-                                   "it written by another version?)",
-                                   name));
+      throw InputError(
+          fmt::format("the saved \"{}\" differs from the model its case builds (was "
+                      "it written by another version?)",
+                      name));
   };
   same("particles/id", store_.id);
   same("particles/material", store_.material);
@@ -249,7 +271,8 @@ void Solver::restore_state(const SolverState& state) {
   fresh_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t t = store_.laminate_tag[i];
-    if (((t >> 2) ^ t) & (laminate_open_below | laminate_open_above)) fresh_.push_back(static_cast<std::uint32_t>(i));
+    if (((t >> 2) ^ t) & (laminate_open_below | laminate_open_above))
+      fresh_.push_back(static_cast<std::uint32_t>(i));
   }
   std::size_t open = 0;
   for (const std::uint32_t p : opening_interlayer_)

@@ -11,7 +11,8 @@ namespace lamina {
 namespace {
 
 void require_full(const NeighbourList& body, const char* op) {
-  if (body.half) throw std::logic_error(std::string(op) + ": the reference operators need a full list");
+  if (body.half)
+    throw std::logic_error(std::string(op) + ": the reference operators need a full list");
 }
 
 // The pairs of row i that a reference operator sums over: each listed j
@@ -47,15 +48,16 @@ std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& bod
     const Vec3 vi = s.velocity[i];
     Mat3 g, m;
     double div_sum = 0.0;
-    for_each_pair_in_support<Kernel>(s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3& dx, double r, double h) {
-      const double dw = Kernel::derivative(r, h);
-      const Vec3 grad = (dw / r) * dx;  // grad_i W_ij
-      const double vj = s.mass[j] / s.density[j];
-      const Vec3 dv = s.velocity[j] - vi;
-      g += outer(vj * dv, grad);
-      m += outer(-vj * dx, grad);
-      div_sum += s.mass[j] * dot(-1.0 * dv, grad);
-    });
+    for_each_pair_in_support<Kernel>(s, body, i, cut_open_pairs,
+                                     [&](std::uint32_t j, const Vec3& dx, double r, double h) {
+                                       const double dw = Kernel::derivative(r, h);
+                                       const Vec3 grad = (dw / r) * dx;  // grad_i W_ij
+                                       const double vj = s.mass[j] / s.density[j];
+                                       const Vec3 dv = s.velocity[j] - vi;
+                                       g += outer(vj * dv, grad);
+                                       m += outer(-vj * dx, grad);
+                                       div_sum += s.mass[j] * dot(-1.0 * dv, grad);
+                                     });
     fallbacks += finish_velocity_gradient(s, i, g, m, div_sum, settings);
   }
   return fallbacks;
@@ -64,7 +66,8 @@ std::size_t compute_velocity_gradient(ParticleStore& s, const NeighbourList& bod
 void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
   const std::size_t n = s.owned();
   if (!settings.artificial_stress || settings.artificial_stress_epsilon == 0.0) {
-    std::fill(s.artificial_stress.begin(), s.artificial_stress.begin() + static_cast<long>(n), Sym3{});
+    std::fill(s.artificial_stress.begin(), s.artificial_stress.begin() + static_cast<long>(n),
+              Sym3{});
     return;
   }
   const double eps = settings.artificial_stress_epsilon;
@@ -87,25 +90,29 @@ void compute_artificial_stress(ParticleStore& s, const SphSettings& settings) {
     bool determined[chunk];
     for (std::size_t k = 0; k < m; ++k) {
       const Sym3& t = sig[c0 + k];
-      in[0][k] = t.xx, in[1][k] = t.yy, in[2][k] = t.zz, in[3][k] = t.yz, in[4][k] = t.xz, in[5][k] = t.xy;
+      in[0][k] = t.xx, in[1][k] = t.yy, in[2][k] = t.zz, in[3][k] = t.yz, in[4][k] = t.xz,
+      in[5][k] = t.xy;
     }
     for (std::size_t k = 0; k < m; ++k) {
-      const Sym3 p = positive_part_lanes({in[0][k], in[1][k], in[2][k], in[3][k], in[4][k], in[5][k]},
-                                         determined[k]);
-      out[0][k] = p.xx, out[1][k] = p.yy, out[2][k] = p.zz, out[3][k] = p.yz, out[4][k] = p.xz, out[5][k] = p.xy;
+      const Sym3 p = positive_part_lanes(
+          {in[0][k], in[1][k], in[2][k], in[3][k], in[4][k], in[5][k]}, determined[k]);
+      out[0][k] = p.xx, out[1][k] = p.yy, out[2][k] = p.zz, out[3][k] = p.yz, out[4][k] = p.xz,
+      out[5][k] = p.xy;
     }
     for (std::size_t k = 0; k < m; ++k) {
       const std::size_t i = c0 + k;
-      const Sym3 p = determined[k] ? Sym3{out[0][k], out[1][k], out[2][k], out[3][k], out[4][k], out[5][k]}
-                                   : positive_part(sig[i]);
+      const Sym3 p = determined[k]
+                         ? Sym3{out[0][k], out[1][k], out[2][k], out[3][k], out[4][k], out[5][k]}
+                         : positive_part(sig[i]);
       r[i] = (-eps / (rho[i] * rho[i])) * p;
     }
   }
 }
 
 template <class Kernel>
-void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                                    bool cut_open_pairs, std::vector<double>& mean) {
+void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList& body,
+                                    const SphSettings& settings, bool cut_open_pairs,
+                                    std::vector<double>& mean) {
   require_full(body, "compute_artificial_stress_mean");
   const std::size_t n = s.owned(), total = s.size();
   mean.assign(total, 0.0);
@@ -114,15 +121,16 @@ void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList&
   for (std::size_t i = 0; i < n; ++i) {
     const double dpi = s.spacing[i];
     double weighted = 0.0, plain = 0.0;
-    for_each_pair_in_support<Kernel>(s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3&, double r, double h) {
-      const double dp = 0.5 * (dpi + s.spacing[j]);
-      const double w = Kernel::value(r, h) / Kernel::value(dp, h);
-      const double f = exponent == 4.0 ? (w * w) * (w * w) : std::pow(w, exponent);
-      // V_j (x_j - x_i) . (-grad_i W_ij) = -V_j r W'(r) >= 0
-      const double term = -(s.mass[j] / s.density[j]) * r * Kernel::derivative(r, h);
-      weighted += f * term;
-      plain += term;
-    });
+    for_each_pair_in_support<Kernel>(
+        s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3&, double r, double h) {
+          const double dp = 0.5 * (dpi + s.spacing[j]);
+          const double w = Kernel::value(r, h) / Kernel::value(dp, h);
+          const double f = exponent == 4.0 ? (w * w) * (w * w) : std::pow(w, exponent);
+          // V_j (x_j - x_i) . (-grad_i W_ij) = -V_j r W'(r) >= 0
+          const double term = -(s.mass[j] / s.density[j]) * r * Kernel::derivative(r, h);
+          weighted += f * term;
+          plain += term;
+        });
     mean[i] = plain > 0.0 ? weighted / plain : 0.0;
   }
 #pragma omp parallel for schedule(static)
@@ -159,43 +167,45 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
     const Sym3 ri = s.artificial_stress[i];
     Vec3 acc;
     double de = 0.0;
-    for_each_pair_in_support<Kernel>(s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3& dx, double r, double h) {
-      const double r2 = dot(dx, dx);
-      const Vec3 grad = (Kernel::derivative(r, h) / r) * dx;
-      const double rhoj = s.density[j];
-      Sym3 a = ai + stress_over_rho2(j);
-      if (use_r) {
-        // f_ij = W(r)/W(dp), to the power n (Monaghan 2000; Gray, Monaghan &
-        // Swift 2001; docs/physics.md 3).
-        const double dp = 0.5 * (dpi + s.spacing[j]);
-        const double w = Kernel::value(r, h) / Kernel::value(dp, h);
-        const double f = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);
-        a += f * (ri + s.artificial_stress[j]);
-      }
-      const Vec3 dv = vi - s.velocity[j];
-      const double vx = dot(dv, dx);
-      double visc = 0.0;
-      if (vx < 0.0) {
-        // Monaghan & Gingold 1983 artificial viscosity (docs/physics.md 3).
-        const double mu = h * vx / (r2 + viscosity_eta2_over_h2 * h * h);
-        // c_ij: each particle's longitudinal speed along the pair (docs/numerics.md).
-        const double inv_r2 = 1.0 / r2;
-        const double cij = 0.5 * (directional_wave_speed(ci, s.wave_axis[i], dx, inv_r2) +
-                                  directional_wave_speed(s.sound_speed[j], s.wave_axis[j], dx, inv_r2));
-        visc = (-alpha * cij * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
-        a.xx -= visc;
-        a.yy -= visc;
-        a.zz -= visc;
-      }
-      const double mj = s.mass[j];
-      const Vec3 t = a * grad;
-      acc += mj * t;
-      if (pair_energy) {
-        de -= 0.5 * mj * dot(dv, t);
-      } else {
-        de += 0.5 * mj * visc * dot(dv, grad);
-      }
-    });
+    for_each_pair_in_support<Kernel>(
+        s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3& dx, double r, double h) {
+          const double r2 = dot(dx, dx);
+          const Vec3 grad = (Kernel::derivative(r, h) / r) * dx;
+          const double rhoj = s.density[j];
+          Sym3 a = ai + stress_over_rho2(j);
+          if (use_r) {
+            // f_ij = W(r)/W(dp), to the power n (Monaghan 2000; Gray, Monaghan &
+            // Swift 2001; docs/physics.md 3).
+            const double dp = 0.5 * (dpi + s.spacing[j]);
+            const double w = Kernel::value(r, h) / Kernel::value(dp, h);
+            const double f = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);
+            a += f * (ri + s.artificial_stress[j]);
+          }
+          const Vec3 dv = vi - s.velocity[j];
+          const double vx = dot(dv, dx);
+          double visc = 0.0;
+          if (vx < 0.0) {
+            // Monaghan & Gingold 1983 artificial viscosity (docs/physics.md 3).
+            const double mu = h * vx / (r2 + viscosity_eta2_over_h2 * h * h);
+            // c_ij: each particle's longitudinal speed along the pair (docs/numerics.md).
+            const double inv_r2 = 1.0 / r2;
+            const double cij =
+                0.5 * (directional_wave_speed(ci, s.wave_axis[i], dx, inv_r2) +
+                       directional_wave_speed(s.sound_speed[j], s.wave_axis[j], dx, inv_r2));
+            visc = (-alpha * cij * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
+            a.xx -= visc;
+            a.yy -= visc;
+            a.zz -= visc;
+          }
+          const double mj = s.mass[j];
+          const Vec3 t = a * grad;
+          acc += mj * t;
+          if (pair_energy) {
+            de -= 0.5 * mj * dot(dv, t);
+          } else {
+            de += 0.5 * mj * visc * dot(dv, grad);
+          }
+        });
     s.acceleration[i] = acc;
     s.energy_rate[i] = de;
   }
@@ -228,7 +238,7 @@ ContactResult compute_contact_forces(ParticleStore& s, const NeighbourList& cont
           std::max(modulus_i, plane_wave_modulus[static_cast<std::size_t>(s.material[j])]);
       const double k = stiffness * modulus * d0;
       const double overlap = d0 - r;
-      const Vec3 normal = (1.0 / r) * dx;  // from j towards i
+      const Vec3 normal = (1.0 / r) * dx;                 // from j towards i
       const double vn = dot(vi - s.velocity[j], normal);  // < 0: approaching
       const double mj = s.mass[j];
       const double c = damping * 2.0 * std::sqrt(k * mi * mj / (mi + mj));
@@ -258,12 +268,13 @@ void collect_cut_pairs(const ParticleStore& s, const NeighbourList& body,
   out.clear();
   const std::size_t n = s.owned();
   for (std::size_t i = 0; i < n; ++i) {
-    for_each_pair_in_support<Kernel>(s, body, i, false, [&](std::uint32_t j, const Vec3&, double, double) {
-      // Each pair once (a half list has only these), and only the cut ones.
-      if (j <= i || !laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) return;
-      out.push_back(static_cast<std::uint32_t>(i));
-      out.push_back(j);
-    });
+    for_each_pair_in_support<Kernel>(
+        s, body, i, false, [&](std::uint32_t j, const Vec3&, double, double) {
+          // Each pair once (a half list has only these), and only the cut ones.
+          if (j <= i || !laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) return;
+          out.push_back(static_cast<std::uint32_t>(i));
+          out.push_back(j);
+        });
   }
 }
 
@@ -292,7 +303,8 @@ ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std:
     const double r = norm(s.position[i] - s.position[j]);
     const double full = ratio * 0.5 * (s.spacing[i] + s.spacing[j]);
     if (r >= full) continue;
-    const auto share = static_cast<std::uint32_t>(std::max(1.0, std::floor(r / full * laminate_rest_unit)));
+    const auto share =
+        static_cast<std::uint32_t>(std::max(1.0, std::floor(r / full * laminate_rest_unit)));
     for (const std::size_t p : {owner(i), owner(j)}) {
       std::uint32_t& t = s.laminate_tag[p];
       const std::uint32_t held = t >> laminate_rest_shift;
@@ -345,18 +357,24 @@ ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std:
   return {energy, {}, active};
 }
 
-template std::size_t compute_velocity_gradient<CubicSplineKernel>(ParticleStore&, const NeighbourList&,
+template std::size_t compute_velocity_gradient<CubicSplineKernel>(ParticleStore&,
+                                                                  const NeighbourList&,
                                                                   const SphSettings&, bool);
-template std::size_t compute_velocity_gradient<WendlandC2Kernel>(ParticleStore&, const NeighbourList&,
+template std::size_t compute_velocity_gradient<WendlandC2Kernel>(ParticleStore&,
+                                                                 const NeighbourList&,
                                                                  const SphSettings&, bool);
-template void compute_artificial_stress_mean<CubicSplineKernel>(const ParticleStore&, const NeighbourList&,
-                                                               const SphSettings&, bool, std::vector<double>&);
-template void compute_artificial_stress_mean<WendlandC2Kernel>(const ParticleStore&, const NeighbourList&,
-                                                              const SphSettings&, bool, std::vector<double>&);
-template void compute_forces<CubicSplineKernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
-                                                bool);
-template void compute_forces<WendlandC2Kernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
-                                               bool);
+template void compute_artificial_stress_mean<CubicSplineKernel>(const ParticleStore&,
+                                                                const NeighbourList&,
+                                                                const SphSettings&, bool,
+                                                                std::vector<double>&);
+template void compute_artificial_stress_mean<WendlandC2Kernel>(const ParticleStore&,
+                                                               const NeighbourList&,
+                                                               const SphSettings&, bool,
+                                                               std::vector<double>&);
+template void compute_forces<CubicSplineKernel>(ParticleStore&, const NeighbourList&,
+                                                const SphSettings&, bool);
+template void compute_forces<WendlandC2Kernel>(ParticleStore&, const NeighbourList&,
+                                               const SphSettings&, bool);
 template void collect_cut_pairs<CubicSplineKernel>(const ParticleStore&, const NeighbourList&,
                                                    std::vector<std::uint32_t>&);
 template void collect_cut_pairs<WendlandC2Kernel>(const ParticleStore&, const NeighbourList&,

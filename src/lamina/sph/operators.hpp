@@ -56,8 +56,10 @@ inline bool finish_velocity_gradient(ParticleStore& s, std::size_t i, const Mat3
   bool fell_back = false;
   if (settings.gradient_correction) {
     const double det = determinant(m);
-    if (std::abs(det) >= settings.correction_min_determinant) l = g * inverse(m, det);
-    else fell_back = true;
+    if (std::abs(det) >= settings.correction_min_determinant)
+      l = g * inverse(m, det);
+    else
+      fell_back = true;
   }
   s.velocity_gradient[i] = l;
   s.density_rate[i] =
@@ -86,15 +88,15 @@ inline bool artificial_stress_mean_free(const SphSettings& settings) {
 /// the mean is a scalar of the neighbourhood's geometry, mirror-invariant);
 /// `mean` gets size() entries.
 template <class Kernel>
-void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                                    bool cut_open_pairs, std::vector<double>& mean);
+void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList& body,
+                                    const SphSettings& settings, bool cut_open_pairs,
+                                    std::vector<double>& mean);
 
 /// Momentum and energy (docs/physics.md 3):
-/// dv_i/dt = sum_j m_j [sigma_i/rho_i^2 + sigma_j/rho_j^2 + (R_i + R_j) f_ij^n - Pi_ij I] . grad_i W_ij
-/// (with artificial_stress_mean_free, f_ij^n (R_i + R_j) - <f^n>_i R_i - <f^n>_j R_j
-/// in place of the R term: compute_artificial_stress_mean)
-/// with the Monaghan-Gingold viscosity Pi_ij for approaching pairs, c_ij the
-/// mean of both particles' directional_wave_speed along x_ij. Writes
+/// dv_i/dt = sum_j m_j [sigma_i/rho_i^2 + sigma_j/rho_j^2 + (R_i + R_j) f_ij^n - Pi_ij I] . grad_i
+/// W_ij (with artificial_stress_mean_free, f_ij^n (R_i + R_j) - <f^n>_i R_i - <f^n>_j R_j in place
+/// of the R term: compute_artificial_stress_mean) with the Monaghan-Gingold viscosity Pi_ij for
+/// approaching pairs, c_ij the mean of both particles' directional_wave_speed along x_ij. Writes
 /// acceleration; writes energy_rate with the pair form
 /// -1/2 sum_j m_j [..] : (v_ij (x) grad_i W_ij) when settings.energy is pair,
 /// or with the viscous heating 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij only

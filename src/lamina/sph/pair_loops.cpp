@@ -48,7 +48,8 @@ struct PairKernel {
 /// particles for the packing's signed 32-bit gather indices.
 void require_loop_input(const NeighbourList& body, const char* loop, std::size_t particles) {
   if (!body.half)
-    throw std::logic_error(std::string(loop) + ": the symmetric pair loop needs a half list "
+    throw std::logic_error(std::string(loop) +
+                           ": the symmetric pair loop needs a half list "
                            "(NeighbourCriteria::half_body)");
   // The packing gathers h_j at signed 32-bit index j (resolutions that
   // differ). (Its positions are loaded at 64-bit addresses: no 3 j index.)
@@ -59,7 +60,8 @@ void require_loop_input(const NeighbourList& body, const char* loop, std::size_t
 
 /// True where some component of R is not zero: the particle is in tension.
 inline bool nonzero(const Sym3& r) {
-  return (r.xx != 0.0) | (r.yy != 0.0) | (r.zz != 0.0) | (r.yz != 0.0) | (r.xz != 0.0) | (r.xy != 0.0);
+  return (r.xx != 0.0) | (r.yy != 0.0) | (r.zz != 0.0) | (r.yz != 0.0) | (r.xz != 0.0) |
+         (r.xy != 0.0);
 }
 
 #if LAMINA_AVX512_PACK
@@ -77,10 +79,12 @@ inline void load_positions(const Vec3* pos, __m256i jj, __m512d& x, __m512d& y, 
     return _mm512_maskz_insertf64x4(0xFF, lo, hi, 1);
   };
   const __m512d a01 = two(0), a23 = two(2), a45 = two(4), a67 = two(6);
-  const __m512i ixy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);  // x of 4 particles, then y
+  const __m512i ixy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);   // x of 4 particles, then y
   const __m512i iz = _mm512_setr_epi64(2, 6, 10, 14, 2, 6, 10, 14);  // z of 4 particles, twice
-  const __m512d t0 = _mm512_permutex2var_pd(a01, ixy, a23), t1 = _mm512_permutex2var_pd(a45, ixy, a67);
-  const __m512d u0 = _mm512_permutex2var_pd(a01, iz, a23), u1 = _mm512_permutex2var_pd(a45, iz, a67);
+  const __m512d t0 = _mm512_permutex2var_pd(a01, ixy, a23),
+                t1 = _mm512_permutex2var_pd(a45, ixy, a67);
+  const __m512d u0 = _mm512_permutex2var_pd(a01, iz, a23),
+                u1 = _mm512_permutex2var_pd(a45, iz, a67);
   // (The masked forms, which take no undefined source: GCC 12 would warn.)
   x = _mm512_maskz_shuffle_f64x2(0xFF, t0, t1, 0x44);  // t0's lanes 0-3, then t1's
   y = _mm512_maskz_shuffle_f64x2(0xFF, t0, t1, 0xEE);  // t0's lanes 4-7, then t1's
@@ -96,9 +100,9 @@ struct RowPairs {
   static constexpr std::size_t fields = 14;
   std::uint32_t* j;
   double *dx, *dy, *dz, *r2;
-  double* f;     ///< grad_i W_ij = f (x_i - x_j)
-  double* w;     ///< shape(r / h_ij): the artificial stress's W(r) (force loop)
-  double* h;     ///< h_ij
+  double* f;          ///< grad_i W_ij = f (x_i - x_j)
+  double* w;          ///< shape(r / h_ij): the artificial stress's W(r) (force loop)
+  double* h;          ///< h_ij
   double* mu_factor;  ///< h_ij / (r^2 + 0.01 h_ij^2): the viscosity's mu_ij = mu_factor v_ij . x_ij
   double* inv_rho;    ///< 1 / rho_ij, rho_ij = (rho_i + rho_j) / 2
   double* inv_r2;     ///< 1 / r^2: the viscosity's directional wave speeds
@@ -111,8 +115,8 @@ struct RowPairs {
     const std::size_t m = sched.row_stride();
     double* b = sched.row[t].data();
     j = sched.row_index[t].data();
-    double** arrays[fields] = {&dx, &dy, &dz, &r2, &f, &w, &h, &mu_factor, &inv_rho, &inv_r2,
-                               &tx, &ty, &tz, &c};
+    double** arrays[fields] = {&dx,        &dy,      &dz,     &r2, &f,  &w,  &h,
+                               &mu_factor, &inv_rho, &inv_r2, &tx, &ty, &tz, &c};
     for (std::size_t a = 0; a < fields; ++a) *arrays[a] = b + a * m;
   }
 
@@ -135,7 +139,8 @@ struct RowPairs {
     const std::uint32_t ti = tags ? tags[i] : 0;
     std::size_t m = 0;
 #if LAMINA_AVX512_PACK
-    const __m512d xix = _mm512_set1_pd(xi.x), xiy = _mm512_set1_pd(xi.y), xiz = _mm512_set1_pd(xi.z);
+    const __m512d xix = _mm512_set1_pd(xi.x), xiy = _mm512_set1_pd(xi.y),
+                  xiz = _mm512_set1_pd(xi.z);
     const __m512d zero = _mm512_setzero_pd();
     for (std::uint32_t p = p0; p < p1; p += 8) {
       const std::uint32_t left = p1 - p;
@@ -147,7 +152,8 @@ struct RowPairs {
       const __m512d ddy = _mm512_sub_pd(xiy, yj);
       const __m512d ddz = _mm512_sub_pd(xiz, zj);
       // As the scalar form contracts it: dy^2, then dx^2 and dz^2 fused in.
-      const __m512d rr = _mm512_fmadd_pd(ddz, ddz, _mm512_fmadd_pd(ddx, ddx, _mm512_mul_pd(ddy, ddy)));
+      const __m512d rr =
+          _mm512_fmadd_pd(ddz, ddz, _mm512_fmadd_pd(ddx, ddx, _mm512_mul_pd(ddy, ddy)));
       __m512d hij, cut2;
       if constexpr (Uniform) {
         hij = _mm512_set1_pd(uniform.h);
@@ -158,8 +164,8 @@ struct RowPairs {
         const __m512d cut = _mm512_mul_pd(_mm512_set1_pd(Kernel::support), hij);
         cut2 = _mm512_mul_pd(cut, cut);
       }
-      __mmask8 keep =
-          _mm512_mask_cmp_pd_mask(live, rr, cut2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(rr, zero, _CMP_NEQ_UQ);
+      __mmask8 keep = _mm512_mask_cmp_pd_mask(live, rr, cut2, _CMP_LT_OQ) &
+                      _mm512_cmp_pd_mask(rr, zero, _CMP_NEQ_UQ);
       if (tags) {
         // laminate_pair_cut() on eight lanes: j below i (a higher level) is
         // cut where i is open below or j open above; j above i where j is
@@ -170,11 +176,15 @@ struct RowPairs {
         const __mmask8 below = _mm256_mask_cmpgt_epi32_mask(keep, lj, li);
         const __mmask8 above = _mm256_mask_cmpgt_epi32_mask(keep, li, lj);
         const __mmask8 cut_below =
-            (ti & laminate_open_below) ? below
-                                       : _mm256_mask_test_epi32_mask(below, tj, _mm256_set1_epi32(int(laminate_open_above)));
+            (ti & laminate_open_below)
+                ? below
+                : _mm256_mask_test_epi32_mask(below, tj,
+                                              _mm256_set1_epi32(int(laminate_open_above)));
         const __mmask8 cut_above =
-            (ti & laminate_open_above) ? above
-                                       : _mm256_mask_test_epi32_mask(above, tj, _mm256_set1_epi32(int(laminate_open_below)));
+            (ti & laminate_open_above)
+                ? above
+                : _mm256_mask_test_epi32_mask(above, tj,
+                                              _mm256_set1_epi32(int(laminate_open_below)));
         const __mmask8 gone = cut_below | cut_above;
         if (gone) {
           if (cut) {
@@ -202,7 +212,8 @@ struct RowPairs {
       const double ddx = xi.x - pos[jj].x, ddy = xi.y - pos[jj].y, ddz = xi.z - pos[jj].z;
       const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
       const double hij = Uniform ? uniform.h : 0.5 * (hi + hs[jj]);
-      const double cut2 = Uniform ? uniform.cut2 : (Kernel::support * hij) * (Kernel::support * hij);
+      const double cut2 =
+          Uniform ? uniform.cut2 : (Kernel::support * hij) * (Kernel::support * hij);
       j[m] = jj;
       dx[m] = ddx;
       dy[m] = ddy;
@@ -228,9 +239,10 @@ struct RowPairs {
   /// Gather row i's pairs with 0 < r < 2 h_ij and compute their f (and, for
   /// the force loop, w, mu_factor and inv_rho, which reads rho).
   template <class Kernel, bool Uniform, bool ForForces>
-  void gather(std::size_t i, const std::uint32_t* offset, const std::uint32_t* index, const Vec3* pos,
-              const double* hs, const PairKernel& uniform, const std::uint32_t* tags,
-              std::vector<std::uint32_t>* cut, const double* rho = nullptr) {
+  void gather(std::size_t i, const std::uint32_t* offset, const std::uint32_t* index,
+              const Vec3* pos, const double* hs, const PairKernel& uniform,
+              const std::uint32_t* tags, std::vector<std::uint32_t>* cut,
+              const double* rho = nullptr) {
     const std::size_t m =
         compact<Kernel, Uniform>(i, offset[i], offset[i + 1], index, pos, hs, uniform, tags, cut);
     count = m;
@@ -338,10 +350,12 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           const __m256d voli4 = _mm256_set1_pd(vol_i);
           // (The masked forms of the permutes take no undefined source, which
           // GCC 12 would warn of.)
-          const __m512i ia = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2);   // u: x x x y y y z z
-          const __m512i ib = _mm512_setr_epi64(0, 1, 2, 0, 1, 2, 0, 1);   // f d: x y z x y z x y
-          const __m512i ic = _mm512_setr_epi64(2, 8, 9, 10, 9, 8, 8, 3);  // u_z, then f d: x y z y x x
-          const __m512i id = _mm512_setr_epi64(2, 8, 9, 10, 10, 10, 9, 3);  // f d_z, then -d: x y z z z y
+          const __m512i ia = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2);  // u: x x x y y y z z
+          const __m512i ib = _mm512_setr_epi64(0, 1, 2, 0, 1, 2, 0, 1);  // f d: x y z x y z x y
+          const __m512i ic =
+              _mm512_setr_epi64(2, 8, 9, 10, 9, 8, 8, 3);  // u_z, then f d: x y z y x x
+          const __m512i id =
+              _mm512_setr_epi64(2, 8, 9, 10, 10, 10, 9, 3);  // f d_z, then -d: x y z z z y
           __m512d acc0 = _mm512_setzero_pd(), acc1 = _mm512_setzero_pd();
           for (std::size_t k = 0; k < rp.count; ++k) {
             const std::uint32_t j = rp.j[k];
@@ -353,8 +367,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
             const __m512d u = _mm512_sub_pd(_mm512_maskz_loadu_pd(0x07, &vel[j].x), viv);
             const __m512d p0 = _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xFF, ia, u),
                                              _mm512_maskz_permutexvar_pd(0xFF, ib, fd));
-            const __m512d p1 =
-                _mm512_mul_pd(_mm512_permutex2var_pd(u, ic, fd), _mm512_permutex2var_pd(fd, id, nd));
+            const __m512d p1 = _mm512_mul_pd(_mm512_permutex2var_pd(u, ic, fd),
+                                             _mm512_permutex2var_pd(fd, id, nd));
             const __m512d wj = _mm512_set1_pd(vol[j]);
             acc0 = _mm512_fmadd_pd(wj, p0, acc0);
             acc1 = _mm512_fmadd_pd(wj, p1, acc1);
@@ -368,19 +382,21 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
             _mm256_storeu_pd(gj, _mm256_fmadd_pd(voli4, p0lo, _mm256_loadu_pd(gj)));
             _mm256_storeu_pd(gj + 4, _mm256_fmadd_pd(voli4, p0hi, _mm256_loadu_pd(gj + 4)));
             gj[8] += vol_i * _mm512_cvtsd_f64(p1);
-            const __m512d q = _mm512_castsi512_pd(
-                _mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(p1), 1));
+            const __m512d q = _mm512_castsi512_pd(_mm512_maskz_alignr_epi64(
+                0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(p1), 1));
             const __m256d q03 = _mm512_maskz_extractf64x4_pd(0x0F, q, 0);
             const __m128d q45 = _mm256_castpd256_pd128(_mm512_maskz_extractf64x4_pd(0x0F, q, 1));
             _mm256_storeu_pd(mj, _mm256_fmadd_pd(voli4, q03, _mm256_loadu_pd(mj)));
-            _mm_storeu_pd(mj + 4, _mm_fmadd_pd(_mm256_castpd256_pd128(voli4), q45, _mm_loadu_pd(mj + 4)));
+            _mm_storeu_pd(mj + 4,
+                          _mm_fmadd_pd(_mm256_castpd256_pd128(voli4), q45, _mm_loadu_pd(mj + 4)));
           }
           double* gi = &gs[i].m[0][0];
           _mm512_storeu_pd(gi, _mm512_add_pd(_mm512_loadu_pd(gi), acc0));
-          _mm512_mask_storeu_pd(gi + 8, 0x01, _mm512_add_pd(_mm512_maskz_loadu_pd(0x01, gi + 8), acc1));
+          _mm512_mask_storeu_pd(gi + 8, 0x01,
+                                _mm512_add_pd(_mm512_maskz_loadu_pd(0x01, gi + 8), acc1));
           double* mi = &ms[i].xx;
-          const __m512d qi = _mm512_castsi512_pd(
-              _mm512_maskz_alignr_epi64(0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(acc1), 1));
+          const __m512d qi = _mm512_castsi512_pd(_mm512_maskz_alignr_epi64(
+              0xFF, _mm512_setzero_si512(), _mm512_castpd_si512(acc1), 1));
           _mm512_mask_storeu_pd(mi, 0x3F, _mm512_add_pd(_mm512_maskz_loadu_pd(0x3F, mi), qi));
           continue;
         }
@@ -403,30 +419,60 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           const double q11 = fy * dy, q12 = fy * dz, q22 = fz * dz;
           const double c = p00 + p11 + p22;  // f u . d
           const double wj = vol[j];
-          g00 += wj * p00; g01 += wj * p01; g02 += wj * p02;
-          g10 += wj * p10; g11 += wj * p11; g12 += wj * p12;
-          g20 += wj * p20; g21 += wj * p21; g22 += wj * p22;
-          m00 -= wj * q00; m01 -= wj * q01; m02 -= wj * q02;
-          m11 -= wj * q11; m12 -= wj * q12; m22 -= wj * q22;
+          g00 += wj * p00;
+          g01 += wj * p01;
+          g02 += wj * p02;
+          g10 += wj * p10;
+          g11 += wj * p11;
+          g12 += wj * p12;
+          g20 += wj * p20;
+          g21 += wj * p21;
+          g22 += wj * p22;
+          m00 -= wj * q00;
+          m01 -= wj * q01;
+          m02 -= wj * q02;
+          m11 -= wj * q11;
+          m12 -= wj * q12;
+          m22 -= wj * q22;
           if (continuity) div -= mass[j] * c;
           if (j >= n) continue;  // a ghost carries no sums
           double* gj = &gs[j].m[0][0];
           double* mj = &ms[j].xx;
-          gj[0] += vol_i * p00; gj[1] += vol_i * p01; gj[2] += vol_i * p02;
-          gj[3] += vol_i * p10; gj[4] += vol_i * p11; gj[5] += vol_i * p12;
-          gj[6] += vol_i * p20; gj[7] += vol_i * p21; gj[8] += vol_i * p22;
+          gj[0] += vol_i * p00;
+          gj[1] += vol_i * p01;
+          gj[2] += vol_i * p02;
+          gj[3] += vol_i * p10;
+          gj[4] += vol_i * p11;
+          gj[5] += vol_i * p12;
+          gj[6] += vol_i * p20;
+          gj[7] += vol_i * p21;
+          gj[8] += vol_i * p22;
           // Sym3 order: xx, yy, zz, yz, xz, xy
-          mj[0] -= vol_i * q00; mj[1] -= vol_i * q11; mj[2] -= vol_i * q22;
-          mj[3] -= vol_i * q12; mj[4] -= vol_i * q02; mj[5] -= vol_i * q01;
+          mj[0] -= vol_i * q00;
+          mj[1] -= vol_i * q11;
+          mj[2] -= vol_i * q22;
+          mj[3] -= vol_i * q12;
+          mj[4] -= vol_i * q02;
+          mj[5] -= vol_i * q01;
           if (continuity) ds[j] -= mass_i * c;
         }
         double* gi = &gs[i].m[0][0];
-        gi[0] += g00; gi[1] += g01; gi[2] += g02;
-        gi[3] += g10; gi[4] += g11; gi[5] += g12;
-        gi[6] += g20; gi[7] += g21; gi[8] += g22;
+        gi[0] += g00;
+        gi[1] += g01;
+        gi[2] += g02;
+        gi[3] += g10;
+        gi[4] += g11;
+        gi[5] += g12;
+        gi[6] += g20;
+        gi[7] += g21;
+        gi[8] += g22;
         Sym3& mi = ms[i];
-        mi.xx += m00; mi.yy += m11; mi.zz += m22;
-        mi.yz += m12; mi.xz += m02; mi.xy += m01;
+        mi.xx += m00;
+        mi.yy += m11;
+        mi.zz += m22;
+        mi.yz += m12;
+        mi.xz += m02;
+        mi.xy += m01;
         ds[i] += div;
       }
       // An odd range's particles, and the next range's, have all their sums
@@ -453,8 +499,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
 /// timing). Only where R_i or R_j is not zero: the mean of a particle with
 /// R = 0 is never read, and every pair of one with R != 0 is summed.
 template <class Kernel, bool Uniform, bool FourthPower>
-void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                                 PairScratch& scratch) {
+void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& body,
+                                 const SphSettings& settings, PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
   auto& sched = scratch.schedule;
   auto& volume = scratch.volume;
@@ -492,14 +538,16 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
       for (std::size_t i = b; i < e; ++i) {
         const bool ti = nonzero(rs[i]);
         const double vol_i = vol[i], dpi = dps[i];
-        rp.template gather<Kernel, Uniform, false>(i, offset, index, pos, hs, uniform_kernel, tags, nullptr);
+        rp.template gather<Kernel, Uniform, false>(i, offset, index, pos, hs, uniform_kernel, tags,
+                                                   nullptr);
         double wi = 0.0, pi = 0.0;
         for (std::size_t k = 0; k < rp.count; ++k) {
           const std::uint32_t j = rp.j[k];
           if (!ti && !nonzero(rs[j])) continue;
           const double hk = Uniform ? uniform_kernel.h : rp.h[k];
           const double inv_h = Uniform ? uniform_kernel.inv_h : 1.0 / hk;
-          const double inv_wdp = Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) * inv_h);
+          const double inv_wdp =
+              Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) * inv_h);
           const double w = Kernel::shape(std::sqrt(rp.r2[k]) * inv_h) * inv_wdp;
           const double fn = FourthPower ? (w * w) * (w * w) : std::pow(w, exponent);
           // (x_j - x_i) . (-grad_i W_ij) = -f r^2 (grad_i W_ij = f (x_i - x_j))
@@ -518,7 +566,7 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
   }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) ws[i] = ps[i] > 0.0 ? ws[i] / ps[i] : 0.0;
-  // A ghost's mean is its source's (mirror-invariant).
+    // A ghost's mean is its source's (mirror-invariant).
 #pragma omp parallel for schedule(static)
   for (std::size_t g = n; g < total; ++g) ws[g] = ws[s.ghost_link[g - n].source];
 }
@@ -538,7 +586,8 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   // so the loop below is the same for both forms (and the energy rate, the
   // same bracket, stays consistent with the momentum).
   const bool mean_free = artificial_stress_mean_free(settings);
-  if (mean_free) artificial_stress_mean_impl<Kernel, Uniform, FourthPower>(s, body, settings, scratch);
+  if (mean_free)
+    artificial_stress_mean_impl<Kernel, Uniform, FourthPower>(s, body, settings, scratch);
   const double* mean = scratch.stress_mean.data();
 #pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < total; ++j) {
@@ -608,8 +657,9 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
           // (pow has no SIMD form here); the SIMD pass below reads it from w.
           for (std::size_t k = 0; k < count; ++k) {
             if (!ti && !nonzero(rs[rp.j[k]])) continue;
-            const double inv_wdp =
-                Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[rp.j[k]]) / rp.h[k]);
+            const double inv_wdp = Uniform
+                                       ? uniform_inv_wdp
+                                       : 1.0 / Kernel::shape(0.5 * (dpi + dps[rp.j[k]]) / rp.h[k]);
             rp.w[k] = std::pow(rp.w[k] * inv_wdp, exponent);
           }
         }
@@ -659,7 +709,8 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             const double adi = ai_axis.x * dx + ai_axis.y * dy + ai_axis.z * dz;
             const double adj = aj_axis.x * dx + aj_axis.y * dy + aj_axis.z * dz;
             const double cj = cs[j];
-            const double bj = cj * cj - (aj_axis.x * aj_axis.x + aj_axis.y * aj_axis.y + aj_axis.z * aj_axis.z);
+            const double bj =
+                cj * cj - (aj_axis.x * aj_axis.x + aj_axis.y * aj_axis.y + aj_axis.z * aj_axis.z);
             const double cij = 0.5 * (std::sqrt(bi + adi * adi * rp.inv_r2[k]) +
                                       std::sqrt(bj + adj * adj * rp.inv_r2[k]));
             const double visc = (-alpha * cij * mu + beta * mu * mu) * rp.inv_rho[k];
@@ -681,8 +732,10 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
                                  : 0.5 * visc * (ux * gx + uy * gy + uz * gz);
           }
         };
-        if (pair_energy) products(std::true_type{});
-        else products(std::false_type{});
+        if (pair_energy)
+          products(std::true_type{});
+        else
+          products(std::false_type{});
         // The sums, in row order: particle i's in registers, j's in place.
         for (std::size_t k = 0; k < count; ++k) {
           const std::uint32_t j = rp.j[k];
@@ -740,7 +793,9 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
   auto cut = [&](std::size_t count, double odd) {
     begin.assign(count + 1, n);
     begin[0] = 0;
-    const auto weight = [odd](std::size_t t) { return double((t + 1) / 2) + odd * double(t / 2); };  // ranges < t
+    const auto weight = [odd](std::size_t t) {
+      return double((t + 1) / 2) + odd * double(t / 2);
+    };  // ranges < t
     for (std::size_t t = 1; t < count; ++t) {
       // (Exact for equal ranges: cost(n) t / count is far below 2^53, and its
       // distance from the next integer at least 1 / count.)
@@ -748,8 +803,10 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
       std::size_t lo = begin[t - 1], hi = n;  // the first i with cost(i) >= goal
       while (lo < hi) {
         const std::size_t mid = lo + (hi - lo) / 2;
-        if (cost(mid) < goal) lo = mid + 1;
-        else hi = mid;
+        if (cost(mid) < goal)
+          lo = mid + 1;
+        else
+          hi = mid;
       }
       begin[t] = lo;
     }
@@ -834,7 +891,8 @@ void SymmetricSchedule::finish(std::size_t t) {
 
 std::size_t SymmetricSchedule::bytes() const {
   std::size_t b = (begin.capacity() + reach.capacity()) * sizeof(std::size_t) +
-                  finished.capacity() * sizeof(std::uint64_t) + row_end.capacity() * sizeof(std::uint32_t);
+                  finished.capacity() * sizeof(std::uint64_t) +
+                  row_end.capacity() * sizeof(std::uint32_t);
   for (const auto& r : row) b += r.capacity() * sizeof(double);
   for (const auto& r : row_index) b += r.capacity() * sizeof(std::uint32_t);
   return b;
@@ -848,7 +906,8 @@ bool uniform_resolution(const ParticleStore& s) {
 
 template <class Kernel>
 std::size_t velocity_gradient_loop(ParticleStore& s, const NeighbourList& body,
-                                   const SphSettings& settings, bool uniform, PairScratch& scratch) {
+                                   const SphSettings& settings, bool uniform,
+                                   PairScratch& scratch) {
   return uniform ? gradient_impl<Kernel, true>(s, body, settings, scratch)
                  : gradient_impl<Kernel, false>(s, body, settings, scratch);
 }
@@ -859,20 +918,26 @@ void force_loop(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   // The default n = 4 is two squares in the SIMD pass, without pow().
   const bool fourth = settings.artificial_stress_exponent == 4.0;
   if (uniform) {
-    if (fourth) force_impl<Kernel, true, true>(s, body, settings, scratch);
-    else force_impl<Kernel, true, false>(s, body, settings, scratch);
+    if (fourth)
+      force_impl<Kernel, true, true>(s, body, settings, scratch);
+    else
+      force_impl<Kernel, true, false>(s, body, settings, scratch);
   } else {
-    if (fourth) force_impl<Kernel, false, true>(s, body, settings, scratch);
-    else force_impl<Kernel, false, false>(s, body, settings, scratch);
+    if (fourth)
+      force_impl<Kernel, false, true>(s, body, settings, scratch);
+    else
+      force_impl<Kernel, false, false>(s, body, settings, scratch);
   }
 }
 
 template std::size_t velocity_gradient_loop<CubicSplineKernel>(ParticleStore&, const NeighbourList&,
-                                                               const SphSettings&, bool, PairScratch&);
+                                                               const SphSettings&, bool,
+                                                               PairScratch&);
 template std::size_t velocity_gradient_loop<WendlandC2Kernel>(ParticleStore&, const NeighbourList&,
-                                                              const SphSettings&, bool, PairScratch&);
-template void force_loop<CubicSplineKernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
-                                            bool, PairScratch&);
+                                                              const SphSettings&, bool,
+                                                              PairScratch&);
+template void force_loop<CubicSplineKernel>(ParticleStore&, const NeighbourList&,
+                                            const SphSettings&, bool, PairScratch&);
 template void force_loop<WendlandC2Kernel>(ParticleStore&, const NeighbourList&, const SphSettings&,
                                            bool, PairScratch&);
 

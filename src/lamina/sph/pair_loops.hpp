@@ -110,7 +110,7 @@ struct SymmetricSchedule {
 /// Per-particle factors and sums of the pair loops. Kept by the caller
 /// between steps so that a step allocates nothing.
 struct PairScratch {
-  std::vector<double> volume;         ///< m_j / rho_j, owned particles and ghosts
+  std::vector<double> volume;  ///< m_j / rho_j, owned particles and ghosts
   /// The force loop's sigma_j / rho_j^2 (owned particles and ghosts); before
   /// it, the gradient loop's M_i as it is summed (owned particles): the force
   /// loop fills it afresh, so one array serves both.
@@ -131,9 +131,9 @@ struct PairScratch {
   std::size_t bytes() const {
     std::size_t cut = 0;
     for (const auto& c : cut_pairs) cut += c.capacity() * sizeof(std::uint32_t);
-    return (volume.capacity() + stress_mean.capacity() + stress_mean_norm.capacity()) * sizeof(double) +
-           stress_over_rho2.capacity() * sizeof(Sym3) +
-           schedule.bytes() + cut;
+    return (volume.capacity() + stress_mean.capacity() + stress_mean_norm.capacity()) *
+               sizeof(double) +
+           stress_over_rho2.capacity() * sizeof(Sym3) + schedule.bytes() + cut;
   }
 };
 
