@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(g++ cmake ninja-build git pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev libhdf5-dev)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(libgtest-dev libbenchmark-dev python3-meshio python3-vtk9 python3-h5py clang)
+  packages+=(libgtest-dev libbenchmark-dev python3-meshio python3-vtk9 python3-h5py clang clang-format clang-tidy)
 fi
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq

@@ -254,6 +254,7 @@ void run_bench(const BenchOptions& options) {
     for (std::size_t c = 1; c < counts.size(); ++c) {
       const double speedup = median_wall[0] / median_wall[c];
       std::vector<double> rounds;
+      rounds.reserve(static_cast<std::size_t>(repeat));
       for (int r = 0; r < repeat; ++r)
         rounds.push_back(runs[0][static_cast<std::size_t>(r)]["wall_seconds"].get<double>() /
                          runs[c][static_cast<std::size_t>(r)]["wall_seconds"].get<double>());

@@ -403,7 +403,7 @@ class Session {
   // good state, taken afresh: the run holds one copy of the particles' state
   // besides the particles, not two (each is about 600 bytes a particle).
   fs::path checkpoint() {
-    const fs::path path = checkpoint_path(checkpoint_dir_, solver_.steps());
+    fs::path path = checkpoint_path(checkpoint_dir_, solver_.steps());
     if (last_checkpoint_step_ == solver_.steps()) return path;
     frames_.wait();  // a checkpoint counts its frames as written: they must be on disk
     snapshot();

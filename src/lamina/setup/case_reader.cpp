@@ -47,7 +47,7 @@ using reader::read_target;
 using reader::Section;
 using reader::unsafe_file_name;
 
-Case parse_case(std::string_view toml_text, std::string source_name,
+Case parse_case(std::string_view toml_text, const std::string& source_name,
                 const std::vector<std::string>& overrides) {
   Context ctx(source_name);
   const std::string ascii = checked_ascii(ctx, toml_text);

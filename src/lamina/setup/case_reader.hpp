@@ -23,7 +23,7 @@ Case read_case(const std::filesystem::path& file, const std::vector<std::string>
 
 /// As read_case for TOML text; `source_name` stands for the file in messages
 /// and in Case::source, and its stem is the default run.name.
-Case parse_case(std::string_view toml_text, std::string source_name,
+Case parse_case(std::string_view toml_text, const std::string& source_name,
                 const std::vector<std::string>& overrides = {});
 
 }  // namespace lamina

@@ -52,7 +52,7 @@ inline void row_weights(const Vec3* pos, const double* hs, const std::int32_t* m
     const double q = std::sqrt(r2) * inv_h;
     const double shape = Kernel::shape(q);  // 0 beyond the support
     const double scale = Uniform ? 1.0 : Kernel::norm * (inv_h * inv_h * inv_h);
-    w[k] = (mat[j] == mi) & (r2 != 0.0) & (q < Kernel::support) ? scale * shape : 0.0;
+    w[k] = ((mat[j] == mi) & (r2 != 0.0) & (q < Kernel::support)) ? scale * shape : 0.0;
   }
 }
 

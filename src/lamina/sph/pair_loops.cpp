@@ -794,7 +794,9 @@ void SymmetricSchedule::prepare(const NeighbourList& l, std::size_t n, int threa
     begin.assign(count + 1, n);
     begin[0] = 0;
     const auto weight = [odd](std::size_t t) {
-      return double((t + 1) / 2) + odd * double(t / 2);
+      // (Whole counts: t + 1 over 2 ranges are even, t over 2 odd.)
+      const std::size_t evens = (t + 1) / 2, odds = t / 2;
+      return double(evens) + odd * double(odds);
     };  // ranges < t
     for (std::size_t t = 1; t < count; ++t) {
       // (Exact for equal ranges: cost(n) t / count is far below 2^53, and its
