@@ -72,6 +72,46 @@ TEST(CaseValidationTest, BallStartsGapPlusSpacingAboveThePlate) {
   }
 }
 
+TEST(CaseValidationTest, OnAxisLatticePutsAColumnOnTheImpactLineOfAFullModel) {
+  // model.lattice_on_axis: odd counts across the plate, one particle column
+  // on x = 0 and a row on y = 0 (plate and ball), the lattice still symmetric
+  // about both planes; the ball still starts gap + spacing above the plate.
+  const double dp = 0.25e-3;
+  const auto plate = plate_lattice({6e-3, 6e-3, 1e-3}, dp, Symmetry::full, true);
+  const auto ball = sphere_lattice(1.5e-3, dp, 0.0, Symmetry::full, true);
+  auto on_axis = [](const std::vector<Vec3>& points) {
+    std::size_t n = 0;
+    for (const auto& p : points) n += (p.x == 0.0 && p.y == 0.0);
+    return n;
+  };
+  EXPECT_EQ(on_axis(plate), 4u);  // the 4 layers of 1 mm at 0.25 mm
+  EXPECT_GT(on_axis(ball), 0u);
+  EXPECT_EQ(plate.size(), 25u * 25u * 4u);  // 6 mm / 0.25 mm = 24, made odd
+  double sx = 0.0, sy = 0.0;
+  for (const auto& p : plate) sx += p.x, sy += p.y;
+  EXPECT_NEAR(sx, 0.0, 1e-15);
+  EXPECT_NEAR(sy, 0.0, 1e-15);
+  double closest = std::numeric_limits<double>::infinity();
+  for (const auto& b : ball)
+    for (const auto& p : plate) closest = std::min(closest, norm(b - p));
+  EXPECT_NEAR(closest, dp, 1e-15);
+  // The default straddles the planes: nothing on them.
+  EXPECT_EQ(on_axis(plate_lattice({6e-3, 6e-3, 1e-3}, dp, Symmetry::full)), 0u);
+}
+
+TEST(CaseValidationTest, OnAxisLatticeIsRefusedWithMirrorPlanes) {
+  for (const char* sym : {"quarter", "half"}) {
+    const std::string e =
+        error_of(minimal, {std::string("model.symmetry=") + sym, "model.lattice_on_axis=true"});
+    EXPECT_CONTAINS(e, "case.toml: model.lattice_on_axis: true needs model.symmetry = \"full\"");
+    EXPECT_CONTAINS(e, "straddle them at half a spacing");
+  }
+  EXPECT_EQ(error_of(minimal,
+                     {"model.symmetry=full", "model.spacing=0.3 mm", "model.lattice_on_axis=true"}),
+            "(no error)");
+  EXPECT_CONTAINS(error_of(minimal, {"model.lattice_on_axis=1"}), "model.lattice_on_axis");
+}
+
 TEST(CaseValidationTest, BallWithinContactDistanceAtStartIsRefused) {
   // d0 = 1.5 x 0.25 mm = 0.375 mm, the closest pair 0.25 mm apart.
   const std::string e = error_of(minimal, {"contact.distance_ratio=1.5"});
@@ -199,6 +239,10 @@ TEST(CaseValidationTest, SizeEstimateMatchesTheBuiltModel) {
       {minimal, {}},
       {minimal, {"model.symmetry=half"}},
       {minimal, {"model.symmetry=full", "model.spacing=0.3 mm"}},
+      {minimal, {"model.symmetry=full", "model.spacing=0.3 mm", "model.lattice_on_axis=true"}},
+      {minimal,
+       {"model.symmetry=full", "model.lattice_on_axis=true", "projectile.diameter=1.37 mm",
+        "model.spacing=0.11 mm"}},
       {minimal, {"projectile.diameter=1.37 mm", "model.spacing=0.11 mm"}},
       {minimal, {"target.size=[\"5.1 mm\", \"4.3 mm\", \"0.7 mm\"]"}},
       {laminate, {}},

@@ -65,6 +65,12 @@ struct ModelSettings {
   /// while the lists last longer between rebuilds (paper-coarse: 34 instead
   /// of 51 rebuilds; docs/performance.md).
   double skin_ratio = 0.15;
+  /// A full model's lattice with a particle column on x = 0 and a row on
+  /// y = 0 (odd counts; plate and ball), instead of straddling both planes at
+  /// +-dp/2 as the mirror planes of a quarter or half model need. The
+  /// experiment of issue 19 that tells a plate's own peak on the impact line
+  /// from the lattice's (docs/validation.md); only with symmetry = "full".
+  bool lattice_on_axis = false;
 
   bool operator==(const ModelSettings&) const = default;
 };

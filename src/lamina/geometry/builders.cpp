@@ -12,10 +12,12 @@ namespace {
 long layers(double length, double spacing) { return std::max(1L, std::lround(length / spacing)); }
 
 // Coordinates of n lattice points centred on 0 at half-integer spacings,
-// keeping only the positive half when `half` (n is then taken even).
-std::vector<double> centred_axis(double length, double spacing, bool half) {
+// keeping only the positive half when `half` (n is then taken even); with
+// `on_axis` (a full model only) n is taken odd and a point lies on 0.
+std::vector<double> centred_axis(double length, double spacing, bool half, bool on_axis) {
   long n = layers(length, spacing);
-  if (n % 2) ++n;  // even, so that the halves mirror onto each other
+  // Even, so that the halves mirror onto each other; odd for a point on 0.
+  if ((n % 2 != 0) != on_axis) ++n;
   std::vector<double> out;
   for (long i = 0; i < n; ++i) {
     const double x = (static_cast<double>(i) + 0.5 - 0.5 * static_cast<double>(n)) * spacing;
@@ -26,20 +28,21 @@ std::vector<double> centred_axis(double length, double spacing, bool half) {
 
 }  // namespace
 
-std::array<double, 3> built_plate_size(const std::array<double, 3>& size, double spacing) {
+std::array<double, 3> built_plate_size(const std::array<double, 3>& size, double spacing,
+                                       bool on_axis) {
   std::array<double, 3> out{};
   for (int a = 0; a < 3; ++a) {
     long n = layers(size[a], spacing);
-    if (a < 2 && n % 2) ++n;
+    if (a < 2 && (n % 2 != 0) != on_axis) ++n;
     out[a] = static_cast<double>(n) * spacing;
   }
   return out;
 }
 
 std::vector<Vec3> plate_lattice(const std::array<double, 3>& size, double spacing,
-                                Symmetry symmetry) {
-  const auto xs = centred_axis(size[0], spacing, symmetry == Symmetry::quarter);
-  const auto ys = centred_axis(size[1], spacing, symmetry != Symmetry::full);
+                                Symmetry symmetry, bool on_axis) {
+  const auto xs = centred_axis(size[0], spacing, symmetry == Symmetry::quarter, on_axis);
+  const auto ys = centred_axis(size[1], spacing, symmetry != Symmetry::full, on_axis);
   const long nz = layers(size[2], spacing);
   std::vector<Vec3> out;
   out.reserve(xs.size() * ys.size() * static_cast<std::size_t>(nz));
@@ -62,7 +65,9 @@ std::vector<Vec3> plate_lattice(const std::array<double, 3>& size, double spacin
   return out;
 }
 
-std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Symmetry symmetry) {
+std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Symmetry symmetry,
+                                 bool on_axis) {
+  const double lateral = on_axis ? 0.0 : 0.5;  // the x and y offset, in spacings
   const double radius = 0.5 * diameter;
   const long n = static_cast<long>(std::ceil(radius / spacing)) + 1;
   std::vector<Vec3> local;
@@ -70,8 +75,8 @@ std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Sy
   for (long k = -n; k < n; ++k)
     for (long j = -n; j < n; ++j)
       for (long i = -n; i < n; ++i) {
-        const Vec3 p{(static_cast<double>(i) + 0.5) * spacing,
-                     (static_cast<double>(j) + 0.5) * spacing,
+        const Vec3 p{(static_cast<double>(i) + lateral) * spacing,
+                     (static_cast<double>(j) + lateral) * spacing,
                      (static_cast<double>(k) + 0.5) * spacing};
         if (dot(p, p) > radius * radius) continue;
         if (symmetry == Symmetry::quarter && p.x < 0.0) continue;

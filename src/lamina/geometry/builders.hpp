@@ -19,20 +19,26 @@ namespace lamina {
 /// (quarter: x, y > 0; half: y > 0). The plate has round(size/dp) layers in
 /// each direction (made even along x and y so the halves match). Ordered x
 /// fastest, then z, then y (z last when the plate is thicker than it is
-/// long in y), for memory locality (docs/performance.md).
+/// long in y), for memory locality (docs/performance.md). With `on_axis`
+/// (a full model only: ModelSettings::lattice_on_axis) the x and y counts are
+/// odd instead, and a particle column lies on x = 0 and a row on y = 0.
 std::vector<Vec3> plate_lattice(const std::array<double, 3>& size, double spacing,
-                                Symmetry symmetry);
+                                Symmetry symmetry, bool on_axis = false);
 
 /// Lattice points of a sphere of that diameter whose lowest particle layer
 /// lies `gap + spacing/2` above z = 0 (so with gap 0 its surface touches the
-/// plate's top face), restricted like the plate.
-std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Symmetry symmetry);
+/// plate's top face), restricted like the plate; with `on_axis` its x and y
+/// coordinates are whole spacings (a column on the impact axis) instead of
+/// half ones.
+std::vector<Vec3> sphere_lattice(double diameter, double spacing, double gap, Symmetry symmetry,
+                                 bool on_axis = false);
 
 /// Mirror planes of a symmetry: quarter: x = 0 and y = 0; half: y = 0; full: none.
 std::vector<MirrorPlane> symmetry_planes(Symmetry symmetry);
 
 /// The plate dimensions actually built: whole size rounded to lattice layers.
-std::array<double, 3> built_plate_size(const std::array<double, 3>& size, double spacing);
+std::array<double, 3> built_plate_size(const std::array<double, 3>& size, double spacing,
+                                       bool on_axis = false);
 
 /// Replace every ghost by mirror images of the particles (owned, and ghosts
 /// already made for earlier planes, which gives the corner images) lying

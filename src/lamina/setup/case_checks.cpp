@@ -24,19 +24,21 @@ namespace {
 constexpr double exact_limit = 1e15;
 
 /// geometry/builders' number of layers along an axis, as a double: round(q),
-/// at least 1, made even when `even` (x and y, so the halves mirror).
-double axis_layers(double length, double spacing, bool even) {
+/// at least 1, made even when `lateral` (x and y, so the halves mirror), or
+/// odd there with `on_axis` (ModelSettings::lattice_on_axis).
+double axis_layers(double length, double spacing, bool lateral, bool on_axis = false) {
   const double q = length / spacing;
   if (!(q < exact_limit)) return q;  // huge (or not finite): refused by the size check
   long n = std::max(1L, std::lround(q));
-  if (even && n % 2) ++n;
+  if (lateral && (n % 2 != 0) != on_axis) ++n;
   return static_cast<double>(n);
 }
 
 double plate_particles(const Case& c) {
   const double dp = c.model.spacing;
-  double nx = axis_layers(c.target.size[0], dp, true);
-  double ny = axis_layers(c.target.size[1], dp, true);
+  const bool on_axis = c.model.lattice_on_axis;
+  double nx = axis_layers(c.target.size[0], dp, true, on_axis);
+  double ny = axis_layers(c.target.size[1], dp, true, on_axis);
   const double nz = axis_layers(c.target.size[2], dp, false);
   // A quarter model keeps x, y > 0, a half one y > 0 (builders: centred_axis).
   if (c.model.symmetry == Symmetry::quarter) nx /= 2.0;
@@ -47,7 +49,9 @@ double plate_particles(const Case& c) {
 /// geometry/builders' sphere_lattice, counted: the points ((i, j, k) + 0.5) dp
 /// with |p|^2 <= r^2 (the same floating-point expression), restricted like the
 /// plate. Counted by columns over i, j >= 0, using that the lattice is
-/// symmetric in each axis; beyond 2048 layers across, from the volume.
+/// symmetric in each axis; beyond 2048 layers across, from the volume. With
+/// lattice_on_axis (a full model) x and y are whole spacings (i, j) dp, and
+/// the columns i = 0 and j = 0 have no mirror of their own.
 double sphere_particles(const Case& c) {
   const double dp = c.model.spacing;
   const double radius = 0.5 * c.projectile.diameter;
@@ -61,10 +65,18 @@ double sphere_particles(const Case& c) {
   }
   const long n = static_cast<long>(std::ceil(layers)) + 1;
   const double r2 = radius * radius;
+  const double lateral = c.model.lattice_on_axis ? 0.0 : 0.5;  // as sphere_lattice
   const auto inside = [&](long i, long j, long k) {
-    const double x = (static_cast<double>(i) + 0.5) * dp, y = (static_cast<double>(j) + 0.5) * dp,
+    const double x = (static_cast<double>(i) + lateral) * dp,
+                 y = (static_cast<double>(j) + lateral) * dp,
                  z = (static_cast<double>(k) + 0.5) * dp;
     return x * x + y * y + z * z <= r2;
+  };
+  // A column's share of the mirrored whole: the quarter's columns count once
+  // per mirror, but a column on x = 0 (or y = 0) is its own mirror image.
+  const auto share = [&](long i, long j) {
+    if (lateral != 0.0) return 1.0;
+    return (i == 0 ? 0.5 : 1.0) * (j == 0 ? 0.5 : 1.0);
   };
   double count = 0.0;
   for (long i = 0; i < n; ++i) {
@@ -72,12 +84,13 @@ double sphere_particles(const Case& c) {
     for (long j = 0; j < n; ++j) {
       if (!inside(i, j, 0)) break;
       // The largest k >= 0 inside: from the square root, then settled exactly.
-      const double x = (static_cast<double>(i) + 0.5) * dp, y = (static_cast<double>(j) + 0.5) * dp;
+      const double x = (static_cast<double>(i) + lateral) * dp,
+                   y = (static_cast<double>(j) + lateral) * dp;
       const double rest = std::max(0.0, r2 - x * x - y * y);
       long k = std::clamp(static_cast<long>(std::sqrt(rest) / dp - 0.5), 0L, n - 1);
       while (k + 1 < n && inside(i, j, k + 1)) ++k;
       while (k > 0 && !inside(i, j, k)) --k;
-      count += 2.0 * static_cast<double>(k + 1);  // k and its mirror -1 - k
+      count += 2.0 * static_cast<double>(k + 1) * share(i, j);  // k and its mirror -1 - k
     }
   }
   return count * mirrors;
@@ -238,6 +251,18 @@ class Checker {
                        format_quantity(c_.projectile.velocity, Dimension::velocity),
                        format_quantity(flight, Dimension::time)),
            {"projectile.gap", "projectile.velocity"});
+  }
+
+  /// A lattice column on a mirror plane would put particles on the plane,
+  /// where a particle and its own ghost coincide.
+  void lattice() const {
+    if (c_.model.lattice_on_axis && c_.model.symmetry != Symmetry::full)
+      fail("model.lattice_on_axis",
+           fmt::format("true needs model.symmetry = \"full\": a \"{}\" model's mirror planes "
+                       "need the lattice to straddle them at half a spacing; set "
+                       "model.symmetry = \"full\" or model.lattice_on_axis = false",
+                       to_string(c_.model.symmetry)),
+           {"model.symmetry"});
   }
 
   /// The lay-up against the symmetry, the plate thickness and the materials.
@@ -403,6 +428,7 @@ void check_case(const Case& c, const CaseCheckOptions& options) {
   const Checker check(c, options);
   check.projectile_start();
   check.end_time_reaches_contact();
+  check.lattice();
   const std::optional<Layup> layup = check.laminate();
   // Before the laminate plan and the held edges, which count layers with
   // std::lround: the size check bounds every count first.

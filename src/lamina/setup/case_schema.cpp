@@ -23,7 +23,7 @@ const std::vector<SectionSchema>& schema() {
        {"end_time", "output_interval"}},
       {"model",
        true,
-       {"spacing", "symmetry", "smoothing_ratio", "kernel", "skin_ratio"},
+       {"spacing", "symmetry", "smoothing_ratio", "kernel", "skin_ratio", "lattice_on_axis"},
        {"spacing"}},
       {"sph",
        false,

@@ -54,6 +54,7 @@ void read_model(const Section& s, ModelSettings& model) {
   assign(model.kernel,
          s.enumeration("kernel", {KernelKind::cubic_spline, KernelKind::wendland_c2}));
   assign(model.skin_ratio, s.number("skin_ratio", Dimension::dimensionless, closed(0.0, 1.0)));
+  assign(model.lattice_on_axis, s.boolean("lattice_on_axis"));
 }
 
 void read_sph(const Section& s, SphSettings& sph) {

@@ -173,6 +173,7 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
   w.number("smoothing_ratio", c.model.smoothing_ratio, "h / spacing");
   w.text("kernel", to_string(c.model.kernel));
   w.number("skin_ratio", c.model.skin_ratio, "Verlet skin / kernel support");
+  w.flag("lattice_on_axis", c.model.lattice_on_axis);
 
   w.section("sph");
   w.number("viscosity_alpha", c.sph.viscosity_alpha);

@@ -103,7 +103,9 @@ Model build_model(const Case& c) {
                   .failure_stress = c.laminate.failure_stress};
 
   // Body 0: the projectile, moving along -z (docs/physics.md 1).
-  const auto ball = sphere_lattice(c.projectile.diameter, dp, c.projectile.gap, c.model.symmetry);
+  const bool on_axis = c.model.lattice_on_axis;
+  const auto ball =
+      sphere_lattice(c.projectile.diameter, dp, c.projectile.gap, c.model.symmetry, on_axis);
   {
     const double rho = setup.materials[static_cast<std::size_t>(pm)].spec.density;
     BodyInfo info{"projectile", c.projectile.material, ball.size(), 0, 0.0};
@@ -115,9 +117,9 @@ Model build_model(const Case& c) {
   }
 
   // Body 1: the plate, top face at z = 0.
-  const auto plate = plate_lattice(c.target.size, dp, c.model.symmetry);
+  const auto plate = plate_lattice(c.target.size, dp, c.model.symmetry, on_axis);
   model.store.reserve(ball.size() + plate.size());
-  model.plate_size = built_plate_size(c.target.size, dp);
+  model.plate_size = built_plate_size(c.target.size, dp, on_axis);
   const double hx = 0.5 * model.plate_size[0], hy = 0.5 * model.plate_size[1];
   const double w = c.target.fixed_edge_width;
   BodyInfo info{"target", c.target.material, plate.size(), 0, 0.0};
