@@ -5,18 +5,26 @@
 /// [owned, size()) are ghosts: copies of other particles that the pair loops
 /// read like any other neighbour (mirror images across symmetry planes now;
 /// halo particles of neighbouring MPI domains later). Each ghost knows where
-/// its values come from (GhostLink), and `refresh_ghosts` copies them with the
-/// transform the link describes. The pair loops never know whether a
-/// neighbour is a ghost.
+/// its values come from (a GhostLink, in a run of ghosts of one GhostSource
+/// kind), and `refresh_ghosts` copies them as that kind says. The pair loops
+/// never know whether a neighbour is a ghost.
 ///
-/// Hot fields (read by the pair loops) and cold fields (history, bookkeeping)
-/// live in separate arrays; every field has a name that output uses.
+/// Every per-particle array is a plain typed vector, indexed directly by the
+/// hot loops, and has one line in `particle_field_table` below: its name,
+/// unit, extent, ghost copy, checkpoint and frame. add(), the ghosts, the
+/// memory figures, checkpoints (solver/solver_state.cpp) and frames
+/// (run/particle_frames.cpp) follow from that table; a new field is its
+/// member here and its line there (docs/architecture.md, "Adding a field").
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string_view>
+#include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "lamina/core/tensor.hpp"
+#include "lamina/particles/field_registry.hpp"
 
 namespace lamina {
 
@@ -26,15 +34,85 @@ struct MirrorPlane {
   double offset = 0.0;  ///< position of the plane along that axis, m
 };
 
-/// Where a ghost's values come from: an owned particle, mirrored across the
-/// planes whose bits are set in `planes` (applied in increasing plane index).
+/// The kinds of place a ghost's values come from. The store keeps its ghosts
+/// in runs of one kind (GhostRun) and refreshes a run at a time, so that the
+/// kind is decided once per run, never per particle.
+enum class GhostSource : std::uint8_t {
+  /// An owned particle of this store, mirrored across symmetry planes.
+  mirror,
+  // remote: a particle of another MPI rank, from the halo exchange (issue 20).
+};
+
+/// Where a ghost's values come from. For a mirror ghost: the owned particle
+/// `source`, mirrored across the planes whose bits are set in `planes`
+/// (applied in increasing plane index).
 struct GhostLink {
   std::uint32_t source = 0;
   std::uint32_t planes = 0;
 };
 
+/// A run of consecutive ghosts with one kind of source: ghosts
+/// [first, first + count), counted from the first ghost.
+struct GhostRun {
+  GhostSource kind = GhostSource::mirror;
+  std::size_t first = 0;
+  std::size_t count = 0;
+};
+
+/// What a mirror does to a value: built once per ghost from its planes, then
+/// applied to each of its fields. Reflections across planes normal to one
+/// axis negate that axis's components, so a direction or tensor needs only
+/// whether the axis flips an odd number of times; a point is mirrored plane
+/// by plane, in increasing plane index.
+class MirrorImage {
+ public:
+  MirrorImage(const std::vector<MirrorPlane>& planes, std::uint32_t bits)
+      : planes_(&planes), bits_(bits) {
+    for (std::size_t p = 0; p < planes.size(); ++p)
+      if (bits & (1u << p)) flip_[static_cast<std::size_t>(planes[p].axis)] ^= true;
+  }
+  /// A position.
+  Vec3 point(Vec3 x) const {
+    for (std::size_t p = 0; p < planes_->size(); ++p) {
+      if (!(bits_ & (1u << p))) continue;
+      const MirrorPlane& plane = (*planes_)[p];
+      x[plane.axis] = 2.0 * plane.offset - x[plane.axis];
+    }
+    return x;
+  }
+  /// A direction: its components along flipped axes negated.
+  Vec3 operator()(Vec3 v) const {
+    if (flip_[0]) v.x = -v.x;
+    if (flip_[1]) v.y = -v.y;
+    if (flip_[2]) v.z = -v.z;
+    return v;
+  }
+  /// A symmetric tensor: R s R, the shear components with one index on a
+  /// flipped axis negated.
+  Sym3 operator()(Sym3 s) const {
+    if (flip_[0] != flip_[1]) s.xy = -s.xy;
+    if (flip_[0] != flip_[2]) s.xz = -s.xz;
+    if (flip_[1] != flip_[2]) s.yz = -s.yz;
+    return s;
+  }
+  /// A scalar or tag: the same on both sides.
+  template <class T>
+  T operator()(const T& value) const {
+    static_assert(std::is_arithmetic_v<T>, "a mirror maps scalars, Vec3 and Sym3 only");
+    return value;
+  }
+
+ private:
+  const std::vector<MirrorPlane>* planes_;
+  std::uint32_t bits_;
+  std::array<bool, 3> flip_{};
+};
+
 class ParticleStore {
  public:
+  // Each array's line in particle_field_table (below) says its unit,
+  // extent, ghost copy, checkpoint and frame.
+
   // --- hot fields, size() entries (owned + ghosts) ---
   std::vector<Vec3> position;       ///< m
   std::vector<Vec3> velocity;       ///< m/s
@@ -92,29 +170,55 @@ class ParticleStore {
   /// for the nonlinear in-plane shear of the Appendix (Eq. 7).
   std::vector<std::array<double, 4>> shear_strain;
 
+  // --- the solver's working arrays (solver/solver.hpp), sized by the solver ---
+  std::vector<Vec3> reference_position;  ///< m, positions at the last neighbour rebuild (owned)
+  std::vector<Vec3> half_velocity;       ///< m/s, v at the half step (owned)
+  /// sigma : D / rho, W/kg, strain_rate energy form only (owned).
+  std::vector<double> strain_power;
+  // FailureStress::kernel_average only (solver/failure_stress.hpp): the trial
+  // stress (global frame) and volume m / rho_{n+1} of owned particles and
+  // ghosts; rho_n of owned particles (the strain_rate energy form's
+  // mid-step density); the average and its weight (owned).
+  std::vector<Sym3> trial_stress;         ///< Pa
+  std::vector<double> trial_volume;       ///< m3
+  std::vector<double> trial_old_density;  ///< kg/m3
+  std::vector<Sym3> judged_stress;        ///< Pa
+  std::vector<double> judged_weight;      ///< sum_j V_j W_ij, 1
+
   // --- ghost bookkeeping, size() - owned entries ---
   std::vector<GhostLink> ghost_link;
 
   std::size_t owned() const { return owned_; }
   std::size_t size() const { return position.size(); }
   std::size_t ghosts() const { return size() - owned_; }
+  /// The runs of ghosts by their kind of source, in ghost order.
+  const std::vector<GhostRun>& ghost_runs() const { return ghost_runs_; }
 
-  /// Append one owned particle (all ghosts must have been dropped first).
+  /// Append one owned particle (all ghosts must have been dropped first):
+  /// every field's initial value of particle_field_table, then those given here.
   std::size_t add(const Vec3& x, const Vec3& v, double mass, double density, double h, double dp,
                   std::int32_t material, std::int32_t body);
 
   /// Drop every ghost.
   void clear_ghosts();
-  /// Append `count` ghosts, ghost k mirroring `links[k].source` across
+  /// Append `count` mirror ghosts, ghost k mirroring `links[k].source` across
   /// `links[k].planes`, their fields filled by threads (refresh_ghost).
   void add_ghosts(const GhostLink* links, std::size_t count,
                   const std::vector<MirrorPlane>& planes);
-  /// Copy the hot fields of ghost g from its source, with the mirror transform.
+  /// Copy the ghost-copied hot fields (GhostCopy, particle_field_table) of
+  /// mirror ghost g from its source, with the mirror transform.
   void refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes);
-  /// Copy the hot fields of every ghost from its source, with the mirror
-  /// transform: positions reflected, the normal velocity component and the
-  /// shear stresses that involve the normal axis negated (docs/physics.md 6).
+  /// Copy the ghost-copied hot fields of every ghost from its source, run by
+  /// run: for mirror ghosts positions reflected, the normal velocity
+  /// component and the shear stresses that involve the normal axis negated
+  /// (docs/physics.md 6).
   void refresh_ghosts(const std::vector<MirrorPlane>& planes);
+  /// Give the ghosts of `values` (an array of this store's layout, sized to
+  /// size() here) their sources' values as the mirror maps a T (MirrorImage):
+  /// for an array that is not a hot field, filled on the owned particles
+  /// after the last ghost refresh (the trial stress of the kernel average).
+  template <class T>
+  void copy_to_ghosts(std::vector<T>& values, const std::vector<MirrorPlane>& planes) const;
 
   /// Release spare capacity left by add(), so that a built model holds only
   /// what it uses.
@@ -130,7 +234,125 @@ class ParticleStore {
 
  private:
   std::size_t owned_ = 0;
+  std::vector<GhostRun> ghost_runs_;
 };
+
+/// The registry of the particle fields: every array of ParticleStore, once,
+/// in the order checkpoints save them. The flags: extent, ghost copy,
+/// checkpoint group, place in a frame (FieldFlags); the last argument, where
+/// given, is a new particle's value. The static_asserts below it fail to
+/// compile when a member has no line here or a line is wrong.
+inline constexpr auto particle_field_table = [] {
+  using P = ParticleStore;
+  return std::tuple{
+      // clang-format off
+    // Hot: owned and ghosts.
+    field(&P::position, "position", "m", {Extent::owned_and_ghosts, GhostCopy::point, Saved::particles}),
+    field(&P::velocity, "velocity", "m/s", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles, 3}),
+    field(&P::mass, "mass", "kg", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles, 7}),
+    field(&P::density, "density", "kg/m3", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles, 4}),
+    field(&P::smoothing, "smoothing", "m", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles, 9}),
+    field(&P::spacing, "spacing", "m", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles}),
+    field(&P::sound_speed, "sound_speed", "m/s", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles}),
+    field(&P::wave_axis, "wave_axis", "m/s", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles}),
+    field(&P::pressure, "pressure", "Pa", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles, 5}),
+    field(&P::stress, "stress", "Pa", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles, 6}),
+    field(&P::artificial_stress, "artificial_stress", "Pa m6/kg2", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles}),
+    field(&P::material, "material", "", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles, 2}),
+    field(&P::body, "body", "", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles, 1}),
+    field(&P::laminate_tag, "laminate_tag", "", {Extent::owned_and_ghosts, GhostCopy::value, Saved::particles}),
+    // Owned only.
+    field(&P::acceleration, "acceleration", "m/s2", {.saved = Saved::particles}),
+    field(&P::internal_energy, "internal_energy", "J/kg", {.saved = Saved::particles, .frame_at = 8}),
+    field(&P::energy_rate, "energy_rate", "J/(kg s)", {.saved = Saved::particles}),
+    field(&P::density_rate, "density_rate", "kg/(m3 s)", {.saved = Saved::particles}),
+    field(&P::velocity_gradient, "velocity_gradient", "1/s", {.saved = Saved::particles}),
+    field(&P::material_stress, "material_stress", "Pa", {.saved = Saved::particles}),
+    field(&P::material_axes, "material_axes", "", {.saved = Saved::particles}, Mat3::identity()),
+    field(&P::held, "held", "", {.saved = Saved::particles, .frame_at = 10}),
+    field(&P::id, "id", "", {.saved = Saved::particles, .frame_at = 0}),  // add() numbers them
+    field(&P::initial_position, "initial_position", "m", {.saved = Saved::particles}),
+    field(&P::ply, "ply", "", {.saved = Saved::particles, .frame_at = 11}, -1),
+    field(&P::interface, "interface", "", {.saved = Saved::particles, .frame_at = 13}, -1),
+    field(&P::ply_angle, "ply_angle", "deg", {.saved = Saved::particles, .frame_at = 12}),
+    field(&P::damage, "damage", "", {.saved = Saved::particles, .frame_at = 14, .per_mode = true}),
+    field(&P::damage_time, "damage_time", "s", {.saved = Saved::particles, .frame_at = 15, .whole = false, .per_mode = true, .frame_name = "onset"}, {-1.0f, -1.0f, -1.0f, -1.0f, -1.0f}),
+    field(&P::shear_share, "shear_share", "1", {.saved = Saved::particles, .frame_at = 16, .whole = false, .per_mode = true}),
+    field(&P::shear_strain, "shear_strain", "", {.saved = Saved::particles}),
+    // The solver's working arrays. Only the rebuild positions are state; the
+    // others are written by every step before it reads them.
+    field(&P::reference_position, "reference_position", "m", {.extent = Extent::on_demand, .saved = Saved::solver}),
+    field(&P::half_velocity, "half_velocity", "m/s", {.extent = Extent::on_demand}),
+    field(&P::strain_power, "strain_power", "W/kg", {.extent = Extent::on_demand}),
+    field(&P::trial_stress, "trial_stress", "Pa", {.extent = Extent::on_demand, .ghost = GhostCopy::value}),
+    field(&P::trial_volume, "trial_volume", "m3", {.extent = Extent::on_demand, .ghost = GhostCopy::value}),
+    field(&P::trial_old_density, "trial_old_density", "kg/m3", {.extent = Extent::on_demand}),
+    field(&P::judged_stress, "judged_stress", "Pa", {.extent = Extent::on_demand}),
+    field(&P::judged_weight, "judged_weight", "1", {.extent = Extent::on_demand}),
+      // clang-format on
+  };
+}();
+
+/// Call f(entry) for each entry of particle_field_table that Keep(entry)
+/// selects (decided at compile time), in table order; f reaches the array as
+/// `store.*entry.member`.
+template <auto Keep = every_field, class F>
+constexpr void for_each_particle_field(F&& f) {
+  for_each_entry<particle_field_table, Keep>(static_cast<F&&>(f));
+}
+
+/// Every member of ParticleStore but its ghost bookkeeping is in the table:
+/// a member added without its line fails here.
+static_assert(sizeof(ParticleStore) ==
+                  std::tuple_size_v<decltype(particle_field_table)> * sizeof(std::vector<double>) +
+                      sizeof(std::vector<GhostLink>) + sizeof(std::vector<GhostRun>) +
+                      sizeof(std::size_t),
+              "ParticleStore gained or lost an array: give it its line in particle_field_table");
+
+namespace detail {
+// True when no two entries of the table name one member or share a name.
+constexpr bool particle_fields_distinct() {
+  bool distinct = true;
+  for_each_particle_field([&](const auto& a) {
+    for_each_particle_field([&](const auto& b) {
+      if (static_cast<const void*>(&a) == static_cast<const void*>(&b)) return;
+      if (a.name == b.name) distinct = false;
+      if constexpr (std::is_same_v<decltype(a), decltype(b)>)
+        if (a.member == b.member) distinct = false;
+    });
+  });
+  return distinct;
+}
+// True when the frame places of the table are 0, 1, ..., each once.
+constexpr bool frame_places_run_on() {
+  int count = 0;
+  for_each_particle_field([&](const auto& f) { count += f.in_frame(); });
+  for (int at = 0; at < count; ++at) {
+    int found = 0;
+    for_each_particle_field([&](const auto& f) { found += f.flags.frame_at == at; });
+    if (found != 1) return false;
+  }
+  return true;
+}
+// True when only Vec3 fields are mirrored as points, and only fields that
+// ghosts have (now or on demand) are copied to them.
+constexpr bool ghost_copies_fit() {
+  bool fit = true;
+  for_each_particle_field([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::value_type;
+    if (f.flags.ghost == GhostCopy::point && !std::is_same_v<T, Vec3>) fit = false;
+    if (f.flags.ghost != GhostCopy::none && f.flags.extent == Extent::owned) fit = false;
+  });
+  return fit;
+}
+}  // namespace detail
+static_assert(detail::particle_fields_distinct(),
+              "particle_field_table lists a member or a name twice");
+static_assert(detail::frame_places_run_on(),
+              "the frame places (frame_at) of particle_field_table must be 0, 1, ..., each once");
+static_assert(detail::ghost_copies_fit(),
+              "particle_field_table: a ghost copy of a field that ghosts do not carry, or a "
+              "non-Vec3 mirrored as a point");
 
 /// The bits of ParticleStore::laminate_tag.
 inline constexpr std::uint32_t laminate_level_mask = 0xFFu;

@@ -1,8 +1,12 @@
 #include "lamina/run/particle_frames.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <string_view>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -41,66 +45,103 @@ ValueSource<double> vectors(F vector) {
   }};
 }
 
+// The registry's fields in frames (particle_field_table, particles/store.hpp).
+constexpr auto whole_in_frame = [](const auto& f) { return f.in_frame() && f.flags.whole; };
+constexpr auto per_mode_in_frame = [](const auto& f) { return f.in_frame() && f.flags.per_mode; };
+
+constexpr int frame_places() {
+  int count = 0;
+  for_each_particle_field([&](const auto& f) { count += f.in_frame(); });
+  return count;
+}
+
+// The frame array of a whole field; it refers to `store`.
+template <class Field>
+LazyField whole_field(const Field& f, const ParticleStore& store) {
+  using T = typename Field::value_type;
+  const std::vector<T>& array = store.*f.member;
+  LazyField field;
+  field.name = f.name;
+  field.unit = f.unit;
+  if constexpr (std::is_arithmetic_v<T>) {
+    field.values = scalars_of(array);
+  } else if constexpr (std::is_same_v<T, Vec3>) {
+    field.components = 3;
+    field.values = vectors([&array](std::size_t i) { return array[i]; });
+  } else if constexpr (std::is_same_v<T, Sym3>) {
+    // VTK's symmetric tensor order, not the store's Voigt order.
+    field.components = 6;
+    field.values = ValueSource<double>{[&array](std::size_t first, std::size_t count, double* out) {
+      for (std::size_t i = first; i < first + count; ++i) {
+        const Sym3& t = array[i];
+        for (const double value : {t.xx, t.yy, t.zz, t.xy, t.yz, t.xz}) *out++ = value;
+      }
+    }};
+    field.component_names = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"};
+  } else {
+    static_assert(std::is_void_v<T>, "a frame shows scalars, Vec3 and Sym3 whole");
+  }
+  return field;
+}
+
+// The frame array of one damage mode of a per-mode field: `<prefix>_<mode>`.
+template <class Field>
+LazyField mode_field(const Field& f, const ParticleStore& store, int mode) {
+  using T = typename Field::value_type;
+  const std::vector<T>& array = store.*f.member;
+  LazyField field;
+  field.name = fmt::format("{}_{}", f.frame_prefix(), damage_mode_name(mode));
+  field.unit = f.unit;
+  if constexpr (std::is_same_v<T, std::uint8_t>) {  // mode flags: the mode's bit
+    field.values = scalars([&array, bit = damage_mode_flag(mode)](std::size_t i) {
+      return static_cast<std::uint8_t>((array[i] & bit) != 0);
+    });
+  } else if constexpr (std::tuple_size_v<T> == damage_mode_count) {  // a value per mode
+    field.values = scalars(
+        [&array, slot = static_cast<std::size_t>(mode)](std::size_t i) { return array[i][slot]; });
+  } else {
+    static_assert(std::is_void_v<T>, "a per-mode field holds mode flags or a value per mode");
+  }
+  return field;
+}
+
+// Arrays computed from the fields rather than held, each right after the
+// field it is computed from.
+void add_derived(std::string_view after, const ParticleStore& store,
+                 std::vector<LazyField>& fields) {
+  if (after == "velocity") {
+    const auto displacement = [&store](std::size_t i) {
+      return store.position[i] - store.initial_position[i];
+    };
+    fields.push_back(
+        {.name = "displacement", .unit = "m", .components = 3, .values = vectors(displacement)});
+  } else if (after == "stress") {
+    // sigma_vm = sqrt(3 J2): the pressure part of the stress drops out.
+    const auto von_mises = [&store](std::size_t i) { return std::sqrt(3.0 * j2(store.stress[i])); };
+    fields.push_back({.name = "von_mises", .unit = "Pa", .values = scalars(von_mises)});
+  }
+}
+
 // The standard output fields of particle_fields (see its comment), the one
 // definition that both the fields in memory and the frames written straight
-// from the particles come from. The fields refer to `store`.
+// from the particles come from: the whole arrays by their frame places in the
+// registry, each followed by those derived from it, then per damage mode
+// (docs/physics.md 7) its flag, onset time and shear share (the paper's
+// Fig. 7). The fields refer to `store`.
 std::vector<LazyField> standard_fields(const ParticleStore& store) {
-  const auto displacement = [&store](std::size_t i) {
-    return store.position[i] - store.initial_position[i];
-  };
-  // VTK's symmetric tensor order, not the store's Voigt order.
-  const auto stress = [&store](std::size_t first, std::size_t count, double* out) {
-    for (std::size_t i = first; i < first + count; ++i) {
-      const Sym3& t = store.stress[i];
-      for (const double value : {t.xx, t.yy, t.zz, t.xy, t.yz, t.xz}) *out++ = value;
-    }
-  };
-  // sigma_vm = sqrt(3 J2): the pressure part of the stress drops out.
-  const auto von_mises = [&store](std::size_t i) { return std::sqrt(3.0 * j2(store.stress[i])); };
-
+  constexpr int places = frame_places();
   std::vector<LazyField> fields;
-  fields.push_back({.name = "id", .unit = "", .values = scalars_of(store.id)});
-  fields.push_back({.name = "body", .unit = "", .values = scalars_of(store.body)});
-  fields.push_back({.name = "material", .unit = "", .values = scalars_of(store.material)});
-  fields.push_back({.name = "velocity",
-                    .unit = "m/s",
-                    .components = 3,
-                    .values = vectors([&store](std::size_t i) { return store.velocity[i]; })});
-  fields.push_back(
-      {.name = "displacement", .unit = "m", .components = 3, .values = vectors(displacement)});
-  fields.push_back({.name = "density", .unit = "kg/m3", .values = scalars_of(store.density)});
-  fields.push_back({.name = "pressure", .unit = "Pa", .values = scalars_of(store.pressure)});
-  fields.push_back({.name = "stress",
-                    .unit = "Pa",
-                    .components = 6,
-                    .values = ValueSource<double>{stress},
-                    .component_names = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"}});
-  fields.push_back({.name = "von_mises", .unit = "Pa", .values = scalars(von_mises)});
-  fields.push_back({.name = "mass", .unit = "kg", .values = scalars_of(store.mass)});
-  fields.push_back(
-      {.name = "internal_energy", .unit = "J/kg", .values = scalars_of(store.internal_energy)});
-  fields.push_back({.name = "smoothing", .unit = "m", .values = scalars_of(store.smoothing)});
-  fields.push_back({.name = "held", .unit = "", .values = scalars_of(store.held)});
-
-  // Laminate and damage (docs/physics.md 7): ply index, interlayer interface,
-  // a flag per mode, the time each mode was reached (-1: not) and the shear
-  // share of its criterion at that moment (the paper's Fig. 7).
-  fields.push_back({.name = "ply", .unit = "", .values = scalars_of(store.ply)});
-  fields.push_back({.name = "ply_angle", .unit = "deg", .values = scalars_of(store.ply_angle)});
-  fields.push_back({.name = "interface", .unit = "", .values = scalars_of(store.interface)});
-  fields.push_back({.name = "damage", .unit = "", .values = scalars_of(store.damage)});
-  for (int mode = 0; mode < damage_mode_count; ++mode) {
-    const std::string name(damage_mode_name(mode));
-    const auto slot = static_cast<std::size_t>(mode);
-    const auto flag = [&store, bit = damage_mode_flag(mode)](std::size_t i) {
-      return static_cast<std::uint8_t>((store.damage[i] & bit) != 0);
-    };
-    const auto onset = [&store, slot](std::size_t i) { return store.damage_time[i][slot]; };
-    const auto share = [&store, slot](std::size_t i) { return store.shear_share[i][slot]; };
-    fields.push_back({.name = "damage_" + name, .unit = "", .values = scalars(flag)});
-    fields.push_back({.name = "onset_" + name, .unit = "s", .values = scalars(onset)});
-    fields.push_back({.name = "shear_share_" + name, .unit = "1", .values = scalars(share)});
-  }
+  for (int at = 0; at < places; ++at)
+    for_each_particle_field<whole_in_frame>([&](const auto& f) {
+      if (f.flags.frame_at != at) return;
+      fields.push_back(whole_field(f, store));
+      add_derived(f.name, store, fields);
+    });
+  for (int mode = 0; mode < damage_mode_count; ++mode)
+    for (int at = 0; at < places; ++at)
+      for_each_particle_field<per_mode_in_frame>([&](const auto& f) {
+        if (f.flags.frame_at == at) fields.push_back(mode_field(f, store, mode));
+      });
   return fields;
 }
 

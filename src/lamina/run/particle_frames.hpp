@@ -1,6 +1,7 @@
 #pragma once
-/// The particles' frames: which of the store's fields a frame holds, their
-/// names and units, written through the VTK format of io/vtk_writer.hpp.
+/// The particles' frames: the store's fields that the field registry puts in
+/// frames, by their names and units, written through the VTK format of
+/// io/vtk_writer.hpp.
 #include <filesystem>
 #include <span>
 #include <vector>
@@ -13,13 +14,16 @@ namespace lamina {
 
 class ParticleStore;
 
-/// The standard output fields of the owned particles, in this order:
-/// id, body, material, velocity, displacement, density, pressure, stress,
-/// von_mises, mass, internal_energy, smoothing, held, ply, ply_angle,
-/// interface, damage, then damage_<mode>, onset_<mode> and shear_share_<mode>
-/// for each damage mode (damage/chang_chang.hpp). The stress is given in
-/// VTK's symmetric tensor order XX, YY, ZZ, XY, YZ, XZ (the store's is Voigt
-/// xx, yy, zz, yz, xz, xy). Callers append their own fields to the result.
+/// The standard output fields of the owned particles: those the field
+/// registry puts in frames (particle_field_table, particles/store.hpp), in
+/// its frame places, with displacement after velocity and von_mises after
+/// stress; today id, body, material, velocity, displacement, density,
+/// pressure, stress, von_mises, mass, internal_energy, smoothing, held, ply,
+/// ply_angle, interface, damage, then damage_<mode>, onset_<mode> and
+/// shear_share_<mode> for each damage mode (damage/chang_chang.hpp). The
+/// stress is given in VTK's symmetric tensor order XX, YY, ZZ, XY, YZ, XZ
+/// (the store's is Voigt xx, yy, zz, yz, xz, xy). Callers append their own
+/// fields to the result.
 std::vector<PointField> particle_fields(const ParticleStore& store);
 
 /// The positions of the owned particles, the points that go with particle_fields.

@@ -11,23 +11,6 @@
 namespace lamina {
 namespace {
 
-// The reflection R = I - 2 n n across a plane normal to `axis` gives R s R:
-// the shear components with one index on the axis change sign (as
-// ParticleStore::refresh_ghost mirrors the stress, particles/store.cpp).
-Sym3 reflect(Sym3 s, int axis) {
-  if (axis == 0) {
-    s.xy = -s.xy;
-    s.xz = -s.xz;
-  } else if (axis == 1) {
-    s.xy = -s.xy;
-    s.yz = -s.yz;
-  } else {
-    s.xz = -s.xz;
-    s.yz = -s.yz;
-  }
-  return s;
-}
-
 /// Row i's kernel values w[k] for its list entries j = index[p0 + k]: the
 /// kernel shape at r / h_ij, h_ij = (h_i + h_j) / 2 as every pair loop takes
 /// it, where j has i's material and lies within the support (and not at i's
@@ -55,26 +38,6 @@ inline void row_weights(const Vec3* pos, const double* hs, const std::int32_t* m
     w[k] = ((mat[j] == mi) & (r2 != 0.0) & (q < Kernel::support)) ? scale * shape : 0.0;
   }
 }
-
-}  // namespace
-
-void mirror_to_ghosts(const ParticleStore& s, const std::vector<MirrorPlane>& planes,
-                      std::vector<Sym3>& stress, std::vector<double>& volume) {
-  const std::size_t n = s.owned(), total = s.size();
-  stress.resize(total);
-  volume.resize(total);
-#pragma omp parallel for schedule(static)
-  for (std::size_t g = n; g < total; ++g) {
-    const GhostLink link = s.ghost_link[g - n];
-    Sym3 sig = stress[link.source];
-    for (std::size_t p = 0; p < planes.size(); ++p)
-      if (link.planes & (1u << p)) sig = reflect(sig, planes[p].axis);
-    stress[g] = sig;
-    volume[g] = volume[link.source];
-  }
-}
-
-namespace {
 
 template <class Kernel, bool Uniform>
 void average_impl(const ParticleStore& s, const NeighbourList& body,
@@ -211,18 +174,19 @@ template void kernel_average_stress<WendlandC2Kernel>(const ParticleStore&, cons
 void Solver::average_trial_stress() {
   // Ghosts mirror their sources' trial stress (the store's ghosts still hold
   // step n's, refreshed before the force loop).
-  mirror_to_ghosts(store_, setup_.planes, trial_stress_, trial_volume_);
+  store_.copy_to_ghosts(store_.trial_stress, setup_.planes);
+  store_.copy_to_ghosts(store_.trial_volume, setup_.planes);
   const bool cut = scratch_.cut_open_pairs;
   switch (setup_.model.kernel) {
     case KernelKind::cubic_spline:
-      kernel_average_stress<CubicSplineKernel>(store_, lists_.body, trial_stress_, trial_volume_,
-                                               averaged_material_, cut, scratch_.schedule,
-                                               judged_stress_, judged_weight_);
+      kernel_average_stress<CubicSplineKernel>(
+          store_, lists_.body, store_.trial_stress, store_.trial_volume, averaged_material_, cut,
+          scratch_.schedule, store_.judged_stress, store_.judged_weight);
       break;
     case KernelKind::wendland_c2:
-      kernel_average_stress<WendlandC2Kernel>(store_, lists_.body, trial_stress_, trial_volume_,
-                                              averaged_material_, cut, scratch_.schedule,
-                                              judged_stress_, judged_weight_);
+      kernel_average_stress<WendlandC2Kernel>(
+          store_, lists_.body, store_.trial_stress, store_.trial_volume, averaged_material_, cut,
+          scratch_.schedule, store_.judged_stress, store_.judged_weight);
       break;
   }
 }

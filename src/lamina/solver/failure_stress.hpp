@@ -22,18 +22,11 @@
 
 namespace lamina {
 
-/// Give each ghost its source's `stress` (mirrored across the ghost's planes,
-/// as ParticleStore::refresh_ghost mirrors the stress: the shear components
-/// with one index on a plane's axis change sign) and `volume`; both hold
-/// s.size() entries, the owned ones already written.
-void mirror_to_ghosts(const ParticleStore& s, const std::vector<MirrorPlane>& planes,
-                      std::vector<Sym3>& stress, std::vector<double>& volume);
-
 /// The Shepard average above, for every owned particle whose material index
 /// m has averaged[m] != 0, of the global-frame `stress` with the volumes
-/// `volume` (both s.size() entries: owned particles and ghosts, see
-/// mirror_to_ghosts). Writes average[i] and weight[i] = sum_j V_j W_ij for
-/// those particles (owned entries; the others are left as they are). With
+/// `volume` (both s.size() entries: owned particles and ghosts, the
+/// ghosts' given by ParticleStore::copy_to_ghosts). Writes average[i] and weight[i] = sum_j V_j
+/// W_ij for those particles (owned entries; the others are left as they are). With
 /// `cut_open_pairs`, the pairs laminate_pair_cut() cuts are left out, as in
 /// every other pair loop. `body` may be a half list (the symmetric schedule
 /// `schedule` shares its rows among the threads, each pair evaluated once and

@@ -56,7 +56,7 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   }
   average_failure_stress_ = std::find(averaged_material_.begin(), averaged_material_.end(), 1) !=
                             averaged_material_.end();
-  if (average_failure_stress_) trial_old_density_.resize(n);
+  if (average_failure_stress_) store_.trial_old_density.resize(n);
 
   double hmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) hmax = std::max(hmax, store_.smoothing[i]);
@@ -79,8 +79,8 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   uniform_ = uniform_resolution(store_);  // no ghosts yet; they copy their sources' h and dp
   for (const auto& plane : setup_.planes)
     mirrored_axis_[static_cast<std::size_t>(plane.axis)] = true;
-  half_velocity_.resize(n);
-  if (setup_.sph.energy == EnergyForm::strain_rate) strain_power_.assign(n, 0.0);
+  store_.half_velocity.resize(n);
+  if (setup_.sph.energy == EnergyForm::strain_rate) store_.strain_power.assign(n, 0.0);
   if (setup_.damage.delamination_opens) build_opening_columns();
   contact_dt_ = contact_time_step();
   update_openings();
@@ -173,9 +173,6 @@ std::size_t Solver::bytes() const {
   std::size_t total = store_.bytes() + scratch_.bytes();
   for (const NeighbourList* l : {&lists_.body, &lists_.contact})
     total += b(l->offset) + b(l->index);
-  total += b(reference_position_) + b(half_velocity_) + b(strain_power_);
-  total += b(trial_stress_) + b(trial_volume_) + b(trial_old_density_) + b(judged_stress_) +
-           b(judged_weight_);
   for (const auto& g : groups_) total += b(g);
   return total;
 }
@@ -204,8 +201,8 @@ void Solver::rebuild_neighbours() {
     build_neighbour_lists_brute_force(store_, criteria_, lists_);
   else
     build_neighbour_lists(store_, criteria_, lists_);
-  reference_position_.assign(store_.position.begin(),
-                             store_.position.begin() + static_cast<long>(store_.owned()));
+  store_.reference_position.assign(store_.position.begin(),
+                                   store_.position.begin() + static_cast<long>(store_.owned()));
   ++rebuilds_;
 }
 
@@ -228,7 +225,7 @@ void Solver::maybe_rebuild() {
     double max2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max2)
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 d = store_.position[i] - reference_position_[i];
+      const Vec3 d = store_.position[i] - store_.reference_position[i];
       max2 = std::max(max2, dot(d, d));
     }
     const double limit = 0.5 * std::min(criteria_.skin, criteria_.contact_skin);
@@ -243,7 +240,7 @@ void Solver::maybe_rebuild() {
     reduction(max                                                          \
               : hi[:3 * max_bodies])
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 d = store_.position[i] - reference_position_[i];
+      const Vec3 d = store_.position[i] - store_.reference_position[i];
       const int b = 3 * store_.body[i];
       for (int a = 0; a < 3; ++a) {
         lo[b + a] = std::min(lo[b + a], d[a]);
@@ -259,7 +256,7 @@ void Solver::maybe_rebuild() {
 #pragma omp parallel for schedule(static) reduction(max : r2[:max_bodies])
     for (std::size_t i = 0; i < n; ++i) {
       const int b = store_.body[i];
-      const Vec3 d = store_.position[i] - reference_position_[i] - u[b];
+      const Vec3 d = store_.position[i] - store_.reference_position[i] - u[b];
       r2[b] = std::max(r2[b], dot(d, d));
     }
     double spread = 0.0;
@@ -356,7 +353,7 @@ void Solver::evaluate_forces() {
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    if (strain_rate) store_.energy_rate[i] += strain_power_[i];
+    if (strain_rate) store_.energy_rate[i] += store_.strain_power[i];
     if (store_.held[i]) store_.acceleration[i] = Vec3{};
   }
 }
@@ -388,8 +385,8 @@ void Solver::update_materials(double dt) {
   // neighbours' trial stress, so every averaged group takes its trial step
   // first, then the average is summed in one pass over the pairs, then each
   // group is judged and degraded.
-  trial_stress_.resize(store_.size());
-  trial_volume_.resize(store_.size());
+  store_.trial_stress.resize(store_.size());
+  store_.trial_volume.resize(store_.size());
   for (std::size_t m = 0; m < groups_.size(); ++m) {
     const Material& mat = setup_.materials[m];
     if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
@@ -440,7 +437,7 @@ void Solver::update_isotropic(const IsotropicSolid& solid,
             mid.xx -= pm;
             mid.yy -= pm;
             mid.zz -= pm;
-            strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
+            store_.strain_power[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
           }
           store_.density[i] = rho;
           store_.material_stress[i] = s_new;
@@ -485,7 +482,7 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
       Sym3 s_new;
       if constexpr (judge) {
         // The trial pass took density, axes and stress to n+1.
-        rho_old = trial_old_density_[i];
+        rho_old = store_.trial_old_density[i];
         rho = store_.density[i];
         q_new = store_.material_axes[i];
         s_new = store_.material_stress[i];
@@ -535,12 +532,12 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
                         store_.mass[i] / rho;
           // Kept for the average (global frame: the neighbours' axes differ);
           // the judging pass goes on from the stored state.
-          trial_old_density_[i] = rho_old;
+          store_.trial_old_density[i] = rho_old;
           store_.density[i] = rho;
           store_.material_axes[i] = q_new;
           store_.material_stress[i] = s_new;
-          trial_stress_[i] = rotate(q_new, s_new);
-          trial_volume_[i] = store_.mass[i] / rho;
+          store_.trial_stress[i] = rotate(q_new, s_new);
+          store_.trial_volume[i] = store_.mass[i] / rho;
           continue;
         }
       }
@@ -549,7 +546,7 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
         DamageUpdate u;
         if constexpr (judge) {
           // The criteria on the average in i's material frame; Table 4 on i's own stress.
-          const Sym3 judged = rotate_back(q_new, judged_stress_[i]);
+          const Sym3 judged = rotate_back(q_new, store_.judged_stress[i]);
           const std::uint8_t newly =
               solid.role == DamageRole::ply
                   ? judge_ply(judged, flags, solid.ply_strengths, share)
@@ -582,7 +579,7 @@ void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& m
       const Sym3 sig = rotate(q_new, s_new);
       if (strain_rate) {
         const Sym3 mid = 0.5 * (store_.stress[i] + sig);
-        strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
+        store_.strain_power[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
       }
       store_.density[i] = rho;
       store_.material_axes[i] = q_new;
@@ -646,7 +643,7 @@ void Solver::step_impl(double dt) {
       s.velocity[i] = Vec3{};
     else
       s.velocity[i] += half * s.acceleration[i];
-    half_velocity_[i] = s.velocity[i];
+    store_.half_velocity[i] = s.velocity[i];
     s.position[i] += dt * s.velocity[i];
   }
   lap(phases_.integration);
@@ -669,7 +666,7 @@ void Solver::step_impl(double dt) {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     s.internal_energy[i] += half * s.energy_rate[i];
-    if (!s.held[i]) s.velocity[i] = half_velocity_[i] + half * s.acceleration[i];
+    if (!s.held[i]) s.velocity[i] = store_.half_velocity[i] + half * s.acceleration[i];
   }
   lap(phases_.integration);
   evaluate_forces<Kernel>();
@@ -679,7 +676,7 @@ void Solver::step_impl(double dt) {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     s.internal_energy[i] += half * s.energy_rate[i];
-    s.velocity[i] = s.held[i] ? Vec3{} : half_velocity_[i] + half * s.acceleration[i];
+    s.velocity[i] = s.held[i] ? Vec3{} : store_.half_velocity[i] + half * s.acceleration[i];
   }
   time_ += dt;
   ++steps_;

@@ -87,14 +87,14 @@ struct PhaseTimes {
 };
 
 // --- checkpoint state (solver_state.cpp) ---
-/// Element type of a StateArray.
-enum class StateScalar : std::uint8_t { float64, float32, int32, uint32, uint8 };
+/// Element type of a StateArray: that of the registry's fields.
+using StateScalar = FieldScalar;
 
 /// One per-particle array of a SolverState: `components` values of `scalar`
 /// per owned particle, particle after particle, as raw bytes (so that a
 /// checkpoint writes every array the same way, whatever its C++ type).
 struct StateArray {
-  std::string name;  ///< "particles/<ParticleStore field>" or "solver/<solver array>"
+  std::string name;  ///< "<group>/<name>" of a saved field (particles/field_registry.hpp, Saved)
   StateScalar scalar = StateScalar::float64;
   std::size_t components = 1;  ///< values per particle: Vec3 3, Sym3 6, Mat3 9, ...
   std::vector<std::byte> bytes;
@@ -149,7 +149,7 @@ class Solver {
   /// With DamageSettings::failure_stress = kernel_average: the global-frame
   /// stress the criteria were judged on in the last step (owned entries;
   /// those of materials without a damage role are zero). Empty otherwise.
-  const std::vector<Sym3>& judged_stress() const { return judged_stress_; }
+  const std::vector<Sym3>& judged_stress() const { return store_.judged_stress; }
 
   /// Rebuild ghosts and neighbour lists now (after particles were moved by hand).
   void rebuild_neighbours();
@@ -189,7 +189,7 @@ class Solver {
   template <MaterialPass Pass>
   void update_orthotropic(const OrthotropicSolid& solid, const Material& mat,
                           const std::vector<std::uint32_t>& members, double dt);
-  /// judged_stress_ from trial_stress_ (solver/failure_stress.hpp).
+  /// The judged stress from the trial stress (solver/failure_stress.hpp).
   void average_trial_stress();
   void update_sound_speed_and_stress();
   /// For delamination_opens: link each interlayer particle to the ply
@@ -210,24 +210,17 @@ class Solver {
   std::vector<std::vector<std::uint32_t>> groups_;  ///< owned particles per material
   std::vector<double> plane_wave_modulus_;          ///< per material, for contact
   std::vector<double> through_thickness_modulus_;   ///< per material, for interface contact
-  std::vector<Vec3> reference_position_;            ///< positions at the last rebuild
-  std::vector<Vec3> half_velocity_;
-  std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
+  // The per-particle arrays of the solver (the rebuild positions, the
+  // half-step velocity, the strain power, the kernel average's trial and
+  // judged stress) are fields of store_ (particles/store.hpp).
   /// The orthotropic material update's particles go to the threads in
   /// chunks of this many; its released energy, one sum per chunk.
   static constexpr std::size_t material_chunk = 512;
   std::vector<double> chunk_released_;
   // FailureStress::kernel_average: per material, whether its criteria are
-  // judged on the average; the trial stress (global frame) and volume
-  // m / rho_{n+1} of owned particles and ghosts; rho_n of owned particles
-  // (the strain_rate energy form's mid-step density); the average.
+  // judged on the average (the trial and judged arrays are store_'s).
   std::vector<std::uint8_t> averaged_material_;
   bool average_failure_stress_ = false;
-  std::vector<Sym3> trial_stress_;
-  std::vector<double> trial_volume_;
-  std::vector<double> trial_old_density_;
-  std::vector<Sym3> judged_stress_;
-  std::vector<double> judged_weight_;
   double ghost_range_ = 0.0;
   int body_count_ = 0;
   bool uniform_ = false;  ///< one h and one dp for all particles (sph/pair_loops)

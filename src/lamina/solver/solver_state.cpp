@@ -14,118 +14,15 @@
 namespace lamina {
 namespace {
 
-// The scalar type and the number of scalars of one particle's value.
-template <class T>
-struct Element;
-template <>
-struct Element<double> {
-  static constexpr StateScalar scalar = StateScalar::float64;
-  static constexpr std::size_t components = 1;
-};
-template <>
-struct Element<float> {
-  static constexpr StateScalar scalar = StateScalar::float32;
-  static constexpr std::size_t components = 1;
-};
-template <>
-struct Element<std::int32_t> {
-  static constexpr StateScalar scalar = StateScalar::int32;
-  static constexpr std::size_t components = 1;
-};
-template <>
-struct Element<std::uint32_t> {
-  static constexpr StateScalar scalar = StateScalar::uint32;
-  static constexpr std::size_t components = 1;
-};
-template <>
-struct Element<std::uint8_t> {
-  static constexpr StateScalar scalar = StateScalar::uint8;
-  static constexpr std::size_t components = 1;
-};
-template <>
-struct Element<Vec3> {
-  static constexpr StateScalar scalar = StateScalar::float64;
-  static constexpr std::size_t components = 3;
-};
-template <>
-struct Element<Sym3> {  // Voigt order xx, yy, zz, yz, xz, xy
-  static constexpr StateScalar scalar = StateScalar::float64;
-  static constexpr std::size_t components = 6;
-};
-template <>
-struct Element<Mat3> {  // row-major
-  static constexpr StateScalar scalar = StateScalar::float64;
-  static constexpr std::size_t components = 9;
-};
-template <class T, std::size_t N>
-struct Element<std::array<T, N>> {
-  static constexpr StateScalar scalar = Element<T>::scalar;
-  static constexpr std::size_t components = N * Element<T>::components;
-};
+// The checkpointed fields of particle_field_table (particles/store.hpp), as
+// dataset "<group>/<name>".
+constexpr auto saved = [](const auto& f) { return f.saved(); };
 
-constexpr std::size_t scalar_size(StateScalar s) {
-  switch (s) {
-    case StateScalar::float64:
-      return 8;
-    case StateScalar::float32:
-    case StateScalar::int32:
-    case StateScalar::uint32:
-      return 4;
-    case StateScalar::uint8:
-      return 1;
-  }
-  return 0;
+// True when `full` is "<group>/<name>", without building the string.
+bool is_dataset_name(std::string_view full, std::string_view group, std::string_view name) {
+  return full.size() == group.size() + 1 + name.size() && full.starts_with(group) &&
+         full[group.size()] == '/' && full.ends_with(name);
 }
-
-// Copying raw bytes is only right for types that are nothing but their scalars.
-template <class T>
-constexpr bool plain_element() {
-  return std::is_trivially_copyable_v<T> &&
-         sizeof(T) == Element<T>::components * scalar_size(Element<T>::scalar);
-}
-
-// Every field of ParticleStore except the ghost links (ghosts are rebuilt),
-// by the name checkpoints give it. The static_assert below fails to compile
-// when the store gains a field, so that no field is silently left out.
-template <class Store, class F>
-void for_each_field(Store& s, F&& f) {
-  f("particles/position", s.position);
-  f("particles/velocity", s.velocity);
-  f("particles/mass", s.mass);
-  f("particles/density", s.density);
-  f("particles/smoothing", s.smoothing);
-  f("particles/spacing", s.spacing);
-  f("particles/sound_speed", s.sound_speed);
-  f("particles/wave_axis", s.wave_axis);
-  f("particles/pressure", s.pressure);
-  f("particles/stress", s.stress);
-  f("particles/artificial_stress", s.artificial_stress);
-  f("particles/material", s.material);
-  f("particles/body", s.body);
-  f("particles/laminate_tag", s.laminate_tag);
-  f("particles/acceleration", s.acceleration);
-  f("particles/internal_energy", s.internal_energy);
-  f("particles/energy_rate", s.energy_rate);
-  f("particles/density_rate", s.density_rate);
-  f("particles/velocity_gradient", s.velocity_gradient);
-  f("particles/material_stress", s.material_stress);
-  f("particles/material_axes", s.material_axes);
-  f("particles/held", s.held);
-  f("particles/id", s.id);
-  f("particles/initial_position", s.initial_position);
-  f("particles/ply", s.ply);
-  f("particles/interface", s.interface);
-  f("particles/ply_angle", s.ply_angle);
-  f("particles/damage", s.damage);
-  f("particles/damage_time", s.damage_time);
-  f("particles/shear_share", s.shear_share);
-  f("particles/shear_strain", s.shear_strain);
-}
-constexpr std::size_t listed_fields = 31;
-static_assert(sizeof(ParticleStore) == listed_fields * sizeof(std::vector<double>) +
-                                           sizeof(std::vector<GhostLink>) + sizeof(std::size_t),
-              "ParticleStore gained or lost a field: list it in for_each_field "
-              "(solver/solver_state.cpp) so that checkpoints keep it");
 
 const char* scalar_name(StateScalar s) {
   switch (s) {
@@ -167,21 +64,19 @@ SolverState Solver::save_state() const {
 void Solver::save_state(SolverState& state) const {
   const std::size_t n = store_.owned();
   std::size_t k = 0;
-  auto put = [&](std::string_view name, const auto& values) {
-    using T = typename std::decay_t<decltype(values)>::value_type;
-    static_assert(plain_element<T>());
+  for_each_particle_field<saved>([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::value_type;
+    static_assert(plain_field_element<T>());
+    const std::string_view group = saved_group(f.flags.saved);
     if (state.arrays.size() <= k) state.arrays.emplace_back();
     StateArray& a = state.arrays[k++];
-    if (a.name != name) a.name = name;  // equal from the second save on: no allocation
-    a.scalar = Element<T>::scalar;
-    a.components = Element<T>::components;
+    // Equal from the second save on: no allocation.
+    if (!is_dataset_name(a.name, group, f.name)) a.name = fmt::format("{}/{}", group, f.name);
+    a.scalar = FieldElement<T>::scalar;
+    a.components = FieldElement<T>::components;
     a.bytes.resize(n * sizeof(T));  // the same size again: no allocation
-    copy_in_parallel(a.bytes.data(), values.data(), n * sizeof(T));
-  };
-  for_each_field(store_, put);
-  // The solver's other per-particle arrays (half-step velocity, previous
-  // energy rate, strain power) are written by every step before it reads them.
-  put("solver/reference_position", reference_position_);
+    copy_in_parallel(a.bytes.data(), (store_.*f.member).data(), n * sizeof(T));
+  });
   state.arrays.resize(k);
   state.particles = n;
   state.time = time_;
@@ -199,28 +94,28 @@ void Solver::restore_state(const SolverState& state) {
     throw InputError(fmt::format(
         "the saved state has {} particles; the model its case builds has {}", state.particles, n));
   std::vector<bool> used(state.arrays.size(), false);
-  auto find = [&](std::string_view name) -> const StateArray& {
+  auto find_in = [&](std::string_view group, std::string_view name) -> const StateArray& {
     for (std::size_t k = 0; k < state.arrays.size(); ++k)
-      if (state.arrays[k].name == name) {
+      if (is_dataset_name(state.arrays[k].name, group, name)) {
         used[k] = true;
         return state.arrays[k];
       }
-    throw InputError(fmt::format("the saved state lacks the array \"{}\"", name));
+    throw InputError(fmt::format("the saved state lacks the array \"{}/{}\"", group, name));
   };
-  auto check = [&](std::string_view name, const auto& values) -> const StateArray& {
-    using T = typename std::decay_t<decltype(values)>::value_type;
-    const StateArray& a = find(name);
-    if (a.scalar != Element<T>::scalar || a.components != Element<T>::components ||
-        a.bytes.size() != n * sizeof(T))
-      throw InputError(fmt::format(
-          "the saved array \"{}\" holds {} bytes of {} x {}; expected {} particles x {} {}", name,
-          a.bytes.size(), a.components, scalar_name(a.scalar), n, Element<T>::components,
-          scalar_name(Element<T>::scalar)));
-    return a;
+  auto find = [&](const auto& f) -> const StateArray& {
+    return find_in(saved_group(f.flags.saved), f.name);
   };
   // Every array must be known and fit before anything is overwritten.
-  for_each_field(store_, check);
-  check("solver/reference_position", reference_position_);
+  for_each_particle_field<saved>([&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::value_type;
+    const StateArray& a = find(f);
+    if (a.scalar != FieldElement<T>::scalar || a.components != FieldElement<T>::components ||
+        a.bytes.size() != n * sizeof(T))
+      throw InputError(fmt::format(
+          "the saved array \"{}\" holds {} bytes of {} x {}; expected {} particles x {} {}", a.name,
+          a.bytes.size(), a.components, scalar_name(a.scalar), n, FieldElement<T>::components,
+          scalar_name(FieldElement<T>::scalar)));
+  });
   for (std::size_t k = 0; k < used.size(); ++k)
     if (!used[k])
       throw InputError(
@@ -230,29 +125,29 @@ void Solver::restore_state(const SolverState& state) {
   // The material groups and the setup were made for this model: its particles
   // must be the saved ones, in the same order.
   auto same = [&](std::string_view name, const auto& values) {
-    const StateArray& a = find(name);
+    const StateArray& a = find_in("particles", name);
     if (std::memcmp(values.data(), a.bytes.data(), a.bytes.size()) != 0)
       throw InputError(
-          fmt::format("the saved \"{}\" differs from the model its case builds (was "
+          fmt::format("the saved \"particles/{}\" differs from the model its case builds (was "
                       "it written by another version?)",
                       name));
   };
-  same("particles/id", store_.id);
-  same("particles/material", store_.material);
-  same("particles/body", store_.body);
+  same("id", store_.id);
+  same("material", store_.material);
+  same("body", store_.body);
 
   store_.clear_ghosts();
-  auto get = [&](std::string_view name, auto& values) {
-    const StateArray& a = find(name);
-    std::memcpy(values.data(), a.bytes.data(), a.bytes.size());
-  };
-  for_each_field(store_, get);
+  // The working arrays a checkpoint holds are sized by the solver already.
+  for_each_particle_field<saved>([&](const auto& f) {
+    const StateArray& a = find(f);
+    std::memcpy((store_.*f.member).data(), a.bytes.data(), a.bytes.size());
+  });
 
   // Ghosts and neighbour rows depend on where the particles were at the last
   // rebuild, so rebuild them there, then move the particles back to where
   // they are and refresh the ghosts, as the saving solver's state was.
-  const StateArray& reference = find("solver/reference_position");
-  const StateArray& current = find("particles/position");
+  const StateArray& reference = find_in("solver", "reference_position");
+  const StateArray& current = find_in("particles", "position");
   std::memcpy(store_.position.data(), reference.bytes.data(), reference.bytes.size());
   rebuild_neighbours();
   std::memcpy(store_.position.data(), current.bytes.data(), current.bytes.size());
