@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cstring>
 #include <string_view>
 #include <type_traits>
@@ -75,6 +76,9 @@ void Solver::save_state(SolverState& state) const {
     a.scalar = FieldElement<T>::scalar;
     a.components = FieldElement<T>::components;
     a.bytes.resize(n * sizeof(T));  // the same size again: no allocation
+    // A saved on-demand array is one the solver always sizes (the rebuild
+    // positions): it holds the owned particles at least.
+    assert((store_.*f.member).size() >= n);
     copy_in_parallel(a.bytes.data(), (store_.*f.member).data(), n * sizeof(T));
   });
   state.arrays.resize(k);
@@ -137,10 +141,13 @@ void Solver::restore_state(const SolverState& state) {
   same("body", store_.body);
 
   store_.clear_ghosts();
-  // The working arrays a checkpoint holds are sized by the solver already.
   for_each_particle_field<saved>([&](const auto& f) {
     const StateArray& a = find(f);
-    std::memcpy((store_.*f.member).data(), a.bytes.data(), a.bytes.size());
+    auto& values = store_.*f.member;
+    // Owned fields hold n entries already (no ghosts now); an on-demand one
+    // is given room should the solver not have sized it yet.
+    if (values.size() < n) values.resize(n);
+    std::memcpy(values.data(), a.bytes.data(), a.bytes.size());
   });
 
   // Ghosts and neighbour rows depend on where the particles were at the last
