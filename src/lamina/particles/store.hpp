@@ -14,7 +14,7 @@
 /// unit, extent, ghost copy, checkpoint and frame. add(), the ghosts, the
 /// memory figures, checkpoints (solver/solver_state.cpp) and frames
 /// (run/particle_frames.cpp) follow from that table; a new field is its
-/// member here and its line there (docs/architecture.md, "Adding a field").
+/// member here and its line there (docs/architecture.md, "Adding a particle field").
 #include <array>
 #include <cstddef>
 #include <cstdint>
