@@ -51,7 +51,24 @@ add_custom_target(lamina_version
 file(GLOB_RECURSE LAMINA_SOURCES CONFIGURE_DEPENDS src/lamina/*.cpp)
 list(FILTER LAMINA_SOURCES EXCLUDE REGEX ".*/app/main\\.cpp$")
 
-add_library(lamina_core STATIC ${LAMINA_SOURCES})
+# The report's CSS and JavaScript and the ParaView script (view.py), compiled
+# into the library as string constants (cmake/embed.cmake):
+# generated/lamina/run/resource_<name>.hpp.
+set(LAMINA_RESOURCE_HEADERS)
+foreach(resource report.css report.js view.py)
+  string(MAKE_C_IDENTIFIER ${resource} resource_id)
+  set(input ${CMAKE_SOURCE_DIR}/src/lamina/run/resources/${resource})
+  set(output ${CMAKE_BINARY_DIR}/generated/lamina/run/resource_${resource_id}.hpp)
+  add_custom_command(OUTPUT ${output}
+                     COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output} -DNAME=${resource_id}
+                             -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+                     DEPENDS ${input} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+                     COMMENT "lamina resource ${resource}"
+                     VERBATIM)
+  list(APPEND LAMINA_RESOURCE_HEADERS ${output})
+endforeach()
+
+add_library(lamina_core STATIC ${LAMINA_SOURCES} ${LAMINA_RESOURCE_HEADERS})
 add_dependencies(lamina_core lamina_version)
 target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lamina_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus

@@ -14,6 +14,9 @@ two folders:
   seconds, the last checkpoint's size, which carries the version string);
 - checkpoints (.h5): every dataset and attribute equal except the version,
   the wall time and the embedded resolved case's version line.
+- view.py: byte for byte less the line that names the run's folder;
+- report.html: not compared (it is made of the files above, with the
+  version and the wall time).
 
 Usage:  scripts/same_results.py RUN_A RUN_B     exit 0 when the same, 1 if not.
         scripts/same_results.py --run OLD_LAMINA NEW_LAMINA [CASE]
@@ -95,6 +98,12 @@ def same_file(path_a, path_b, report):
             report(f"{path_a}: summary differs beyond the timings")
             return False
         return True
+    if base == "report.html":
+        return True
+    if base == "view.py":
+        da, db = (b"\n".join(line for line in d.split(b"\n")
+                             if not line.lstrip().startswith(b'"folder":'))
+                  for d in (da, db))
     if base in ("history.csv", "case.resolved.toml"):
         da, db = drop_version_lines(da.decode()), drop_version_lines(db.decode())
     if da != db:

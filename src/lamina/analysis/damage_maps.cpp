@@ -26,9 +26,7 @@ namespace fs = std::filesystem;
 
 using namespace canvas;
 
-// Most severe first: a broken fibre outranks everything, delamination the
-// matrix modes, crushing (compressive, under the projectile) cracking.
-constexpr std::array<int, damage_mode_count> severity_order{0, 1, 4, 3, 2};
+constexpr const auto& severity_order = damage_severity_order;
 
 constexpr int max_image_width = 2400;    // px; wider plates get a smaller scale
 constexpr double deformed_reach = 2e-3;  // m beyond the faces a deformed section may show

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "lamina/core/tensor.hpp"
+#include "lamina/damage/chang_chang.hpp"
 
 namespace lamina {
 
@@ -46,6 +47,12 @@ struct MapColour {
 MapColour damage_mode_colour(int mode_index);
 inline constexpr MapColour intact_colour{0xd4, 0xd4, 0xd4};
 inline constexpr MapColour projectile_colour{0x55, 0x55, 0x55};
+
+/// The mode indices (damage/chang_chang.hpp), most severe first: a broken
+/// fibre outranks everything, delamination the matrix modes, crushing
+/// (compressive, under the projectile) cracking. The maps, their legend and
+/// view.py rank the modes so.
+inline constexpr std::array<int, damage_mode_count> damage_severity_order{0, 1, 4, 3, 2};
 
 /// The mode index (0..4) of the most severe mode in `flags`, -1 if none.
 int most_severe_mode(std::uint8_t flags);

@@ -1,6 +1,6 @@
-// The `lamina` command: run, check, --version. Exit codes are documented in
-// docs/case-format.md: 0 success, 1 internal error, 2 bad input, 3 unstable,
-// 4 output could not be written, 130 interrupted.
+// The `lamina` command: run, check, sweep, validate, report, bench, --version. Exit codes are
+// documented in docs/case-format.md: 0 success, 1 internal error, 2 bad input, 3 unstable, 4 output
+// could not be written, 130 interrupted.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -14,6 +14,7 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/run/bench.hpp"
+#include "lamina/run/report.hpp"
 #include "lamina/run/simulation.hpp"
 #include "lamina/run/study.hpp"
 #include "lamina/setup/case_reader.hpp"
@@ -131,6 +132,15 @@ int main(int argc, char** argv) {
   bench->add_option("--set", bench_options.sets,
                     "override a key of the bench case, e.g. --set model.spacing=\"0.12 mm\"");
 
+  std::vector<std::string> report_dirs;
+  std::string report_out;
+  auto* report = app.add_subcommand(
+      "report", "write report.html again for a run or a study, or compare several runs");
+  report->add_option("folders", report_dirs, "run folders (summary.json) or one study (sweep.csv)")
+      ->required();
+  report->add_option("--out", report_out,
+                     "the page to write (several runs: default comparison.html here)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -145,6 +155,12 @@ int main(int argc, char** argv) {
   try {
     if (*bench) {
       run_bench(bench_options);
+      return code(ExitCode::success);
+    }
+    if (*report) {
+      std::vector<std::filesystem::path> folders(report_dirs.begin(), report_dirs.end());
+      const auto page = write_report(folders, report_out);
+      std::printf("%s\n", page.c_str());
       return code(ExitCode::success);
     }
     if (*sweep || *validate) {

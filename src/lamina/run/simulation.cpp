@@ -26,6 +26,8 @@
 #include "lamina/run/checkpoint.hpp"
 #include "lamina/run/history.hpp"
 #include "lamina/run/particle_frames.hpp"
+#include "lamina/run/report.hpp"
+#include "lamina/run/view_script.hpp"
 #include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/case_writer.hpp"
 #include "lamina/setup/units.hpp"
@@ -516,7 +518,12 @@ class Session {
                          fmt::format("{}: {:g} m/s", c_.run.name, c_.projectile.velocity));
       j["outputs"]["history_plot"] = "history.png";
     }
+    if (c_.output.vtk) j["outputs"]["view_script"] = "view.py";
+    j["outputs"]["report"] = "report.html";
     write_file_atomically(options_.out / "summary.json", j.dump(2) + "\n");
+    // The page and the ParaView script are made from the files above.
+    if (c_.output.vtk) write_view_script(c_, options_.out);
+    write_run_report(options_.out);
   }
 
   const Case& c_;

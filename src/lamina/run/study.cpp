@@ -17,6 +17,7 @@
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/io/atomic_file.hpp"
 #include "lamina/io/xy_plot.hpp"
+#include "lamina/run/report.hpp"
 #include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/case_writer.hpp"
 
@@ -208,6 +209,7 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
                  "projectile velocity into the plate at the end (m/s)",
                  {residual}},
                 options.out / "residual_velocity.png");
+  write_study_report(options.out);
   return all;
 }
 
@@ -574,6 +576,7 @@ bool run_validate(const ValidateOptions& options) {
   j["all_pass"] = all;
   j["findings"] = std::move(list);
   write_file_atomically(options.out / "validation.json", j.dump(2) + "\n");
+  write_study_report(options.out);  // again, now with the findings
   return all;
 }
 
