@@ -4,7 +4,10 @@
 set -euo pipefail
 packages=(g++ cmake ninja-build git pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev libhdf5-dev)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(libgtest-dev libbenchmark-dev python3-meshio python3-vtk9 python3-h5py clang clang-format clang-tidy)
+  # chromium opens report.html and pvpython (python3-paraview, with paraview)
+  # runs view.py, in Xvfb (xvfb): tests/unit/test_report.cpp, docs/testing.md.
+  packages+=(libgtest-dev libbenchmark-dev python3-meshio python3-vtk9 python3-h5py clang clang-format clang-tidy
+             chromium paraview python3-paraview xvfb)
 fi
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq

@@ -13,7 +13,9 @@ foreach(tier unit verification validation)
     target_link_libraries(lamina_${tier}_tests PRIVATE lamina_core GTest::gtest_main)
     target_compile_definitions(lamina_${tier}_tests PRIVATE
       LAMINA_BINARY="$<TARGET_FILE:lamina>"
-      LAMINA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+      LAMINA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      # What the tests keep for CI to look at (screenshots): build/test-output/.
+      LAMINA_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output")
     add_dependencies(lamina_${tier}_tests lamina)
     # Passive waiting: under ctest -j a spinning OpenMP barrier can wait for a
     # descheduled thread for a whole time slice.

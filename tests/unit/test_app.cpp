@@ -292,7 +292,7 @@ TEST(AppTest, RunWritesEveryOutput) {
                        "/cases/minimal.toml --quiet --threads 2 --out " + (d / "out").string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* f : {"particles.pvd", "history.csv", "summary.json", "case.resolved.toml",
-                        "particles_000000.vtu", "particles_000005.vtu"})
+                        "particles_000000.vtu", "particles_000005.vtu", "report.html", "view.py"})
     EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
   std::ifstream in(d / "out" / "summary.json");
   const auto j = nlohmann::json::parse(in);
