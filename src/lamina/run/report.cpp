@@ -406,7 +406,7 @@ std::string view_title(const std::string& view) {
 }
 
 // Sorted as their numbers, not as text ("10.00" after "4.00").
-std::vector<std::string> sorted_times(std::set<std::string> times) {
+std::vector<std::string> sorted_times(const std::set<std::string>& times) {
   std::vector<std::string> out(times.begin(), times.end());
   std::sort(out.begin(), out.end(),
             [](const std::string& a, const std::string& b) { return std::stod(a) < std::stod(b); });
@@ -433,6 +433,7 @@ std::string select(std::string_view key, std::string_view label,
 std::vector<std::pair<std::string, std::string>> time_options(
     const std::vector<std::string>& times) {
   std::vector<std::pair<std::string, std::string>> out;
+  out.reserve(times.size());
   for (const auto& t : times) out.emplace_back(t, t + " us after contact");
   return out;
 }
@@ -481,6 +482,7 @@ std::string compared_maps(const std::vector<RunFolder>& runs) {
   if (views.empty()) return "<p>No damage maps were written.</p>\n";
   const auto times = sorted_times(time_set);
   std::vector<std::pair<std::string, std::string>> view_options;
+  view_options.reserve(views.size());
   for (const auto& v : views) view_options.emplace_back(v, view_title(v));
   std::string out = "<div class=\"maps\">\n<div class=\"controls\">\n";
   out += select("view", "view", view_options, 0);
@@ -776,6 +778,7 @@ void write_study_report(const fs::path& study) {
 
 void write_comparison_report(const std::vector<fs::path>& runs, const fs::path& file) {
   std::vector<RunFolder> folders;
+  folders.reserve(runs.size());
   for (const auto& dir : runs) folders.push_back(read_run(dir));
   const std::string title = fmt::format("{} runs compared", folders.size());
   std::string body = fmt::format("<header><h1>{}</h1>\n", html_escape(title));
@@ -819,7 +822,7 @@ fs::path write_report(const std::vector<fs::path>& folders, const fs::path& out)
       throw InputError(fmt::format(
           "{}: a study's folder can't be compared with others; name its members (v<velocity>/)",
           f.string()));
-  const fs::path file = out.empty() ? fs::path("comparison.html") : out;
+  fs::path file = out.empty() ? fs::path("comparison.html") : out;
   write_comparison_report(folders, file);
   return file;
 }

@@ -74,6 +74,14 @@ def run_folder(args):
     sys.exit("view.py: no %s in %s" % (SETTINGS["pvd"], ", ".join(candidates)))
 
 
+def launched_as_script():
+    """Whether pvpython runs this file (sys.argv[0] is this file), not the
+    GUI (whose argv names paraview, and whose views need no Interact)."""
+    argv = getattr(sys, "argv", [""])
+    return ("__file__" in globals() and bool(argv) and
+            os.path.basename(argv[0]) == os.path.basename(__file__))
+
+
 def start_virtual_display(resolution):
     """Without a display, start a virtual one (Xvfb) for this process, since
     Debian's ParaView has no offscreen context of its own; it ends with the
@@ -89,7 +97,9 @@ def start_virtual_display(resolution):
     import subprocess
     width, height = resolution
     # A 24-bit screen (at depth 8 there is no GLX visual); -displayfd picks a
-    # free display and writes its number once the server is ready.
+    # free display and writes its number once the server is ready; -noreset
+    # keeps it from resetting when ParaView closes its probe's connection
+    # (the next connection, made during the reset, would fail).
     read_end, write_end = os.pipe()
 
     def end_with_parent():
@@ -99,7 +109,7 @@ def start_virtual_display(resolution):
         ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
     server = subprocess.Popen(
-        [xvfb, "-displayfd", str(write_end), "-nolisten", "tcp", "-screen", "0",
+        [xvfb, "-displayfd", str(write_end), "-nolisten", "tcp", "-noreset", "-screen", "0",
          "%dx%dx24" % (builtins.max(width, 1280), builtins.max(height, 1024))],
         pass_fds=(write_end,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
         preexec_fn=end_with_parent)
@@ -307,8 +317,8 @@ def show(args):
         pv.SaveScreenshot(args.screenshot, view, ImageResolution=args.resolution,
                           TransparentBackground=0)
         print("view.py: %s (%s, t = %.3g us)" % (args.screenshot, args.view, time * 1e6))
-    elif not paraview.fromGUI:
-        pv.Interact(view)
+    elif not paraview.fromGUI and launched_as_script():
+        pv.Interact(view)  # pvpython: a window until it is closed
 
 
 # Run on loading in every host: pvpython, the GUI's --script (whose module
