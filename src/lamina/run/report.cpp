@@ -661,7 +661,8 @@ std::string findings_table(const json& v) {
                       pass ? "PASS" : "FAIL", html_escape(f.value("text", ""))});
     }
   // The verdict cells and the measured text are styled by class.
-  std::string table = html_table({"#", "finding", "verdict", "measured"}, rows);
+  std::string table =
+      html_table({"#", "finding", "verdict", "measured"}, rows, "class=\"findings\"");
   std::string out;
   std::size_t from = 0;
   // Mark each verdict cell with its class (html_table writes plain cells).
@@ -674,7 +675,7 @@ std::string findings_table(const json& v) {
     from = next + 13;
   }
   out += table.substr(from);
-  return out;
+  return "<div class=\"scroll\">" + out + "</div>\n";
 }
 
 std::vector<RunFolder> study_members(const fs::path& study) {
@@ -814,7 +815,7 @@ fs::path write_report(const std::vector<fs::path>& folders, const fs::path& out)
     }
     const fs::path page_file = f / "report.html";
     if (!out.empty() && fs::absolute(out) != fs::absolute(page_file))
-      fs::copy_file(page_file, out, fs::copy_options::overwrite_existing);
+      write_file_atomically(out, read_file(page_file));
     return out.empty() ? page_file : out;
   }
   for (const auto& f : folders)
