@@ -44,7 +44,9 @@ int finish_run(const lamina::RunResult& r, const lamina::RunOptions& options) {
   using lamina::RunStatus;
   switch (r.status) {
     case RunStatus::completed:
-      if (!options.quiet) std::fprintf(stderr, "done: results in %s\n", options.out.c_str());
+      if (!options.quiet)
+        std::fprintf(stderr, "done: results in %s (open %s)\n", options.out.c_str(),
+                     (options.out / "report.html").c_str());
       return code(lamina::ExitCode::success);
     case RunStatus::unstable:
       std::fprintf(stderr, "error: the run went unstable: %s\n", r.message.c_str());

@@ -438,7 +438,7 @@ std::vector<std::pair<std::string, std::string>> time_options(
   return out;
 }
 
-// Figure ids for the self-check's record of what is shown: m<k>.
+// Figure ids, map0, map1, ...: the self-check (#selftest) records them.
 std::string figure_id(std::size_t& counter) { return fmt::format("map{}", counter++); }
 
 // One run's maps: every view at the time chosen (the first: the paper's 0.4 us).
