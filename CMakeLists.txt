@@ -69,6 +69,15 @@ foreach(resource report.css report.js view.py)
 endforeach()
 
 add_library(lamina_core STATIC ${LAMINA_SOURCES} ${LAMINA_RESOURCE_HEADERS})
+# The material update's arithmetic is written out as it is meant, with no
+# fused multiply-add contracted by the compiler: which products GCC fuses
+# depends on the shape of the code around them, so a restructuring of the
+# update loops (the material contracts, docs/architecture.md) changed results
+# in the last bits while -ffp-contract=off builds of both were bit-identical.
+# Uncontracted, scripts/same_results.py can hold such a change to identical
+# results. The pair loops, where FMA pays, keep it.
+set_source_files_properties(src/lamina/solver/solver.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off")
 add_dependencies(lamina_core lamina_version)
 target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lamina_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus
