@@ -40,9 +40,9 @@ TEST(CaseLaminateTest, ReferenceCaseResolvesThePaperMaterials) {
   EXPECT_TRUE(c.laminate.damage);
   EXPECT_FALSE(c.laminate.nonlinear_shear);
   const MaterialSpec& ply = c.materials.at("t700s_2521r");
-  EXPECT_EQ(ply.model, MaterialModel::orthotropic);
+  EXPECT_TRUE(ply.orthotropic());
   EXPECT_EQ(ply.damage, DamageRole::ply);
-  EXPECT_DOUBLE_EQ(ply.elastic.e1, 139e9);                       // Table 1
+  EXPECT_DOUBLE_EQ(ply.elastic().e1, 139e9);                     // Table 1
   EXPECT_DOUBLE_EQ(ply.ply_strengths.transverse_tension, 84e6);  // Table 3a
   EXPECT_DOUBLE_EQ(ply.degradation.matrix_cracking, 0.2);        // Table 4
   const MaterialSpec& epoxy = c.materials.at("epoxy");
@@ -57,8 +57,8 @@ TEST(CaseLaminateTest, ResolvedCaseReadsBackTheSame) {
                      "matrix_cracking_degradation = 0.3\n";
   text.replace(text.find("ply_material = \"t700s_2521r\""), 28, "ply_material = \"soft_ply\"");
   const Case c = parse_case(text, "case.toml", {"laminate.nonlinear_shear=true"});
-  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic.e1, 120e9);
-  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic.e2, 9.85e9);  // from the base
+  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic().e1, 120e9);
+  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic().e2, 9.85e9);  // from the base
   const Case again = parse_case(write_case_toml(c, "test"), "resolved.toml");
   EXPECT_EQ(again.laminate, c.laminate);
   EXPECT_EQ(again.materials, c.materials);

@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "lamina/core/error.hpp"
-#include "lamina/materials/library.hpp"
 #include "lamina/setup/case_reader.hpp"
 #include "lamina/setup/case_writer.hpp"
+#include "lamina/setup/library.hpp"
 
 namespace lamina {
 namespace {
@@ -395,7 +395,7 @@ sound_speed = "4.578 km/s"
   const auto steel = *library_material("steel");
   EXPECT_EQ(m.name, "hard_steel");
   EXPECT_EQ(m.density, 8000.0);
-  EXPECT_EQ(m.shear_modulus, steel.shear_modulus);
+  EXPECT_EQ(m.isotropic().shear_modulus, steel.isotropic().shear_modulus);
   const auto& eos = std::get<MieGruneisenEos>(m.eos);
   EXPECT_EQ(eos.sound_speed, 4578.0);
   EXPECT_EQ(eos.gruneisen, 2.0);
@@ -419,13 +419,13 @@ eos = "linear"
   const auto& m = c.materials.at("epoxy");
   EXPECT_EQ(m.description, "interlayer epoxy, docs/physics.md 4.2");
   EXPECT_EQ(m.density, 1200.0);
-  EXPECT_DOUBLE_EQ(m.shear_modulus, 2.65e9 / (2.0 * 1.36));
+  EXPECT_DOUBLE_EQ(m.isotropic().shear_modulus, 2.65e9 / (2.0 * 1.36));
   EXPECT_DOUBLE_EQ(std::get<LinearEos>(m.eos).bulk_modulus, 2.65e9 / (3.0 * (1.0 - 0.72)));
   // Changing E of a linear base recomputes both moduli.
   Case d = parse(minimal +
                  "[materials.soft]\nbase = \"iso_plate\"\nyoungs_modulus = \"15 GPa\"\n"
                  "poisson_ratio = 0.3\n");
-  EXPECT_DOUBLE_EQ(d.materials.at("soft").shear_modulus, 15e9 / 2.6);
+  EXPECT_DOUBLE_EQ(d.materials.at("soft").isotropic().shear_modulus, 15e9 / 2.6);
   EXPECT_DOUBLE_EQ(std::get<LinearEos>(d.materials.at("soft").eos).bulk_modulus, 15e9 / 1.2);
 }
 

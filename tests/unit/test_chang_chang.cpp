@@ -7,8 +7,8 @@
 
 #include "lamina/core/tensor.hpp"
 #include "lamina/damage/chang_chang.hpp"
-#include "lamina/materials/library.hpp"
 #include "lamina/materials/orthotropic.hpp"
+#include "lamina/setup/library.hpp"
 
 namespace lamina {
 namespace {
@@ -526,35 +526,37 @@ TEST(ChangChangTest, ZeroMatrixFactorIsTheLimit) {
   EXPECT_GT(at_zero[0][0], 0.9 * intact.e1);
 }
 
-// Tables 3a, 3b and 4 are written twice until the plug-in contracts of
-// docs/architecture.md give each parameter struct one home: the library's
-// T700S/#2521R and epoxy entries and DegradationSpec (what a case resolves
-// to), and the damage structs' own defaults (what code-built models and
-// these tests use). The two must say the same.
-TEST(PaperTables, TheLibraryAndTheDamageDefaultsAgree) {
+// Tables 3a, 3b and 4 each live in one parameter struct (PlyStrengths,
+// InterlayerStrengths, Degradation, damage/chang_chang.hpp), and the
+// library's T700S/#2521R and epoxy take them from there: checked here against
+// the numbers as the paper prints them (Yashiro et al., Tables 3a, 3b, 4).
+TEST(PaperTables, TheOneCopyOfEachTableIsThePapers) {
+  const PlyStrengths s3a;
+  EXPECT_EQ(s3a.fiber_tension, 2100e6);          // FLt
+  EXPECT_EQ(s3a.fiber_compression, 1500e6);      // FLc
+  EXPECT_EQ(s3a.transverse_tension, 84e6);       // FTt
+  EXPECT_EQ(s3a.transverse_compression, 248e6);  // FTc
+  EXPECT_EQ(s3a.fiber_shear, 450e6);             // FLTf
+  EXPECT_EQ(s3a.longitudinal_shear, 400e6);      // FLTs
+  EXPECT_EQ(s3a.transverse_shear, 400e6);        // FTTs
+  const InterlayerStrengths s3b;
+  EXPECT_EQ(s3b.tension, 90e6);       // FEt
+  EXPECT_EQ(s3b.compression, 150e6);  // FEc
+  EXPECT_EQ(s3b.shear, 50e6);         // FEs
+  const Degradation t4;
+  EXPECT_EQ(t4.fiber_tension_e1, 0.07);      // fibre tension: E1 x 0.07
+  EXPECT_EQ(t4.fiber_compression_e1, 0.14);  // fibre compression: E1 x 0.14
+  EXPECT_EQ(t4.matrix_cracking, 0.2);        // matrix cracking: E2, G12, G23 x 0.2
+  EXPECT_EQ(t4.matrix_crushing, 0.4);        // matrix crushing: E2, G12, G23 x 0.4
+  EXPECT_EQ(t4.delamination_e, 0.0);         // delamination: E x 0
+  // The library's materials carry exactly these.
   const auto ply = library_material("t700s_2521r");
   const auto epoxy = library_material("epoxy");
   ASSERT_TRUE(ply && epoxy);
-  const PlyStrengths s3a;
-  EXPECT_EQ(ply->ply_strengths.fiber_tension, s3a.fiber_tension);
-  EXPECT_EQ(ply->ply_strengths.fiber_compression, s3a.fiber_compression);
-  EXPECT_EQ(ply->ply_strengths.transverse_tension, s3a.transverse_tension);
-  EXPECT_EQ(ply->ply_strengths.transverse_compression, s3a.transverse_compression);
-  EXPECT_EQ(ply->ply_strengths.fiber_shear, s3a.fiber_shear);
-  EXPECT_EQ(ply->ply_strengths.longitudinal_shear, s3a.longitudinal_shear);
-  EXPECT_EQ(ply->ply_strengths.transverse_shear, s3a.transverse_shear);
-  const InterlayerStrengths s3b;
-  EXPECT_EQ(epoxy->interlayer_strengths.tension, s3b.tension);
-  EXPECT_EQ(epoxy->interlayer_strengths.compression, s3b.compression);
-  EXPECT_EQ(epoxy->interlayer_strengths.shear, s3b.shear);
-  const DegradationSpec t4spec;
-  const Degradation t4;
-  EXPECT_EQ(t4spec.fiber_tension, t4.fiber_tension_e1);
-  EXPECT_EQ(t4spec.fiber_compression, t4.fiber_compression_e1);
-  EXPECT_EQ(t4spec.matrix_cracking, t4.matrix_cracking);
-  EXPECT_EQ(t4spec.matrix_crushing, t4.matrix_crushing);
-  EXPECT_EQ(t4spec.delamination, t4.delamination_e);
-  EXPECT_EQ(ply->degradation, t4spec);
+  EXPECT_EQ(ply->ply_strengths, s3a);
+  EXPECT_EQ(ply->degradation, t4);
+  EXPECT_EQ(epoxy->interlayer_strengths, s3b);
+  EXPECT_EQ(epoxy->degradation, t4);
 }
 
 }  // namespace

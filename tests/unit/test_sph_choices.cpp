@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "lamina/core/case.hpp"
-#include "lamina/materials/library.hpp"
 #include "lamina/materials/orthotropic.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/setup/library.hpp"
 #include "lamina/solver/material.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"

@@ -4,8 +4,8 @@
 #include <functional>
 #include <vector>
 
-#include "lamina/materials/library.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/setup/library.hpp"
 #include "lamina/solver/solver.hpp"
 
 namespace lamina::testing {

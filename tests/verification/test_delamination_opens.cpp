@@ -203,9 +203,10 @@ MaterialSpec isotropic_ply() {
   MaterialSpec m = *library_material("t700s_2521r");
   m.name = "isotropic_ply";
   const double e = 10e9, nu = 0.3;
-  m.elastic.e1 = m.elastic.e2 = e;
-  m.elastic.nu12 = m.elastic.nu23 = nu;
-  m.elastic.g12 = m.elastic.g23 = e / (2.0 * (1.0 + nu));
+  auto& elastic = std::get<OrthotropicElastic>(m.strength);
+  elastic.e1 = elastic.e2 = e;
+  elastic.nu12 = elastic.nu23 = nu;
+  elastic.g12 = elastic.g23 = e / (2.0 * (1.0 + nu));
   return m;
 }
 

@@ -12,7 +12,7 @@ namespace {
 
 TEST(HugoniotTest, SymmetricSteelImpactAt600) {
   MaterialSpec spec = *library_material("steel");
-  spec.shear_modulus = 0.0;
+  spec.strength = IsotropicElastic{.shear_modulus = 0.0};
   const Material steel = make_material(spec);
   const auto& mg = std::get<MieGruneisenEos>(spec.eos);
   const double v = 600.0, up = 0.5 * v;

@@ -31,7 +31,7 @@ TEST(RotationTest, PrestressedBodyKeepsInvariantsUnderRigidSpin) {
   const Sym3 s0{120e6, -40e6, -80e6, 30e6, -25e6, 50e6};  // deviatoric, Pa
   std::vector<Sym3> dev(s.owned(), s0);
 
-  const IsotropicElastic strength{.shear_modulus = steel.spec.shear_modulus};
+  const IsotropicElastic strength{.shear_modulus = steel.spec.isotropic().shear_modulus};
   SphSettings settings;
   const double quarter_turn = 0.5 * std::numbers::pi / omega;
   const int steps = 400;

@@ -27,21 +27,6 @@ std::string to_string(ViscositySpeed v) {
 std::string to_string(ArtificialStressMean m) {
   return m == ArtificialStressMean::particle ? "particle" : "none";
 }
-std::string to_string(MaterialModel m) {
-  return m == MaterialModel::isotropic ? "isotropic" : "orthotropic";
-}
-std::string to_string(DamageRole r) {
-  switch (r) {
-    case DamageRole::none:
-      return "none";
-    case DamageRole::ply:
-      return "ply";
-    case DamageRole::interlayer:
-      return "interlayer";
-  }
-  return "?";
-}
-
 std::string to_string(InterlayerPlacement p) {
   return p == InterlayerPlacement::between_angles ? "between_angles" : "every_interface";
 }

@@ -1,15 +1,16 @@
 #pragma once
-/// The resolved case: every setting of a run, in SI units, with every default
-/// filled in. The case-file reader (setup/case_reader) builds it and the writer
-/// (setup/case_writer) writes it back beside the results.
+/// The settings of a resolved case: every setting of a run but its
+/// materials, in SI units, with every default filled in. The whole case
+/// (setup/case.hpp: these settings and the materials, whose parameter structs
+/// live with their models in materials/ and damage/) is what the case-file
+/// reader (setup/case_reader) builds and the writer (setup/case_writer)
+/// writes back beside the results.
 ///
-/// Defaults live here and in materials/library.cpp, each with its source
-/// (docs/physics.md section or the paper's table) beside it.
+/// Defaults live here and with each plug-in's parameter struct, each with its
+/// source (docs/physics.md section or the paper's table) beside it.
 #include <array>
-#include <map>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 namespace lamina {
@@ -103,83 +104,6 @@ struct ContactSettings {
   double damping = 0.0;
 
   bool operator==(const ContactSettings&) const = default;
-};
-
-/// Equation of state for the pressure (docs/physics.md 4.3).
-struct LinearEos {
-  double bulk_modulus = 0.0;  ///< Pa; p = K (rho/rho0 - 1)
-
-  bool operator==(const LinearEos&) const = default;
-};
-struct MieGruneisenEos {
-  double sound_speed = 0.0;     ///< c0, m/s
-  double gruneisen = 0.0;       ///< Gamma0
-  double hugoniot_slope = 0.0;  ///< s (the paper's xi)
-
-  bool operator==(const MieGruneisenEos&) const = default;
-};
-using EosSpec = std::variant<LinearEos, MieGruneisenEos>;
-
-/// How a material computes its stress (docs/physics.md 4).
-enum class MaterialModel {
-  isotropic,    ///< hypoelastic deviator + EOS pressure (the steel ball, docs/physics.md 4.3)
-  orthotropic,  ///< linear elastic in material axes, rate form (plies, docs/physics.md 4.1)
-};
-/// Which failure criteria a material is judged by (docs/physics.md 5).
-enum class DamageRole {
-  none,        ///< no damage
-  ply,         ///< fibre and matrix modes, Yashiro et al. Eqs. 3-5
-  interlayer,  ///< delamination only, Eq. 6
-};
-
-/// Transversely isotropic elastic constants about axis 1 (Yashiro et al., Table 1):
-/// E3 = E2, G13 = G12, nu13 = nu12.
-struct OrthotropicSpec {
-  double e1 = 0.0, e2 = 0.0, g12 = 0.0, g23 = 0.0;  ///< Pa
-  double nu12 = 0.0, nu23 = 0.0;
-  bool operator==(const OrthotropicSpec&) const = default;
-};
-/// Ply strengths (Yashiro et al., Table 3a), Pa.
-struct PlyStrengthSpec {
-  double fiber_tension = 0.0, fiber_compression = 0.0;            ///< FLt, FLc
-  double transverse_tension = 0.0, transverse_compression = 0.0;  ///< FTt, FTc
-  double fiber_shear = 0.0;                                       ///< FLTf
-  double longitudinal_shear = 0.0, transverse_shear = 0.0;        ///< FLTs, FTTs
-  bool operator==(const PlyStrengthSpec&) const = default;
-};
-/// Interlayer strengths (Yashiro et al., Table 3b), Pa.
-struct InterlayerStrengthSpec {
-  double tension = 0.0, compression = 0.0, shear = 0.0;  ///< FEt, FEc, FEs
-  bool operator==(const InterlayerStrengthSpec&) const = default;
-};
-/// Stiffness factors applied when a mode is reached (Yashiro et al., Table 4).
-struct DegradationSpec {
-  double fiber_tension = 0.07;      ///< E1
-  double fiber_compression = 0.14;  ///< E1
-  double matrix_cracking = 0.2;     ///< E2, G12, G23
-  double matrix_crushing = 0.4;     ///< E2, G12, G23
-  double delamination = 0.0;        ///< the interlayer's E
-  bool operator==(const DegradationSpec&) const = default;
-};
-
-/// A material: an isotropic solid with an EOS (docs/physics.md 4.3) or an
-/// orthotropic elastic one (docs/physics.md 4.1, 4.2), with its damage role.
-struct MaterialSpec {
-  std::string name;
-  std::string description;  ///< where the values come from
-  double density = 0.0;     ///< rho0, kg/m3
-  MaterialModel model = MaterialModel::isotropic;
-  // isotropic
-  double shear_modulus = 0.0;  ///< G, Pa (0: a fluid, as in the Hugoniot check)
-  EosSpec eos = LinearEos{};
-  // orthotropic
-  OrthotropicSpec elastic;
-  DamageRole damage = DamageRole::none;
-  PlyStrengthSpec ply_strengths;
-  InterlayerStrengthSpec interlayer_strengths;
-  DegradationSpec degradation;
-
-  bool operator==(const MaterialSpec&) const = default;
 };
 
 /// Where virtual interlaminar layers go (docs/physics.md 4.2).
@@ -283,25 +207,6 @@ struct CheckpointSettings {
   bool operator==(const CheckpointSettings&) const = default;
 };
 
-struct Case {
-  std::string source;  ///< the file it came from ("" when built in code)
-  RunSettings run;
-  ModelSettings model;
-  SphSettings sph;
-  ContactSettings contact;
-  ProjectileSpec projectile;
-  TargetSpec target;
-  LaminateSpec laminate;
-  OutputSettings output;
-  CheckpointSettings checkpoint;
-  /// Materials defined or overridden in the case file, by name; the library
-  /// supplies the rest (materials/library.hpp). setup/case_reader also copies in
-  /// the library materials that the projectile and target use.
-  std::map<std::string, MaterialSpec> materials;
-
-  bool operator==(const Case&) const = default;
-};
-
 std::string to_string(Symmetry s);
 std::string to_string(KernelKind k);
 std::string to_string(DensityForm f);
@@ -309,8 +214,6 @@ std::string to_string(EnergyForm f);
 std::string to_string(ViscositySpeed v);
 std::string to_string(ArtificialStressMean m);
 std::string to_string(Integrator i);
-std::string to_string(MaterialModel m);
-std::string to_string(DamageRole r);
 std::string to_string(InterlayerPlacement p);
 std::string to_string(DelaminationStrengths d);
 

@@ -63,6 +63,18 @@ Mat3 degraded_normal_compliance(const EngineeringConstants& c, const Factors& f)
 
 }  // namespace
 
+std::string to_string(DamageRole r) {
+  switch (r) {
+    case DamageRole::none:
+      return "none";
+    case DamageRole::ply:
+      return "ply";
+    case DamageRole::interlayer:
+      return "interlayer";
+  }
+  return "?";
+}
+
 std::string PlyStrengths::validate() const {
   return check_positive({{"fiber_tension", fiber_tension},
                          {"fiber_compression", fiber_compression},

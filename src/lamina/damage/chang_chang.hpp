@@ -15,7 +15,18 @@
 
 namespace lamina {
 
-/// Ply strengths, Pa (Yashiro et al., Table 3a).
+/// Which failure criteria a material is judged by (docs/physics.md 5; the
+/// case key `damage` of an orthotropic material).
+enum class DamageRole {
+  none,        ///< no damage
+  ply,         ///< fibre and matrix modes, Yashiro et al. Eqs. 3-5
+  interlayer,  ///< delamination only, Eq. 6
+};
+/// "none", "ply", "interlayer": the case values.
+std::string to_string(DamageRole r);
+
+/// Ply strengths, Pa (Yashiro et al., Table 3a): the one place Table 3a is
+/// written; the library's T700S/#2521R takes these defaults.
 struct PlyStrengths {
   double fiber_tension = 2100e6;          ///< FLt, Table 3a
   double fiber_compression = 1500e6;      ///< FLc, Table 3a
@@ -25,18 +36,26 @@ struct PlyStrengths {
   double longitudinal_shear = 400e6;      ///< FLTs (matrix criteria, Eqs. 4-5), Table 3a
   double transverse_shear = 400e6;        ///< FTTs (Eq. 4), Table 3a
 
+  /// Every strength zero: "not given", what a material without a base starts
+  /// from in a case (the reader then asks for all seven before a ply role).
+  static constexpr PlyStrengths not_given() { return {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}; }
   /// Empty when every strength is positive and finite, else what is wrong.
   std::string validate() const;
+  bool operator==(const PlyStrengths&) const = default;
 };
 
-/// Interlaminar-layer strengths, Pa (Yashiro et al., Table 3b).
+/// Interlaminar-layer strengths, Pa (Yashiro et al., Table 3b): the one place
+/// Table 3b is written; the library's epoxy takes these defaults.
 struct InterlayerStrengths {
   double tension = 90e6;       ///< FEt, Table 3b
   double compression = 150e6;  ///< FEc, Table 3b (used only by the optional compressive check)
   double shear = 50e6;         ///< FEs, Table 3b
 
+  /// Every strength zero: "not given" (PlyStrengths::not_given()).
+  static constexpr InterlayerStrengths not_given() { return {0.0, 0.0, 0.0}; }
   /// Empty when every strength is positive and finite, else what is wrong.
   std::string validate() const;
+  bool operator==(const InterlayerStrengths&) const = default;
 };
 
 /// Damage modes as bit flags of a particle's permanent damage state.
@@ -109,7 +128,9 @@ CriterionValue delamination_criterion(const Sym3& s, const InterlayerStrengths& 
 CriterionValue delamination_criterion(const Sym3& s, const DelaminationSettings& settings);
 
 /// Stiffness degradation factors (Yashiro et al., Table 4; fitted by the
-/// authors to allow "stress recovery"). Each factor multiplies its moduli from
+/// authors to allow "stress recovery"): the one place Table 4 is written. A
+/// material's factors are case keys (`*_degradation`); the three choices
+/// below come from [laminate] (make_material sets them). Each factor multiplies its moduli from
 /// the mode's onset on; factors of different reached modes that act on the
 /// same modulus multiply together (fibre tension and compression: E1 x 0.07 x
 /// 0.14; cracking and crushing: E2 x 0.2 x 0.4), each applied once however
@@ -141,6 +162,7 @@ struct Degradation {
 
   /// Empty when every factor is in [0, 1], else what is wrong.
   std::string validate() const;
+  bool operator==(const Degradation&) const = default;
 };
 
 /// The engineering constants after the modes in `flags`.

@@ -1,23 +1,27 @@
 #include "lamina/materials/eos.hpp"
 
+#include <cmath>
+
 namespace lamina {
 
-EosModel make_eos(const EosSpec& spec, double rho0) {
-  if (const auto* lin = std::get_if<LinearEos>(&spec))
-    return LinearEosModel{.reference_density = rho0, .bulk_modulus = lin->bulk_modulus};
-  const auto& mg = std::get<MieGruneisenEos>(spec);
-  return MieGruneisenModel{.reference_density = rho0,
-                           .sound_speed = mg.sound_speed,
-                           .gruneisen = mg.gruneisen,
-                           .hugoniot_slope = mg.hugoniot_slope};
+std::string LinearEos::validate() const {
+  if (!std::isfinite(bulk_modulus) || bulk_modulus <= 0.0)
+    return "bulk_modulus must be a positive pressure";
+  return "";
 }
 
-double reference_bulk_modulus(const EosModel& eos) {
-  return std::visit(
-      [](const auto& m) {
-        return m.sound_speed_squared(m.reference_density, 0.0) * m.reference_density;
-      },
-      eos);
+std::string MieGruneisenEos::validate() const {
+  if (!std::isfinite(sound_speed) || sound_speed <= 0.0)
+    return "sound_speed must be a positive speed";
+  if (!std::isfinite(gruneisen) || gruneisen < 0.0) return "gruneisen must not be negative";
+  if (!std::isfinite(hugoniot_slope) || hugoniot_slope < 0.0)
+    return "hugoniot_slope must not be negative";
+  return "";
+}
+
+double reference_bulk_modulus(const EosSpec& eos, double rho0) {
+  return std::visit([rho0](const auto& m) { return m.sound_speed_squared(rho0, rho0, 0.0) * rho0; },
+                    eos);
 }
 
 }  // namespace lamina

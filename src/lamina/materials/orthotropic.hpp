@@ -10,6 +10,7 @@
 /// tensor components; stress_rate() does the factor 2 for the strain side.
 #include <array>
 #include <string>
+#include <string_view>
 
 #include "lamina/core/tensor.hpp"
 
@@ -44,27 +45,62 @@ struct EngineeringConstants {
 /// The 6x6 stiffness (or compliance) in the Voigt order above, row-major.
 using Stiffness = std::array<std::array<double, 6>, 6>;
 
+/// The parameters of the orthotropic strength model (case keys e1 ... nu23
+/// of a `model = "orthotropic"` material): a transversely isotropic set about
+/// axis 1 (Yashiro et al., Table 1 and Eq. 2: E3 = E2, G13 = G12, nu13 = nu12),
+/// Pa. No defaults: a material gives its own or takes a library base.
+struct OrthotropicElastic {
+  static constexpr std::string_view name = "orthotropic";  ///< the case value of `model`
+  double e1 = 0.0, e2 = 0.0, g12 = 0.0, g23 = 0.0;         ///< Pa
+  double nu12 = 0.0, nu23 = 0.0;
+
+  /// The nine constants, E3 = E2, G13 = G12, nu13 = nu12 (Eq. 2).
+  constexpr EngineeringConstants constants() const {
+    return {.e1 = e1,
+            .e2 = e2,
+            .e3 = e2,
+            .g12 = g12,
+            .g13 = g12,
+            .g23 = g23,
+            .nu12 = nu12,
+            .nu13 = nu12,
+            .nu23 = nu23};
+  }
+  /// An isotropic layer in this model: E1 = E2 = E, G = E / (2 (1 + nu)).
+  static constexpr OrthotropicElastic isotropic(double e, double nu) {
+    const double g = e / (2.0 * (1.0 + nu));
+    return {.e1 = e, .e2 = e, .g12 = g, .g23 = g, .nu12 = nu, .nu23 = nu};
+  }
+  /// Empty when usable, else what is wrong (EngineeringConstants::validate()).
+  std::string validate() const { return constants().validate(); }
+
+  bool operator==(const OrthotropicElastic&) const = default;
+};
+
 /// T700S/#2521R, Yashiro et al., Table 1 (rho 1600 kg/m3 is the material's,
-/// not part of this set). The paper's Eq. 2 is transversely isotropic in the
-/// compliance terms (S22 = S33, S55 = S66, S12 = S13) but keeps its own G23:
-/// 3.8 GPa, not E2 / (2 (1 + nu23)) = 3.57 GPa.
-inline constexpr EngineeringConstants t700s_2521r_constants() {
+/// not part of this set): the one place these numbers are written. The
+/// paper's Eq. 2 is transversely isotropic in the compliance terms (S22 =
+/// S33, S55 = S66, S12 = S13) but keeps its own G23: 3.8 GPa, not E2 / (2 (1 +
+/// nu23)) = 3.57 GPa.
+inline constexpr OrthotropicElastic t700s_2521r_elastic() {
   return {.e1 = 139e9,    // Table 1
-          .e2 = 9.85e9,   // Table 1
-          .e3 = 9.85e9,   // = E2 (Eq. 2: S33 = 1/E2)
-          .g12 = 5.25e9,  // Table 1
-          .g13 = 5.25e9,  // = G12 (Eq. 2: S55 = S66 = 1/G12)
+          .e2 = 9.85e9,   // Table 1 (= E3, Eq. 2: S33 = 1/E2)
+          .g12 = 5.25e9,  // Table 1 (= G13, Eq. 2: S55 = S66 = 1/G12)
           .g23 = 3.8e9,   // Table 1
-          .nu12 = 0.25,   // Table 1
-          .nu13 = 0.25,   // = nu12 (Eq. 2: S13 = S12)
+          .nu12 = 0.25,   // Table 1 (= nu13, Eq. 2: S13 = S12)
           .nu23 = 0.38};  // Table 1
+}
+/// Table 1 as nine constants.
+inline constexpr EngineeringConstants t700s_2521r_constants() {
+  return t700s_2521r_elastic().constants();
 }
 
 /// The interlaminar layer's epoxy: E 2.65 GPa, nu 0.36 (Yashiro et al.,
-/// section 3.1; docs/physics.md 4.2).
-inline constexpr EngineeringConstants epoxy_constants() {
-  return EngineeringConstants::isotropic(2.65e9, 0.36);
+/// section 3.1; docs/physics.md 4.2), computed like the plies.
+inline constexpr OrthotropicElastic epoxy_elastic() {
+  return OrthotropicElastic::isotropic(2.65e9, 0.36);
 }
+inline constexpr EngineeringConstants epoxy_constants() { return epoxy_elastic().constants(); }
 
 /// The compliance S of docs/physics.md 4.1 (Yashiro et al., Eq. 2), generalised to
 /// nine constants: S11 = 1/E1, S22 = 1/E2, S33 = 1/E3, S12 = -nu12/E1,

@@ -4,10 +4,14 @@
 /// the exactly orthogonal Hughes-Winget rotation), the rate of deformation is
 /// taken into the axes at mid-step, D' = Q^T D Q, and the material-frame
 /// stress advances with the (possibly degraded) stiffness, s' += dt C : D'.
-/// The solver calls it per particle; the tests call it on a rigid spin.
+/// OrthotropicStrength calls it per particle; the tests call it on a rigid spin.
+#include <array>
+#include <cstdint>
+
 #include "lamina/core/tensor.hpp"
 #include "lamina/materials/objective_rate.hpp"
 #include "lamina/materials/orthotropic.hpp"
+#include "lamina/materials/strength.hpp"
 
 namespace lamina {
 
@@ -24,5 +28,30 @@ inline OrthotropicStep orthotropic_step(const Stiffness& c, const Mat3& axes,
   const Sym3 d = rotate_back(q_mid, symmetric_part(l));
   return {incremental_rotation(w, dt) * axes, d, material_stress + dt * stress_rate(c, d)};
 }
+
+/// The orthotropic strength model as the solver runs it (docs/physics.md
+/// 4.1): linear elastic in the material axes, with the stiffness of each
+/// damage state looked up per particle. Built once per material from
+/// OrthotropicElastic's constants and Table 4 (solver/material.cpp, through
+/// damage/chang_chang.hpp's degraded_stiffness_table), so that this layer
+/// knows nothing of the damage.
+struct OrthotropicStrength {
+  static constexpr bool material_axes = true;
+  /// The stiffness for every combination of damage flags (Table 4).
+  std::array<Stiffness, 32> stiffness{};
+  /// Per flag combination: the stiffness is zero (a delaminated interlayer,
+  /// Table 4: E x 0). Such a particle holds no stress and keeps its density.
+  std::array<bool, 32> stiffless{};
+
+  void step(StrengthState& state, const Mat3& l, double dt, std::uint8_t flags) const {
+    const OrthotropicStep r = orthotropic_step(stiffness[flags], state.axes, state.stress, l, dt);
+    state.axes = r.axes;
+    state.stress = r.stress;
+  }
+  bool keeps_density(std::uint8_t flags) const { return stiffless[flags]; }
+  double shear_wave_modulus() const { return 0.0; }
+};
+
+static_assert(StrengthModel<OrthotropicStrength>);
 
 }  // namespace lamina

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "lamina/analysis/damage_metrics.hpp"
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 #include "lamina/setup/model.hpp"
 #include "lamina/solver/solver.hpp"
 

@@ -7,8 +7,8 @@
 #include <string_view>
 #include <vector>
 
-#include "lamina/core/case.hpp"
 #include "lamina/run/progress.hpp"
+#include "lamina/setup/case.hpp"
 #include "lamina/setup/model.hpp"
 
 namespace lamina {

@@ -12,7 +12,7 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/laminate.hpp"
-#include "lamina/materials/library.hpp"
+#include "lamina/setup/library.hpp"
 #include "lamina/setup/units.hpp"
 
 namespace lamina {
@@ -268,7 +268,7 @@ class Checker {
          {std::pair{c_.laminate.ply_material, "laminate.ply_material"},
           std::pair{c_.laminate.interlayer_material, "laminate.interlayer_material"}}) {
       const MaterialSpec m = resolve_material(c_, name, key);
-      if (m.model != MaterialModel::orthotropic)
+      if (!m.orthotropic())
         fail(key, fmt::format("\"{}\" is an isotropic EOS material; a laminate needs an "
                               "orthotropic one (model = \"orthotropic\"), such as \"t700s_2521r\" "
                               "for the plies or \"epoxy\" for the interlayers",

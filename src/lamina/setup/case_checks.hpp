@@ -15,7 +15,7 @@
 #include <string>
 #include <string_view>
 
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 
 namespace lamina {
 

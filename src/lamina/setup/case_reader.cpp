@@ -10,10 +10,10 @@
 #include <toml++/toml.h>
 
 #include "lamina/core/error.hpp"
-#include "lamina/materials/library.hpp"
 #include "lamina/setup/case_checks.hpp"
 #include "lamina/setup/case_schema.hpp"
 #include "lamina/setup/case_sections.hpp"
+#include "lamina/setup/library.hpp"
 #include "lamina/setup/material_reader.hpp"
 #include "lamina/setup/overrides.hpp"
 #include "lamina/setup/suggestions.hpp"

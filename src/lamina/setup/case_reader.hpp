@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 
 namespace lamina {
 

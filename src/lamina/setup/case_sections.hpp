@@ -4,7 +4,7 @@
 /// (docs/case-format.md). Internal to setup/case_reader.
 #include <string>
 
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 #include "lamina/setup/toml_access.hpp"
 
 namespace lamina::reader {

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "lamina/materials/library.hpp"
+#include "lamina/setup/library.hpp"
 #include "lamina/setup/units.hpp"
 
 namespace lamina {
@@ -104,14 +104,15 @@ void write_material(Writer& w, const MaterialSpec& m) {
     w.comment(fmt::format("the library's \"{}\", written out in full", m.name));
   w.text("description", m.description);
   w.quantity("density", m.density, Dimension::density);
-  w.text("model", to_string(m.model));
-  if (m.model == MaterialModel::orthotropic) {
-    w.quantity("e1", m.elastic.e1, Dimension::pressure);
-    w.quantity("e2", m.elastic.e2, Dimension::pressure, "= E3");
-    w.quantity("g12", m.elastic.g12, Dimension::pressure, "= G13");
-    w.quantity("g23", m.elastic.g23, Dimension::pressure);
-    w.number("nu12", m.elastic.nu12, "= nu13");
-    w.number("nu23", m.elastic.nu23);
+  w.text("model", m.model_name());
+  if (m.orthotropic()) {
+    const OrthotropicElastic& e = m.elastic();
+    w.quantity("e1", e.e1, Dimension::pressure);
+    w.quantity("e2", e.e2, Dimension::pressure, "= E3");
+    w.quantity("g12", e.g12, Dimension::pressure, "= G13");
+    w.quantity("g23", e.g23, Dimension::pressure);
+    w.number("nu12", e.nu12, "= nu13");
+    w.number("nu23", e.nu23);
     w.text("damage", to_string(m.damage));
     const std::pair<const char*, double> strengths[] = {
         {"fiber_tension_strength", m.ply_strengths.fiber_tension},
@@ -126,20 +127,20 @@ void write_material(Writer& w, const MaterialSpec& m) {
         {"shear_strength", m.interlayer_strengths.shear}};
     for (auto [k, v] : strengths)
       if (v > 0.0) w.quantity(k, v, Dimension::pressure);  // zero: not given
-    w.number("fiber_tension_degradation", m.degradation.fiber_tension, "x E1");
-    w.number("fiber_compression_degradation", m.degradation.fiber_compression, "x E1");
+    w.number("fiber_tension_degradation", m.degradation.fiber_tension_e1, "x E1");
+    w.number("fiber_compression_degradation", m.degradation.fiber_compression_e1, "x E1");
     w.number("matrix_cracking_degradation", m.degradation.matrix_cracking, "x E2, G12, G23");
     w.number("matrix_crushing_degradation", m.degradation.matrix_crushing, "x E2, G12, G23");
-    w.number("delamination_degradation", m.degradation.delamination, "x E of the interlayer");
+    w.number("delamination_degradation", m.degradation.delamination_e, "x E of the interlayer");
     return;
   }
-  w.quantity("shear_modulus", m.shear_modulus, Dimension::pressure);
+  w.quantity("shear_modulus", m.isotropic().shear_modulus, Dimension::pressure);
   if (auto* linear = std::get_if<LinearEos>(&m.eos)) {
-    w.text("eos", "linear");
+    w.text("eos", LinearEos::name);
     w.quantity("bulk_modulus", linear->bulk_modulus, Dimension::pressure);
   } else {
     auto& mg = std::get<MieGruneisenEos>(m.eos);
-    w.text("eos", "mie_gruneisen");
+    w.text("eos", MieGruneisenEos::name);
     w.quantity("sound_speed", mg.sound_speed, Dimension::velocity, "c0");
     w.number("gruneisen", mg.gruneisen, "Gamma0");
     w.number("hugoniot_slope", mg.hugoniot_slope, "s, the paper's xi");

@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 
 namespace lamina {
 

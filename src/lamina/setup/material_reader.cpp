@@ -9,8 +9,8 @@
 
 #include <fmt/format.h>
 
-#include "lamina/materials/library.hpp"
 #include "lamina/setup/case_schema.hpp"
+#include "lamina/setup/library.hpp"
 #include "lamina/setup/suggestions.hpp"
 #include "lamina/setup/units.hpp"
 
@@ -26,7 +26,8 @@ namespace {
 // computed like the plies), the damage role, strengths and degradation.
 void read_orthotropic(const Context& ctx, const Section& s, MaterialSpec& m, bool have_base,
                       const std::string& base_hint) {
-  OrthotropicSpec& e = m.elastic;
+  // The strength model's parameter struct, filled in place.
+  auto& e = std::get<OrthotropicElastic>(m.strength);
   auto youngs = s.number("youngs_modulus", Dimension::pressure, positive);
   auto poisson = s.number("poisson_ratio", Dimension::dimensionless,
                           {.low = -1.0, .high = 0.5, .low_open = true, .high_open = true});
@@ -39,12 +40,7 @@ void read_orthotropic(const Context& ctx, const Section& s, MaterialSpec& m, boo
         ctx.fail_at(s.key(k),
                     "give either youngs_modulus and poisson_ratio or e1 ... nu23, not both");
     // An isotropic layer in the orthotropic model: E1 = E2, G = E / (2 (1 + nu)).
-    e = {.e1 = *youngs,
-         .e2 = *youngs,
-         .g12 = *youngs / (2.0 * (1.0 + *poisson)),
-         .g23 = *youngs / (2.0 * (1.0 + *poisson)),
-         .nu12 = *poisson,
-         .nu23 = *poisson};
+    e = OrthotropicElastic::isotropic(*youngs, *poisson);
   } else {
     const Range ratio{.low = -1.0, .high = 1.0, .low_open = true, .high_open = true};
     const std::pair<const char*, double*> moduli[] = {
@@ -80,22 +76,17 @@ void read_orthotropic(const Context& ctx, const Section& s, MaterialSpec& m, boo
   for (auto [k, target] : strengths)
     if (auto v = s.number(k, Dimension::pressure, positive)) *target = *v;
   const std::pair<const char*, double*> factors[] = {
-      {"fiber_tension_degradation", &m.degradation.fiber_tension},
-      {"fiber_compression_degradation", &m.degradation.fiber_compression},
+      {"fiber_tension_degradation", &m.degradation.fiber_tension_e1},
+      {"fiber_compression_degradation", &m.degradation.fiber_compression_e1},
       {"matrix_cracking_degradation", &m.degradation.matrix_cracking},
       {"matrix_crushing_degradation", &m.degradation.matrix_crushing},
-      {"delamination_degradation", &m.degradation.delamination}};
+      {"delamination_degradation", &m.degradation.delamination_e}};
   for (auto [k, target] : factors)
     if (auto v = s.number(k, Dimension::dimensionless, closed(0.0, 1.0))) *target = *v;
   // A damage role needs its strengths: from the base or the case.
-  const bool ply_ok = m.ply_strengths.fiber_tension > 0 && m.ply_strengths.fiber_compression > 0 &&
-                      m.ply_strengths.transverse_tension > 0 &&
-                      m.ply_strengths.transverse_compression > 0 &&
-                      m.ply_strengths.fiber_shear > 0 && m.ply_strengths.longitudinal_shear > 0 &&
-                      m.ply_strengths.transverse_shear > 0;
-  const bool interlayer_ok = m.interlayer_strengths.tension > 0 &&
-                             m.interlayer_strengths.compression > 0 &&
-                             m.interlayer_strengths.shear > 0;
+  // (Each read value is positive already, so validate() fails only where one was not given.)
+  const bool ply_ok = m.ply_strengths.validate().empty();
+  const bool interlayer_ok = m.interlayer_strengths.validate().empty();
   if (m.damage == DamageRole::ply && !ply_ok)
     ctx.fail_at(s.key("damage"),
                 "\"ply\" needs the seven ply strengths (fiber_tension_strength ... "
@@ -136,29 +127,32 @@ MaterialSpec read_material(const Context& ctx, const std::string& name, const to
   else if (!base)
     s.missing("density", fmt::format(" ({}){}", expected_form(Dimension::density), base_hint));
 
-  if (auto model = s.enumeration("model", {MaterialModel::isotropic, MaterialModel::orthotropic}))
-    m.model = *model;
-  const auto& foreign_keys =
-      m.model == MaterialModel::isotropic ? orthotropic_keys : isotropic_keys;
+  // The strength model: a new choice starts from its parameter struct's defaults.
+  const std::vector<std::string> model_names = {std::string(IsotropicElastic::name),
+                                                std::string(OrthotropicElastic::name)};
+  if (auto model = s.choice("model", model_names); model && *model != m.strength.index()) {
+    if (*model == 0)
+      m.strength = IsotropicElastic{};
+    else
+      m.strength = OrthotropicElastic{};
+  }
+  const auto& foreign_keys = m.orthotropic() ? isotropic_keys : orthotropic_keys;
   for (auto k : foreign_keys)
     if (s.has(k))
-      ctx.fail_at(s.key(k), fmt::format("does not apply to model = \"{}\"", to_string(m.model)));
+      ctx.fail_at(s.key(k), fmt::format("does not apply to model = \"{}\"", m.model_name()));
   // Values of the other model stay at their defaults, so that a written case
   // reads back to the same material.
-  if (m.model == MaterialModel::orthotropic) {
-    m.shear_modulus = 0.0;
+  if (m.orthotropic()) {
     m.eos = LinearEos{};
   } else {
     const MaterialSpec blank;
-    m.elastic = blank.elastic;
     m.damage = blank.damage;
     m.ply_strengths = blank.ply_strengths;
     m.interlayer_strengths = blank.interlayer_strengths;
     m.degradation = blank.degradation;
   }
-  if (m.model == MaterialModel::orthotropic) {
-    read_orthotropic(ctx, s, m, base.has_value() && base->model == MaterialModel::orthotropic,
-                     base_hint);
+  if (m.orthotropic()) {
+    read_orthotropic(ctx, s, m, base.has_value() && base->orthotropic(), base_hint);
     if (auto d = s.string("description", true)) m.description = *d;
     return m;
   }
@@ -172,17 +166,19 @@ MaterialSpec read_material(const Context& ctx, const std::string& name, const to
                 "give either shear_modulus or youngs_modulus and poisson_ratio, not both");
   if (youngs && !poisson) s.missing("poisson_ratio", " (youngs_modulus needs it)");
   if (poisson && !youngs) s.missing("youngs_modulus", " (poisson_ratio needs it)");
+  auto& strength = std::get<IsotropicElastic>(m.strength);
   if (shear)
-    m.shear_modulus = *shear;
+    strength.shear_modulus = *shear;
   else if (youngs)
-    m.shear_modulus = *youngs / (2.0 * (1.0 + *poisson));  // isotropic: G = E / (2 (1 + nu))
+    strength.shear_modulus = *youngs / (2.0 * (1.0 + *poisson));  // G = E / (2 (1 + nu))
   else if (!base)
     s.missing("shear_modulus",
               " (a pressure such as \"81 GPa\"; or give youngs_modulus and "
               "poisson_ratio)" +
                   base_hint);
 
-  const std::vector<std::string> eos_names = {"linear", "mie_gruneisen"};
+  const std::vector<std::string> eos_names = {std::string(LinearEos::name),
+                                              std::string(MieGruneisenEos::name)};
   auto chosen = s.choice("eos", eos_names);
   if (!chosen && !base) s.missing("eos", " (\"linear\" or \"mie_gruneisen\")" + base_hint);
   const std::size_t kind = chosen ? *chosen : m.eos.index();

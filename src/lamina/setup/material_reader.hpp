@@ -6,7 +6,7 @@
 
 #include <toml++/toml.h>
 
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 #include "lamina/setup/toml_access.hpp"
 
 namespace lamina::reader {

@@ -7,8 +7,8 @@
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
 #include "lamina/geometry/laminate.hpp"
-#include "lamina/materials/library.hpp"
 #include "lamina/setup/case_checks.hpp"
+#include "lamina/setup/library.hpp"
 
 namespace lamina {
 

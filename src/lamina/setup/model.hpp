@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "lamina/core/case.hpp"
 #include "lamina/geometry/laminate.hpp"
+#include "lamina/setup/case.hpp"
 #include "lamina/solver/solver.hpp"
 
 namespace lamina {

@@ -14,7 +14,7 @@
 
 #include <toml++/toml.h>
 
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 #include "lamina/setup/units.hpp"
 
 namespace lamina::reader {

@@ -9,54 +9,29 @@
 
 namespace lamina {
 
-EngineeringConstants engineering_constants(const OrthotropicSpec& s) {
-  return {.e1 = s.e1,
-          .e2 = s.e2,
-          .e3 = s.e2,
-          .g12 = s.g12,
-          .g13 = s.g12,
-          .g23 = s.g23,
-          .nu12 = s.nu12,
-          .nu13 = s.nu12,
-          .nu23 = s.nu23};
-}
-
 Material make_material(const MaterialSpec& spec, const DamageOptions& options) {
   Material m;
   m.spec = spec;
-  if (spec.model == MaterialModel::isotropic) {
-    IsotropicSolid solid{make_eos(spec.eos, spec.density),
-                         IsotropicElastic{.shear_modulus = spec.shear_modulus}};
-    m.plane_wave_modulus = reference_bulk_modulus(solid.eos) + 4.0 / 3.0 * spec.shear_modulus;
+  if (!spec.orthotropic()) {
+    IsotropicSolid solid{spec.eos, spec.isotropic()};
+    m.plane_wave_modulus =
+        reference_bulk_modulus(solid.eos, spec.density) + 4.0 / 3.0 * solid.strength.shear_modulus;
     m.through_thickness_modulus = m.plane_wave_modulus;
     m.model = solid;
   } else {
     OrthotropicSolid solid;
-    solid.intact = engineering_constants(spec.elastic);
+    solid.intact = spec.elastic().constants();
     if (auto problem = solid.intact.validate(); !problem.empty())
       throw InputError(fmt::format("materials.{}: the elastic constants are not usable: {}",
                                    spec.name, problem));
     solid.role = spec.damage;
-    const auto& ps = spec.ply_strengths;
-    solid.ply_strengths = {.fiber_tension = ps.fiber_tension,
-                           .fiber_compression = ps.fiber_compression,
-                           .transverse_tension = ps.transverse_tension,
-                           .transverse_compression = ps.transverse_compression,
-                           .fiber_shear = ps.fiber_shear,
-                           .longitudinal_shear = ps.longitudinal_shear,
-                           .transverse_shear = ps.transverse_shear};
-    const auto& is = spec.interlayer_strengths;
-    solid.delamination.interlayer = {
-        .tension = is.tension, .compression = is.compression, .shear = is.shear};
-    solid.delamination.ply = solid.ply_strengths;
-    solid.delamination.strengths = options.delamination;
-    solid.delamination.compressive_check = options.delamination_compression;
-    const auto& d = spec.degradation;
-    solid.degradation.fiber_tension_e1 = d.fiber_tension;
-    solid.degradation.fiber_compression_e1 = d.fiber_compression;
-    solid.degradation.matrix_cracking = d.matrix_cracking;
-    solid.degradation.matrix_crushing = d.matrix_crushing;
-    solid.degradation.delamination_e = d.delamination;
+    solid.ply_strengths = spec.ply_strengths;
+    solid.delamination = {.interlayer = spec.interlayer_strengths,
+                          .ply = spec.ply_strengths,
+                          .strengths = options.delamination,
+                          .compressive_check = options.delamination_compression};
+    // Table 4 as the case gives it; the three choices of [laminate] beside it.
+    solid.degradation = spec.degradation;
     solid.degradation.matrix_degrades_e3_g13 = options.matrix_degrades_e3_g13;
     solid.degradation.failed_ply_compression_only = options.failed_ply_compression_only;
     solid.degradation.failed_fiber_density_floor = options.failed_fiber_density_floor;

@@ -1,10 +1,13 @@
 #pragma once
-/// A material as the solver uses it: the model built from a case's
-/// MaterialSpec (an isotropic solid with an EOS, or an orthotropic elastic
-/// one with its damage data), with the derived wave speed and contact modulus.
-/// The solver visits the variant once per material group, never per pair.
+/// A material: what a case says of it (MaterialSpec: a strength model, an
+/// equation of state and a failure criterion, each by its one parameter
+/// struct, which lives with its model in materials/ or damage/) and the
+/// material as the solver uses it (Material: the models built from the
+/// spec, with the derived wave speed and contact modulus). The solver visits
+/// the variants once per material group, never per pair.
 #include <array>
 #include <string>
+#include <string_view>
 #include <variant>
 
 #include "lamina/core/case.hpp"
@@ -15,9 +18,48 @@
 
 namespace lamina {
 
+/// The strength models a case can choose (case key `model`), by their parameters.
+using StrengthSpec = std::variant<IsotropicElastic, OrthotropicElastic>;
+
+/// A material as a case describes it (docs/physics.md 4): its strength model
+/// (isotropic: a hypoelastic deviator with an EOS pressure, docs/physics.md
+/// 4.3; orthotropic: linear elastic in material axes, docs/physics.md 4.1),
+/// its EOS (isotropic only: an orthotropic model gives the whole stress) and
+/// its failure criterion (the damage role with the strengths and the Table 4
+/// factors it uses, docs/physics.md 5). The case reader fills these structs
+/// directly; their defaults are their own.
+struct MaterialSpec {
+  std::string name;
+  std::string description;  ///< where the values come from
+  double density = 0.0;     ///< rho0, kg/m3
+  StrengthSpec strength = IsotropicElastic{};
+  /// The isotropic model's EOS; LinearEos{} (unused) for an orthotropic one.
+  EosSpec eos = LinearEos{};
+  /// The failure criterion (orthotropic only): none, the ply's Eqs. 3-5 or the interlayer's Eq. 6.
+  DamageRole damage = DamageRole::none;
+  /// Not given until the case or a base gives them (Table 3a: PlyStrengths{}).
+  PlyStrengths ply_strengths = PlyStrengths::not_given();
+  /// Not given until the case or a base gives them (Table 3b: InterlayerStrengths{}).
+  InterlayerStrengths interlayer_strengths = InterlayerStrengths::not_given();
+  /// Table 4's factors (the defaults); the choices in it come from [laminate].
+  Degradation degradation;
+
+  /// The strength model's case name ("isotropic", "orthotropic").
+  std::string_view model_name() const {
+    return std::visit([](const auto& m) { return std::string_view(m.name); }, strength);
+  }
+  bool orthotropic() const { return std::holds_alternative<OrthotropicElastic>(strength); }
+  /// The orthotropic parameters; requires orthotropic().
+  const OrthotropicElastic& elastic() const { return std::get<OrthotropicElastic>(strength); }
+  /// The isotropic parameters; requires !orthotropic().
+  const IsotropicElastic& isotropic() const { return std::get<IsotropicElastic>(strength); }
+
+  bool operator==(const MaterialSpec&) const = default;
+};
+
 /// Hypoelastic deviator (Jaumann rate) and EOS pressure (docs/physics.md 4.3).
 struct IsotropicSolid {
-  EosModel eos;
+  EosSpec eos;
   IsotropicElastic strength;
 };
 
@@ -80,8 +122,5 @@ struct DamageOptions {
 /// The solver's material for a spec; throws InputError naming the material
 /// when its constants are unusable (e.g. a compliance that is not positive definite).
 Material make_material(const MaterialSpec& spec, const DamageOptions& options = {});
-
-/// The engineering constants of a transversely isotropic spec (E3 = E2, G13 = G12, nu13 = nu12).
-EngineeringConstants engineering_constants(const OrthotropicSpec& spec);
 
 }  // namespace lamina

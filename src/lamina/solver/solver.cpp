@@ -298,18 +298,20 @@ void Solver::update_sound_speed_and_stress() {
       std::visit(
           [&](const auto& eos) {
             const double shear_term = 4.0 / 3.0 * iso->strength.shear_modulus;
+            const double rho0 = mat.spec.density;
 #pragma omp parallel for schedule(static)
             for (std::size_t k = 0; k < members.size(); ++k) {
               const std::size_t i = members[k];
               const double rho = store_.density[i], e = store_.internal_energy[i];
-              const double p = eos.pressure(rho, e);
+              const double p = eos.pressure(rho0, rho, e);
               store_.pressure[i] = p;
               Sym3 sig = store_.material_stress[i];
               sig.xx -= p;
               sig.yy -= p;
               sig.zz -= p;
               store_.stress[i] = sig;
-              store_.sound_speed[i] = std::sqrt(eos.sound_speed_squared(rho, e) + shear_term / rho);
+              store_.sound_speed[i] =
+                  std::sqrt(eos.sound_speed_squared(rho0, rho, e) + shear_term / rho);
             }
           },
           iso->eos);
@@ -377,7 +379,7 @@ void Solver::update_materials(double dt) {
     for (std::size_t m = 0; m < groups_.size(); ++m) {
       const Material& mat = setup_.materials[m];
       if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
-        update_isotropic(*iso, groups_[m], dt);
+        update_isotropic(*iso, mat.spec.density, groups_[m], dt);
       else
         update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat,
                                                 groups_[m], dt);
@@ -393,7 +395,7 @@ void Solver::update_materials(double dt) {
   for (std::size_t m = 0; m < groups_.size(); ++m) {
     const Material& mat = setup_.materials[m];
     if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
-      update_isotropic(*iso, groups_[m], dt);
+      update_isotropic(*iso, mat.spec.density, groups_[m], dt);
     else if (averaged_material_[m])
       update_orthotropic<MaterialPass::trial>(std::get<OrthotropicSolid>(mat.model), mat,
                                               groups_[m], dt);
@@ -408,7 +410,7 @@ void Solver::update_materials(double dt) {
                                               setup_.materials[m], groups_[m], dt);
 }
 
-void Solver::update_isotropic(const IsotropicSolid& solid,
+void Solver::update_isotropic(const IsotropicSolid& solid, double rho0,
                               const std::vector<std::uint32_t>& members, double dt) {
   const bool continuity = setup_.sph.density == DensityForm::continuity;
   const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
@@ -428,7 +430,7 @@ void Solver::update_isotropic(const IsotropicSolid& solid,
           // Pressure at n+1 with the internal energy predicted from de_n.
           const double e_pred = store_.internal_energy[i] + dt * store_.energy_rate[i];
           const double p_old = store_.pressure[i];
-          const double p = eos.pressure(rho, e_pred);
+          const double p = eos.pressure(rho0, rho, e_pred);
           Sym3 sig = s_new;
           sig.xx -= p;
           sig.yy -= p;
@@ -447,7 +449,7 @@ void Solver::update_isotropic(const IsotropicSolid& solid,
           store_.pressure[i] = p;
           store_.stress[i] = sig;
           store_.sound_speed[i] =
-              std::sqrt(eos.sound_speed_squared(rho, e_pred) + shear_term / rho);
+              std::sqrt(eos.sound_speed_squared(rho0, rho, e_pred) + shear_term / rho);
         }
       },
       solid.eos);

@@ -177,8 +177,8 @@ class Solver {
   template <class Kernel>
   void evaluate_forces();
   void update_materials(double dt);
-  void update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
-                        double dt);
+  void update_isotropic(const IsotropicSolid& solid, double rho0,
+                        const std::vector<std::uint32_t>& members, double dt);
   /// The orthotropic update of one material group, whole (the criteria on
   /// each particle's own stress), or in the two passes that
   /// FailureStress::kernel_average puts the average between: `trial` takes

@@ -1,4 +1,4 @@
-#include "lamina/materials/library.hpp"
+#include "lamina/setup/library.hpp"
 
 #include <fmt/format.h>
 
@@ -16,20 +16,19 @@ MaterialSpec isotropic(std::string name, std::string description, double density
   m.name = std::move(name);
   m.description = std::move(description);
   m.density = density;
-  m.shear_modulus = shear;
+  m.strength = IsotropicElastic{.shear_modulus = shear};
   m.eos = eos;
   return m;
 }
 
 // An orthotropic (transversely isotropic) material with a damage role.
 MaterialSpec orthotropic(std::string name, std::string description, double density,
-                         const OrthotropicSpec& elastic, DamageRole role) {
+                         const OrthotropicElastic& elastic, DamageRole role) {
   MaterialSpec m;
   m.name = std::move(name);
   m.description = std::move(description);
   m.density = density;
-  m.model = MaterialModel::orthotropic;
-  m.elastic = elastic;
+  m.strength = elastic;
   m.damage = role;
   return m;
 }
@@ -52,33 +51,26 @@ std::vector<MaterialSpec> entries() {
                 "s 1.33)",
                 7810.0, 81.0e9,
                 MieGruneisenEos{.sound_speed = 4578.0, .gruneisen = 1.67, .hugoniot_slope = 1.33}));
-  // The CFRP lamina T700S/#2521R: Yashiro et al., Table 1 (elastic constants,
-  // density), Table 3a (strengths); the degradation factors of Table 4 are
-  // DegradationSpec's defaults.
-  MaterialSpec ply = orthotropic(
-      "t700s_2521r", "CFRP lamina T700S/#2521R, Yashiro et al. Tables 1, 3a and 4", 1600.0,
-      {.e1 = 139.0e9, .e2 = 9.85e9, .g12 = 5.25e9, .g23 = 3.8e9, .nu12 = 0.25, .nu23 = 0.38},
-      DamageRole::ply);
-  ply.ply_strengths = {.fiber_tension = 2100e6,
-                       .fiber_compression = 1500e6,
-                       .transverse_tension = 84e6,
-                       .transverse_compression = 248e6,
-                       .fiber_shear = 450e6,
-                       .longitudinal_shear = 400e6,
-                       .transverse_shear = 400e6};
+  // The CFRP lamina T700S/#2521R: Yashiro et al., Table 1 (density here;
+  // the elastic constants are t700s_2521r_elastic(), materials/orthotropic.hpp),
+  // Table 3a (PlyStrengths' defaults) and Table 4 (Degradation's defaults,
+  // damage/chang_chang.hpp): each table written in one place.
+  MaterialSpec ply =
+      orthotropic("t700s_2521r", "CFRP lamina T700S/#2521R, Yashiro et al. Tables 1, 3a and 4",
+                  1600.0, t700s_2521r_elastic(), DamageRole::ply);
+  ply.ply_strengths = PlyStrengths{};  // Table 3a
   out.push_back(ply);
   // The virtual interlaminar layer (Yashiro et al., section 3.1): epoxy,
-  // E 2.65 GPa, nu 0.36, stresses computed like the plies' (so the
-  // orthotropic model with equal constants, G = E / (2 (1 + nu))).
-  // Strengths: Table 3b. Density (docs/physics.md 4.2, choice): the ply's
-  // 1600 kg/m3, because the layer takes the place of a ply layer and so
-  // keeps the laminate's areal mass (docs/laminate.md).
-  const double e = 2.65e9, nu = 0.36, g = e / (2.0 * (1.0 + nu));
+  // E 2.65 GPa, nu 0.36 (epoxy_elastic(), materials/orthotropic.hpp),
+  // stresses computed like the plies' (so the orthotropic model with equal
+  // constants, G = E / (2 (1 + nu))). Strengths: Table 3b
+  // (InterlayerStrengths' defaults). Density (docs/physics.md 4.2, choice):
+  // the ply's 1600 kg/m3, because the layer takes the place of a ply layer
+  // and so keeps the laminate's areal mass (docs/laminate.md).
   MaterialSpec epoxy = orthotropic(
       "epoxy", "epoxy interlayer, Yashiro et al. section 3.1 and Table 3b (density of the ply)",
-      1600.0, {.e1 = e, .e2 = e, .g12 = g, .g23 = g, .nu12 = nu, .nu23 = nu},
-      DamageRole::interlayer);
-  epoxy.interlayer_strengths = {.tension = 90e6, .compression = 150e6, .shear = 50e6};
+      1600.0, epoxy_elastic(), DamageRole::interlayer);
+  epoxy.interlayer_strengths = InterlayerStrengths{};  // Table 3b
   out.push_back(epoxy);
   // Issue 5's comparison plate: rho 1600, E 30 GPa, nu 0.3 with a linear EOS:
   // G = E / (2 (1 + nu)), K = E / (3 (1 - 2 nu)).

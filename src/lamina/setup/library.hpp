@@ -1,12 +1,14 @@
 #pragma once
-/// The built-in material library: the paper's values (Yashiro et al., Table 2)
-/// and a few alternatives, each with its source. Case files may override any
-/// value (setup/case_reader).
+/// The built-in material library: the paper's materials (Yashiro et al.,
+/// Tables 1-4, each table's numbers taken from the one parameter struct that
+/// holds them) and a few alternatives, each with its source. Case files may
+/// override any value (setup/case_reader). (In setup/ because an entry is a
+/// whole MaterialSpec, solver/material.hpp.)
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 
 namespace lamina {
 

@@ -1,0 +1,52 @@
+#pragma once
+/// The strength-model contract, one of the three plug-in kinds of a material
+/// (docs/architecture.md, "The plug-in contracts"). A strength model advances
+/// one particle's stress over a step from the velocity gradient; the solver's
+/// material update (solver/material_update.hpp) calls it per particle inside a
+/// loop that is compiled for the model's type, so a model costs no virtual
+/// call and no branch on its kind. IsotropicElastic (isotropic_elastic.hpp) is
+/// the teaching implementation.
+#include <array>
+#include <concepts>
+#include <cstdint>
+
+#include "lamina/core/tensor.hpp"
+
+namespace lamina {
+
+/// One particle's strength state, handed in at step n and taken back at n+1.
+struct StrengthState {
+  /// The material axes Q (columns: axes 1, 2, 3 in laminate coordinates);
+  /// only models with material_axes read and turn them.
+  Mat3 axes;
+  /// With material_axes: the whole stress in the material axes; without: the
+  /// deviator S in laminate axes (an EOS adds the pressure).
+  Sym3 stress;
+  /// The particle's four history values (ParticleStore::shear_strain; Eq. 7
+  /// keeps gamma_12, gamma_31 and their largest magnitudes there); models
+  /// without history leave them.
+  std::array<double, 4>* history = nullptr;
+};
+
+/// What the material update needs of a strength model M:
+/// - `M::material_axes`: true when M carries the whole stress in material
+///   axes that turn with the spin (then the EOS is NoEos, p = -tr(sigma) / 3
+///   and the failure criteria see that stress); false when M carries the
+///   deviator and the material's EOS the pressure;
+/// - `step(state, l, dt, flags)`: the state from n to n+1 for the velocity
+///   gradient l, in the damage state `flags` (DamageMode bits);
+/// - `keeps_density(flags)`: a particle in that state has no stiffness left
+///   and keeps its density (solver/material_update.hpp says why);
+/// - `shear_wave_modulus()`: what adds to rho c_EOS^2 in the sound speed
+///   (4 G / 3 for an isotropic deviator; unused with material_axes, whose
+///   wave speed is the material's, Material::wave_speed).
+template <class M>
+concept StrengthModel = requires(const M& m, StrengthState& state, const Mat3& l, double dt,
+                                 std::uint8_t flags) {
+  { M::material_axes } -> std::convertible_to<bool>;
+  { m.step(state, l, dt, flags) } -> std::same_as<void>;
+  { m.keeps_density(flags) } -> std::convertible_to<bool>;
+  { m.shear_wave_modulus() } -> std::convertible_to<double>;
+};
+
+}  // namespace lamina
