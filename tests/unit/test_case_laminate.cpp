@@ -108,10 +108,10 @@ TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
   const MaterialSpec& ply = wide.materials.at("t700s_2521r");
   const Material strict = make_material(ply);
   const Material extended = make_material(ply, {.matrix_degrades_e3_g13 = true});
-  const auto& solid = std::get<OrthotropicSolid>(strict.model);
-  EXPECT_FALSE(solid.degradation.matrix_degrades_e3_g13);
-  const auto& follow = std::get<OrthotropicSolid>(extended.model);
-  EXPECT_TRUE(follow.degradation.matrix_degrades_e3_g13);
+  EXPECT_FALSE(strict.degradation.factors.matrix_degrades_e3_g13);
+  EXPECT_TRUE(extended.degradation.factors.matrix_degrades_e3_g13);
+  const auto& solid = std::get<OrthotropicStrength>(strict.strength);
+  const auto& follow = std::get<OrthotropicStrength>(extended.strength);
   EXPECT_LT(follow.stiffness[matrix_cracking][2][2], solid.stiffness[matrix_cracking][2][2]);
 }
 
@@ -129,15 +129,14 @@ TEST(CaseLaminateTest, BrokenFibresKeepTheirDensityUnlessAskedOtherwise) {
   // The material takes the choice: with it, every ply combination with a
   // fibre mode keeps its density; without it, only the fully failed ones.
   const MaterialSpec& ply = off.materials.at("t700s_2521r");
-  const auto on = std::get<OrthotropicSolid>(make_material(ply).model);
-  const auto without =
-      std::get<OrthotropicSolid>(make_material(ply, {.failed_fiber_density_floor = false}).model);
+  const auto on = make_material(ply).degradation;
+  const auto without = make_material(ply, {.failed_fiber_density_floor = false}).degradation;
   for (int f = 0; f < 32; ++f) {
     const bool fibre = (f & (DamageMode::fiber_tension | DamageMode::fiber_compression)) != 0;
     EXPECT_EQ(on.density_floor[f], fibre) << f;
     EXPECT_EQ(without.density_floor[f], fully_failed_ply(static_cast<std::uint8_t>(f))) << f;
   }
-  const auto epoxy = std::get<OrthotropicSolid>(make_material(off.materials.at("epoxy")).model);
+  const auto epoxy = make_material(off.materials.at("epoxy")).degradation;
   for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.density_floor[f]) << f;
 }
 
@@ -148,14 +147,13 @@ TEST(CaseLaminateTest, FullyFailedPliesCarryCompressionOnlyUnlessAskedOtherwise)
   // The material the solver builds takes the choice: only fully failed
   // flag combinations of a ply are compression only, and only when asked.
   const MaterialSpec& ply = table4.materials.at("t700s_2521r");
-  const auto on = std::get<OrthotropicSolid>(make_material(ply).model);
-  const auto off =
-      std::get<OrthotropicSolid>(make_material(ply, {.failed_ply_compression_only = false}).model);
+  const auto on = make_material(ply).degradation;
+  const auto off = make_material(ply, {.failed_ply_compression_only = false}).degradation;
   for (int f = 0; f < 32; ++f) {
     EXPECT_EQ(on.compression_only[f], fully_failed_ply(static_cast<std::uint8_t>(f))) << f;
     EXPECT_FALSE(off.compression_only[f]) << f;
   }
-  const auto epoxy = std::get<OrthotropicSolid>(make_material(table4.materials.at("epoxy")).model);
+  const auto epoxy = make_material(table4.materials.at("epoxy")).degradation;
   for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.compression_only[f]) << f;  // not a ply
 }
 

@@ -160,7 +160,7 @@ TEST(SphChoicesTest, IsolatedPairForcesAreEqualAndOpposite) {
 TEST(SphChoicesTest, DirectionalWaveSpeedFollowsTheMaterialAxes) {
   const Material ply = make_material(*library_material("t700s_2521r"));
   const double rho = ply.spec.density;
-  const Stiffness& c = std::get<OrthotropicSolid>(ply.model).stiffness[0];
+  const Stiffness& c = std::get<OrthotropicStrength>(ply.strength).stiffness[0];
   EXPECT_EQ(ply.fastest_axis, 0);
   EXPECT_NEAR(ply.axis_excess_speed, std::sqrt((c[0][0] - c[1][1]) / rho), 1e-9);
   // A ply at 30 degrees, its material axes the columns of q.
@@ -218,7 +218,7 @@ TEST(SphChoicesTest, ViscosityAcrossTheFibresUsesTheTransverseWaveSpeed) {
     compute_forces<CubicSplineKernel>(s, lists.body, settings);
     return norm(s.acceleration[0]);
   };
-  const Stiffness& c = std::get<OrthotropicSolid>(ply.model).stiffness[0];
+  const Stiffness& c = std::get<OrthotropicStrength>(ply.strength).stiffness[0];
   const double along = viscous_force({1, 0, 0}), across = viscous_force({0, 1, 0});
   const double thickness = viscous_force({0, 0, 1});
   EXPECT_NEAR(across / along, std::sqrt(c[1][1] / c[0][0]), 1e-9);  // 2.70 / 9.39

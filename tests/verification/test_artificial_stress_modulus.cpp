@@ -90,10 +90,10 @@ const Material& ply() {
   static const Material m = make_material(*library_material("t700s_2521r"));
   return m;
 }
-const Stiffness& ply_stiffness() { return std::get<OrthotropicSolid>(ply().model).stiffness[0]; }
-const PlyStrengths& ply_strengths() {
-  return std::get<OrthotropicSolid>(ply().model).ply_strengths;
+const Stiffness& ply_stiffness() {
+  return std::get<OrthotropicStrength>(ply().strength).stiffness[0];
 }
+const PlyStrengths& ply_strengths() { return std::get<PlyFailure>(ply().failure).strengths; }
 
 /// sigma = C:eps for uniaxial strain `strain` along `axis` (material axes = global).
 Sym3 uniaxial_strain_stress(int axis, double strain) {

@@ -61,7 +61,7 @@ Pull pull(bool compression_only, double direction, std::uint8_t flags = fully_fa
   };
   const double p0 = upper_momentum(solver.particles());
   const double e0 = solver.diagnostics().total();
-  const Stiffness& c = std::get<OrthotropicSolid>(ply.model).stiffness[0];
+  const Stiffness& c = std::get<OrthotropicStrength>(ply.strength).stiffness[0];
   const double end = half * dp / std::sqrt(c[2][2] / ply.spec.density);
   Pull r{0.0, 1.0, 0.0, 0.0};
   while (solver.time() < end) {

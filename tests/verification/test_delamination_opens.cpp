@@ -99,7 +99,7 @@ Flatwise flatwise(bool delaminated, double direction) {
   Solver solver(opening_setup(b.materials, column_planes(n, n, dp)), std::move(b.store));
   const double p0 = momentum_z(solver.particles(), 0), e0 = total_energy(solver);
   // Through the thickness a 0-degree ply carries waves at sqrt(C33 / rho).
-  const Stiffness& c = std::get<OrthotropicSolid>(ply.model).stiffness[0];
+  const Stiffness& c = std::get<OrthotropicStrength>(ply.strength).stiffness[0];
   const double speed = std::sqrt(c[2][2] / ply.spec.density);
   const double end = above * dp / speed;  // one crossing of the upper block
   while (solver.time() < end) solver.step(end - solver.time());
@@ -133,7 +133,7 @@ TEST(DelaminationOpensTest, FlatwiseTensionSeparatesWithZeroTraction) {
   EXPECT_NEAR(open.momentum_left, 1.0, 1e-12);
   // The facing layers were 2 dp apart; the gap opened at 2 x 5 m/s.
   const Material ply = library("t700s_2521r");  // held: c refers into it
-  const Stiffness& c = std::get<OrthotropicSolid>(ply.model).stiffness[0];
+  const Stiffness& c = std::get<OrthotropicStrength>(ply.strength).stiffness[0];
   const double t = 6 * dp / std::sqrt(c[2][2] / 1600.0);
   EXPECT_NEAR(open.gap_mm, 1e3 * (2 * dp + 10.0 * t), 1e-3 * 1e3 * 10.0 * t);
   EXPECT_LT(intact.gap_mm, open.gap_mm);

@@ -66,7 +66,7 @@ double pulse_speed(double angle, Vec3 p, int nx, int ny, int nz, double dp,
 
 TEST(LaminateWaveTest, ZeroDegreeBlockCarriesC11AlongAndC22Across) {
   const Material mat = ply_material();
-  const Stiffness& c = std::get<OrthotropicSolid>(mat.model).stiffness[0];
+  const Stiffness& c = std::get<OrthotropicStrength>(mat.strength).stiffness[0];
   const double along = std::sqrt(c[0][0] / 1600.0), across = std::sqrt(c[1][1] / 1600.0);
   EXPECT_NEAR(along, 9390.0, 10.0);  // docs/physics.md 8
   EXPECT_NEAR(across, 2700.0, 10.0);
@@ -90,7 +90,7 @@ TEST(LaminateWaveTest, ZeroDegreeBlockCarriesC11AlongAndC22Across) {
 TEST(LaminateWaveTest, ThirtyDegreeBlockGivesTheRotatedStiffnessSpeed) {
   const Material mat = ply_material();
   const Stiffness global =
-      rotate_stiffness(std::get<OrthotropicSolid>(mat.model).stiffness[0], ply_axes(30.0));
+      rotate_stiffness(std::get<OrthotropicStrength>(mat.strength).stiffness[0], ply_axes(30.0));
   // Christoffel tensor for propagation along x: [[C11, C16], [C16, C66]] in the x-y plane.
   const double a = global[0][0], b = global[0][5], d = global[5][5];
   const double lambda = 0.5 * (a + d) + std::sqrt(0.25 * (a - d) * (a - d) + b * b);
@@ -111,13 +111,14 @@ TEST(LaminateWaveTest, ThirtyDegreeBlockGivesTheRotatedStiffnessSpeed) {
               measured, expected, p.x, p.y);
   EXPECT_NEAR(measured / expected, 1.0, 0.02);
   // Not the 0-degree answer: the rotation mattered.
-  EXPECT_LT(measured,
-            0.93 * std::sqrt(std::get<OrthotropicSolid>(mat.model).stiffness[0][0][0] / 1600.0));
+  EXPECT_LT(
+      measured,
+      0.93 * std::sqrt(std::get<OrthotropicStrength>(mat.strength).stiffness[0][0][0] / 1600.0));
 }
 
 TEST(LaminateRotationTest, RigidSpinKeepsTheMaterialFrameStress) {
   const Material mat = ply_material();
-  const Stiffness& c = std::get<OrthotropicSolid>(mat.model).stiffness[0];
+  const Stiffness& c = std::get<OrthotropicStrength>(mat.strength).stiffness[0];
   const double dp = 0.1e-3;
   const int n = 8;
   ParticleStore s;

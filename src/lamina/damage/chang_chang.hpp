@@ -36,6 +36,12 @@ struct PlyStrengths {
   double longitudinal_shear = 400e6;      ///< FLTs (matrix criteria, Eqs. 4-5), Table 3a
   double transverse_shear = 400e6;        ///< FTTs (Eq. 4), Table 3a
 
+  /// The case keys of the seven, in this order (setup/case_schema.cpp).
+  static constexpr std::array<std::string_view, 7> keys = {
+      "fiber_tension_strength",      "fiber_compression_strength",
+      "transverse_tension_strength", "transverse_compression_strength",
+      "fiber_shear_strength",        "longitudinal_shear_strength",
+      "transverse_shear_strength"};
   /// Every strength zero: "not given", what a material without a base starts
   /// from in a case (the reader then asks for all seven before a ply role).
   static constexpr PlyStrengths not_given() { return {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}; }
@@ -51,6 +57,9 @@ struct InterlayerStrengths {
   double compression = 150e6;  ///< FEc, Table 3b (used only by the optional compressive check)
   double shear = 50e6;         ///< FEs, Table 3b
 
+  /// The case keys of the three (setup/case_schema.cpp).
+  static constexpr std::array<std::string_view, 3> keys = {
+      "tension_strength", "compression_strength", "shear_strength"};
   /// Every strength zero: "not given" (PlyStrengths::not_given()).
   static constexpr InterlayerStrengths not_given() { return {0.0, 0.0, 0.0}; }
   /// Empty when every strength is positive and finite, else what is wrong.
@@ -157,9 +166,13 @@ struct Degradation {
   /// Choice where the paper is silent, on by default (case key
   /// laminate.failed_fiber_density_floor): a ply particle with a fibre mode
   /// reached keeps its density at or above rho0 (or its value at failure);
-  /// its stress still follows Table 4 (solver.cpp, update_orthotropic).
+  /// its stress still follows Table 4 (solver/material_update.hpp).
   bool failed_fiber_density_floor = LaminateSpec{}.failed_fiber_density_floor;
 
+  /// The case keys of the five factors, in this order (setup/case_schema.cpp).
+  static constexpr std::array<std::string_view, 5> keys = {
+      "fiber_tension_degradation", "fiber_compression_degradation", "matrix_cracking_degradation",
+      "matrix_crushing_degradation", "delamination_degradation"};
   /// Empty when every factor is in [0, 1], else what is wrong.
   std::string validate() const;
   bool operator==(const Degradation&) const = default;

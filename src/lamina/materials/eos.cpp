@@ -1,6 +1,7 @@
 #include "lamina/materials/eos.hpp"
 
 #include <cmath>
+#include <utility>
 
 namespace lamina {
 
@@ -17,6 +18,13 @@ std::string MieGruneisenEos::validate() const {
   if (!std::isfinite(hugoniot_slope) || hugoniot_slope < 0.0)
     return "hugoniot_slope must not be negative";
   return "";
+}
+
+std::vector<std::string> eos_model_names() {
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return std::vector<std::string>{std::string(std::variant_alternative_t<I, EosSpec>::name)...};
+  }
+  (std::make_index_sequence<std::variant_size_v<EosSpec>>{});
 }
 
 double reference_bulk_modulus(const EosSpec& eos, double rho0) {

@@ -8,13 +8,15 @@
 /// Pa, `sound_speed_squared(rho0, rho, e)`, the isentropic bulk sound speed
 /// squared c^2 = dp/drho|_e + p / rho^2 dp/de|_rho in m2/s2, and `validate()`.
 /// rho0 is the material's density (MaterialSpec::density), passed in so that
-/// it lives in one place. LinearEos is the teaching implementation;
-/// MieGruneisenEos follows it.
+/// it lives in one place. An EOS a case can choose also lists its case `keys`. LinearEos is the
+/// teaching implementation; MieGruneisenEos follows it.
 #include <algorithm>
+#include <array>
 #include <concepts>
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 namespace lamina {
 
@@ -31,6 +33,8 @@ concept EquationOfState = requires(const T& eos, double rho0, double rho, double
 struct LinearEos {
   // The case value `eos = "linear"` (setup/material_reader.cpp reads it).
   static constexpr std::string_view name = "linear";
+  // Its case keys (setup/case_schema.cpp takes them from here).
+  static constexpr std::array<std::string_view, 1> keys = {"bulk_modulus"};
   // The one parameter; no default, each material gives its own (case key bulk_modulus).
   double bulk_modulus = 0.0;  ///< K, Pa
 
@@ -55,6 +59,8 @@ struct LinearEos {
 /// The steel ball's values are Table 2's (setup/library.cpp).
 struct MieGruneisenEos {
   static constexpr std::string_view name = "mie_gruneisen";
+  static constexpr std::array<std::string_view, 3> keys = {"sound_speed", "gruneisen",
+                                                           "hugoniot_slope"};
   double sound_speed = 0.0;     ///< c0, m/s
   double gruneisen = 0.0;       ///< Gamma0
   double hugoniot_slope = 0.0;  ///< s (the paper's xi)
@@ -111,6 +117,8 @@ using EosSpec = std::variant<LinearEos, MieGruneisenEos>;
 /// The EOS as the solver holds it: a case's choice, or none.
 using EosModel = std::variant<NoEos, LinearEos, MieGruneisenEos>;
 
+/// The case names of the EOS a case can choose, in EosSpec's order.
+std::vector<std::string> eos_model_names();
 /// Bulk modulus at the reference state (rho0 c0^2 for Mie-Gruneisen).
 double reference_bulk_modulus(const EosSpec& eos, double reference_density);
 

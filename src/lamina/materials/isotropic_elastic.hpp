@@ -9,6 +9,7 @@
 /// model copies it, gives itself a name and its keys (docs/architecture.md,
 /// "Adding a model"), and lists itself in StrengthSpec and StrengthVariant
 /// (solver/material.hpp).
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -27,6 +28,10 @@ struct IsotropicElastic {
   static constexpr std::string_view name = "isotropic";
   // The stress is the deviator in laminate axes; the material's EOS adds -p I.
   static constexpr bool material_axes = false;
+  // Its case keys, beside `model` (the schema, setup/case_schema.cpp, takes
+  // them from here; setup/material_reader.cpp reads and
+  // setup/case_writer.cpp writes each).
+  static constexpr std::array<std::string_view, 1> keys = {"shear_modulus"};
 
   // The one parameter, case key shear_modulus. No default: each material
   // gives its own (0: a fluid, as in the Hugoniot check).
@@ -56,8 +61,8 @@ struct IsotropicElastic {
 
   // The contract's step: the deviator advances; no axes, no history, and no
   // damage state (an isotropic material has no failure criterion).
-  void step(StrengthState& state, const Mat3& l, double dt, std::uint8_t /*flags*/) const {
-    state.stress = update(state.stress, l, dt);
+  Sym3 step(const StrengthState& state, const Mat3& l, double dt, std::uint8_t /*flags*/) const {
+    return update(state.stress, l, dt);
   }
   // The stiffness never goes: the density always follows the flow.
   bool keeps_density(std::uint8_t /*flags*/) const { return false; }

@@ -51,7 +51,12 @@ using Stiffness = std::array<std::array<double, 6>, 6>;
 /// Pa. No defaults: a material gives its own or takes a library base.
 struct OrthotropicElastic {
   static constexpr std::string_view name = "orthotropic";  ///< the case value of `model`
-  double e1 = 0.0, e2 = 0.0, g12 = 0.0, g23 = 0.0;         ///< Pa
+  /// The model it builds (OrthotropicStrength) carries the whole stress in material axes.
+  static constexpr bool material_axes = true;
+  /// Its case keys (the schema takes them from here).
+  static constexpr std::array<std::string_view, 6> keys = {"e1",  "e2",   "g12",
+                                                           "g23", "nu12", "nu23"};
+  double e1 = 0.0, e2 = 0.0, g12 = 0.0, g23 = 0.0;  ///< Pa
   double nu12 = 0.0, nu23 = 0.0;
 
   /// The nine constants, E3 = E2, G13 = G12, nu13 = nu12 (Eq. 2).

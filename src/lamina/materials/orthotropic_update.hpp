@@ -43,10 +43,10 @@ struct OrthotropicStrength {
   /// Table 4: E x 0). Such a particle holds no stress and keeps its density.
   std::array<bool, 32> stiffless{};
 
-  void step(StrengthState& state, const Mat3& l, double dt, std::uint8_t flags) const {
+  StrengthStep step(const StrengthState& state, const Mat3& l, double dt,
+                    std::uint8_t flags) const {
     const OrthotropicStep r = orthotropic_step(stiffness[flags], state.axes, state.stress, l, dt);
-    state.axes = r.axes;
-    state.stress = r.stress;
+    return {r.axes, r.stress};
   }
   bool keeps_density(std::uint8_t flags) const { return stiffless[flags]; }
   double shear_wave_modulus() const { return 0.0; }

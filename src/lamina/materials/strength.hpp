@@ -9,23 +9,32 @@
 #include <array>
 #include <concepts>
 #include <cstdint>
+#include <type_traits>
 
 #include "lamina/core/tensor.hpp"
 
 namespace lamina {
 
-/// One particle's strength state, handed in at step n and taken back at n+1.
+/// One particle's strength state at step n, as the material update hands it
+/// to a model: views of the particle's fields (ParticleStore), read in place.
 struct StrengthState {
   /// The material axes Q (columns: axes 1, 2, 3 in laminate coordinates);
-  /// only models with material_axes read and turn them.
-  Mat3 axes;
+  /// only models with material_axes read them.
+  const Mat3& axes;
   /// With material_axes: the whole stress in the material axes; without: the
   /// deviator S in laminate axes (an EOS adds the pressure).
-  Sym3 stress;
+  const Sym3& stress;
   /// The particle's four history values (ParticleStore::shear_strain; Eq. 7
-  /// keeps gamma_12, gamma_31 and their largest magnitudes there); models
-  /// without history leave them.
-  std::array<double, 4>* history = nullptr;
+  /// keeps gamma_12, gamma_31 and their largest magnitudes there), which a
+  /// model updates in place; models without history leave them.
+  std::array<double, 4>& history;
+};
+
+/// What a step of a model with material axes gives back: the axes and the
+/// stress at n+1 (a model without them gives back the deviator alone).
+struct StrengthStep {
+  Mat3 axes;
+  Sym3 stress;
 };
 
 /// What the material update needs of a strength model M:
@@ -33,18 +42,22 @@ struct StrengthState {
 ///   axes that turn with the spin (then the EOS is NoEos, p = -tr(sigma) / 3
 ///   and the failure criteria see that stress); false when M carries the
 ///   deviator and the material's EOS the pressure;
-/// - `step(state, l, dt, flags)`: the state from n to n+1 for the velocity
-///   gradient l, in the damage state `flags` (DamageMode bits);
+/// - `step(state, l, dt, flags)`: from the state at n, for the velocity
+///   gradient l, in the damage state `flags` (DamageMode bits): the axes and
+///   stress at n+1 (StrengthStep) with material axes, the deviator (Sym3)
+///   without;
 /// - `keeps_density(flags)`: a particle in that state has no stiffness left
 ///   and keeps its density (solver/material_update.hpp says why);
 /// - `shear_wave_modulus()`: what adds to rho c_EOS^2 in the sound speed
 ///   (4 G / 3 for an isotropic deviator; unused with material_axes, whose
 ///   wave speed is the material's, Material::wave_speed).
 template <class M>
-concept StrengthModel = requires(const M& m, StrengthState& state, const Mat3& l, double dt,
+concept StrengthModel = requires(const M& m, const StrengthState& state, const Mat3& l, double dt,
                                  std::uint8_t flags) {
   { M::material_axes } -> std::convertible_to<bool>;
-  { m.step(state, l, dt, flags) } -> std::same_as<void>;
+  {
+    m.step(state, l, dt, flags)
+    } -> std::same_as<std::conditional_t<M::material_axes, StrengthStep, Sym3>>;
   { m.keeps_density(flags) } -> std::convertible_to<bool>;
   { m.shear_wave_modulus() } -> std::convertible_to<double>;
 };

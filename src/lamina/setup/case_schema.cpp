@@ -4,9 +4,12 @@
 #include <cctype>
 #include <optional>
 #include <string>
+#include <utility>
+#include <variant>
 
 #include <fmt/format.h>
 
+#include "lamina/setup/case.hpp"
 #include "lamina/setup/suggestions.hpp"
 
 namespace lamina::reader {
@@ -51,33 +54,66 @@ const std::vector<SectionSchema>& schema() {
   return sections;
 }
 
-const std::vector<std::string_view> isotropic_keys = {
-    "shear_modulus", "eos", "bulk_modulus", "sound_speed", "gruneisen", "hugoniot_slope"};
-const std::vector<std::string_view> orthotropic_keys = {"e1",
-                                                        "e2",
-                                                        "g12",
-                                                        "g23",
-                                                        "nu12",
-                                                        "nu23",
-                                                        "damage",
-                                                        "fiber_tension_strength",
-                                                        "fiber_compression_strength",
-                                                        "transverse_tension_strength",
-                                                        "transverse_compression_strength",
-                                                        "fiber_shear_strength",
-                                                        "longitudinal_shear_strength",
-                                                        "transverse_shear_strength",
-                                                        "tension_strength",
-                                                        "compression_strength",
-                                                        "shear_strength",
-                                                        "fiber_tension_degradation",
-                                                        "fiber_compression_degradation",
-                                                        "matrix_cracking_degradation",
-                                                        "matrix_crushing_degradation",
-                                                        "delamination_degradation"};
-const std::vector<std::string_view> linear_eos_keys = {"bulk_modulus"};
-const std::vector<std::string_view> mie_gruneisen_keys = {"sound_speed", "gruneisen",
-                                                          "hugoniot_slope"};
+namespace {
+
+void append(std::vector<std::string_view>& to, const auto& keys) {
+  to.insert(to.end(), keys.begin(), keys.end());
+}
+
+// Each EOS's keys (the parameter struct's `keys`), in EosSpec's order.
+template <std::size_t... I>
+std::vector<std::vector<std::string_view>> keys_of_eoses(std::index_sequence<I...>) {
+  return {std::vector<std::string_view>(std::variant_alternative_t<I, EosSpec>::keys.begin(),
+                                        std::variant_alternative_t<I, EosSpec>::keys.end())...};
+}
+const std::vector<std::vector<std::string_view>> eos_key_lists =
+    keys_of_eoses(std::make_index_sequence<std::variant_size_v<EosSpec>>{});
+
+// The keys of one strength model: its parameter struct's own, then those of
+// its EOS choice (a deviatoric model) or of its failure criteria and Table 4
+// (a model with material axes), each list from the struct that owns it.
+template <class Params>
+std::vector<std::string_view> keys_of_model() {
+  std::vector<std::string_view> keys;
+  append(keys, Params::keys);
+  if constexpr (Params::material_axes) {
+    keys.push_back("damage");
+    append(keys, PlyStrengths::keys);
+    append(keys, InterlayerStrengths::keys);
+    append(keys, Degradation::keys);
+  } else {
+    keys.push_back("eos");
+    for (const auto& list : eos_key_lists) append(keys, list);
+  }
+  return keys;
+}
+
+template <std::size_t... I>
+std::vector<std::vector<std::string_view>> keys_of_models(std::index_sequence<I...>) {
+  return {keys_of_model<std::variant_alternative_t<I, StrengthSpec>>()...};
+}
+const std::vector<std::vector<std::string_view>> model_keys =
+    keys_of_models(std::make_index_sequence<std::variant_size_v<StrengthSpec>>{});
+
+}  // namespace
+
+const std::vector<std::string_view>& strength_model_keys(std::size_t index) {
+  return model_keys.at(index);
+}
+
+std::vector<std::string_view> foreign_strength_keys(std::size_t index) {
+  const auto& own = model_keys.at(index);
+  std::vector<std::string_view> keys;
+  for (std::size_t j = 0; j < model_keys.size(); ++j)
+    if (j != index)
+      for (auto k : model_keys[j])
+        if (std::find(own.begin(), own.end(), k) == own.end() &&
+            std::find(keys.begin(), keys.end(), k) == keys.end())
+          keys.push_back(k);
+  return keys;
+}
+
+const std::vector<std::string_view>& eos_keys(std::size_t index) { return eos_key_lists.at(index); }
 
 namespace {
 
@@ -85,8 +121,9 @@ namespace {
 const std::vector<std::string_view> material_keys = [] {
   std::vector<std::string_view> keys = {"base",  "description",    "density",
                                         "model", "youngs_modulus", "poisson_ratio"};
-  keys.insert(keys.end(), isotropic_keys.begin(), isotropic_keys.end());
-  keys.insert(keys.end(), orthotropic_keys.begin(), orthotropic_keys.end());
+  for (const auto& list : model_keys)
+    for (auto k : list)
+      if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
   return keys;
 }();
 

@@ -2,6 +2,7 @@
 /// The case file's schema (docs/case-format.md): which sections and keys it
 /// may hold, and the check that refuses an unknown one, with a suggestion,
 /// before any value is read. Internal to setup/case_reader.
+#include <cstddef>
 #include <string_view>
 #include <vector>
 
@@ -22,14 +23,16 @@ struct SectionSchema {
 /// Every section of the case file.
 const std::vector<SectionSchema>& schema();
 
-/// The keys of a material that only model = "isotropic" takes.
-extern const std::vector<std::string_view> isotropic_keys;
-/// The keys of a material that only model = "orthotropic" takes.
-extern const std::vector<std::string_view> orthotropic_keys;
-/// The keys that only eos = "linear" takes.
-extern const std::vector<std::string_view> linear_eos_keys;
-/// The keys that only eos = "mie_gruneisen" takes.
-extern const std::vector<std::string_view> mie_gruneisen_keys;
+/// The keys of a material that only the strength model of StrengthSpec
+/// alternative `index` takes: its parameter struct's `keys`, then with an
+/// EOS `eos` and every EOS's keys, with material axes `damage` and the keys
+/// of the criteria's strengths and of Table 4 (each list from the struct it
+/// fills, so that a new model's keys need no entry here).
+const std::vector<std::string_view>& strength_model_keys(std::size_t index);
+/// The keys that other strength models take and model `index` does not.
+std::vector<std::string_view> foreign_strength_keys(std::size_t index);
+/// The keys that only the EOS of EosSpec alternative `index` takes.
+const std::vector<std::string_view>& eos_keys(std::size_t index);
 
 /// Refuses unknown sections and keys, and missing required sections, of the
 /// parsed case; the message suggests the name meant where one is near.

@@ -128,21 +128,14 @@ MaterialSpec read_material(const Context& ctx, const std::string& name, const to
     s.missing("density", fmt::format(" ({}){}", expected_form(Dimension::density), base_hint));
 
   // The strength model: a new choice starts from its parameter struct's defaults.
-  const std::vector<std::string> model_names = {std::string(IsotropicElastic::name),
-                                                std::string(OrthotropicElastic::name)};
-  if (auto model = s.choice("model", model_names); model && *model != m.strength.index()) {
-    if (*model == 0)
-      m.strength = IsotropicElastic{};
-    else
-      m.strength = OrthotropicElastic{};
-  }
-  const auto& foreign_keys = m.orthotropic() ? isotropic_keys : orthotropic_keys;
-  for (auto k : foreign_keys)
+  if (auto model = s.choice("model", strength_model_names()); model && *model != m.strength.index())
+    m.strength = default_strength(*model);
+  for (auto k : foreign_strength_keys(m.strength.index()))
     if (s.has(k))
       ctx.fail_at(s.key(k), fmt::format("does not apply to model = \"{}\"", m.model_name()));
   // Values of the other model stay at their defaults, so that a written case
   // reads back to the same material.
-  if (m.orthotropic()) {
+  if (!m.has_eos()) {
     m.eos = LinearEos{};
   } else {
     const MaterialSpec blank;
@@ -177,19 +170,19 @@ MaterialSpec read_material(const Context& ctx, const std::string& name, const to
               "poisson_ratio)" +
                   base_hint);
 
-  const std::vector<std::string> eos_names = {std::string(LinearEos::name),
-                                              std::string(MieGruneisenEos::name)};
+  const std::vector<std::string> eos_names = eos_model_names();
   auto chosen = s.choice("eos", eos_names);
   if (!chosen && !base) s.missing("eos", " (\"linear\" or \"mie_gruneisen\")" + base_hint);
   const std::size_t kind = chosen ? *chosen : m.eos.index();
   // The base's EOS values are the starting point only if the EOS stays the same.
   const bool keep = base && base->eos.index() == kind;
-  const auto& foreign = kind == 0 ? mie_gruneisen_keys : linear_eos_keys;
-  for (auto k : foreign)
-    if (s.has(k))
-      ctx.fail_at(s.key(k),
-                  fmt::format("applies to eos = \"{}\", but this material's eos is \"{}\"",
-                              eos_names[1 - kind], eos_names[kind]));
+  for (std::size_t other = 0; other < eos_names.size(); ++other)
+    if (other != kind)
+      for (auto k : eos_keys(other))
+        if (s.has(k))
+          ctx.fail_at(s.key(k),
+                      fmt::format("applies to eos = \"{}\", but this material's eos is \"{}\"",
+                                  eos_names[other], eos_names[kind]));
 
   if (kind == 0) {
     LinearEos eos = keep ? std::get<LinearEos>(base->eos) : LinearEos{};

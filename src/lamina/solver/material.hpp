@@ -6,20 +6,36 @@
 /// spec, with the derived wave speed and contact modulus). The solver visits
 /// the variants once per material group, never per pair.
 #include <array>
+#include <cstddef>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <variant>
+#include <vector>
 
 #include "lamina/core/case.hpp"
 #include "lamina/damage/chang_chang.hpp"
+#include "lamina/damage/failure.hpp"
 #include "lamina/materials/eos.hpp"
 #include "lamina/materials/isotropic_elastic.hpp"
+#include "lamina/materials/nonlinear_shear.hpp"
 #include "lamina/materials/orthotropic.hpp"
+#include "lamina/materials/orthotropic_update.hpp"
+#include "lamina/materials/strength.hpp"
 
 namespace lamina {
 
-/// The strength models a case can choose (case key `model`), by their parameters.
+/// The strength models a case can choose (case key `model`), by their
+/// parameter structs: each has a `name` (the case value), its case `keys`,
+/// `material_axes` and `validate()`. A deviatoric one (no material axes) is
+/// its own model and must also be in StrengthVariant below; the orthotropic
+/// one builds OrthotropicStrength (make_material).
 using StrengthSpec = std::variant<IsotropicElastic, OrthotropicElastic>;
+
+/// The case names of the strength models, in StrengthSpec's order.
+std::vector<std::string> strength_model_names();
+/// The parameters of StrengthSpec alternative `index` at their defaults.
+StrengthSpec default_strength(std::size_t index);
 
 /// A material as a case describes it (docs/physics.md 4): its strength model
 /// (isotropic: a hypoelastic deviator with an EOS pressure, docs/physics.md
@@ -49,6 +65,11 @@ struct MaterialSpec {
     return std::visit([](const auto& m) { return std::string_view(m.name); }, strength);
   }
   bool orthotropic() const { return std::holds_alternative<OrthotropicElastic>(strength); }
+  /// The strength model carries a deviator and the EOS the pressure (not material axes).
+  bool has_eos() const {
+    return std::visit([](const auto& m) { return !std::decay_t<decltype(m)>::material_axes; },
+                      strength);
+  }
   /// The orthotropic parameters; requires orthotropic().
   const OrthotropicElastic& elastic() const { return std::get<OrthotropicElastic>(strength); }
   /// The isotropic parameters; requires !orthotropic().
@@ -57,40 +78,27 @@ struct MaterialSpec {
   bool operator==(const MaterialSpec&) const = default;
 };
 
-/// Hypoelastic deviator (Jaumann rate) and EOS pressure (docs/physics.md 4.3).
-struct IsotropicSolid {
-  EosSpec eos;
-  IsotropicElastic strength;
-};
+/// The strength models the solver runs, each satisfying StrengthModel
+/// (materials/strength.hpp): the isotropic deviator (with an EOS), the
+/// orthotropic ply and interlayer, and the ply with Eq. 7's nonlinear shear
+/// (which the solver swaps in for the plies with laminate.nonlinear_shear).
+/// The alias refuses, at compile time, a type that misses the contract.
+template <StrengthModel... M>
+using StrengthVariantOf = std::variant<M...>;
+using StrengthVariant =
+    StrengthVariantOf<IsotropicElastic, OrthotropicStrength, NonlinearShearStrength>;
 
-/// Linear elastic in the material axes, rate form (docs/physics.md 4.1), with the
-/// damage criteria of its role (docs/physics.md 5).
-struct OrthotropicSolid {
-  EngineeringConstants intact;
-  /// The stiffness for every combination of damage flags (Table 4), built once.
-  std::array<Stiffness, 32> stiffness;
-  /// Per flag combination: the stiffness is zero (a delaminated interlayer,
-  /// Table 4: E x 0). Such a particle holds no stress and keeps its density
-  /// (solver.cpp, update_orthotropic).
-  std::array<bool, 32> stiffless{};
-  /// Per flag combination: a fully failed ply particle that carries
-  /// compression only (Degradation::failed_ply_compression_only,
-  /// keep_compression_only()); false for every combination of other roles.
-  std::array<bool, 32> compression_only{};
-  /// Per flag combination: the density does not fall below min(rho_old,
-  /// rho0) (solver.cpp, update_orthotropic): every compression-only
-  /// combination, and with Degradation::failed_fiber_density_floor every
-  /// ply combination with a fibre mode; false for other roles.
-  std::array<bool, 32> density_floor{};
-  DamageRole role = DamageRole::none;
-  PlyStrengths ply_strengths;
-  DelaminationSettings delamination;
-  Degradation degradation;
-};
-
+/// A material as the solver runs it (docs/physics.md 4-5): its strength
+/// model, EOS and failure criterion, each a variant that the solver visits
+/// once per material group (solver/material_update.hpp), and the degradation
+/// of Table 4 that its reached modes apply.
 struct Material {
   MaterialSpec spec;
-  std::variant<IsotropicSolid, OrthotropicSolid> model;
+  StrengthVariant strength = IsotropicElastic{};
+  EosModel eos = NoEos{};  ///< NoEos for a model with material axes
+  /// By the damage role: none, the ply's Eqs. 3-5, the interlayer's Eq. 6.
+  FailureModel failure = NoFailure{};
+  DegradationModel degradation;
   /// Largest plane-wave modulus at rest, Pa (K + 4G/3, or max C_ii): the contact stiffness scale.
   double plane_wave_modulus = 0.0;
   /// Plane-wave modulus along material axis 3 (the laminate's thickness), Pa:
@@ -119,8 +127,11 @@ struct DamageOptions {
   bool failed_fiber_density_floor = Degradation{}.failed_fiber_density_floor;
 };
 
-/// The solver's material for a spec; throws InputError naming the material
-/// when its constants are unusable (e.g. a compliance that is not positive definite).
+/// The solver's material for a spec: each parameter struct becomes its model
+/// (the strength's stiffness per damage state, the failure criterion of its
+/// role, Table 4's degradation). Throws InputError naming the material when
+/// a parameter struct's validate() refuses it (e.g. a compliance that is not
+/// positive definite).
 Material make_material(const MaterialSpec& spec, const DamageOptions& options = {});
 
 }  // namespace lamina

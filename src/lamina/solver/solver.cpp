@@ -7,26 +7,16 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <stdexcept>
 #include <tuple>
+#include <type_traits>
 
 #include "lamina/core/error.hpp"
 #include "lamina/geometry/builders.hpp"
-#include "lamina/materials/orthotropic_update.hpp"
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/pair_loops.hpp"
 
 namespace lamina {
-namespace {
-
-// The particle's wave_axis (particles/store.hpp): the material's fastest axis
-// in laminate coordinates (a column of Q), scaled to its excess speed.
-Vec3 wave_axis(const Material& mat, const Mat3& q) {
-  const int k = mat.fastest_axis;
-  const double e = mat.axis_excess_speed;
-  return {e * q.m[0][k], e * q.m[1][k], e * q.m[2][k]};
-}
-
-}  // namespace
 
 Solver::Solver(SolverSetup setup, ParticleStore store)
     : setup_(std::move(setup)), store_(std::move(store)) {
@@ -45,14 +35,22 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
     plane_wave_modulus_.push_back(mat.plane_wave_modulus);
     through_thickness_modulus_.push_back(mat.through_thickness_modulus);
   }
+  // The models each group runs (GroupModels).
+  for (const auto& mat : setup_.materials) {
+    GroupModels& g = models_.emplace_back(GroupModels{
+        mat.strength, mat.eos, setup_.damage.enabled ? mat.failure : FailureModel{NoFailure{}}});
+    // Yashiro et al., Appendix (Eq. 7), for the plies (those with the ply criteria).
+    const auto* linear = std::get_if<OrthotropicStrength>(&mat.strength);
+    if (setup_.damage.nonlinear_shear && linear && std::holds_alternative<PlyFailure>(mat.failure))
+      g.strength = NonlinearShearStrength{.linear = *linear, .g12 = mat.degradation.intact.g12};
+  }
   // The materials whose criteria are judged on the kernel average
   // (FailureStress::kernel_average): those that judge criteria at all.
   averaged_material_.assign(setup_.materials.size(), 0);
   if (setup_.damage.enabled && setup_.damage.failure_stress == FailureStress::kernel_average) {
-    for (std::size_t m = 0; m < setup_.materials.size(); ++m) {
-      const auto* solid = std::get_if<OrthotropicSolid>(&setup_.materials[m].model);
-      if (solid && solid->role != DamageRole::none) averaged_material_[m] = 1;
-    }
+    for (std::size_t m = 0; m < setup_.materials.size(); ++m)
+      if (!std::holds_alternative<NoFailure>(setup_.materials[m].failure))
+        averaged_material_[m] = 1;
   }
   average_failure_stress_ = std::find(averaged_material_.begin(), averaged_material_.end(), 1) !=
                             averaged_material_.end();
@@ -290,42 +288,10 @@ void Solver::refresh_state() {
 
 void Solver::update_sound_speed_and_stress() {
   // (With viscosity_speed = largest, wave_axis stays zero: c(n) = c_max.)
-  const bool directional = setup_.sph.viscosity_speed == ViscositySpeed::directional;
   for (std::size_t m = 0; m < groups_.size(); ++m) {
-    const Material& mat = setup_.materials[m];
-    const auto& members = groups_[m];
-    if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model)) {
-      std::visit(
-          [&](const auto& eos) {
-            const double shear_term = 4.0 / 3.0 * iso->strength.shear_modulus;
-            const double rho0 = mat.spec.density;
-#pragma omp parallel for schedule(static)
-            for (std::size_t k = 0; k < members.size(); ++k) {
-              const std::size_t i = members[k];
-              const double rho = store_.density[i], e = store_.internal_energy[i];
-              const double p = eos.pressure(rho0, rho, e);
-              store_.pressure[i] = p;
-              Sym3 sig = store_.material_stress[i];
-              sig.xx -= p;
-              sig.yy -= p;
-              sig.zz -= p;
-              store_.stress[i] = sig;
-              store_.sound_speed[i] =
-                  std::sqrt(eos.sound_speed_squared(rho0, rho, e) + shear_term / rho);
-            }
-          },
-          iso->eos);
-    } else {
-#pragma omp parallel for schedule(static)
-      for (std::size_t k = 0; k < members.size(); ++k) {
-        const std::size_t i = members[k];
-        const Sym3 sig = rotate(store_.material_axes[i], store_.material_stress[i]);
-        store_.stress[i] = sig;
-        store_.pressure[i] = -trace(sig) / 3.0;
-        store_.sound_speed[i] = mat.wave_speed;
-        if (directional) store_.wave_axis[i] = wave_axis(mat, store_.material_axes[i]);
-      }
-    }
+    const GroupUpdate g = group_update(m, 0.0);
+    std::visit([&](const auto& strength, const auto& eos) { refresh_group(strength, eos, g); },
+               models_[m].strength, models_[m].eos);
   }
 }
 
@@ -363,27 +329,48 @@ void Solver::evaluate_forces() {
   }
 }
 
-namespace {
-
-// drho/dt = -rho tr(L), integrated with the trapezoidal rule, or the continuity sum.
-double next_density(const ParticleStore& s, std::size_t i, double dt, bool continuity) {
-  if (continuity) return s.density[i] + dt * s.density_rate[i];
-  const double half = 0.5 * dt * trace(s.velocity_gradient[i]);
-  return s.density[i] * (1.0 - half) / (1.0 + half);
+GroupUpdate Solver::group_update(std::size_t m, double dt) {
+  return {.store = store_,
+          .members = groups_[m],
+          .material = setup_.materials[m],
+          .dt = dt,
+          .onset = static_cast<float>(time_ + dt),
+          .continuity = setup_.sph.density == DensityForm::continuity,
+          .strain_rate = setup_.sph.energy == EnergyForm::strain_rate,
+          .directional = setup_.sph.viscosity_speed == ViscositySpeed::directional,
+          .strain_power = &strain_power_,
+          .chunk_released = &chunk_released_,
+          .released = &damage_released_,
+          .trial_old_density = &trial_old_density_,
+          .trial_stress = &trial_stress_,
+          .trial_volume = &trial_volume_,
+          .judged_stress = &judged_stress_};
 }
 
-}  // namespace
+template <MaterialPass Pass>
+void Solver::update_group_at(std::size_t m, double dt) {
+  const GroupUpdate g = group_update(m, dt);
+  const DegradationModel& degradation = setup_.materials[m].degradation;
+  // The one visit per group: the loop inside is compiled for these three types.
+  std::visit(
+      [&](const auto& strength, const auto& eos, const auto& failure) {
+        using S = std::decay_t<decltype(strength)>;
+        using E = std::decay_t<decltype(eos)>;
+        using F = std::decay_t<decltype(failure)>;
+        if constexpr (compatible_models<S, E, F> && (Pass == MaterialPass::whole || F::judges))
+          update_group<Pass>(strength, eos, failure, degradation, g);
+        else  // make_material and the constructor build none of these
+          throw std::logic_error(
+              fmt::format("material \"{}\": its strength model, EOS and "
+                          "failure criterion cannot run together",
+                          setup_.materials[m].spec.name));
+      },
+      models_[m].strength, models_[m].eos, models_[m].failure);
+}
 
 void Solver::update_materials(double dt) {
   if (!average_failure_stress_) {
-    for (std::size_t m = 0; m < groups_.size(); ++m) {
-      const Material& mat = setup_.materials[m];
-      if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
-        update_isotropic(*iso, mat.spec.density, groups_[m], dt);
-      else
-        update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat,
-                                                groups_[m], dt);
-    }
+    for (std::size_t m = 0; m < groups_.size(); ++m) update_group_at<MaterialPass::whole>(m, dt);
     return;
   }
   // FailureStress::kernel_average: a particle's average reads its
@@ -393,210 +380,14 @@ void Solver::update_materials(double dt) {
   trial_stress_.resize(store_.size());
   trial_volume_.resize(store_.size());
   for (std::size_t m = 0; m < groups_.size(); ++m) {
-    const Material& mat = setup_.materials[m];
-    if (const auto* iso = std::get_if<IsotropicSolid>(&mat.model))
-      update_isotropic(*iso, mat.spec.density, groups_[m], dt);
-    else if (averaged_material_[m])
-      update_orthotropic<MaterialPass::trial>(std::get<OrthotropicSolid>(mat.model), mat,
-                                              groups_[m], dt);
+    if (averaged_material_[m])
+      update_group_at<MaterialPass::trial>(m, dt);
     else
-      update_orthotropic<MaterialPass::whole>(std::get<OrthotropicSolid>(mat.model), mat,
-                                              groups_[m], dt);
+      update_group_at<MaterialPass::whole>(m, dt);
   }
   average_trial_stress();
   for (std::size_t m = 0; m < groups_.size(); ++m)
-    if (averaged_material_[m])
-      update_orthotropic<MaterialPass::judge>(std::get<OrthotropicSolid>(setup_.materials[m].model),
-                                              setup_.materials[m], groups_[m], dt);
-}
-
-void Solver::update_isotropic(const IsotropicSolid& solid, double rho0,
-                              const std::vector<std::uint32_t>& members, double dt) {
-  const bool continuity = setup_.sph.density == DensityForm::continuity;
-  const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
-  std::visit(
-      [&](const auto& eos) {
-        const double shear_term = 4.0 / 3.0 * solid.strength.shear_modulus;
-    // (A static share: with dynamic chunks this light update and the
-    // loops after it took longer on iso-plate; docs/performance.md.)
-#pragma omp parallel for schedule(static)
-        for (std::size_t k = 0; k < members.size(); ++k) {
-          const std::size_t i = members[k];
-          const Mat3& l = store_.velocity_gradient[i];
-          const double rho_old = store_.density[i];
-          const double rho = next_density(store_, i, dt, continuity);
-          const Sym3 s_old = store_.material_stress[i];
-          const Sym3 s_new = solid.strength.update(s_old, l, dt);
-          // Pressure at n+1 with the internal energy predicted from de_n.
-          const double e_pred = store_.internal_energy[i] + dt * store_.energy_rate[i];
-          const double p_old = store_.pressure[i];
-          const double p = eos.pressure(rho0, rho, e_pred);
-          Sym3 sig = s_new;
-          sig.xx -= p;
-          sig.yy -= p;
-          sig.zz -= p;
-          if (strain_rate) {
-            // sigma : D / rho at mid-step (docs/physics.md 3, strain_rate form).
-            Sym3 mid = 0.5 * (s_old + s_new);
-            const double pm = 0.5 * (p_old + p);
-            mid.xx -= pm;
-            mid.yy -= pm;
-            mid.zz -= pm;
-            strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
-          }
-          store_.density[i] = rho;
-          store_.material_stress[i] = s_new;
-          store_.pressure[i] = p;
-          store_.stress[i] = sig;
-          store_.sound_speed[i] =
-              std::sqrt(eos.sound_speed_squared(rho0, rho, e_pred) + shear_term / rho);
-        }
-      },
-      solid.eos);
-}
-
-template <Solver::MaterialPass Pass>
-void Solver::update_orthotropic(const OrthotropicSolid& solid, const Material& mat,
-                                const std::vector<std::uint32_t>& members, double dt) {
-  constexpr bool trial = Pass == MaterialPass::trial, judge = Pass == MaterialPass::judge;
-  const bool continuity = setup_.sph.density == DensityForm::continuity;
-  const bool strain_rate = setup_.sph.energy == EnergyForm::strain_rate;
-  const bool damage = setup_.damage.enabled && solid.role != DamageRole::none;
-  const bool directional = setup_.sph.viscosity_speed == ViscositySpeed::directional;
-  const bool nonlinear = setup_.damage.nonlinear_shear && solid.role == DamageRole::ply;
-  const float onset = static_cast<float>(time_ + dt);
-  const double g12 = solid.intact.g12;
-  const double rho0 = mat.spec.density;
-  const double initial_tangent = nonlinear_shear_tangent(0.0);
-  // Chunks taken as threads come free: a vCPU the host holds back for a
-  // while does not hold the other threads (docs/performance.md). The energy
-  // the chunks release is summed in chunk order, so that it does not depend
-  // on which thread took which.
-  const std::size_t chunks = (members.size() + material_chunk - 1) / material_chunk;
-  chunk_released_.assign(chunks, 0.0);
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t q = 0; q < chunks; ++q) {
-    double released = 0.0;
-    for (std::size_t k = q * material_chunk; k < std::min(members.size(), (q + 1) * material_chunk);
-         ++k) {
-      const std::size_t i = members[k];
-      const Mat3& l = store_.velocity_gradient[i];
-      std::uint8_t flags = store_.damage[i];
-      double rho_old, rho;
-      Mat3 q_new;
-      Sym3 s_new;
-      if constexpr (judge) {
-        // The trial pass took density, axes and stress to n+1.
-        rho_old = trial_old_density_[i];
-        rho = store_.density[i];
-        q_new = store_.material_axes[i];
-        s_new = store_.material_stress[i];
-      } else {
-        rho_old = store_.density[i];
-        // A particle with no stiffness left (a delaminated interlayer, Table 4:
-        // E x 0) holds no stress and has no use for its density, while its
-        // velocity gradient, from the few neighbours debris keeps, is no
-        // measure of a volume change: its density stays (a floating interlayer
-        // particle went to a negative density in the coarse 885 m/s case).
-        rho = solid.stiffless[flags] ? rho_old : next_density(store_, i, dt, continuity);
-        // A ply particle whose fibres have broken (and every fully failed
-        // one) separates when its neighbourhood recedes: the crack between
-        // the fragments is void and the material does not dilate. Its density
-        // may rise (compression is carried) but falls no lower than rho0, or
-        // than where it stood at failure: without this, top-ply debris at
-        // 1200 m/s went to 27-160 kg/m3 and its sigma / rho^2 in the momentum
-        // equation to 2,000 times the intact value (docs/numerics.md, "Debris").
-        if (solid.density_floor[flags]) rho = std::max(rho, std::min(rho_old, rho0));
-        const Stiffness& c = solid.stiffness[flags];
-        const OrthotropicStep step =
-            orthotropic_step(c, store_.material_axes[i], store_.material_stress[i], l, dt);
-        q_new = step.axes;
-        const Sym3& d = step.strain_rate;
-        s_new = step.stress;
-        if (nonlinear) {
-          // Yashiro et al., Appendix (Eq. 7): the in-plane shears 12 and 31 follow
-          // the tangent of Eq. 7 while |gamma| exceeds its largest value so far,
-          // and its initial stiffness below that; the tangent replaces G12 in
-          // proportion, so a matrix degradation still applies.
-          auto& g = store_.shear_strain[i];
-          const double ratio = c[5][5] / g12;
-          for (int comp = 0; comp < 2; ++comp) {
-            const double rate = 2.0 * (comp == 0 ? d.xy : d.xz);  // engineering shear rate
-            g[comp] += dt * rate;
-            const bool loading = std::abs(g[comp]) >= g[2 + comp];
-            if (loading) g[2 + comp] = std::abs(g[comp]);
-            const double tangent = loading ? nonlinear_shear_tangent(g[comp]) : initial_tangent;
-            (comp == 0 ? s_new.xy : s_new.xz) +=
-                dt * (ratio * tangent - c[comp == 0 ? 5 : 4][comp == 0 ? 5 : 4]) * rate;
-          }
-        }
-        if constexpr (trial) {
-          // The neighbours average what a fully failed particle carries.
-          if (solid.compression_only[flags])
-            released += keep_compression_only(s_new, solid.intact, flags, solid.degradation) *
-                        store_.mass[i] / rho;
-          // Kept for the average (global frame: the neighbours' axes differ);
-          // the judging pass goes on from the stored state.
-          trial_old_density_[i] = rho_old;
-          store_.density[i] = rho;
-          store_.material_axes[i] = q_new;
-          store_.material_stress[i] = s_new;
-          trial_stress_[i] = rotate(q_new, s_new);
-          trial_volume_[i] = store_.mass[i] / rho;
-          continue;
-        }
-      }
-      if (damage) {
-        float* share = store_.shear_share[i].data();
-        DamageUpdate u;
-        if constexpr (judge) {
-          // The criteria on the average in i's material frame; Table 4 on i's own stress.
-          const Sym3 judged = rotate_back(q_new, judged_stress_[i]);
-          const std::uint8_t newly =
-              solid.role == DamageRole::ply
-                  ? judge_ply(judged, flags, solid.ply_strengths, share)
-                  : judge_interlayer(judged, flags, solid.delamination, share);
-          u = apply_damage(s_new, flags, newly, solid.intact, solid.degradation);
-        } else {
-          u = solid.role == DamageRole::ply
-                  ? evaluate_ply(s_new, flags, solid.ply_strengths, solid.intact, solid.degradation,
-                                 share)
-                  : evaluate_interlayer(s_new, flags, solid.delamination, solid.intact,
-                                        solid.degradation, share);
-        }
-        if (u.newly_reached) {
-          for (int mode = 0; mode < damage_mode_count; ++mode)
-            if (u.newly_reached & damage_mode_flag(mode)) store_.damage_time[i][mode] = onset;
-          // A fully delaminated layer (factor 0) has no stiffness left and so
-          // cannot hold the in-plane stresses Table 4 leaves either.
-          if ((u.newly_reached & DamageMode::delamination) &&
-              solid.degradation.delamination_e == 0.0)
-            s_new = Sym3{};
-          released += u.released_energy_density * store_.mass[i] / rho;
-          store_.damage[i] = flags;
-        }
-      }
-      // Fibre and matrix both broken: compression only, every step (the
-      // residual moduli of Table 4 would otherwise pull debris apart at GPa).
-      if (solid.compression_only[flags])
-        released += keep_compression_only(s_new, solid.intact, flags, solid.degradation) *
-                    store_.mass[i] / rho;
-      const Sym3 sig = rotate(q_new, s_new);
-      if (strain_rate) {
-        const Sym3 mid = 0.5 * (store_.stress[i] + sig);
-        strain_power_[i] = contract(mid, symmetric_part(l)) / (0.5 * (rho_old + rho));
-      }
-      store_.density[i] = rho;
-      store_.material_axes[i] = q_new;
-      store_.material_stress[i] = s_new;
-      store_.stress[i] = sig;
-      store_.pressure[i] = -trace(sig) / 3.0;
-      store_.sound_speed[i] = mat.wave_speed;
-      if (directional) store_.wave_axis[i] = wave_axis(mat, q_new);
-    }
-    chunk_released_[q] = released;
-  }
-  for (const double r : chunk_released_) damage_released_ += r;
+    if (averaged_material_[m]) update_group_at<MaterialPass::judge>(m, dt);
 }
 
 double Solver::stable_time_step() const {

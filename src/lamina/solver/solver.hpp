@@ -22,6 +22,7 @@
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/particles/store.hpp"
 #include "lamina/solver/material.hpp"
+#include "lamina/solver/material_update.hpp"
 #include "lamina/sph/operators.hpp"
 #include "lamina/sph/pair_loops.hpp"
 
@@ -177,18 +178,12 @@ class Solver {
   template <class Kernel>
   void evaluate_forces();
   void update_materials(double dt);
-  void update_isotropic(const IsotropicSolid& solid, double rho0,
-                        const std::vector<std::uint32_t>& members, double dt);
-  /// The orthotropic update of one material group, whole (the criteria on
-  /// each particle's own stress), or in the two passes that
-  /// FailureStress::kernel_average puts the average between: `trial` takes
-  /// density, axes and stress to n+1 before damage and keeps the trial
-  /// stress for the average; `judge` judges the criteria on the average and
-  /// degrades the particle's own stress (docs/numerics.md).
-  enum class MaterialPass { whole, trial, judge };
+  /// Group m's update in pass `Pass`: its three models visited once, the
+  /// loop compiled for them (solver/material_update.hpp).
   template <MaterialPass Pass>
-  void update_orthotropic(const OrthotropicSolid& solid, const Material& mat,
-                          const std::vector<std::uint32_t>& members, double dt);
+  void update_group_at(std::size_t m, double dt);
+  /// What the update of group m reads and writes besides the models.
+  GroupUpdate group_update(std::size_t m, double dt);
   /// judged_stress_ from trial_stress_ (solver/failure_stress.hpp).
   void average_trial_stress();
   void update_sound_speed_and_stress();
@@ -213,9 +208,18 @@ class Solver {
   std::vector<Vec3> reference_position_;            ///< positions at the last rebuild
   std::vector<Vec3> half_velocity_;
   std::vector<double> strain_power_;  ///< sigma : D / rho, strain_rate energy form only
-  /// The orthotropic material update's particles go to the threads in
-  /// chunks of this many; its released energy, one sum per chunk.
-  static constexpr std::size_t material_chunk = 512;
+  /// The models each group runs: its material's, with Eq. 7 swapped in for
+  /// the plies under DamageSettings::nonlinear_shear and no criterion at all
+  /// with damage off (the degradation tables still apply to the flags a
+  /// particle has).
+  struct GroupModels {
+    StrengthVariant strength;
+    EosModel eos;
+    FailureModel failure;
+  };
+  std::vector<GroupModels> models_;
+  /// The material-axes update's released energy, one sum per chunk of
+  /// material_chunk particles (solver/material_update.hpp).
   std::vector<double> chunk_released_;
   // FailureStress::kernel_average: per material, whether its criteria are
   // judged on the average; the trial stress (global frame) and volume
