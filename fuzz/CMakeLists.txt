@@ -34,6 +34,9 @@ find_path(LAMINA_TOMLPP_INCLUDE toml++/toml.h REQUIRED)
 
 set(reader_sources
     core/case.cpp
+    core/tensor.cpp
+    damage/chang_chang.cpp
+    damage/failure.cpp
     geometry/laminate.cpp
     geometry/layup.cpp
     setup/case_checks.cpp
@@ -46,7 +49,10 @@ set(reader_sources
     setup/toml_access.cpp
     setup/toml_guard.cpp
     setup/units.cpp
-    materials/library.cpp)
+    setup/library.cpp
+    materials/eos.cpp
+    materials/orthotropic.cpp
+    solver/material.cpp)
 list(TRANSFORM reader_sources PREPEND ${lamina_root}/src/lamina/)
 
 add_executable(fuzz_case_reader ${CMAKE_CURRENT_LIST_DIR}/fuzz_case_reader.cpp ${reader_sources})
