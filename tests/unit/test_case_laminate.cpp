@@ -40,9 +40,9 @@ TEST(CaseLaminateTest, ReferenceCaseResolvesThePaperMaterials) {
   EXPECT_TRUE(c.laminate.damage);
   EXPECT_FALSE(c.laminate.nonlinear_shear);
   const MaterialSpec& ply = c.materials.at("t700s_2521r");
-  EXPECT_EQ(ply.model, MaterialModel::orthotropic);
+  EXPECT_TRUE(ply.orthotropic());
   EXPECT_EQ(ply.damage, DamageRole::ply);
-  EXPECT_DOUBLE_EQ(ply.elastic.e1, 139e9);                       // Table 1
+  EXPECT_DOUBLE_EQ(ply.elastic().e1, 139e9);                     // Table 1
   EXPECT_DOUBLE_EQ(ply.ply_strengths.transverse_tension, 84e6);  // Table 3a
   EXPECT_DOUBLE_EQ(ply.degradation.matrix_cracking, 0.2);        // Table 4
   const MaterialSpec& epoxy = c.materials.at("epoxy");
@@ -57,8 +57,8 @@ TEST(CaseLaminateTest, ResolvedCaseReadsBackTheSame) {
                      "matrix_cracking_degradation = 0.3\n";
   text.replace(text.find("ply_material = \"t700s_2521r\""), 28, "ply_material = \"soft_ply\"");
   const Case c = parse_case(text, "case.toml", {"laminate.nonlinear_shear=true"});
-  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic.e1, 120e9);
-  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic.e2, 9.85e9);  // from the base
+  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic().e1, 120e9);
+  EXPECT_DOUBLE_EQ(c.materials.at("soft_ply").elastic().e2, 9.85e9);  // from the base
   const Case again = parse_case(write_case_toml(c, "test"), "resolved.toml");
   EXPECT_EQ(again.laminate, c.laminate);
   EXPECT_EQ(again.materials, c.materials);
@@ -108,10 +108,10 @@ TEST(CaseLaminateTest, TableFourAsPrintedUnlessTheExtensionIsAskedFor) {
   const MaterialSpec& ply = wide.materials.at("t700s_2521r");
   const Material strict = make_material(ply);
   const Material extended = make_material(ply, {.matrix_degrades_e3_g13 = true});
-  const auto& solid = std::get<OrthotropicSolid>(strict.model);
-  EXPECT_FALSE(solid.degradation.matrix_degrades_e3_g13);
-  const auto& follow = std::get<OrthotropicSolid>(extended.model);
-  EXPECT_TRUE(follow.degradation.matrix_degrades_e3_g13);
+  EXPECT_FALSE(strict.degradation.factors.matrix_degrades_e3_g13);
+  EXPECT_TRUE(extended.degradation.factors.matrix_degrades_e3_g13);
+  const auto& solid = std::get<OrthotropicStrength>(strict.strength);
+  const auto& follow = std::get<OrthotropicStrength>(extended.strength);
   EXPECT_LT(follow.stiffness[matrix_cracking][2][2], solid.stiffness[matrix_cracking][2][2]);
 }
 
@@ -129,15 +129,14 @@ TEST(CaseLaminateTest, BrokenFibresKeepTheirDensityUnlessAskedOtherwise) {
   // The material takes the choice: with it, every ply combination with a
   // fibre mode keeps its density; without it, only the fully failed ones.
   const MaterialSpec& ply = off.materials.at("t700s_2521r");
-  const auto on = std::get<OrthotropicSolid>(make_material(ply).model);
-  const auto without =
-      std::get<OrthotropicSolid>(make_material(ply, {.failed_fiber_density_floor = false}).model);
+  const auto on = make_material(ply).degradation;
+  const auto without = make_material(ply, {.failed_fiber_density_floor = false}).degradation;
   for (int f = 0; f < 32; ++f) {
     const bool fibre = (f & (DamageMode::fiber_tension | DamageMode::fiber_compression)) != 0;
     EXPECT_EQ(on.density_floor[f], fibre) << f;
     EXPECT_EQ(without.density_floor[f], fully_failed_ply(static_cast<std::uint8_t>(f))) << f;
   }
-  const auto epoxy = std::get<OrthotropicSolid>(make_material(off.materials.at("epoxy")).model);
+  const auto epoxy = make_material(off.materials.at("epoxy")).degradation;
   for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.density_floor[f]) << f;
 }
 
@@ -148,14 +147,13 @@ TEST(CaseLaminateTest, FullyFailedPliesCarryCompressionOnlyUnlessAskedOtherwise)
   // The material the solver builds takes the choice: only fully failed
   // flag combinations of a ply are compression only, and only when asked.
   const MaterialSpec& ply = table4.materials.at("t700s_2521r");
-  const auto on = std::get<OrthotropicSolid>(make_material(ply).model);
-  const auto off =
-      std::get<OrthotropicSolid>(make_material(ply, {.failed_ply_compression_only = false}).model);
+  const auto on = make_material(ply).degradation;
+  const auto off = make_material(ply, {.failed_ply_compression_only = false}).degradation;
   for (int f = 0; f < 32; ++f) {
     EXPECT_EQ(on.compression_only[f], fully_failed_ply(static_cast<std::uint8_t>(f))) << f;
     EXPECT_FALSE(off.compression_only[f]) << f;
   }
-  const auto epoxy = std::get<OrthotropicSolid>(make_material(table4.materials.at("epoxy")).model);
+  const auto epoxy = make_material(table4.materials.at("epoxy")).degradation;
   for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.compression_only[f]) << f;  // not a ply
 }
 

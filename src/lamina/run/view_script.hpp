@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "lamina/core/case.hpp"
+#include "lamina/setup/case.hpp"
 
 namespace lamina {
 
