@@ -212,19 +212,8 @@ void Solver::average_trial_stress() {
   // Ghosts mirror their sources' trial stress (the store's ghosts still hold
   // step n's, refreshed before the force loop).
   mirror_to_ghosts(store_, setup_.planes, trial_stress_, trial_volume_);
-  const bool cut = scratch_.cut_open_pairs;
-  switch (setup_.model.kernel) {
-    case KernelKind::cubic_spline:
-      kernel_average_stress<CubicSplineKernel>(store_, lists_.body, trial_stress_, trial_volume_,
-                                               averaged_material_, cut, scratch_.schedule,
-                                               judged_stress_, judged_weight_);
-      break;
-    case KernelKind::wendland_c2:
-      kernel_average_stress<WendlandC2Kernel>(store_, lists_.body, trial_stress_, trial_volume_,
-                                              averaged_material_, cut, scratch_.schedule,
-                                              judged_stress_, judged_weight_);
-      break;
-  }
+  backend_->average_stress(store_, lists_.body, trial_stress_, trial_volume_, averaged_material_,
+                           cut_open_pairs_, judged_stress_, judged_weight_);
 }
 
 }  // namespace lamina

@@ -10,9 +10,7 @@
 #include <tuple>
 
 #include "lamina/core/error.hpp"
-#include "lamina/geometry/builders.hpp"
 #include "lamina/materials/orthotropic_update.hpp"
-#include "lamina/sph/kernel.hpp"
 #include "lamina/sph/pair_loops.hpp"
 
 namespace lamina {
@@ -32,6 +30,9 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
     : setup_(std::move(setup)), store_(std::move(store)) {
   store_.clear_ghosts();
   store_.shrink_to_fit();
+  // The backend, once: its neighbour lists, loops and scratch serve every
+  // step (no ghosts yet: they copy their sources' h and dp).
+  backend_ = make_backend(backend_kind(setup_), setup_.model.kernel, uniform_resolution(store_));
   const std::size_t n = store_.owned();
   groups_.assign(setup_.materials.size(), {});
   for (std::size_t i = 0; i < n; ++i) {
@@ -72,11 +73,10 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
                .skin = skin,
                .contact_skin = std::max(skin, 0.5 * dpmax),
                // the optimised loops are symmetric; the reference operators read full lists
-               .half_body = !setup_.reference_path};
+               .half_body = backend_->half_body_list()};
   ghost_range_ = std::max(support * hmax + criteria_.skin,
                           setup_.contact.distance_ratio * dpmax + criteria_.contact_skin);
   for (std::size_t i = 0; i < n; ++i) body_count_ = std::max(body_count_, store_.body[i] + 1);
-  uniform_ = uniform_resolution(store_);  // no ghosts yet; they copy their sources' h and dp
   for (const auto& plane : setup_.planes)
     mirrored_axis_[static_cast<std::size_t>(plane.axis)] = true;
   half_velocity_.resize(n);
@@ -165,12 +165,12 @@ void Solver::update_openings() {
     ++open;
   }
   open_interlayers_ = open;
-  scratch_.cut_open_pairs = open > 0;
+  cut_open_pairs_ = open > 0;
 }
 
 std::size_t Solver::bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  std::size_t total = store_.bytes() + scratch_.bytes();
+  std::size_t total = store_.bytes() + backend_->bytes();
   for (const NeighbourList* l : {&lists_.body, &lists_.contact})
     total += b(l->offset) + b(l->index);
   total += b(reference_position_) + b(half_velocity_) + b(strain_power_);
@@ -199,11 +199,7 @@ double Solver::contact_time_step() const {
 }
 
 void Solver::rebuild_neighbours() {
-  make_mirror_ghosts(store_, setup_.planes, ghost_range_);
-  if (setup_.reference_path)
-    build_neighbour_lists_brute_force(store_, criteria_, lists_);
-  else
-    build_neighbour_lists(store_, criteria_, lists_);
+  backend_->build_neighbours(store_, setup_.planes, ghost_range_, criteria_, lists_);
   reference_position_.assign(store_.position.begin(),
                              store_.position.begin() + static_cast<long>(store_.owned()));
   ++rebuilds_;
@@ -272,20 +268,13 @@ void Solver::maybe_rebuild() {
   if (rebuild) {
     rebuild_neighbours();
   } else {
-    store_.refresh_ghosts(setup_.planes);
+    backend_->refresh_ghosts(store_, setup_.planes);
   }
 }
 
 void Solver::refresh_state() {
   update_sound_speed_and_stress();
-  switch (setup_.model.kernel) {
-    case KernelKind::cubic_spline:
-      evaluate_forces<CubicSplineKernel>();
-      break;
-    case KernelKind::wendland_c2:
-      evaluate_forces<WendlandC2Kernel>();
-      break;
-  }
+  evaluate_forces();
 }
 
 void Solver::update_sound_speed_and_stress() {
@@ -327,23 +316,12 @@ void Solver::update_sound_speed_and_stress() {
   }
 }
 
-template <class Kernel>
 void Solver::evaluate_forces() {
   compute_artificial_stress(store_, setup_.sph);
-  store_.refresh_ghosts(setup_.planes);
-  const bool cut = scratch_.cut_open_pairs;
-  if (setup_.reference_path) {
-    compute_forces<Kernel>(store_, lists_.body, setup_.sph, cut);
-    if (cut) collect_cut_pairs<Kernel>(store_, lists_.body, cut_pairs_);
-  } else {
-    force_loop<Kernel>(store_, lists_.body, setup_.sph, uniform_, scratch_);
-    if (cut) {
-      // The force loop's cut pairs, range after range: row order.
-      cut_pairs_.clear();
-      for (const auto& range : scratch_.cut_pairs)
-        cut_pairs_.insert(cut_pairs_.end(), range.begin(), range.end());
-    }
-  }
+  backend_->refresh_ghosts(store_, setup_.planes);
+  const bool cut = cut_open_pairs_;
+  // The SPH pair forces, and the pairs an opened interface cuts (row order).
+  backend_->forces(store_, lists_.body, setup_.sph, cut, cut_pairs_);
   contact_ = compute_contact_forces(store_, lists_.contact, setup_.contact, plane_wave_modulus_);
   if (cut) {
     // Compression across the opened interfaces (docs/laminate.md).
@@ -617,18 +595,10 @@ double Solver::step(double max_dt) {
   const double t0 = omp_get_wtime();
   const double dt = std::min(stable_time_step(), max_dt);
   phases_.integration += omp_get_wtime() - t0;
-  switch (setup_.model.kernel) {
-    case KernelKind::cubic_spline:
-      step_impl<CubicSplineKernel>(dt);
-      break;
-    case KernelKind::wendland_c2:
-      step_impl<WendlandC2Kernel>(dt);
-      break;
-  }
+  step_impl(dt);
   return dt;
 }
 
-template <class Kernel>
 void Solver::step_impl(double dt) {
   ParticleStore& s = store_;
   const std::size_t n = s.owned();
@@ -654,10 +624,7 @@ void Solver::step_impl(double dt) {
   lap(phases_.neighbours);
 
   // Rates at mid-step velocity, state to n+1.
-  fallbacks_ =
-      setup_.reference_path
-          ? compute_velocity_gradient<Kernel>(s, lists_.body, setup_.sph, scratch_.cut_open_pairs)
-          : velocity_gradient_loop<Kernel>(s, lists_.body, setup_.sph, uniform_, scratch_);
+  fallbacks_ = backend_->velocity_gradient(s, lists_.body, setup_.sph, cut_open_pairs_);
   lap(phases_.gradient);
   update_materials(dt);
   update_openings();
@@ -672,7 +639,7 @@ void Solver::step_impl(double dt) {
     if (!s.held[i]) s.velocity[i] = half_velocity_[i] + half * s.acceleration[i];
   }
   lap(phases_.integration);
-  evaluate_forces<Kernel>();
+  evaluate_forces();
   lap(phases_.forces);
 
   // Second kick and the second half of the energy update.

@@ -15,12 +15,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "lamina/core/case.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/particles/store.hpp"
+#include "lamina/solver/backend.hpp"
 #include "lamina/solver/material.hpp"
 #include "lamina/sph/operators.hpp"
 #include "lamina/sph/pair_loops.hpp"
@@ -54,11 +56,21 @@ struct SolverSetup {
   std::vector<Material> materials;
   std::vector<MirrorPlane> planes;
   DamageSettings damage;
+  /// Where the pair sums run (solver/backend.hpp): the optimised loops by
+  /// default.
+  BackendKind backend = BackendKind::cpu;
   /// Run the reference path instead of the optimised one: all-pairs
   /// neighbour lists and the operators of sph/operators.hpp. For the tests
   /// that check both give the same answer (docs/performance.md); O(N^2).
+  /// The older spelling of backend = BackendKind::reference: true selects
+  /// it whatever `backend` says (backend_kind).
   bool reference_path = false;
 };
+
+/// The backend a setup asks for: the one place the choice is made.
+constexpr BackendKind backend_kind(const SolverSetup& setup) {
+  return setup.reference_path ? BackendKind::reference : setup.backend;
+}
 
 /// Global quantities of the owned particles.
 struct Diagnostics {
@@ -172,9 +184,7 @@ class Solver {
   // --- end of checkpoint state ---
 
  private:
-  template <class Kernel>
   void step_impl(double dt);
-  template <class Kernel>
   void evaluate_forces();
   void update_materials(double dt);
   void update_isotropic(const IsotropicSolid& solid, const std::vector<std::uint32_t>& members,
@@ -230,8 +240,14 @@ class Solver {
   std::vector<double> judged_weight_;
   double ghost_range_ = 0.0;
   int body_count_ = 0;
-  bool uniform_ = false;  ///< one h and one dp for all particles (sph/pair_loops)
-  PairScratch scratch_;
+  /// The pair sums: neighbour build, ghost refresh, gradient, forces and
+  /// the failure-stress average (solver/backend.hpp), chosen once from the
+  /// setup (backend_kind).
+  std::unique_ptr<Backend> backend_;
+  /// Leave out the pairs an opened interface cuts (laminate_pair_cut,
+  /// particles/store.hpp): once an interlayer has delaminated with
+  /// DamageSettings::delamination_opens.
+  bool cut_open_pairs_ = false;
   std::array<bool, 3> mirrored_axis_{};  ///< axes normal to a mirror plane
   double time_ = 0.0;
   long steps_ = 0;

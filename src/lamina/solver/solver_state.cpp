@@ -256,7 +256,7 @@ void Solver::restore_state(const SolverState& state) {
   std::memcpy(store_.position.data(), reference.bytes.data(), reference.bytes.size());
   rebuild_neighbours();
   std::memcpy(store_.position.data(), current.bytes.data(), current.bytes.size());
-  store_.refresh_ghosts(setup_.planes);
+  backend_->refresh_ghosts(store_, setup_.planes);
 
   time_ = state.time;
   steps_ = state.steps;
@@ -278,7 +278,7 @@ void Solver::restore_state(const SolverState& state) {
   for (const std::uint32_t p : opening_interlayer_)
     open += (store_.laminate_tag[p] & laminate_open_below) != 0;
   open_interlayers_ = open;
-  scratch_.cut_open_pairs = open > 0;
+  cut_open_pairs_ = open > 0;
 }
 
 }  // namespace lamina

@@ -28,7 +28,7 @@ void for_each_pair_in_support(const ParticleStore& s, const NeighbourList& body,
     const std::uint32_t j = body.index[p];
     const Vec3 dx = xi - s.position[j];
     const double r = norm(dx);
-    const double h = 0.5 * (hi + s.smoothing[j]);
+    const double h = pair_terms::mean(hi, s.smoothing[j]);
     if (r >= Kernel::support * h || r == 0.0) continue;
     if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
     fn(j, dx, r, h);
@@ -123,9 +123,9 @@ void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList&
     double weighted = 0.0, plain = 0.0;
     for_each_pair_in_support<Kernel>(
         s, body, i, cut_open_pairs, [&](std::uint32_t j, const Vec3&, double r, double h) {
-          const double dp = 0.5 * (dpi + s.spacing[j]);
+          const double dp = pair_terms::mean(dpi, s.spacing[j]);
           const double w = Kernel::value(r, h) / Kernel::value(dp, h);
-          const double f = exponent == 4.0 ? (w * w) * (w * w) : std::pow(w, exponent);
+          const double f = pair_terms::artificial_stress_power(w, exponent, exponent == 4.0);
           // V_j (x_j - x_i) . (-grad_i W_ij) = -V_j r W'(r) >= 0
           const double term = -(s.mass[j] / s.density[j]) * r * Kernel::derivative(r, h);
           weighted += f * term;
@@ -172,38 +172,40 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
           const double r2 = dot(dx, dx);
           const Vec3 grad = (Kernel::derivative(r, h) / r) * dx;
           const double rhoj = s.density[j];
-          Sym3 a = ai + stress_over_rho2(j);
+          // The pair terms of sph/pair_terms.hpp (docs/physics.md 3), in the
+          // order the optimised force loop takes them, less its mass weights.
+          Sym3 a = pair_terms::stress_bracket(ai, stress_over_rho2(j));
           if (use_r) {
             // f_ij = W(r)/W(dp), to the power n (Monaghan 2000; Gray, Monaghan &
             // Swift 2001; docs/physics.md 3).
-            const double dp = 0.5 * (dpi + s.spacing[j]);
+            const double dp = pair_terms::mean(dpi, s.spacing[j]);
             const double w = Kernel::value(r, h) / Kernel::value(dp, h);
-            const double f = fourth_power ? (w * w) * (w * w) : std::pow(w, exponent);
-            a += f * (ri + s.artificial_stress[j]);
+            const double f = pair_terms::artificial_stress_power(w, exponent, fourth_power);
+            pair_terms::add_artificial_stress(a, f, ri, s.artificial_stress[j]);
           }
           const Vec3 dv = vi - s.velocity[j];
-          const double vx = dot(dv, dx);
+          const double vx = pair_terms::dot(dv, dx);
           double visc = 0.0;
           if (vx < 0.0) {
-            // Monaghan & Gingold 1983 artificial viscosity (docs/physics.md 3).
-            const double mu = h * vx / (r2 + viscosity_eta2_over_h2 * h * h);
+            // Monaghan & Gingold 1983 artificial viscosity (docs/physics.md 3),
+            // mu_ij in the reference's own form (pair_terms.hpp).
+            const double mu = h * vx / pair_terms::viscosity_softened_r2(r2, h);
             // c_ij: each particle's longitudinal speed along the pair (docs/numerics.md).
             const double inv_r2 = 1.0 / r2;
-            const double cij =
-                0.5 * (directional_wave_speed(ci, s.wave_axis[i], dx, inv_r2) +
-                       directional_wave_speed(s.sound_speed[j], s.wave_axis[j], dx, inv_r2));
-            visc = (-alpha * cij * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
-            a.xx -= visc;
-            a.yy -= visc;
-            a.zz -= visc;
+            const double cij = pair_terms::mean(
+                directional_wave_speed(ci, s.wave_axis[i], dx, inv_r2),
+                directional_wave_speed(s.sound_speed[j], s.wave_axis[j], dx, inv_r2));
+            visc =
+                pair_terms::monaghan_viscosity(mu, cij, alpha, beta, pair_terms::mean(rhoi, rhoj));
+            pair_terms::subtract_viscosity(a, visc);
           }
           const double mj = s.mass[j];
-          const Vec3 t = a * grad;
+          const Vec3 t = pair_terms::bracket_times_gradient(a, grad);
           acc += mj * t;
           if (pair_energy) {
-            de -= 0.5 * mj * dot(dv, t);
+            de -= 0.5 * mj * pair_terms::pair_power(dv, t);
           } else {
-            de += 0.5 * mj * visc * dot(dv, grad);
+            de += 0.5 * mj * visc * pair_terms::pair_power(dv, grad);
           }
         });
     s.acceleration[i] = acc;

@@ -1,5 +1,8 @@
 #pragma once
 /// The SPH operators of docs/physics.md section 3, as loops over a neighbour list.
+/// The reference (all-pairs) path: the forces' and the artificial stress
+/// mean's pair terms are those of sph/pair_terms.hpp, which the optimised
+/// loops (sph/pair_loops.hpp) call too.
 ///
 /// Every function reads pair geometry and particle fields only (never the
 /// cell grid), writes the sums of owned particles only, and is templated on
@@ -12,27 +15,9 @@
 #include "lamina/core/case.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
 #include "lamina/particles/store.hpp"
+#include "lamina/sph/pair_terms.hpp"
 
 namespace lamina {
-
-/// The artificial viscosity's eta^2 / h^2: mu_ij = h v_ij . x_ij / (r^2 +
-/// eta^2), eta^2 = 0.01 h^2, which keeps mu finite as r -> 0 (Monaghan &
-/// Gingold 1983; docs/physics.md 3). Shared by the reference and optimised loops.
-inline constexpr double viscosity_eta2_over_h2 = 0.01;
-
-/// A particle's longitudinal wave speed along the pair direction d (any
-/// length, r^2 = d . d), m/s, for the artificial viscosity's c_ij
-/// (docs/numerics.md): c^2 = c_max^2 - |a|^2 + (a . d)^2 / r^2 with c_max the
-/// particle's sound_speed and a its wave_axis. For an isotropic particle
-/// (a = 0) it is c_max exactly (sqrt of a rounded square is the number); for
-/// a ply it is sqrt(C11/rho) = 9.39 km/s along the fibre and sqrt(C22/rho) =
-/// 2.70 km/s in every direction across it, and in between at most 15 % above
-/// (never below) the Christoffel quasi-longitudinal speed
-/// (tests/unit/test_sph_choices.cpp). `inv_r2` is 1 / r^2.
-inline double directional_wave_speed(double c_max, const Vec3& a, const Vec3& d, double inv_r2) {
-  const double ad = a.x * d.x + a.y * d.y + a.z * d.z;
-  return std::sqrt(c_max * c_max - (a.x * a.x + a.y * a.y + a.z * a.z) + ad * ad * inv_r2);
-}
 
 /// Corrected velocity gradient (Randles & Libersky 1996; Bonet & Lok 1999):
 /// G_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij,
@@ -96,12 +81,11 @@ void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList&
 /// dv_i/dt = sum_j m_j [sigma_i/rho_i^2 + sigma_j/rho_j^2 + (R_i + R_j) f_ij^n - Pi_ij I] . grad_i
 /// W_ij (with artificial_stress_mean_free, f_ij^n (R_i + R_j) - <f^n>_i R_i - <f^n>_j R_j in place
 /// of the R term: compute_artificial_stress_mean) with the Monaghan-Gingold viscosity Pi_ij for
-/// approaching pairs, c_ij the mean of both particles' directional_wave_speed along x_ij. Writes
-/// acceleration; writes energy_rate with the pair form
-/// -1/2 sum_j m_j [..] : (v_ij (x) grad_i W_ij) when settings.energy is pair,
-/// or with the viscous heating 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij only
-/// (the caller adds sigma : D / rho) when it is strain_rate. With
-/// `cut_open_pairs`, the pairs laminate_pair_cut() cuts are left out.
+/// approaching pairs, c_ij the mean of both particles' directional_wave_speed along x_ij (the pair
+/// terms of sph/pair_terms.hpp). Writes acceleration; writes energy_rate with the pair form -1/2
+/// sum_j m_j [..] : (v_ij (x) grad_i W_ij) when settings.energy is pair, or with the viscous
+/// heating 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij only (the caller adds sigma : D / rho) when it is
+/// strain_rate. With `cut_open_pairs`, the pairs laminate_pair_cut() cuts are left out.
 template <class Kernel>
 void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                     bool cut_open_pairs = false);

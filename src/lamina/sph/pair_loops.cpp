@@ -21,6 +21,7 @@
 
 #include "lamina/sph/kernel.hpp"
 #include "lamina/sph/operators.hpp"
+#include "lamina/sph/pair_terms.hpp"
 
 namespace lamina {
 namespace {
@@ -211,7 +212,7 @@ struct RowPairs {
       const std::uint32_t jj = index[p];
       const double ddx = xi.x - pos[jj].x, ddy = xi.y - pos[jj].y, ddz = xi.z - pos[jj].z;
       const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
-      const double hij = Uniform ? uniform.h : 0.5 * (hi + hs[jj]);
+      const double hij = Uniform ? uniform.h : pair_terms::mean(hi, hs[jj]);
       const double cut2 =
           Uniform ? uniform.cut2 : (Kernel::support * hij) * (Kernel::support * hij);
       j[m] = jj;
@@ -260,7 +261,8 @@ struct RowPairs {
         // multiplies' throughput. Each is within a few ulp of its own
         // quotient; the gradient loop keeps its single one exact.
         const double hk = Uniform ? uniform.h : h[k];
-        const double a = r, b = r2[k] + viscosity_eta2_over_h2 * hk * hk, c = rho[i] + rho[j[k]];
+        const double a = r, b = pair_terms::viscosity_softened_r2(r2[k], hk),
+                     c = rho[i] + rho[j[k]];
         const double inv_abc = 1.0 / (a * b * c);
         const double inv_r = inv_abc * (b * c);
         f[k] = slope_factor * Kernel::shape_slope(q) * inv_r;
@@ -546,10 +548,12 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
           if (!ti && !nonzero(rs[j])) continue;
           const double hk = Uniform ? uniform_kernel.h : rp.h[k];
           const double inv_h = Uniform ? uniform_kernel.inv_h : 1.0 / hk;
-          const double inv_wdp =
-              Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) * inv_h);
+          const double inv_wdp = Uniform
+                                     ? uniform_inv_wdp
+                                     : 1.0 / Kernel::shape(pair_terms::mean(dpi, dps[j]) * inv_h);
           const double w = Kernel::shape(std::sqrt(rp.r2[k]) * inv_h) * inv_wdp;
-          const double fn = FourthPower ? (w * w) * (w * w) : std::pow(w, exponent);
+          const double fn = FourthPower ? pair_terms::artificial_stress_fourth_power(w)
+                                        : pair_terms::artificial_stress_power(w, exponent, false);
           // (x_j - x_i) . (-grad_i W_ij) = -f r^2 (grad_i W_ij = f (x_i - x_j))
           const double g = -rp.f[k] * rp.r2[k];
           wi += vol[j] * (fn * g);
@@ -645,7 +649,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
         const double dpi = dps[i], mass_i = mass[i];
         // c_i^2 - |a_i|^2: the row's part of its directional wave speed.
         const Vec3 ai_axis = wa[i];
-        const double bi = cs[i] * cs[i] - dot(ai_axis, ai_axis);
+        const double bi = pair_terms::wave_speed_base(cs[i], ai_axis);
         const Sym3 ai = as[i], ri = rs[i];
         const bool ti = nonzero(ri);
         double ax = 0, ay = 0, az = 0, de = 0;
@@ -657,25 +661,29 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
           // (pow has no SIMD form here); the SIMD pass below reads it from w.
           for (std::size_t k = 0; k < count; ++k) {
             if (!ti && !nonzero(rs[rp.j[k]])) continue;
-            const double inv_wdp = Uniform
-                                       ? uniform_inv_wdp
-                                       : 1.0 / Kernel::shape(0.5 * (dpi + dps[rp.j[k]]) / rp.h[k]);
-            rp.w[k] = std::pow(rp.w[k] * inv_wdp, exponent);
+            const double inv_wdp =
+                Uniform ? uniform_inv_wdp
+                        : 1.0 / Kernel::shape(pair_terms::mean(dpi, dps[rp.j[k]]) / rp.h[k]);
+            rp.w[k] = pair_terms::artificial_stress_power(rp.w[k] * inv_wdp, exponent, false);
           }
         }
         // The pair products as SIMD lanes: nothing here is summed across
         // pairs. The energy form is a constant of the pass (a run-time
-        // choice inside it would keep the loop scalar).
-        auto products = [&](auto pair_energy_form) {
+        // choice inside it would keep the loop scalar). Always inlined: the
+        // pair terms' Vec3 and Sym3 locals are per-lane arrays under `omp
+        // simd` until they are scalarised, and GCC's stack-frame limit would
+        // otherwise leave the pass a function of its own.
+        auto products = [&](auto pair_energy_form) __attribute__((always_inline)) {
           constexpr bool PairEnergy = decltype(pair_energy_form)::value;
 #pragma omp simd simdlen(8)
           for (std::size_t k = 0; k < count; ++k) {
+            // The pair terms of sph/pair_terms.hpp (docs/physics.md 3), as
+            // the reference takes them, less the mass weights (below).
             const std::uint32_t j = rp.j[k];
-            const double dx = rp.dx[k], dy = rp.dy[k], dz = rp.dz[k];
-            const double f = rp.f[k];  // grad_i W = f dx
+            const Vec3 d{rp.dx[k], rp.dy[k], rp.dz[k]};
+            const double f = rp.f[k];  // grad_i W = f d
             const Sym3& aj = as[j];
-            double sxx = ai.xx + aj.xx, syy = ai.yy + aj.yy, szz = ai.zz + aj.zz;
-            double syz = ai.yz + aj.yz, sxz = ai.xz + aj.xz, sxy = ai.xy + aj.xy;
+            Sym3 a = pair_terms::stress_bracket(ai, aj);
             // R_i + R_j is zero for most pairs (both in compression): R is
             // the tensile part of the stress, zero for a particle that has
             // none, and zero everywhere with the term off. Added for every
@@ -684,52 +692,44 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             double fr;
             if constexpr (FourthPower) {
               const double inv_wdp =
-                  Uniform ? uniform_inv_wdp : 1.0 / Kernel::shape(0.5 * (dpi + dps[j]) / rp.h[k]);
-              const double w = rp.w[k] * inv_wdp;
-              fr = (w * w) * (w * w);
+                  Uniform ? uniform_inv_wdp
+                          : 1.0 / Kernel::shape(pair_terms::mean(dpi, dps[j]) / rp.h[k]);
+              fr = pair_terms::artificial_stress_fourth_power(rp.w[k] * inv_wdp);
             } else {
               fr = rp.w[k];
             }
             if (!use_r) fr = 0.0;  // (and R is zero then, but need not be relied on)
             const Sym3& rj = rs[j];
-            sxx += fr * (ri.xx + rj.xx);
-            syy += fr * (ri.yy + rj.yy);
-            szz += fr * (ri.zz + rj.zz);
-            syz += fr * (ri.yz + rj.yz);
-            sxz += fr * (ri.xz + rj.xz);
-            sxy += fr * (ri.xy + rj.xy);
-            const double ux = vi.x - vel[j].x, uy = vi.y - vel[j].y, uz = vi.z - vel[j].z;
-            const double vx = ux * dx + uy * dy + uz * dz;
+            pair_terms::add_artificial_stress(a, fr, ri, rj);
+            const Vec3 u{vi.x - vel[j].x, vi.y - vel[j].y, vi.z - vel[j].z};  // v_ij
+            const double vx = pair_terms::dot(u, d);
             // Monaghan & Gingold 1983 artificial viscosity (docs/physics.md 3), for
             // approaching pairs only: mu = 0, and so visc = 0, where vx >= 0.
+            // (mu_ij in the loop's own form: pair_terms.hpp.)
             const double mu = rp.mu_factor[k] * std::min(vx, 0.0);
             // c_ij: the mean of both particles' longitudinal speeds along the
-            // pair (directional_wave_speed, sph/operators.hpp).
+            // pair (bi is i's wave_speed_base, hoisted out of the row).
             const Vec3& aj_axis = wa[j];
-            const double adi = ai_axis.x * dx + ai_axis.y * dy + ai_axis.z * dz;
-            const double adj = aj_axis.x * dx + aj_axis.y * dy + aj_axis.z * dz;
-            const double cj = cs[j];
-            const double bj =
-                cj * cj - (aj_axis.x * aj_axis.x + aj_axis.y * aj_axis.y + aj_axis.z * aj_axis.z);
-            const double cij = 0.5 * (std::sqrt(bi + adi * adi * rp.inv_r2[k]) +
-                                      std::sqrt(bj + adj * adj * rp.inv_r2[k]));
-            const double visc = (-alpha * cij * mu + beta * mu * mu) * rp.inv_rho[k];
-            sxx -= visc;
-            syy -= visc;
-            szz -= visc;
+            const double adi = pair_terms::dot(ai_axis, d);
+            const double adj = pair_terms::dot(aj_axis, d);
+            const double bj = pair_terms::wave_speed_base(cs[j], aj_axis);
+            const double cij =
+                pair_terms::mean(pair_terms::directional_wave_speed(bi, adi, rp.inv_r2[k]),
+                                 pair_terms::directional_wave_speed(bj, adj, rp.inv_r2[k]));
+            const double visc = pair_terms::monaghan_viscosity(
+                mu, cij, alpha, beta, pair_terms::Reciprocal<double>{rp.inv_rho[k]});
+            pair_terms::subtract_viscosity(a, visc);
             // T = [..] . grad_i W_ij: particle i gains m_j T, particle j loses
             // m_i T (grad_j W_ji = -grad_i W_ij, and the bracket is symmetric).
-            const double gx = f * dx, gy = f * dy, gz = f * dz;
-            const double tx = sxx * gx + sxy * gy + sxz * gz;
-            const double ty = sxy * gx + syy * gy + syz * gz;
-            const double tz = sxz * gx + syz * gy + szz * gz;
-            rp.tx[k] = tx;
-            rp.ty[k] = ty;
-            rp.tz[k] = tz;
+            const Vec3 g{f * d.x, f * d.y, f * d.z};
+            const Vec3 t = pair_terms::bracket_times_gradient(a, g);
+            rp.tx[k] = t.x;
+            rp.ty[k] = t.y;
+            rp.tz[k] = t.z;
             // The energy rates of both are the same product (u and grad W both
             // change sign for j), weighted by the other's mass.
-            rp.c[k] = PairEnergy ? -0.5 * (ux * tx + uy * ty + uz * tz)
-                                 : 0.5 * visc * (ux * gx + uy * gy + uz * gz);
+            rp.c[k] = PairEnergy ? -0.5 * pair_terms::pair_power(u, t)
+                                 : 0.5 * visc * pair_terms::pair_power(u, g);
           }
         };
         if (pair_energy)

@@ -28,6 +28,8 @@
 /// deterministic for a fixed thread count (they differ in the last bits
 /// between thread counts).
 /// The reference operators stay as the readable statement of the equations;
+/// both evaluate a pair's momentum, energy, viscosity and artificial-stress
+/// terms with the functions of sph/pair_terms.hpp, and
 /// tests/unit/test_pair_loops.cpp checks both agree to round-off.
 #include <cstddef>
 #include <cstdint>

@@ -1,0 +1,143 @@
+#include "lamina/solver/backend.hpp"
+
+#include <omp.h>
+
+#include <stdexcept>
+
+#include "lamina/geometry/builders.hpp"
+#include "lamina/solver/failure_stress.hpp"
+#include "lamina/sph/kernel.hpp"
+#include "lamina/sph/operators.hpp"
+#include "lamina/sph/pair_loops.hpp"
+
+namespace lamina {
+namespace {
+
+/// What both host backends share: the mirror ghosts and their refresh.
+class HostBackend : public Backend {
+ public:
+  void refresh_ghosts(ParticleStore& s, const std::vector<MirrorPlane>& planes) override {
+    s.refresh_ghosts(planes);
+  }
+
+ protected:
+  static void make_ghosts(ParticleStore& s, const std::vector<MirrorPlane>& planes,
+                          double ghost_range) {
+    make_mirror_ghosts(s, planes, ghost_range);
+  }
+};
+
+/// All-pairs lists, full rows, the reference operators (sph/operators.hpp).
+template <class Kernel>
+class ReferenceBackend final : public HostBackend {
+ public:
+  BackendKind kind() const override { return BackendKind::reference; }
+  bool half_body_list() const override { return false; }
+
+  void build_neighbours(ParticleStore& s, const std::vector<MirrorPlane>& planes,
+                        double ghost_range, const NeighbourCriteria& criteria,
+                        NeighbourLists& lists) override {
+    make_ghosts(s, planes, ghost_range);
+    build_neighbour_lists_brute_force(s, criteria, lists);
+  }
+
+  std::size_t velocity_gradient(ParticleStore& s, const NeighbourList& body,
+                                const SphSettings& settings, bool cut_open_pairs) override {
+    return compute_velocity_gradient<Kernel>(s, body, settings, cut_open_pairs);
+  }
+
+  void forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
+              bool cut_open_pairs, std::vector<std::uint32_t>& cut_pairs) override {
+    compute_forces<Kernel>(s, body, settings, cut_open_pairs);
+    if (cut_open_pairs) collect_cut_pairs<Kernel>(s, body, cut_pairs);
+  }
+
+  void average_stress(const ParticleStore& s, const NeighbourList& body,
+                      const std::vector<Sym3>& stress, const std::vector<double>& volume,
+                      const std::vector<std::uint8_t>& averaged, bool cut_open_pairs,
+                      std::vector<Sym3>& average, std::vector<double>& weight) override {
+    // A full list: the rows on their own (the schedule is not used).
+    kernel_average_stress<Kernel>(s, body, stress, volume, averaged, cut_open_pairs,
+                                  unused_schedule_, average, weight);
+  }
+
+  std::size_t bytes() const override { return unused_schedule_.bytes(); }
+
+ private:
+  SymmetricSchedule unused_schedule_;
+};
+
+/// The cell list, half rows, the optimised symmetric loops (sph/pair_loops.hpp).
+template <class Kernel>
+class CpuBackend final : public HostBackend {
+ public:
+  explicit CpuBackend(bool uniform) : uniform_(uniform) {}
+
+  BackendKind kind() const override { return BackendKind::cpu; }
+  bool half_body_list() const override { return true; }
+
+  void build_neighbours(ParticleStore& s, const std::vector<MirrorPlane>& planes,
+                        double ghost_range, const NeighbourCriteria& criteria,
+                        NeighbourLists& lists) override {
+    make_ghosts(s, planes, ghost_range);
+    build_neighbour_lists(s, criteria, lists);
+  }
+
+  std::size_t velocity_gradient(ParticleStore& s, const NeighbourList& body,
+                                const SphSettings& settings, bool cut_open_pairs) override {
+    scratch_.cut_open_pairs = cut_open_pairs;
+    return velocity_gradient_loop<Kernel>(s, body, settings, uniform_, scratch_);
+  }
+
+  void forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
+              bool cut_open_pairs, std::vector<std::uint32_t>& cut_pairs) override {
+    scratch_.cut_open_pairs = cut_open_pairs;
+    force_loop<Kernel>(s, body, settings, uniform_, scratch_);
+    if (cut_open_pairs) {
+      // The force loop's cut pairs, range after range: row order.
+      cut_pairs.clear();
+      for (const auto& range : scratch_.cut_pairs)
+        cut_pairs.insert(cut_pairs.end(), range.begin(), range.end());
+    }
+  }
+
+  void average_stress(const ParticleStore& s, const NeighbourList& body,
+                      const std::vector<Sym3>& stress, const std::vector<double>& volume,
+                      const std::vector<std::uint8_t>& averaged, bool cut_open_pairs,
+                      std::vector<Sym3>& average, std::vector<double>& weight) override {
+    // The pair loops' schedule: the same rows, so it is derived once per list.
+    kernel_average_stress<Kernel>(s, body, stress, volume, averaged, cut_open_pairs,
+                                  scratch_.schedule, average, weight);
+  }
+
+  std::size_t bytes() const override { return scratch_.bytes(); }
+
+ private:
+  bool uniform_;  ///< one h and one dp for all particles (uniform_resolution)
+  PairScratch scratch_;
+};
+
+template <class Kernel>
+std::unique_ptr<Backend> make_for(BackendKind kind, bool uniform) {
+  switch (kind) {
+    case BackendKind::cpu:
+      return std::make_unique<CpuBackend<Kernel>>(uniform);
+    case BackendKind::reference:
+      return std::make_unique<ReferenceBackend<Kernel>>();
+  }
+  throw std::logic_error("make_backend: unknown backend");
+}
+
+}  // namespace
+
+std::unique_ptr<Backend> make_backend(BackendKind kind, KernelKind kernel, bool uniform) {
+  switch (kernel) {
+    case KernelKind::cubic_spline:
+      return make_for<CubicSplineKernel>(kind, uniform);
+    case KernelKind::wendland_c2:
+      return make_for<WendlandC2Kernel>(kind, uniform);
+  }
+  throw std::logic_error("make_backend: unknown kernel");
+}
+
+}  // namespace lamina

@@ -1,0 +1,202 @@
+#pragma once
+/// The terms of one SPH pair, written once (docs/physics.md 3): the momentum
+/// equation's bracket and its product with the kernel gradient, the energy
+/// equation's pair power, the Monaghan-Gingold viscosity Pi_ij with the
+/// per-pair wave speed c_ij, and the artificial stress's pair term. Each is an
+/// inline function of the pair's geometry and the two particles' values, in
+/// the evaluator style of HOOMD-blue: the reference operators
+/// (sph/operators.cpp, compute_forces and compute_artificial_stress_mean) and
+/// the optimised loops (sph/pair_loops.cpp: the force loop's SIMD pass over a
+/// row's pairs, its packing, the mean-free pass) both call them, and a later
+/// backend (solver/backend.hpp) can too.
+///
+/// They are templates on the arithmetic type T and on the tensor types: `V`
+/// is any type with members x, y, z and `S` any with xx, yy, zz, yz, xz, xy
+/// (Voigt order), so Vec3 and Sym3 serve the double paths (the reference's
+/// particle values and the optimised loop's SIMD lanes alike: the compiler
+/// vectorises the lanes after inlining), and a float or SIMD-lane type can
+/// serve another backend. Each is always_inline: the force loop's SIMD pass
+/// must see them inlined before it is vectorised and before its own
+/// inlining is decided (GCC's early inliner would leave the larger ones as
+/// calls, and the pass then came out as a separate function).
+///
+/// What they hold is the arithmetic both paths do in the same order, so
+/// that each path gives today's bits. Where the two paths associate a term
+/// differently, each keeps its own form beside the call, and says so:
+///   - mu_ij: the reference divides h v_ij . x_ij by r^2 + 0.01 h^2; the
+///     loop multiplies v_ij . x_ij by h / (r^2 + 0.01 h^2), formed for the
+///     row's pairs from one division shared with 1 / r and 1 / rho_ij
+///     (pair_loops.cpp, RowPairs::gather). Both call viscosity_softened_r2.
+///   - the mass weights: the reference adds m_j T and 1/2 m_j (..) to i
+///     alone; the loop forms the mass-free products once and weights them
+///     by m_j for i and by m_i for j.
+///   - the kernel gradient and the artificial stress's f_ij = W(r) / W(dp):
+///     the reference's Kernel::derivative(r, h) / r and Kernel::value
+///     ratio, the loop's kernel in q = r / h with the powers of h (and, at
+///     one resolution, 1 / W(dp)) hoisted.
+/// The velocity gradient's pair products are not here: the loop forms
+/// V_j (u (x) f d) and the reference (V_j u) (x) f d, the same numbers to
+/// round-off, not bit for bit. Nor do the AVX-512 intrinsics of
+/// pair_loops.cpp call them: those pack the pairs' geometry (d, r^2, h_ij)
+/// and sum the gradient, none of the terms here; the force loop's SIMD pass
+/// is portable code that the compiler vectorises, with or without AVX-512,
+/// and calls them.
+#include <cmath>
+
+#include "lamina/core/tensor.hpp"
+
+namespace lamina {
+
+/// The artificial viscosity's eta^2 / h^2: mu_ij = h v_ij . x_ij / (r^2 +
+/// eta^2), eta^2 = 0.01 h^2, which keeps mu finite as r -> 0 (Monaghan &
+/// Gingold 1983; docs/physics.md 3).
+inline constexpr double viscosity_eta2_over_h2 = 0.01;
+
+namespace pair_terms {
+
+/// A pair mean (a + b) / 2: h_ij, dp_ij, rho_ij and c_ij (docs/physics.md 3:
+/// "h, c and rho are pair means").
+template <class T>
+[[gnu::always_inline]] inline T mean(T a, T b) {
+  return T(0.5) * (a + b);
+}
+
+/// a . b of two three-vectors (x, y, z in that order).
+template <class V>
+[[gnu::always_inline]] inline auto dot(const V& a, const V& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+/// A divisor given as its reciprocal: over(a, Reciprocal{1 / b}) multiplies
+/// where over(a, b) divides (the optimised loop forms its reciprocals for a
+/// row's pairs as SIMD lanes, the reference divides per pair).
+template <class T>
+struct Reciprocal {
+  T value;
+};
+template <class T>
+[[gnu::always_inline]] inline T over(T a, T b) {
+  return a / b;
+}
+template <class T>
+[[gnu::always_inline]] inline T over(T a, Reciprocal<T> b) {
+  return a * b.value;
+}
+
+// --- The momentum equation (docs/physics.md 3, "Momentum") ---------------
+
+/// The bracket's stress part, sigma_i / rho_i^2 + sigma_j / rho_j^2, from
+/// each particle's sigma / rho^2 (or with the mean-free artificial stress,
+/// sigma / rho^2 - <f^n> R: compute_artificial_stress_mean).
+template <class S>
+[[gnu::always_inline]] inline S stress_bracket(const S& a_i, const S& a_j) {
+  return {a_i.xx + a_j.xx, a_i.yy + a_j.yy, a_i.zz + a_j.zz,
+          a_i.yz + a_j.yz, a_i.xz + a_j.xz, a_i.xy + a_j.xy};
+}
+
+/// T = [..] . grad_i W_ij, the bracket times the kernel gradient g:
+/// dv_i/dt = sum_j m_j T (docs/physics.md 3, "Momentum"); j gains -m_i T.
+template <class S, class V>
+[[gnu::always_inline]] inline V bracket_times_gradient(const S& a, const V& g) {
+  return {a.xx * g.x + a.xy * g.y + a.xz * g.z, a.xy * g.x + a.yy * g.y + a.yz * g.z,
+          a.xz * g.x + a.yz * g.y + a.zz * g.z};
+}
+
+// --- The energy equation (docs/physics.md 3, "Internal energy") ----------
+
+/// The pair's power u . T with u = v_ij and T = bracket_times_gradient: the
+/// pair form de_i/dt = -1/2 sum_j m_j v_ij . T. With u = v_ij and T =
+/// grad_i W_ij it is the strain_rate form's viscous heating
+/// 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij (times Pi_ij / 2).
+template <class V>
+[[gnu::always_inline]] inline auto pair_power(const V& u, const V& t) {
+  return dot(u, t);
+}
+
+// --- The artificial viscosity (docs/physics.md 3, "Artificial viscosity") --
+
+/// r^2 + 0.01 h^2, the denominator of mu_ij = h v_ij . x_ij / (r^2 + 0.01 h^2)
+/// (Monaghan & Gingold 1983).
+template <class T>
+[[gnu::always_inline]] inline T viscosity_softened_r2(T r2, T h) {
+  return r2 + T(viscosity_eta2_over_h2) * h * h;
+}
+
+/// A particle's c_max^2 - |a|^2: the part of its directional wave speed
+/// (below) that does not depend on the pair (docs/numerics.md, "The
+/// viscosity's wave speed in a ply"), `axis` its wave_axis.
+template <class T, class V>
+[[gnu::always_inline]] inline T wave_speed_base(T c_max, const V& axis) {
+  return c_max * c_max - (axis.x * axis.x + axis.y * axis.y + axis.z * axis.z);
+}
+
+/// A particle's longitudinal wave speed along the pair direction d
+/// (docs/numerics.md): c(d)^2 = c_max^2 - |a|^2 + (a . d)^2 / r^2, from
+/// `base` = wave_speed_base, `a_along_d` = a . d (dot(axis, d)) and
+/// `inv_r2` = 1 / r^2.
+template <class T>
+[[gnu::always_inline]] inline T directional_wave_speed(T base, T a_along_d, T inv_r2) {
+  return std::sqrt(base + a_along_d * a_along_d * inv_r2);
+}
+
+/// Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij (Monaghan & Gingold
+/// 1983; docs/physics.md 3), c_ij the mean of both particles'
+/// directional_wave_speed along the pair. `rho_ij` is the pair's mean
+/// density, or its Reciprocal.
+template <class T, class Rho>
+[[gnu::always_inline]] inline T monaghan_viscosity(T mu, T c_ij, T alpha, T beta, Rho rho_ij) {
+  return over(-alpha * c_ij * mu + beta * mu * mu, rho_ij);
+}
+
+/// The bracket's viscous part: [..] - Pi_ij I.
+template <class S, class T>
+[[gnu::always_inline]] inline void subtract_viscosity(S& a, T pi) {
+  a.xx -= pi;
+  a.yy -= pi;
+  a.zz -= pi;
+}
+
+// --- The artificial stress (docs/physics.md 3, "Artificial stress") ------
+
+/// f_ij^4, f_ij = W(r) / W(dp) (Monaghan 2000; Gray, Monaghan & Swift
+/// 2001): the default exponent n = 4, as two squares, without pow().
+template <class T>
+[[gnu::always_inline]] inline T artificial_stress_fourth_power(T f) {
+  return (f * f) * (f * f);
+}
+
+/// f_ij^n, the default n = 4 (`fourth_power`) by artificial_stress_fourth_power.
+template <class T>
+[[gnu::always_inline]] inline T artificial_stress_power(T f, T exponent, bool fourth_power) {
+  return fourth_power ? artificial_stress_fourth_power(f) : std::pow(f, exponent);
+}
+
+/// The bracket's artificial stress: [..] + f_ij^n (R_i + R_j), `fn` = f_ij^n.
+template <class S, class T>
+[[gnu::always_inline]] inline void add_artificial_stress(S& a, T fn, const S& r_i, const S& r_j) {
+  a.xx += fn * (r_i.xx + r_j.xx);
+  a.yy += fn * (r_i.yy + r_j.yy);
+  a.zz += fn * (r_i.zz + r_j.zz);
+  a.yz += fn * (r_i.yz + r_j.yz);
+  a.xz += fn * (r_i.xz + r_j.xz);
+  a.xy += fn * (r_i.xy + r_j.xy);
+}
+
+}  // namespace pair_terms
+
+/// A particle's longitudinal wave speed along the pair direction d (any
+/// length, r^2 = d . d), m/s, for the artificial viscosity's c_ij
+/// (docs/numerics.md): c^2 = c_max^2 - |a|^2 + (a . d)^2 / r^2 with c_max the
+/// particle's sound_speed and a its wave_axis. For an isotropic particle
+/// (a = 0) it is c_max exactly (sqrt of a rounded square is the number); for
+/// a ply it is sqrt(C11/rho) = 9.39 km/s along the fibre and sqrt(C22/rho) =
+/// 2.70 km/s in every direction across it, and in between at most 15 % above
+/// (never below) the Christoffel quasi-longitudinal speed
+/// (tests/unit/test_sph_choices.cpp). `inv_r2` is 1 / r^2.
+[[gnu::always_inline]] inline double directional_wave_speed(double c_max, const Vec3& a,
+                                                            const Vec3& d, double inv_r2) {
+  return pair_terms::directional_wave_speed(pair_terms::wave_speed_base(c_max, a),
+                                            pair_terms::dot(a, d), inv_r2);
+}
+
+}  // namespace lamina
