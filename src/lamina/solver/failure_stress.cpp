@@ -176,19 +176,9 @@ void Solver::average_trial_stress() {
   // step n's, refreshed before the force loop).
   store_.copy_to_ghosts(store_.trial_stress, setup_.planes);
   store_.copy_to_ghosts(store_.trial_volume, setup_.planes);
-  const bool cut = scratch_.cut_open_pairs;
-  switch (setup_.model.kernel) {
-    case KernelKind::cubic_spline:
-      kernel_average_stress<CubicSplineKernel>(
-          store_, lists_.body, store_.trial_stress, store_.trial_volume, averaged_material_, cut,
-          scratch_.schedule, store_.judged_stress, store_.judged_weight);
-      break;
-    case KernelKind::wendland_c2:
-      kernel_average_stress<WendlandC2Kernel>(
-          store_, lists_.body, store_.trial_stress, store_.trial_volume, averaged_material_, cut,
-          scratch_.schedule, store_.judged_stress, store_.judged_weight);
-      break;
-  }
+  backend_->average_stress(store_, lists_.body, store_.trial_stress, store_.trial_volume,
+                           averaged_material_, cut_open_pairs_, store_.judged_stress,
+                           store_.judged_weight);
 }
 
 }  // namespace lamina
