@@ -6,7 +6,10 @@ packages=(g++ cmake ninja-build git pkg-config libtomlplusplus-dev libcli11-dev 
 if [[ "${1:-}" == "--test" ]]; then
   # chromium opens report.html and pvpython (python3-paraview, with paraview)
   # runs view.py, in Xvfb (xvfb): tests/unit/test_report.cpp, docs/testing.md.
-  packages+=(libgtest-dev libbenchmark-dev python3-meshio python3-vtk9 python3-h5py clang clang-format clang-tidy
+  # python3-paraview also brings the Python `vtk` module that reads the VTK
+  # frames back (tests/unit/test_vtk_writer.cpp); Debian 12's python3-vtk9
+  # conflicts with it, so it is not installed beside it.
+  packages+=(libgtest-dev libbenchmark-dev python3-meshio python3-h5py clang clang-format clang-tidy
              chromium paraview python3-paraview xvfb)
 fi
 export DEBIAN_FRONTEND=noninteractive
