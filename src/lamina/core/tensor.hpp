@@ -139,22 +139,7 @@ struct Sym3 {
     const int k = i + j;  // 1: xy, 2: xz, 3: yz
     return k == 1 ? xy : (k == 2 ? xz : yz);
   }
-  constexpr double voigt(int k) const {
-    switch (k) {
-      case 0:
-        return xx;
-      case 1:
-        return yy;
-      case 2:
-        return zz;
-      case 3:
-        return yz;
-      case 4:
-        return xz;
-      default:
-        return xy;
-    }
-  }
+  constexpr double voigt(int k) const { return const_cast<Sym3*>(this)->voigt(k); }
   constexpr double& voigt(int k) {
     switch (k) {
       case 0:

@@ -22,6 +22,7 @@
 #include "lamina/io/atomic_file.hpp"
 #include "lamina/io/csv_reader.hpp"
 #include "lamina/io/html.hpp"
+#include "lamina/io/json_path.hpp"
 #include "lamina/run/resource_report_css.hpp"
 #include "lamina/run/resource_report_js.hpp"
 #include "lamina/run/view_script.hpp"
@@ -108,16 +109,6 @@ RunFolder read_run(const fs::path& dir) {
 
 // --- numbers as text ----------------------------------------------------------
 
-const json& at(const json& j, std::initializer_list<const char*> path) {
-  static const json null_json;
-  const json* n = &j;
-  for (const char* key : path) {
-    if (!n->is_object() || !n->contains(key)) return null_json;
-    n = &(*n)[key];
-  }
-  return *n;
-}
-
 // A number with `digits` significant digits and its unit, or "n/a".
 std::string num(const json& v, int digits = 4, std::string_view unit = "") {
   if (!v.is_number()) return "n/a";
@@ -167,7 +158,7 @@ std::string swatch(MapColour c) {
 
 double velocity_of(const RunFolder& r) {
   if (r.c) return r.c->projectile.velocity;
-  const json& v = at(r.summary, {"projectile", "initial_velocity"});
+  const json& v = json_at(r.summary, {"projectile", "initial_velocity"});
   return v.is_number() ? -v.get<double>() : NAN;
 }
 
@@ -267,7 +258,7 @@ std::string case_in_words(const RunFolder& r) {
 // --- the headline numbers -----------------------------------------------------
 
 double total_delaminated_area(const json& s) {
-  const json& list = at(s, {"damage", "interfaces"});
+  const json& list = json_at(s, {"damage", "interfaces"});
   if (!list.is_array()) return NAN;
   double sum = 0.0;
   for (const auto& i : list) sum += i.value("area_mm2", 0.0);
@@ -282,9 +273,10 @@ std::string card(std::string_view value, std::string_view label) {
 
 std::string headline(const json& s) {
   std::string out = "<div class=\"cards\">\n";
-  out += card(num(at(s, {"projectile", "residual_velocity"}), 4, "m/s"), "residual velocity");
-  out += card(yes_no(at(s, {"projectile", "perforated"})), "perforated");
-  out += card(num(at(s, {"projectile", "penetration_depth_mm"}), 3, "mm"), "penetration depth");
+  out += card(num(json_at(s, {"projectile", "residual_velocity"}), 4, "m/s"), "residual velocity");
+  out += card(yes_no(json_at(s, {"projectile", "perforated"})), "perforated");
+  out +=
+      card(num(json_at(s, {"projectile", "penetration_depth_mm"}), 3, "mm"), "penetration depth");
   out += card(num(json(total_delaminated_area(s)), 4, "mm2"), "delaminated area, all interfaces");
   out += card(percent(s["energy_balance_error"]), "energy balance error");
   out += card(duration(s["wall_seconds"]), "wall time");
@@ -294,15 +286,15 @@ std::string headline(const json& s) {
 std::string results(const json& s) {
   std::string out = headline(s);
 
-  const json& interfaces = at(s, {"damage", "interfaces"});
+  const json& interfaces = json_at(s, {"damage", "interfaces"});
   if (interfaces.is_array() && !interfaces.empty()) {
     out += "<h3>Delamination per interface</h3>\n";
     std::vector<std::vector<std::string>> rows;
     for (const auto& i : interfaces) {
       const json& onset = i.contains("onset_after_contact_s") ? i["onset_after_contact_s"] : json();
-      rows.push_back({html_escape(i.value("name", "?")), fixed(at(i, {"z_mm"}), 3),
-                      num(at(i, {"area_mm2"}), 4), num(at(i, {"extent_x_mm"}), 3),
-                      num(at(i, {"extent_y_mm"}), 3), num(at(i, {"patches"}), 6),
+      rows.push_back({html_escape(i.value("name", "?")), fixed(json_at(i, {"z_mm"}), 3),
+                      num(json_at(i, {"area_mm2"}), 4), num(json_at(i, {"extent_x_mm"}), 3),
+                      num(json_at(i, {"extent_y_mm"}), 3), num(json_at(i, {"patches"}), 6),
                       onset.is_number() ? fmt::format("{:.3g}", onset.get<double>() * 1e6) : "-"});
     }
     out += "<div class=\"scroll\">" +
@@ -315,12 +307,12 @@ std::string results(const json& s) {
   out += "<div class=\"tables\">\n<section>\n<h3>Damage per mode</h3>\n";
   {
     std::vector<std::string> header{"mode", "particles, whole plate"};
-    const json& per_ply = at(s, {"damage", "counts_per_ply"});
+    const json& per_ply = json_at(s, {"damage", "counts_per_ply"});
     std::vector<std::vector<std::string>> rows;
     for (int mode : damage_severity_order) {
       const std::string name(damage_mode_name(mode));
       rows.push_back({swatch(damage_mode_colour(mode)) + html_escape(mode_label(mode)),
-                      num(at(s, {"damage", "counts", name.c_str()}), 9)});
+                      num(json_at(s, {"damage", "counts", name.c_str()}), 9)});
     }
     out += html_table(header, rows);
     if (per_ply.is_array() && !per_ply.empty()) {
@@ -328,10 +320,10 @@ std::string results(const json& s) {
       for (int mode : damage_severity_order) h.push_back(html_escape(mode_label(mode)));
       std::vector<std::vector<std::string>> ply_rows;
       for (const auto& p : per_ply) {
-        std::vector<std::string> row{num(at(p, {"ply"}), 6), num(at(p, {"angle"}), 4)};
+        std::vector<std::string> row{num(json_at(p, {"ply"}), 6), num(json_at(p, {"angle"}), 4)};
         for (int mode : damage_severity_order) {
           const std::string name(damage_mode_name(mode));
-          row.push_back(num(at(p, {name.c_str()}), 9));
+          row.push_back(num(json_at(p, {name.c_str()}), 9));
         }
         ply_rows.push_back(std::move(row));
       }
@@ -347,29 +339,29 @@ std::string results(const json& s) {
     std::vector<std::vector<std::string>> rows;
     for (const auto& [key, name] :
          {std::pair{"front_face", "front face"}, {"back_face", "back face"}}) {
-      rows.push_back({name, num(at(s, {"damage", key, "matrix_extent_x_mm"}), 3),
-                      num(at(s, {"damage", key, "matrix_extent_y_mm"}), 3),
-                      num(at(s, {"damage", key, "fiber_broken"}), 9),
-                      num(at(s, {"damage", key, "matrix_cracks"}), 6)});
+      rows.push_back({name, num(json_at(s, {"damage", key, "matrix_extent_x_mm"}), 3),
+                      num(json_at(s, {"damage", key, "matrix_extent_y_mm"}), 3),
+                      num(json_at(s, {"damage", key, "fiber_broken"}), 9),
+                      num(json_at(s, {"damage", key, "matrix_cracks"}), 6)});
     }
     out += html_table({"face", "matrix damage extent x (mm)", "extent y (mm)",
                        "particles with broken fibres", "matrix cracks"},
                       rows);
     out += html_table({"crater", "depth (mm)", "width x (mm)", "width y (mm)"},
-                      {{"front face", num(at(s, {"damage", "crater", "depth_mm"}), 3),
-                        num(at(s, {"damage", "crater", "width_mm"}), 3),
-                        num(at(s, {"damage", "crater", "width_y_mm"}), 3)}});
+                      {{"front face", num(json_at(s, {"damage", "crater", "depth_mm"}), 3),
+                        num(json_at(s, {"damage", "crater", "width_mm"}), 3),
+                        num(json_at(s, {"damage", "crater", "width_y_mm"}), 3)}});
   }
 
   out += "</section>\n<section>\n<h3>Energy balance</h3>\n";
   out += html_table(
       {"energy, whole system", "J"},
-      {{"initial", num(at(s, {"energy", "initial_J"}), 6)},
-       {"final", num(at(s, {"energy", "final_J"}), 6)},
-       {"kinetic", num(at(s, {"energy", "kinetic_J"}), 6)},
-       {"internal", num(at(s, {"energy", "internal_J"}), 6)},
-       {"contact", num(at(s, {"energy", "contact_J"}), 6)},
-       {"released by damage (in internal)", num(at(s, {"energy", "damage_released_J"}), 6)},
+      {{"initial", num(json_at(s, {"energy", "initial_J"}), 6)},
+       {"final", num(json_at(s, {"energy", "final_J"}), 6)},
+       {"kinetic", num(json_at(s, {"energy", "kinetic_J"}), 6)},
+       {"internal", num(json_at(s, {"energy", "internal_J"}), 6)},
+       {"contact", num(json_at(s, {"energy", "contact_J"}), 6)},
+       {"released by damage (in internal)", num(json_at(s, {"energy", "damage_released_J"}), 6)},
        {"balance error at the end", percent(s["energy_balance_error"])},
        {"largest balance error", percent(s["energy_balance_error_max"])},
        {"momentum drift", num(s["momentum_drift"], 3)}});
@@ -553,15 +545,15 @@ std::string comparison_table(const std::vector<RunFolder>& runs) {
        }},
       {"residual velocity (m/s)",
        [](const RunFolder& r) {
-         return num(at(r.summary, {"projectile", "residual_velocity"}));
+         return num(json_at(r.summary, {"projectile", "residual_velocity"}));
        }},
       {"perforated",
        [](const RunFolder& r) {
-         return yes_no(at(r.summary, {"projectile", "perforated"}));
+         return yes_no(json_at(r.summary, {"projectile", "perforated"}));
        }},
       {"penetration depth (mm)",
        [](const RunFolder& r) {
-         return num(at(r.summary, {"projectile", "penetration_depth_mm"}), 3);
+         return num(json_at(r.summary, {"projectile", "penetration_depth_mm"}), 3);
        }},
       {"delaminated area (mm2)",
        [](const RunFolder& r) { return num(json(total_delaminated_area(r.summary))); }},
@@ -578,16 +570,17 @@ std::string comparison_table(const std::vector<RunFolder>& runs) {
   // Per interface and per mode, as many rows as the runs have.
   std::size_t interfaces = 0;
   for (const auto& r : runs) {
-    const json& list = at(r.summary, {"damage", "interfaces"});
+    const json& list = json_at(r.summary, {"damage", "interfaces"});
     if (list.is_array()) interfaces = std::max(interfaces, list.size());
   }
   for (std::size_t k = 0; k < interfaces; ++k) {
     std::vector<std::string> cells{fmt::format("delaminated area, interface {} (mm2)", k)};
     for (const auto& r : runs) {
-      const json& list = at(r.summary, {"damage", "interfaces"});
-      cells.push_back(list.is_array() && k < list.size() ? html_escape(list[k].value("name", "")) +
-                                                               ": " + num(at(list[k], {"area_mm2"}))
-                                                         : "-");
+      const json& list = json_at(r.summary, {"damage", "interfaces"});
+      cells.push_back(list.is_array() && k < list.size()
+                          ? html_escape(list[k].value("name", "")) + ": " +
+                                num(json_at(list[k], {"area_mm2"}))
+                          : "-");
     }
     rows.push_back(std::move(cells));
   }
@@ -596,7 +589,7 @@ std::string comparison_table(const std::vector<RunFolder>& runs) {
     std::vector<std::string> cells{swatch(damage_mode_colour(mode)) +
                                    html_escape(mode_label(mode) + " (particles)")};
     for (const auto& r : runs)
-      cells.push_back(num(at(r.summary, {"damage", "counts", name.c_str()}), 9));
+      cells.push_back(num(json_at(r.summary, {"damage", "counts", name.c_str()}), 9));
     rows.push_back(std::move(cells));
   }
   std::vector<std::string> warn_cells{"warnings"};
@@ -657,7 +650,7 @@ std::string findings_table(const json& v) {
   if (v.contains("findings") && v["findings"].is_array())
     for (const auto& f : v["findings"]) {
       const bool pass = f.value("pass", false);
-      rows.push_back({num(at(f, {"number"}), 3), html_escape(f.value("name", "")),
+      rows.push_back({num(json_at(f, {"number"}), 3), html_escape(f.value("name", "")),
                       pass ? "PASS" : "FAIL", html_escape(f.value("text", ""))});
     }
   // The verdict cells and the measured text are styled by class.
@@ -721,8 +714,8 @@ void write_run_report(const fs::path& run) {
       "ParaView.</p>\n";
   body += run_maps(r);
   body += "<h2 id=\"history\">History</h2>\n<div class=\"plots\">";
-  const std::string plot = at(s, {"outputs", "history_plot"}).is_string()
-                               ? at(s, {"outputs", "history_plot"}).get<std::string>()
+  const std::string plot = json_at(s, {"outputs", "history_plot"}).is_string()
+                               ? json_at(s, {"outputs", "history_plot"}).get<std::string>()
                                : "history.png";
   body += fs::exists(run / plot) ? image(run / plot, "history of the run")
                                  : "<p>No history plot was written.</p>";

@@ -16,6 +16,7 @@
 #include "lamina/core/error.hpp"
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/io/json_path.hpp"
 #include "lamina/io/xy_plot.hpp"
 #include "lamina/run/report.hpp"
 #include "lamina/setup/case_reader.hpp"
@@ -236,16 +237,6 @@ constexpr double straight_deg = 10.0;     // finding 10: back-face cracks within
 constexpr std::size_t real_patch_cells = 9;
 constexpr double upper_onset_by_s = 0.4e-6;  // finding 6: Fig. 6a, 0.4 us after contact
 
-const json& node(const json& j, std::initializer_list<const char*> path) {
-  static const json null_json;
-  const json* n = &j;
-  for (const char* key : path) {
-    if (!n->is_object() || !n->contains(key)) return null_json;
-    n = &(*n)[key];
-  }
-  return *n;
-}
-
 // The shape of one component (damage_metrics.hpp, DamageComponent), NaN when
 // a key is missing.
 struct Shape {
@@ -268,7 +259,7 @@ std::vector<Shape> shapes(const json& list) {
 
 const json& interface_at(const json& s, std::size_t k) {
   static const json null_json;
-  const json& list = node(s, {"damage", "interfaces"});
+  const json& list = json_at(s, {"damage", "interfaces"});
   return list.is_array() && k < list.size() ? list[k] : null_json;
 }
 
@@ -307,7 +298,7 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
     for (double v : validation_velocities) {
       const double depth = number(s[v], {"damage", "crater", "depth_mm"}), r = crater_radius(v);
       const double broken = number(s[v], {"damage", "front_face", "fiber_broken"});
-      const auto patches = shapes(node(s[v], {"damage", "front_face", "fiber_components"}));
+      const auto patches = shapes(json_at(s[v], {"damage", "front_face", "fiber_components"}));
       const double reach = patches.empty() ? NAN : patches.front().distance;
       const bool ok = r > 0 && broken > 0 && reach <= r;
       pass = pass && ok;
@@ -329,7 +320,7 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
   // main_share of the face's matrix-damaged cells) slender along x and within
   // one spacing of the crater's rim.
   {
-    const auto parts = shapes(node(s[600], {"damage", "front_face", "matrix_components"}));
+    const auto parts = shapes(json_at(s[600], {"damage", "front_face", "matrix_components"}));
     const double dp = number(s[600], {"damage", "spacing_mm"}), r = crater_radius(600);
     double total = 0;
     for (const Shape& p : parts) total += p.cells;
@@ -406,7 +397,7 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
     const double dp = number(s[618], {"damage", "spacing_mm"});
     const double area = f618 * dp * dp,
                  section = std::numbers::pi * 0.25 * ball_diameter_mm * ball_diameter_mm;
-    const auto patches = shapes(node(s[618], {"damage", "back_face", "fiber_components"}));
+    const auto patches = shapes(json_at(s[618], {"damage", "back_face", "fiber_components"}));
     const double reach = patches.empty() ? NAN : patches.front().distance;
     const bool pass =
         f344 == 0 && f618 > 0 && area <= section && reach <= 0.5 * ball_diameter_mm && f885 > f618;
@@ -464,8 +455,8 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
   // (extent and major axis) and reaching farther in y than the lower, the
   // lower longer along x.
   {
-    const Shape u = shape(node(interface_at(s[600], 0), {"largest_patch"}));
-    const Shape l = shape(node(interface_at(s[600], 1), {"largest_patch"}));
+    const Shape u = shape(json_at(interface_at(s[600], 0), {"largest_patch"}));
+    const Shape l = shape(json_at(interface_at(s[600], 1), {"largest_patch"}));
     const bool pass = u.extent_y > u.extent_x && std::abs(u.angle) > 45.0 &&
                       u.extent_y > l.extent_y && l.extent_x > l.extent_y &&
                       std::abs(l.angle) < 45.0;
@@ -503,10 +494,10 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
   // 10. Better than the paper, whose coarse model shows oblique back-face
   // cracks at 885 m/s: every back-face crack along x.
   {
-    const auto parts = shapes(node(s[885], {"damage", "back_face", "matrix_components"}));
+    const auto parts = shapes(json_at(s[885], {"damage", "back_face", "matrix_components"}));
     double worst = 0;
     std::size_t cracks = 0;
-    bool pass = node(s[885], {"damage", "back_face", "matrix_components"}).is_array();
+    bool pass = json_at(s[885], {"damage", "back_face", "matrix_components"}).is_array();
     for (const Shape& p : parts) {
       if (!(p.cells >= static_cast<double>(crack_min_cells))) continue;
       ++cracks;
