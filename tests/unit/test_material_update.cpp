@@ -53,14 +53,14 @@ TEST(MaterialUpdate, RunsAStrengthModelDefinedInTheTestAlone) {
   squeeze.m[2][2] = -rate;
   store.velocity_gradient = {shear, squeeze, shear + squeeze};
   const std::vector<std::uint32_t> members = {0, 1, 2};
-  std::vector<double> strain_power(store.size(), 0.0), chunk_released;
+  store.strain_power.assign(store.size(), 0.0);
+  std::vector<double> chunk_released;
   double released = 0.0;
   const double dt = 1e-9, mu = 50.0;
   const GroupUpdate g{.store = store,
                       .members = members,
                       .material = mat,
                       .dt = dt,
-                      .strain_power = &strain_power,
                       .chunk_released = &chunk_released,
                       .released = &released};
   update_group<MaterialPass::whole>(ViscousDeviator{.viscosity = mu}, eos, NoFailure{},

@@ -46,19 +46,14 @@ struct GroupUpdate {
   bool continuity = false;   ///< DensityForm::continuity
   bool strain_rate = false;  ///< EnergyForm::strain_rate: strain_power is written
   bool directional = true;   ///< ViscositySpeed::directional: wave_axis is written
-  std::vector<double>* strain_power = nullptr;
   /// Per chunk of material_chunk particles, the energy its degradation
   /// released; added to *released in chunk order, so that the sum does not
   /// depend on which thread took which chunk.
   std::vector<double>* chunk_released = nullptr;
   double* released = nullptr;  ///< J, the solver's damage_released
-  // FailureStress::kernel_average (MaterialPass::trial and judge): rho_n of
-  // owned particles, the trial stress (global frame) and volume m / rho_{n+1},
-  // and the average the criteria are judged on.
-  std::vector<double>* trial_old_density = nullptr;
-  std::vector<Sym3>* trial_stress = nullptr;
-  std::vector<double>* trial_volume = nullptr;
-  const std::vector<Sym3>* judged_stress = nullptr;
+  // The strain power and, for FailureStress::kernel_average (MaterialPass::
+  // trial and judge), rho_n, the trial stress and volume and the judged
+  // average are the store's fields (particles/store.hpp), sized by the solver.
 };
 
 /// The material-axes update's particles go to the threads in chunks of this many.
@@ -93,7 +88,7 @@ template <MaterialPass Pass, StrengthModel S, EquationOfState E, FailureCriterio
   const double dt = g.dt;
   const double rho0 = g.material.spec.density;
   const bool continuity = g.continuity, strain_rate = g.strain_rate;
-  std::vector<double>& strain_power = *g.strain_power;
+  std::vector<double>& strain_power = store.strain_power;
   if constexpr (!S::material_axes) {
     // A deviator and an EOS pressure (docs/physics.md 4.3).
     const double shear_term = strength.shear_wave_modulus();
@@ -156,7 +151,7 @@ template <MaterialPass Pass, StrengthModel S, EquationOfState E, FailureCriterio
         Sym3 s_new;
         if constexpr (judge) {
           // The trial pass took density, axes and stress to n+1.
-          rho_old = (*g.trial_old_density)[i];
+          rho_old = store.trial_old_density[i];
           rho = store.density[i];
           q_new = store.material_axes[i];
           s_new = store.material_stress[i];
@@ -187,12 +182,12 @@ template <MaterialPass Pass, StrengthModel S, EquationOfState E, FailureCriterio
               released += degradation.keep_compression_only(s_new, flags) * store.mass[i] / rho;
             // Kept for the average (global frame: the neighbours' axes differ);
             // the judging pass goes on from the stored state.
-            (*g.trial_old_density)[i] = rho_old;
+            store.trial_old_density[i] = rho_old;
             store.density[i] = rho;
             store.material_axes[i] = q_new;
             store.material_stress[i] = s_new;
-            (*g.trial_stress)[i] = rotate(q_new, s_new);
-            (*g.trial_volume)[i] = store.mass[i] / rho;
+            store.trial_stress[i] = rotate(q_new, s_new);
+            store.trial_volume[i] = store.mass[i] / rho;
             continue;
           }
         }
@@ -201,7 +196,7 @@ template <MaterialPass Pass, StrengthModel S, EquationOfState E, FailureCriterio
           // The criteria on the particle's own stress, or (judge) on the
           // average in its material frame; Table 4 on its own stress.
           const std::uint8_t newly =
-              judge ? failure.judge(rotate_back(q_new, (*g.judged_stress)[i]), flags, share)
+              judge ? failure.judge(rotate_back(q_new, store.judged_stress[i]), flags, share)
                     : failure.judge(s_new, flags, share);
           double released_density = 0.0;
           if (degradation.apply(s_new, flags, newly, g.onset, store.damage_time[i].data(),

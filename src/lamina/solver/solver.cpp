@@ -315,13 +315,8 @@ GroupUpdate Solver::group_update(std::size_t m, double dt) {
           .continuity = setup_.sph.density == DensityForm::continuity,
           .strain_rate = setup_.sph.energy == EnergyForm::strain_rate,
           .directional = setup_.sph.viscosity_speed == ViscositySpeed::directional,
-          .strain_power = &store_.strain_power,
           .chunk_released = &chunk_released_,
-          .released = &damage_released_,
-          .trial_old_density = &store_.trial_old_density,
-          .trial_stress = &store_.trial_stress,
-          .trial_volume = &store_.trial_volume,
-          .judged_stress = &store_.judged_stress};
+          .released = &damage_released_};
 }
 
 template <MaterialPass Pass>
