@@ -16,27 +16,17 @@
 
 #include "lamina/core/error.hpp"
 #include "lamina/run/study.hpp"
+#include "shell.hpp"
 #include "temp_dir.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string output;
-};
+using Result = lamina::testing::ShellResult;
 
 Result run(const std::string& args) {
-  const std::string command = std::string(LAMINA_BINARY) + " " + args + " 2>&1";
-  Result r{-1, ""};
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return lamina::testing::shell(std::string(LAMINA_BINARY) + " " + args);
 }
 
 fs::path temp_dir(const std::string& name) { return lamina::testing::temp_dir("app", name); }

@@ -17,27 +17,15 @@
 #include <string>
 
 #include "lamina/io/html.hpp"
+#include "shell.hpp"
 #include "temp_dir.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-Result shell(const std::string& command) {
-  Result r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Result = lamina::testing::ShellResult;
+using lamina::testing::shell;
 
 bool have(const std::string& tool) { return shell("command -v " + tool + " >/dev/null").code == 0; }
 
