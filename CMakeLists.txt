@@ -18,6 +18,9 @@ option(LAMINA_NATIVE "Compile for this machine's CPU (-march=native): the pair l
 # the pair loops are one source whose lanes follow it (sph/simd.hpp).
 set(LAMINA_ARCH "" CACHE STRING "Compile for this CPU (-march=LAMINA_ARCH) instead of -march=native")
 option(LAMINA_FUZZ "Build the libFuzzer targets (fuzz/; needs clang)" OFF)
+# MPI (docs/parallel.md): ON where Open MPI's C bindings are found. OFF builds
+# the one-process program, with the same command line and outputs.
+set(LAMINA_MPI "AUTO" CACHE STRING "Build with MPI: ON, OFF or AUTO (ON where MPI is found)")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(LAMINA_WERROR)
@@ -41,6 +44,16 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(HDF5 REQUIRED COMPONENTS C)
+if(LAMINA_MPI STREQUAL "AUTO")
+  find_package(MPI COMPONENTS C QUIET)
+  set(LAMINA_WITH_MPI ${MPI_C_FOUND})
+elseif(LAMINA_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  set(LAMINA_WITH_MPI ON)
+else()
+  set(LAMINA_WITH_MPI OFF)
+endif()
+message(STATUS "lamina: MPI ${LAMINA_WITH_MPI}")
 
 # version.hpp, with the tree's `git describe`, rewritten at each build when
 # that changes (cmake/version.cmake).
@@ -94,6 +107,11 @@ target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lamina_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json PkgConfig::CAIRO HDF5::HDF5)
 target_compile_definitions(lamina_core PUBLIC LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(LAMINA_WITH_MPI)
+  # Only parallel/communicator.cpp includes <mpi.h>; the definition tells it.
+  target_link_libraries(lamina_core PUBLIC MPI::MPI_C)
+  target_compile_definitions(lamina_core PUBLIC LAMINA_HAVE_MPI=1)
+endif()
 
 add_executable(lamina src/lamina/app/main.cpp)
 target_link_libraries(lamina PRIVATE lamina_core CLI11::CLI11)

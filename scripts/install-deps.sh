@@ -2,7 +2,10 @@
 # Install lamina's build dependencies from Debian 12 packages (run as root).
 # With --test, also what the test suite needs.
 set -euo pipefail
-packages=(g++ cmake ninja-build git pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev libhdf5-dev)
+# Open MPI (libopenmpi-dev, and mpirun from openmpi-bin): lamina on several
+# processes (docs/parallel.md); the build still works without it (-DLAMINA_MPI=OFF).
+packages=(g++ cmake ninja-build git pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev libhdf5-dev
+          libopenmpi-dev openmpi-bin)
 if [[ "${1:-}" == "--test" ]]; then
   # chromium opens report.html and pvpython (python3-paraview, with paraview)
   # runs view.py, in Xvfb (xvfb): tests/unit/test_report.cpp, docs/testing.md.

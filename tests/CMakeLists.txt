@@ -27,3 +27,20 @@ foreach(tier unit verification validation)
                          DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+
+# The MPI tier (label mpi): the distributed solver against one process, under
+# mpirun on 1 to 4 ranks (oversubscribed: CI has 2 cores). Built where the
+# library is built with MPI (docs/parallel.md).
+if(LAMINA_WITH_MPI)
+  file(GLOB mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+  add_executable(lamina_mpi_tests ${mpi_sources})
+  target_link_libraries(lamina_mpi_tests PRIVATE lamina_core GTest::gtest)
+  find_program(LAMINA_MPIRUN NAMES mpirun mpiexec REQUIRED)
+  foreach(ranks 1 2 3 4)
+    add_test(NAME mpi_ranks_${ranks}
+             COMMAND ${LAMINA_MPIRUN} --oversubscribe --allow-run-as-root -np ${ranks}
+                     $<TARGET_FILE:lamina_mpi_tests>)
+    set_tests_properties(mpi_ranks_${ranks} PROPERTIES LABELS mpi COST 20 TIMEOUT 600
+                         ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
+  endforeach()
+endif()

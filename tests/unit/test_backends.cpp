@@ -107,10 +107,10 @@ Evaluated evaluate(BackendKind kind, KernelKind kernel, const ParticleStore& sta
   NeighbourLists lists;
   const int saved_threads = omp_get_max_threads();
   omp_set_num_threads(threads);
-  backend->build_neighbours(s, planes, 0.4e-3, criteria, lists);
+  backend->build_neighbours(s, planes, 0.4e-3, criteria, lists, nullptr);
   e.fallbacks = backend->velocity_gradient(s, lists.body, settings, cut_open_pairs);
   compute_artificial_stress(s, settings);
-  backend->refresh_ghosts(s, planes);
+  backend->refresh_ghosts(s, planes, nullptr);
   // As in a step: the forces at the positions of the gradient.
   backend->forces(s, lists.body, settings, cut_open_pairs, e.cut_pairs, PairSource::gradient);
   std::vector<Sym3> stress(s.stress.begin(), s.stress.begin() + static_cast<long>(s.owned()));

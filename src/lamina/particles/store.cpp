@@ -51,6 +51,24 @@ void ParticleStore::add_ghosts(const GhostLink* links, std::size_t count,
   for (std::size_t k = 0; k < count; ++k) refresh_ghost(first + k, planes);
 }
 
+void ParticleStore::add_remote_ghosts(std::size_t count) {
+  const std::size_t first = size();
+  for_each_particle_field<has_ghosts>(
+      [&](const auto& f) { (this->*f.member).resize(first + count); });
+  ghost_link.insert(ghost_link.end(), count, GhostLink{.source = remote_source, .planes = 0});
+  if (!ghost_runs_.empty() && ghost_runs_.back().kind == GhostSource::remote)
+    ghost_runs_.back().count += count;
+  else
+    ghost_runs_.push_back({.kind = GhostSource::remote, .first = first - owned_, .count = count});
+}
+
+void ParticleStore::set_owned_after_migration(std::size_t count) {
+  assert(ghost_link.empty());
+  owned_ = count;
+  ghost_link.clear();
+  ghost_runs_.clear();
+}
+
 void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes) {
   const GhostLink link = ghost_link[g - owned_];
   const std::size_t s = link.source;
@@ -77,6 +95,8 @@ void ParticleStore::refresh_ghosts(const std::vector<MirrorPlane>& planes) {
         for (std::size_t k = 0; k < run.count; ++k) refresh_ghost(first + k, planes);
         break;
       }
+      case GhostSource::remote:
+        break;  // the halo exchange's (parallel/domain.hpp)
     }
   }
 }
@@ -96,6 +116,8 @@ void ParticleStore::copy_to_ghosts(std::vector<T>& values,
         }
         break;
       }
+      case GhostSource::remote:
+        break;
     }
   }
 }

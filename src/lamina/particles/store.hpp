@@ -40,16 +40,22 @@ struct MirrorPlane {
 enum class GhostSource : std::uint8_t {
   /// An owned particle of this store, mirrored across symmetry planes.
   mirror,
-  // remote: a particle of another MPI rank, from the halo exchange (issue 20).
+  /// A particle (owned or mirror ghost) of another rank of a distributed
+  /// run: its values come from the halo exchange (parallel/domain.hpp,
+  /// RemoteGhosts), never from this store.
+  remote,
 };
 
 /// Where a ghost's values come from. For a mirror ghost: the owned particle
 /// `source`, mirrored across the planes whose bits are set in `planes`
-/// (applied in increasing plane index).
+/// (applied in increasing plane index). A remote ghost has no source here
+/// (remote_source).
 struct GhostLink {
   std::uint32_t source = 0;
   std::uint32_t planes = 0;
 };
+/// The GhostLink::source of a remote ghost.
+inline constexpr std::uint32_t remote_source = 0xffffffffu;
 
 /// A run of consecutive ghosts with one kind of source: ghosts
 /// [first, first + count), counted from the first ghost.
@@ -215,18 +221,25 @@ class ParticleStore {
   /// `links[k].planes`, their fields filled by threads (refresh_ghost).
   void add_ghosts(const GhostLink* links, std::size_t count,
                   const std::vector<MirrorPlane>& planes);
+  /// Append `count` remote ghosts (GhostSource::remote), their fields sized
+  /// and left for the halo exchange to fill (parallel/domain.hpp).
+  void add_remote_ghosts(std::size_t count);
+  /// The owned count after a migration (parallel/domain.hpp) has resized
+  /// every sized field to `count` entries; there must be no ghosts.
+  void set_owned_after_migration(std::size_t count);
   /// Copy the ghost-copied hot fields (GhostCopy, particle_field_table) of
   /// mirror ghost g from its source, with the mirror transform.
   void refresh_ghost(std::size_t g, const std::vector<MirrorPlane>& planes);
-  /// Copy the ghost-copied hot fields of every ghost from its source, run by
-  /// run: for mirror ghosts positions reflected, the normal velocity
-  /// component and the shear stresses that involve the normal axis negated
-  /// (docs/physics.md 6).
+  /// Copy the ghost-copied hot fields of every mirror ghost from its source,
+  /// run by run: positions reflected, the normal velocity component and the
+  /// shear stresses that involve the normal axis negated (docs/physics.md
+  /// 6). Remote ghosts are left to the halo exchange.
   void refresh_ghosts(const std::vector<MirrorPlane>& planes);
   /// Give the ghosts of `values` (an array of this store's layout, sized to
   /// size() here) their sources' values as the mirror maps a T (MirrorImage):
   /// for an array that is not a hot field, filled on the owned particles
   /// after the last ghost refresh (the trial stress of the kernel average).
+  /// Remote ghosts are left as they are (a distributed run exchanges them).
   template <class T>
   void copy_to_ghosts(std::vector<T>& values, const std::vector<MirrorPlane>& planes) const;
 
@@ -245,6 +258,20 @@ class ParticleStore {
  private:
   std::size_t owned_ = 0;
   std::vector<GhostRun> ghost_runs_;
+};
+
+/// The ghosts of a distributed run whose values other ranks hold
+/// (GhostSource::remote; parallel/domain.hpp implements it). A backend makes
+/// them after the mirror ghosts at each neighbour build and refreshes them
+/// after the mirror ghosts at each ghost refresh.
+class RemoteGhosts {
+ public:
+  virtual ~RemoteGhosts() = default;
+  /// Append as remote ghosts every particle of the other ranks (owned or
+  /// mirror ghost there) within `range` of this rank's box.
+  virtual void append(ParticleStore& s, double range) = 0;
+  /// Give the remote ghosts their owners' current ghost-copied fields.
+  virtual void refresh(ParticleStore& s) = 0;
 };
 
 /// The registry of the particle fields: every array of ParticleStore, once,

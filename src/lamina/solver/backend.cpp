@@ -16,14 +16,17 @@ namespace {
 /// What both host backends share: the mirror ghosts and their refresh.
 class HostBackend : public Backend {
  public:
-  void refresh_ghosts(ParticleStore& s, const std::vector<MirrorPlane>& planes) override {
+  void refresh_ghosts(ParticleStore& s, const std::vector<MirrorPlane>& planes,
+                      RemoteGhosts* remote) override {
     s.refresh_ghosts(planes);
+    if (remote) remote->refresh(s);
   }
 
  protected:
   static void make_ghosts(ParticleStore& s, const std::vector<MirrorPlane>& planes,
-                          double ghost_range) {
+                          double ghost_range, RemoteGhosts* remote) {
     make_mirror_ghosts(s, planes, ghost_range);
+    if (remote) remote->append(s, ghost_range);
   }
 };
 
@@ -36,8 +39,8 @@ class ReferenceBackend final : public HostBackend {
 
   void build_neighbours(ParticleStore& s, const std::vector<MirrorPlane>& planes,
                         double ghost_range, const NeighbourCriteria& criteria,
-                        NeighbourLists& lists) override {
-    make_ghosts(s, planes, ghost_range);
+                        NeighbourLists& lists, RemoteGhosts* remote) override {
+    make_ghosts(s, planes, ghost_range, remote);
     build_neighbour_lists_brute_force(s, criteria, lists);
   }
 
@@ -79,8 +82,8 @@ class CpuBackend final : public HostBackend {
 
   void build_neighbours(ParticleStore& s, const std::vector<MirrorPlane>& planes,
                         double ghost_range, const NeighbourCriteria& criteria,
-                        NeighbourLists& lists) override {
-    make_ghosts(s, planes, ghost_range);
+                        NeighbourLists& lists, RemoteGhosts* remote) override {
+    make_ghosts(s, planes, ghost_range, remote);
     build_neighbour_lists(s, criteria, lists);
   }
 

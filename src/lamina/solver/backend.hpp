@@ -52,12 +52,16 @@ class Backend {
   /// Neighbour build: the mirror ghosts of `planes` within `ghost_range` of
   /// them (geometry/builders.hpp, make_mirror_ghosts), then both lists of
   /// `lists` for `criteria` (whose half_body is half_body_list()).
+  /// In a distributed run `remote` (else null) then appends the halo's
+  /// remote ghosts (parallel/domain.hpp) before the lists are built.
   virtual void build_neighbours(ParticleStore& s, const std::vector<MirrorPlane>& planes,
                                 double ghost_range, const NeighbourCriteria& criteria,
-                                NeighbourLists& lists) = 0;
+                                NeighbourLists& lists, RemoteGhosts* remote) = 0;
   /// Ghost refresh: each ghost takes its source's current state, mirrored
   /// (ParticleStore::refresh_ghosts).
-  virtual void refresh_ghosts(ParticleStore& s, const std::vector<MirrorPlane>& planes) = 0;
+  /// Then, in a distributed run, the remote ghosts from their owners.
+  virtual void refresh_ghosts(ParticleStore& s, const std::vector<MirrorPlane>& planes,
+                              RemoteGhosts* remote) = 0;
   /// Velocity gradient: velocity_gradient and density_rate of the owned
   /// particles from the body list (compute_velocity_gradient,
   /// sph/operators.hpp); returns the particles whose M fell back to I.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <stdexcept>
@@ -18,8 +19,22 @@
 
 namespace lamina {
 
-Solver::Solver(SolverSetup setup, ParticleStore store)
-    : setup_(std::move(setup)), store_(std::move(store)) {
+Solver::Solver(SolverSetup setup, ParticleStore store, Communicator comm)
+    : setup_(std::move(setup)), store_(std::move(store)), comm_(comm) {
+  if (comm_.distributed()) {
+    // What the halo does not carry yet (docs/parallel.md).
+    if (backend_kind(setup_) != BackendKind::cpu)
+      throw InputError(
+          "a distributed run needs the cpu backend (the reference path is one process)");
+    if (setup_.damage.enabled && setup_.damage.failure_stress == FailureStress::kernel_average)
+      throw InputError(
+          "laminate.failure_stress = \"kernel_average\" does not run on several ranks yet "
+          "(docs/parallel.md); run it on one process");
+    if (setup_.sph.artificial_stress_mean != ArtificialStressMean::none)
+      throw InputError(
+          "sph.artificial_stress_mean does not run on several ranks yet (docs/parallel.md); run "
+          "it on one process");
+  }
   store_.clear_ghosts();
   store_.shrink_to_fit();
   // The backend, once: its neighbour lists, loops and scratch serve every
@@ -89,6 +104,19 @@ Solver::Solver(SolverSetup setup, ParticleStore store)
   contact_dt_ = contact_time_step();
   update_openings();
 
+  if (comm_.distributed()) {
+    // Everything above was found on the whole model, the same on every
+    // rank; from here each rank holds its box's particles.
+    const std::vector<Vec3> where(store_.position.begin(),
+                                  store_.position.begin() + static_cast<long>(n));
+    domain_ =
+        std::make_unique<Domain>(comm_, Decomposition::recursive_bisection(where, comm_.size()));
+    domain_->keep_own(store_, where);
+    opening_of_id_.assign(n, -1);
+    for (std::size_t k = 0; k < opening_interlayer_.size(); ++k)
+      opening_of_id_[opening_interlayer_[k]] = static_cast<std::int32_t>(k);
+    regroup();
+  }
   rebuild_neighbours();
   refresh_state();
   first_dt_ = stable_time_step();
@@ -144,7 +172,57 @@ void Solver::build_opening_columns() {
   }
 }
 
+void Solver::regroup() {
+  const std::size_t n = store_.owned();
+  for (auto& g : groups_) g.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    groups_[static_cast<std::size_t>(store_.material[i])].push_back(static_cast<std::uint32_t>(i));
+  if (!domain_) return;
+  local_of_id_.assign(opening_of_id_.size(), std::numeric_limits<std::uint32_t>::max());
+  for (std::size_t i = 0; i < n; ++i) local_of_id_[store_.id[i]] = static_cast<std::uint32_t>(i);
+}
+
+void Solver::update_openings_distributed() {
+  const std::uint32_t both = laminate_open_below | laminate_open_above;
+  const std::size_t n = store_.owned();
+  // Last step's new bits become "was open": for every owned particle, which
+  // is what the one-process list of last step's particles does (the others'
+  // bits did not change), and survives a migration.
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t& t = store_.laminate_tag[i];
+    t = (t & ~(both << 2)) | ((t & both) << 2);
+  }
+  // The interlayer particles of this rank that delaminated since, then those
+  // of every rank, in rank order.
+  std::vector<std::uint32_t> fresh;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t k = opening_of_id_[store_.id[i]];
+    if (k < 0 || (store_.laminate_tag[i] & both) || !(store_.damage[i] & DamageMode::delamination))
+      continue;
+    fresh.push_back(store_.id[i]);
+  }
+  const std::vector<std::byte> all = comm_.all_gather(std::as_bytes(std::span(fresh)));
+  const std::size_t count = all.size() / sizeof(std::uint32_t);
+  constexpr std::uint32_t elsewhere = std::numeric_limits<std::uint32_t>::max();
+  for (std::size_t q = 0; q < count; ++q) {
+    std::uint32_t p = 0;
+    std::memcpy(&p, all.data() + q * sizeof p, sizeof p);
+    const auto k = static_cast<std::size_t>(opening_of_id_[p]);
+    // Delamination is permanent (docs/physics.md 5): the bits are set once.
+    if (local_of_id_[p] != elsewhere) store_.laminate_tag[local_of_id_[p]] |= both;
+    for (std::uint32_t m = opening_offset_[k]; m < opening_offset_[k + 1]; ++m)
+      if (const std::uint32_t i = local_of_id_[opening_member_[m]]; i != elsewhere)
+        store_.laminate_tag[i] |= opening_bit_[m];
+  }
+  open_interlayers_ += count;
+  cut_open_pairs_ = open_interlayers_ > 0;
+}
+
 void Solver::update_openings() {
+  if (domain_) {
+    update_openings_distributed();
+    return;
+  }
   const std::uint32_t both = laminate_open_below | laminate_open_above;
   // Last step's new bits become "was open" (laminate_pair_was_cut).
   for (const std::uint32_t i : fresh_) {
@@ -202,7 +280,11 @@ double Solver::contact_time_step() const {
 }
 
 void Solver::rebuild_neighbours() {
-  backend_->build_neighbours(store_, setup_.planes, ghost_range_, criteria_, lists_);
+  if (domain_) {
+    domain_->migrate(store_);
+    regroup();
+  }
+  backend_->build_neighbours(store_, setup_.planes, ghost_range_, criteria_, lists_, domain_.get());
   store_.reference_position.assign(store_.position.begin(),
                                    store_.position.begin() + static_cast<long>(store_.owned()));
   ++rebuilds_;
@@ -230,6 +312,7 @@ void Solver::maybe_rebuild() {
       const Vec3 d = store_.position[i] - store_.reference_position[i];
       max2 = std::max(max2, dot(d, d));
     }
+    max2 = comm_.max(max2);
     const double limit = 0.5 * std::min(criteria_.skin, criteria_.contact_skin);
     rebuild = max2 >= limit * limit;
   } else {
@@ -249,6 +332,8 @@ void Solver::maybe_rebuild() {
         hi[b + a] = std::max(hi[b + a], d[a]);
       }
     }
+    comm_.min(std::span<double>(lo, 3 * max_bodies));
+    comm_.max(std::span<double>(hi, 3 * max_bodies));
     Vec3 u[max_bodies];
     for (int b = 0; b < nb; ++b) {
       if (lo[3 * b] > hi[3 * b]) continue;  // no particles in this body
@@ -261,6 +346,7 @@ void Solver::maybe_rebuild() {
       const Vec3 d = store_.position[i] - store_.reference_position[i] - u[b];
       r2[b] = std::max(r2[b], dot(d, d));
     }
+    comm_.max(std::span<double>(r2, max_bodies));
     double spread = 0.0;
     for (int b = 0; b < nb; ++b) spread = std::max(spread, std::sqrt(r2[b]));
     rebuild = 2.0 * spread >= criteria_.skin;
@@ -271,7 +357,7 @@ void Solver::maybe_rebuild() {
   if (rebuild) {
     rebuild_neighbours();
   } else {
-    backend_->refresh_ghosts(store_, setup_.planes);
+    backend_->refresh_ghosts(store_, setup_.planes, domain_.get());
   }
 }
 
@@ -291,15 +377,19 @@ void Solver::update_sound_speed_and_stress() {
 
 void Solver::evaluate_forces(PairSource pairs) {
   compute_artificial_stress(store_, setup_.sph);
-  backend_->refresh_ghosts(store_, setup_.planes);
+  backend_->refresh_ghosts(store_, setup_.planes, domain_.get());
   const bool cut = cut_open_pairs_;
   // The SPH pair forces, and the pairs an opened interface cuts (row order).
   backend_->forces(store_, lists_.body, setup_.sph, cut, cut_pairs_, pairs);
   contact_ = compute_contact_forces(store_, lists_.contact, setup_.contact, plane_wave_modulus_);
   if (cut) {
-    // Compression across the opened interfaces (docs/laminate.md).
+    // Compression across the opened interfaces (docs/laminate.md). A remote
+    // ghost's rest share is its owner's, which the owner's side of the pair
+    // shrank alike: the tags are exchanged before the forces.
+    const bool shrunk = shrink_interface_rest_shares(store_, cut_pairs_, setup_.contact);
+    if (domain_ && comm_.any(shrunk)) domain_->refresh_tags(store_);
     const ContactResult across =
-        compute_interface_contact(store_, cut_pairs_, setup_.contact, through_thickness_modulus_);
+        interface_contact_forces(store_, cut_pairs_, setup_.contact, through_thickness_modulus_);
     contact_.energy += across.energy;
     contact_.active_pairs += across.active_pairs;
   }
@@ -402,7 +492,7 @@ double Solver::stable_time_step() const {
       if (a > 0.0) dt = std::min(dt, ca / setup_.run.cfl * std::sqrt(h / a));
     }
   }
-  return std::min(setup_.run.cfl * dt, contact_dt_);
+  return std::min(setup_.run.cfl * comm_.min(dt), contact_dt_);
 }
 
 double Solver::step(double max_dt) {
@@ -415,7 +505,7 @@ double Solver::step(double max_dt) {
 
 void Solver::step_impl(double dt) {
   ParticleStore& s = store_;
-  const std::size_t n = s.owned();
+  std::size_t n = s.owned();
   const double half = 0.5 * dt;
   double clock = omp_get_wtime();
   auto lap = [&clock](double& phase) {
@@ -435,10 +525,12 @@ void Solver::step_impl(double dt) {
   }
   lap(phases_.integration);
   maybe_rebuild();
+  n = s.owned();  // a distributed rebuild migrates particles between ranks
   lap(phases_.neighbours);
 
   // Rates at mid-step velocity, state to n+1.
   fallbacks_ = backend_->velocity_gradient(s, lists_.body, setup_.sph, cut_open_pairs_);
+  if (domain_) fallbacks_ = comm_.sum(static_cast<std::uint64_t>(fallbacks_));
   lap(phases_.gradient);
   update_materials(dt);
   update_openings();
@@ -483,15 +575,27 @@ void Solver::check_finite() const {
                        sig.xz + sig.xy + s.internal_energy[i];
     if (!std::isfinite(sum) || !(s.density[i] > 0.0)) bad = std::min(bad, i);
   }
+  if (domain_) {
+    // The first rank with a bad particle tells every rank what it found.
+    const double first = comm_.min(bad == n ? static_cast<double>(comm_.size()) : comm_.rank());
+    if (first >= comm_.size()) return;
+    std::string message = bad == n ? std::string() : finiteness_message(bad);
+    comm_.broadcast(message, static_cast<int>(first));
+    throw InstabilityError(message);
+  }
   if (bad == n) return;
-  const std::size_t i = bad;
+  throw InstabilityError(finiteness_message(bad));
+}
+
+std::string Solver::finiteness_message(std::size_t i) const {
+  const ParticleStore& s = store_;
   const char* what = !(s.density[i] > 0.0)                  ? "density"
                      : !std::isfinite(norm(s.position[i]))  ? "position"
                      : !std::isfinite(norm(s.velocity[i]))  ? "velocity"
                      : !std::isfinite(s.internal_energy[i]) ? "internal energy"
                                                             : "stress";
   const bool density = !(s.density[i] > 0.0);
-  throw InstabilityError(fmt::format(
+  return (fmt::format(
       "particle {} (body {}, material \"{}\") has a {} {} at t = {:.6g} s (step {}); density "
       "{:.6g} kg/m3, pressure {:.6g} Pa",
       s.id[i], s.body[i], setup_.materials[static_cast<std::size_t>(s.material[i])].spec.name,
@@ -522,19 +626,58 @@ Diagnostics Solver::diagnostics() const {
       cz += m * s.position[i].z;
     }
   }
+  double contact_energy = contact_.energy, released = damage_released_;
+  Vec3 contact_force = contact_.force_on_projectile;
+  if (domain_) {
+    double sums[] = {ke,
+                     ie,
+                     px,
+                     py,
+                     pz,
+                     pm,
+                     ppx,
+                     ppy,
+                     ppz,
+                     cx,
+                     cy,
+                     cz,
+                     contact_energy,
+                     released,
+                     contact_force.x,
+                     contact_force.y,
+                     contact_force.z};
+    comm_.sum(sums);
+    std::tie(ke, ie, px, py, pz, pm, ppx, ppy, ppz, cx, cy, cz) =
+        std::tuple{sums[0], sums[1], sums[2], sums[3], sums[4],  sums[5],
+                   sums[6], sums[7], sums[8], sums[9], sums[10], sums[11]};
+    contact_energy = sums[12];
+    released = sums[13];
+    contact_force = {sums[14], sums[15], sums[16]};
+  }
   Diagnostics d;
   d.kinetic = ke;
   d.internal = ie;
-  d.contact = contact_.energy;
+  d.contact = contact_energy;
   d.momentum = {px, py, pz};
   d.projectile_mass = pm;
   if (pm > 0.0) {
     d.projectile_velocity = {ppx / pm, ppy / pm, ppz / pm};
     d.projectile_position = {cx / pm, cy / pm, cz / pm};
   }
-  d.contact_force = contact_.force_on_projectile;
-  d.damage_released = damage_released_;
+  d.contact_force = contact_force;
+  d.damage_released = released;
   return d;
+}
+
+}  // namespace lamina
+
+namespace lamina {
+
+ParticleStore Solver::gathered_particles() const {
+  if (domain_) return domain_->gather(store_);
+  ParticleStore copy = store_;
+  copy.clear_ghosts();
+  return copy;
 }
 
 }  // namespace lamina

@@ -22,6 +22,8 @@
 
 #include "lamina/core/case.hpp"
 #include "lamina/neighbours/neighbour_list.hpp"
+#include "lamina/parallel/communicator.hpp"
+#include "lamina/parallel/domain.hpp"
 #include "lamina/particles/store.hpp"
 #include "lamina/solver/backend.hpp"
 #include "lamina/solver/material.hpp"
@@ -154,7 +156,13 @@ struct SolverState {
 
 class Solver {
  public:
-  Solver(SolverSetup setup, ParticleStore store);
+  /// `store`: the whole model, on every rank of `comm`. Alone (the default)
+  /// the solver keeps it all; distributed (docs/parallel.md) each rank keeps
+  /// the particles in its box of a recursive bisection of their positions,
+  /// and every collective of a step (time step, rebuild decision,
+  /// finiteness, diagnostics, openings) is taken over the ranks, so that
+  /// every rank takes the same steps.
+  Solver(SolverSetup setup, ParticleStore store, Communicator comm = {});
 
   /// One step of the stable size, or of max_dt if that is smaller (to land on
   /// an output time); returns the dt it used.
@@ -165,8 +173,15 @@ class Solver {
 
   double time() const { return time_; }
   long steps() const { return steps_; }
+  /// This rank's particles (all of them, alone): owned, then ghosts.
   const ParticleStore& particles() const { return store_; }
   ParticleStore& particles() { return store_; }
+  /// Every rank's owned particles in one store, in id order, on every rank
+  /// (collective); alone, a copy of the owned particles.
+  ParticleStore gathered_particles() const;
+  const Communicator& comm() const { return comm_; }
+  /// The halo of a distributed run (null alone).
+  const Domain* domain() const { return domain_.get(); }
   const SolverSetup& setup() const { return setup_; }
   const NeighbourLists& neighbours() const { return lists_; }
   /// What the lists were built for: the supports, skins and half body list.
@@ -235,13 +250,28 @@ class Solver {
   /// loops must cut pairs.
   void update_openings();
   void maybe_rebuild();
+  /// The owned particles per material group (and, distributed, the local
+  /// index of each id), after the owned set changed.
+  void regroup();
+  /// update_openings of a distributed run: the newly opened interlayers of
+  /// every rank, by id.
+  void update_openings_distributed();
   void check_finite() const;
+  /// What check_finite says of owned particle i.
+  std::string finiteness_message(std::size_t i) const;
   double contact_time_step() const;
   /// The rigid wall's push on the particles near it (RigidWall), into contact_.
   void add_wall_forces();
 
   SolverSetup setup_;
   ParticleStore store_;
+  Communicator comm_;
+  /// The decomposition and the halo (parallel/domain.hpp), where distributed.
+  std::unique_ptr<Domain> domain_;
+  /// Distributed: the local index of each id (npos where another rank owns it).
+  std::vector<std::uint32_t> local_of_id_;
+  /// Distributed: the k of opening_interlayer_ for each id (-1: none).
+  std::vector<std::int32_t> opening_of_id_;
   NeighbourLists lists_;
   NeighbourCriteria criteria_;
   std::vector<std::vector<std::uint32_t>> groups_;  ///< owned particles per material
@@ -288,7 +318,8 @@ class Solver {
   // Delamination that opens (docs/laminate.md): the interlayer particles,
   // each one's column members (CSR, offsets per interlayer particle) and the
   // tag bit each member takes when it opens; the cut pairs of the last force
-  // evaluation in order.
+  // evaluation in order. (Built on the whole model, where an index is the
+  // particle's id; a distributed run reads them as ids.)
   std::vector<std::uint32_t> opening_interlayer_;
   std::vector<std::uint32_t> opening_offset_;
   std::vector<std::uint32_t> opening_member_;

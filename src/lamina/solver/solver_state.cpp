@@ -54,6 +54,13 @@ void copy_in_parallel(void* to, const void* from, std::size_t bytes) {
     std::memcpy(d + p * piece, s + p * piece, std::min(piece, bytes - p * piece));
 }
 
+// A distributed run's state is every rank's (docs/parallel.md): not yet.
+[[noreturn]] void throw_distributed_checkpoint() {
+  throw InputError(
+      "checkpoints of a run on several ranks are not written or read yet (docs/parallel.md); "
+      "run on one process to checkpoint or resume");
+}
+
 }  // namespace
 
 SolverState Solver::save_state() const {
@@ -63,6 +70,7 @@ SolverState Solver::save_state() const {
 }
 
 SolverState Solver::state_view() const {
+  if (domain_) throw_distributed_checkpoint();
   SolverState state;
   const std::size_t n = store_.owned();
   for_each_particle_field<saved>([&](const auto& f) {
@@ -92,6 +100,7 @@ void Solver::state_scalars(SolverState& state, std::size_t n) const {
 }
 
 void Solver::save_state(SolverState& state) const {
+  if (domain_) throw_distributed_checkpoint();
   const std::size_t n = store_.owned();
   std::size_t k = 0;
   for_each_particle_field<saved>([&](const auto& f) {
@@ -119,6 +128,7 @@ void Solver::save_state(SolverState& state) const {
 }
 
 void Solver::restore_state(const SolverState& state) {
+  if (domain_) throw_distributed_checkpoint();
   const std::size_t n = store_.owned();
   if (state.particles != n)
     throw InputError(fmt::format(
@@ -189,7 +199,7 @@ void Solver::restore_state(const SolverState& state) {
   std::memcpy(store_.position.data(), reference.bytes.data(), reference.bytes.size());
   rebuild_neighbours();
   std::memcpy(store_.position.data(), current.bytes.data(), current.bytes.size());
-  backend_->refresh_ghosts(store_, setup_.planes);
+  backend_->refresh_ghosts(store_, setup_.planes, domain_.get());
 
   time_ = state.time;
   steps_ = state.steps;

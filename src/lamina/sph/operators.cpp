@@ -280,17 +280,19 @@ void collect_cut_pairs(const ParticleStore& s, const NeighbourList& body,
   }
 }
 
-ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
-                                        const ContactSettings& settings,
-                                        const std::vector<double>& through_thickness_modulus) {
+bool shrink_interface_rest_shares(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
+                                  const ContactSettings& settings) {
   const std::size_t n = s.owned();
-  double energy = 0.0;
-  std::size_t active = 0;
-  const double ratio = settings.distance_ratio, stiffness = settings.stiffness;
+  const double ratio = settings.distance_ratio;
   // A ghost's rest share is its source's: a pair (i, ghost of k) and its
   // mirror image (k, ghost of i) must see the same d0, or the two push i and
   // k differently and the momentum normal to the interface drifts.
-  auto owner = [&](std::size_t p) -> std::size_t { return p < n ? p : s.ghost_link[p - n].source; };
+  // (A remote ghost is its own owner here: its rank shrinks the original.)
+  auto owner = [&](std::size_t p) -> std::size_t {
+    if (p < n) return p;
+    const std::uint32_t source = s.ghost_link[p - n].source;
+    return source == remote_source ? p : source;
+  };
   // First the pairs' first step as cut pairs, closer than d0: both
   // particles' rest share shrinks to r / d0 (it never grows), so that the
   // spring starts unloaded and takes over only the compression that follows,
@@ -321,6 +323,23 @@ ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std:
         s.laminate_tag[j] = (s.laminate_tag[j] & ~laminate_rest_mask) |
                             (s.laminate_tag[owner(j)] & laminate_rest_mask);
     }
+  return shrunk;
+}
+
+ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
+                                        const ContactSettings& settings,
+                                        const std::vector<double>& through_thickness_modulus) {
+  shrink_interface_rest_shares(s, pairs, settings);
+  return interface_contact_forces(s, pairs, settings, through_thickness_modulus);
+}
+
+ContactResult interface_contact_forces(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
+                                       const ContactSettings& settings,
+                                       const std::vector<double>& through_thickness_modulus) {
+  const std::size_t n = s.owned();
+  double energy = 0.0;
+  std::size_t active = 0;
+  const double ratio = settings.distance_ratio, stiffness = settings.stiffness;
   // Serial, in the pairs' order: the sums do not depend on the thread count,
   // and the cut pairs are a small share of all pairs.
   for (std::size_t q = 0; q + 1 < pairs.size(); q += 2) {

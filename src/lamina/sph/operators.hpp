@@ -105,19 +105,33 @@ ContactResult compute_contact_forces(ParticleStore& s, const NeighbourList& cont
                                      const ContactSettings& settings,
                                      const std::vector<double>& plane_wave_modulus);
 
+/// The first half of the contact across an opened interface: each cut pair
+/// of `pairs` on its first step as a cut pair and closer than d0 shrinks the
+/// rest share (laminate_tag) of both its particles to r / d0, never up; a
+/// mirror ghost's share is its source's, and is copied back to the ghosts.
+/// A remote ghost's share changes here only (its owner shrinks its own from
+/// the same pair; a distributed run exchanges the tags after this call).
+/// Returns whether any share shrank. interface_contact_forces follows.
+bool shrink_interface_rest_shares(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
+                                  const ContactSettings& settings);
+
 /// Contact across an opened interface (docs/laminate.md, "Delamination that
-/// opens"): each cut pair (i, j) of `pairs` (flat: i0, j0, i1, j1, ...)
-/// closer than d0 = ratio (dp_i + dp_j)/2 pushes as compute_contact_forces'
-/// spring and dashpot do, with k = stiffness M d0 and M the larger of the two
-/// materials' plane-wave moduli through the thickness (material axis 3:
-/// C33 of a ply, not the fibre's C11), by material index. d0 is shortened to
-/// the pair's distance where the pair was closer than d0 on its first step
-/// as a cut pair (the rest share of laminate_tag, which this call sets). A pair with a ghost
-/// moves only its owned particle and counts half its spring energy (the
-/// other half is the mirror image's). Sums in the pairs' order. Adds to
-/// acceleration and energy_rate.
+/// opens"): shrink_interface_rest_shares, then interface_contact_forces.
 ContactResult compute_interface_contact(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
                                         const ContactSettings& settings,
                                         const std::vector<double>& through_thickness_modulus);
+
+/// The forces of the contact across an opened interface, once the rest
+/// shares are set (shrink_interface_rest_shares): each cut pair (i, j) of `pairs` (flat: i0, j0,
+/// i1, j1, ...) closer than d0 = ratio (dp_i + dp_j)/2 pushes as compute_contact_forces' spring and
+/// dashpot do, with k = stiffness M d0 and M the larger of the two materials' plane-wave moduli
+/// through the thickness (material axis 3: C33 of a ply, not the fibre's C11), by material index.
+/// d0 is shortened to the pair's distance where the pair was closer than d0 on its first step as a
+/// cut pair (the rest share of laminate_tag). A pair with a ghost moves only its owned particle and
+/// counts half its spring energy (the other half is the mirror image's). Sums in the pairs' order.
+/// Adds to acceleration and energy_rate.
+ContactResult interface_contact_forces(ParticleStore& s, const std::vector<std::uint32_t>& pairs,
+                                       const ContactSettings& settings,
+                                       const std::vector<double>& through_thickness_modulus);
 
 }  // namespace lamina

@@ -1,0 +1,236 @@
+#include "lamina/parallel/communicator.hpp"
+
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+#ifdef LAMINA_HAVE_MPI
+#define OMPI_SKIP_MPICXX 1  // the C bindings only
+#include <mpi.h>
+#endif
+
+namespace lamina {
+namespace {
+
+bool& initialised_here() {
+  static bool flag = false;
+  return flag;
+}
+
+#ifdef LAMINA_HAVE_MPI
+MPI_Comm handle(bool world) { return world ? MPI_COMM_WORLD : MPI_COMM_SELF; }
+
+void check(int rc, const char* what) {
+  if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
+}
+#endif
+
+}  // namespace
+
+bool mpi_built_in() {
+#ifdef LAMINA_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
+bool started_by_mpirun() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
+    if (std::getenv(name)) return true;
+  return false;
+}
+
+Communicator Communicator::world() {
+  Communicator c;
+#ifdef LAMINA_HAVE_MPI
+  int on = 0;
+  MPI_Initialized(&on);
+  if (!on) return c;
+  c.world_ = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &c.rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &c.size_);
+#endif
+  return c;
+}
+
+double Communicator::min(double value) const {
+  min(std::span<double>(&value, 1));
+  return value;
+}
+double Communicator::max(double value) const {
+  max(std::span<double>(&value, 1));
+  return value;
+}
+double Communicator::sum(double value) const {
+  sum(std::span<double>(&value, 1));
+  return value;
+}
+
+std::uint64_t Communicator::sum(std::uint64_t value) const {
+#ifdef LAMINA_HAVE_MPI
+  if (distributed())
+    check(MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_UINT64_T, MPI_SUM, handle(world_)),
+          "MPI_Allreduce");
+#endif
+  return value;
+}
+
+#ifdef LAMINA_HAVE_MPI
+#define LAMINA_REDUCE(OP)                                                                         \
+  if (distributed() && !values.empty())                                                           \
+    check(MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_DOUBLE, \
+                        OP, handle(world_)),                                                      \
+          "MPI_Allreduce");
+#else
+#define LAMINA_REDUCE(OP) (void)values;
+#endif
+void Communicator::min(std::span<double> values) const { LAMINA_REDUCE(MPI_MIN) }
+void Communicator::max(std::span<double> values) const { LAMINA_REDUCE(MPI_MAX) }
+void Communicator::sum(std::span<double> values) const { LAMINA_REDUCE(MPI_SUM) }
+#undef LAMINA_REDUCE
+
+bool Communicator::any(bool value) const {
+#ifdef LAMINA_HAVE_MPI
+  if (distributed()) {
+    int v = value ? 1 : 0;
+    check(MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_LOR, handle(world_)), "MPI_Allreduce");
+    return v != 0;
+  }
+#endif
+  return value;
+}
+
+std::vector<std::byte> Communicator::all_gather(std::span<const std::byte> mine) const {
+#ifdef LAMINA_HAVE_MPI
+  if (distributed()) {
+    // Counts in bytes as MPI ints: a piece over 2 GB would need a derived type.
+    if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw std::runtime_error("MPI: one rank's piece of a gather is over 2 GB");
+    const int count = static_cast<int>(mine.size());
+    std::vector<int> counts(static_cast<std::size_t>(size_)), offsets(counts.size() + 1, 0);
+    check(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, handle(world_)),
+          "MPI_Allgather");
+    for (std::size_t r = 0; r < counts.size(); ++r) offsets[r + 1] = offsets[r] + counts[r];
+    std::vector<std::byte> all(static_cast<std::size_t>(offsets.back()));
+    check(MPI_Allgatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(),
+                         MPI_BYTE, handle(world_)),
+          "MPI_Allgatherv");
+    return all;
+  }
+#endif
+  return {mine.begin(), mine.end()};
+}
+
+std::vector<std::vector<std::byte>> Communicator::all_to_all(
+    const std::vector<std::vector<std::byte>>& send) const {
+  std::vector<std::vector<std::byte>> recv(static_cast<std::size_t>(size_));
+#ifdef LAMINA_HAVE_MPI
+  if (distributed()) {
+    const auto n = static_cast<std::size_t>(size_);
+    std::vector<int> scount(n, 0), rcount(n, 0);
+    for (std::size_t r = 0; r < n && r < send.size(); ++r)
+      scount[r] = static_cast<int>(send[r].size());
+    check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, handle(world_)),
+          "MPI_Alltoall");
+    std::vector<MPI_Request> requests;
+    for (std::size_t r = 0; r < n; ++r) {
+      recv[r].resize(static_cast<std::size_t>(rcount[r]));
+      if (rcount[r] == 0 || r == static_cast<std::size_t>(rank_)) continue;
+      check(MPI_Irecv(recv[r].data(), rcount[r], MPI_BYTE, static_cast<int>(r), 7, handle(world_),
+                      &requests.emplace_back()),
+            "MPI_Irecv");
+    }
+    for (std::size_t r = 0; r < n; ++r) {
+      if (scount[r] == 0 || r == static_cast<std::size_t>(rank_)) continue;
+      check(MPI_Isend(send[r].data(), scount[r], MPI_BYTE, static_cast<int>(r), 7, handle(world_),
+                      &requests.emplace_back()),
+            "MPI_Isend");
+    }
+    if (static_cast<std::size_t>(rank_) < send.size())
+      recv[static_cast<std::size_t>(rank_)] = send[static_cast<std::size_t>(rank_)];
+    check(MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE),
+          "MPI_Waitall");
+    return recv;
+  }
+#endif
+  if (!send.empty()) recv[0] = send[0];
+  return recv;
+}
+
+void Communicator::exchange(const std::vector<int>& to,
+                            const std::vector<std::span<const std::byte>>& send,
+                            const std::vector<int>& from,
+                            const std::vector<std::span<std::byte>>& recv) const {
+#ifdef LAMINA_HAVE_MPI
+  if (distributed()) {
+    std::vector<MPI_Request> requests;
+    requests.reserve(to.size() + from.size());
+    for (std::size_t k = 0; k < from.size(); ++k)
+      check(MPI_Irecv(recv[k].data(), static_cast<int>(recv[k].size()), MPI_BYTE, from[k], 11,
+                      handle(world_), &requests.emplace_back()),
+            "MPI_Irecv");
+    for (std::size_t k = 0; k < to.size(); ++k)
+      check(MPI_Isend(send[k].data(), static_cast<int>(send[k].size()), MPI_BYTE, to[k], 11,
+                      handle(world_), &requests.emplace_back()),
+            "MPI_Isend");
+    check(MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE),
+          "MPI_Waitall");
+    return;
+  }
+#endif
+  // Alone: only messages to itself.
+  for (std::size_t k = 0; k < from.size(); ++k)
+    for (std::size_t q = 0; q < to.size(); ++q)
+      if (to[q] == from[k] && send[q].size() == recv[k].size() && !send[q].empty())
+        std::memcpy(recv[k].data(), send[q].data(), send[q].size());
+}
+
+void Communicator::broadcast(std::string& text, int root) const {
+#ifdef LAMINA_HAVE_MPI
+  if (distributed()) {
+    auto length = static_cast<std::uint64_t>(text.size());
+    check(MPI_Bcast(&length, 1, MPI_UINT64_T, root, handle(world_)), "MPI_Bcast");
+    text.resize(length);
+    check(MPI_Bcast(text.data(), static_cast<int>(length), MPI_CHAR, root, handle(world_)),
+          "MPI_Bcast");
+  }
+#endif
+  (void)text;
+  (void)root;
+}
+
+void Communicator::barrier() const {
+#ifdef LAMINA_HAVE_MPI
+  if (distributed()) check(MPI_Barrier(handle(world_)), "MPI_Barrier");
+#endif
+}
+
+ParallelSession::ParallelSession(int& argc, char**& argv) {
+#ifdef LAMINA_HAVE_MPI
+  if (started_by_mpirun()) {
+    int provided = 0;
+    // OpenMP threads inside each rank; only the main thread calls MPI.
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    initialised_here() = true;
+  }
+#endif
+  (void)argc;
+  (void)argv;
+}
+
+ParallelSession::~ParallelSession() {
+#ifdef LAMINA_HAVE_MPI
+  if (initialised_here()) MPI_Finalize();
+#endif
+}
+
+void ParallelSession::abort(int code) {
+#ifdef LAMINA_HAVE_MPI
+  if (initialised_here()) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  std::exit(code);
+}
+
+}  // namespace lamina

@@ -1,0 +1,77 @@
+#pragma once
+/// One rank's share of a distributed run (docs/parallel.md): the particles it
+/// owns (those in its box of the Decomposition), and the halo, the particles
+/// of the other ranks that its owned particles reach.
+///
+///   - migrate(): at a neighbour rebuild, every owned particle that has left
+///     the box goes to the rank whose box holds it, with every field it has
+///     (particle_field_table: each field that is sized); the owned
+///     particles stay in id order, so the order is a function of which
+///     particles a rank owns.
+///   - append() (RemoteGhosts): after the mirror ghosts are made, each rank
+///     sends every particle it holds (owned, and the mirror ghosts it made of
+///     them) that lies within the ghost range of another rank's box; they
+///     arrive as remote ghosts, in sender order. A mirror ghost is made by
+///     its source's owner only, so a symmetry plane that a rank boundary
+///     touches is covered once.
+///   - refresh() (RemoteGhosts): the same particles' ghost-copied fields
+///     again, point to point, with the sizes known from append().
+///   - gather(): every rank's owned particles in one store in id order, on
+///     every rank, for the outputs.
+///
+/// The lists found at a rebuild hold until the next one for the reason the
+/// neighbour lists do: a particle that was farther than the ghost range
+/// (support plus skin) from a box cannot come within the support of a
+/// particle in it before the skin is used up (Solver::maybe_rebuild).
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "lamina/parallel/communicator.hpp"
+#include "lamina/parallel/decomposition.hpp"
+#include "lamina/particles/store.hpp"
+
+namespace lamina {
+
+class Domain final : public RemoteGhosts {
+ public:
+  Domain(Communicator comm, Decomposition decomposition);
+
+  const Communicator& comm() const { return comm_; }
+  const Decomposition& decomposition() const { return decomposition_; }
+
+  /// Of a store that every rank holds whole (as built from the case, or
+  /// restored from a checkpoint), keep the particles whose `where` (one per
+  /// owned particle, e.g. the positions) lies in this rank's box; no ghosts.
+  void keep_own(ParticleStore& s, const std::vector<Vec3>& where) const;
+  /// Send the owned particles outside this rank's box to their owners and
+  /// take in those sent here (collective; drops the ghosts first).
+  void migrate(ParticleStore& s);
+  void append(ParticleStore& s, double range) override;
+  void refresh(ParticleStore& s) override;
+  /// One ghost-copied field's remote ghosts only (e.g. the laminate tags
+  /// after the interface contact changed them).
+  void refresh_tags(ParticleStore& s);
+  /// Every rank's owned particles, every sized field, in id order; no ghosts.
+  ParticleStore gather(const ParticleStore& s) const;
+
+  /// Halo figures of the last append(): particles sent and received.
+  std::size_t halo_sent() const;
+  std::size_t halo_received() const;
+
+ private:
+  /// Which fields of particle_field_table are sized on some rank (in table order).
+  std::vector<std::uint8_t> present_fields(const ParticleStore& s) const;
+  void pack_refreshed(const ParticleStore& s);
+
+  Communicator comm_;
+  Decomposition decomposition_;
+  // The halo of the last append(): per partner rank, the local indices sent
+  // (to_index_[k] for rank to_[k]) and where its ghosts begin here.
+  std::vector<int> to_, from_;
+  std::vector<std::vector<std::uint32_t>> to_index_;
+  std::vector<std::size_t> from_first_, from_count_;
+  std::vector<std::vector<std::byte>> send_buffer_, recv_buffer_;
+};
+
+}  // namespace lamina

@@ -1,0 +1,139 @@
+// A run on N ranks against the same run on one process (docs/parallel.md):
+// the ctest label `mpi` runs this under mpirun -np 1, 2, 3 and 4. Every rank
+// also runs the one-process solver on the whole model, so each compares
+// the gathered particles with its own reference.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lamina/parallel/communicator.hpp"
+#include "lamina/parallel/decomposition.hpp"
+#include "lamina/setup/case_reader.hpp"
+#include "lamina/setup/model.hpp"
+#include "lamina/solver/solver.hpp"
+
+namespace lamina {
+namespace {
+
+std::filesystem::path case_file(const std::string& name) {
+  return std::filesystem::path(LAMINA_SOURCE_DIR) / "cases" / name;
+}
+
+/// Both solvers from one case: the one-process one and the distributed one.
+struct Pair {
+  Solver alone;
+  Solver spread;
+};
+
+Pair both(const Case& c) {
+  Model a = build_model(c);
+  Model b = build_model(c);
+  return {Solver(a.setup, std::move(a.store)),
+          Solver(b.setup, std::move(b.store), Communicator::world())};
+}
+
+/// The largest |a - b| / scale over the owned particles of two stores in id
+/// order, for one Vec3 field.
+double worst(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::size_t n, double scale) {
+  double w = 0.0;
+  for (std::size_t i = 0; i < n; ++i) w = std::max(w, norm(a[i] - b[i]) / scale);
+  return w;
+}
+
+TEST(DistributedSolver, IsoPlateMatchesOneProcessOver200Steps) {
+  const Communicator world = Communicator::world();
+  const Case c = read_case(case_file("iso-plate-600.toml"), {"model.spacing=0.32 mm"});
+  Pair p = both(c);
+  for (int k = 0; k < 200; ++k) {
+    const double dt = p.alone.step();
+    const double dt_spread = p.spread.step();
+    ASSERT_EQ(dt, dt_spread) << "step " << k << ": the ranks agree on one time step";
+  }
+  const ParticleStore& a = p.alone.particles();
+  const ParticleStore g = p.spread.gathered_particles();
+  ASSERT_EQ(g.owned(), a.owned());
+  for (std::size_t i = 0; i < a.owned(); ++i) ASSERT_EQ(g.id[i], a.id[i]);
+  // Scales: the plate's size for positions, the impact speed for velocities.
+  const double dx = worst(a.position, g.position, a.owned(), 9e-3);
+  const double dv = worst(a.velocity, g.velocity, a.owned(), 600.0);
+  if (world.root()) std::printf("iso-plate: worst position %.3g, velocity %.3g\n", dx, dv);
+  EXPECT_LT(dx, 1e-10);
+  EXPECT_LT(dv, 1e-10);
+  const Diagnostics da = p.alone.diagnostics(), ds = p.spread.diagnostics();
+  EXPECT_NEAR(ds.total(), da.total(), 1e-10 * da.total());
+  EXPECT_NEAR(norm(ds.momentum - da.momentum), 0.0, 1e-10 * norm(da.momentum));
+  if (world.distributed()) {
+    // Every rank holds particles, and some of them came through the halo.
+    EXPECT_GT(p.spread.particles().owned(), 0u);
+    EXPECT_GT(p.spread.domain()->halo_received(), 0u);
+  }
+}
+
+TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterContact) {
+  // The paper's coarse case: plies, interlayers, damage, delamination that
+  // opens and its interface contact, the ball's contact, two mirror planes.
+  const Case c = read_case(case_file("paper-coarse-600.toml"));
+  Pair p = both(c);
+  const double contact = c.projectile.gap / c.projectile.approach_speed();
+  // The time steps agree to round-off (the sound speeds do); both take the
+  // smaller, so that the states compared are of one time.
+  while (p.alone.time() < contact + 1.0e-6) {
+    const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
+    ASSERT_NEAR(p.spread.stable_time_step(), p.alone.stable_time_step(), 1e-12 * dt);
+    ASSERT_EQ(p.alone.step(dt), dt);
+    ASSERT_EQ(p.spread.step(dt), dt);
+  }
+  const ParticleStore& a = p.alone.particles();
+  const ParticleStore g = p.spread.gathered_particles();
+  ASSERT_EQ(g.owned(), a.owned());
+  std::array<std::size_t, 5> ca{}, cg{};
+  for (std::size_t i = 0; i < a.owned(); ++i)
+    for (int m = 0; m < 5; ++m) {
+      ca[static_cast<std::size_t>(m)] += (a.damage[i] >> m) & 1u;
+      cg[static_cast<std::size_t>(m)] += (g.damage[i] >> m) & 1u;
+    }
+  for (std::size_t m = 0; m < 5; ++m) {
+    EXPECT_GT(ca[m] + (m == 4 ? 1 : 0), 0u) << "mode " << m << " is reached by 1 us";
+    EXPECT_LE(std::abs(static_cast<double>(cg[m]) - static_cast<double>(ca[m])),
+              0.005 * static_cast<double>(ca[m]) + 0.5)
+        << "damaged particles of mode " << m;
+  }
+  const Diagnostics da = p.alone.diagnostics(), ds = p.spread.diagnostics();
+  if (Communicator::world().root())
+    std::printf(
+        "damage one process %zu %zu %zu %zu %zu, ranks %zu %zu %zu %zu %zu; ball %.12g %.12g\n",
+        ca[0], ca[1], ca[2], ca[3], ca[4], cg[0], cg[1], cg[2], cg[3], cg[4],
+        da.projectile_velocity.z, ds.projectile_velocity.z);
+  EXPECT_NEAR(ds.projectile_velocity.z, da.projectile_velocity.z,
+              1e-6 * std::abs(da.projectile_velocity.z));
+  EXPECT_NEAR(ds.total(), da.total(), 1e-6 * da.total());
+}
+
+TEST(Decomposition, BisectionBalancesCountsAndCoversSpace) {
+  std::vector<Vec3> points;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 10; ++j)
+      for (int k = 0; k < 4; ++k) points.push_back({0.1 * i, 0.1 * j, 0.1 * k});
+  for (int parts = 1; parts <= 5; ++parts) {
+    const Decomposition d = Decomposition::recursive_bisection(points, parts);
+    std::vector<int> count(static_cast<std::size_t>(parts), 0);
+    for (const Vec3& x : points) {
+      const int p = d.part_of(x);
+      ++count[static_cast<std::size_t>(p)];
+      EXPECT_EQ(d.box(p).distance(x), 0.0);
+    }
+    const auto [lo, hi] = std::minmax_element(count.begin(), count.end());
+    // Balanced to one lattice plane of the 10 x 4 = 40 points across the cut.
+    EXPECT_LE(*hi - *lo, 40) << parts << " parts";
+    // A point far outside still has an owner.
+    EXPECT_GE(d.part_of({-5.0, 7.0, 100.0}), 0);
+  }
+}
+
+}  // namespace
+}  // namespace lamina
