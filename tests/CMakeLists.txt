@@ -43,4 +43,13 @@ if(LAMINA_WITH_MPI)
     set_tests_properties(mpi_ranks_${ranks} PROPERTIES LABELS mpi COST 20 TIMEOUT 600
                          ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
   endforeach()
+  # lamina run under mpirun, started by the tests themselves.
+  file(GLOB mpi_run_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi_run/*.cpp)
+  add_executable(lamina_mpi_run_tests ${mpi_run_sources})
+  target_link_libraries(lamina_mpi_run_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(lamina_mpi_run_tests PRIVATE LAMINA_BINARY="$<TARGET_FILE:lamina>"
+                             LAMINA_MPIRUN="${LAMINA_MPIRUN}" LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(lamina_mpi_run_tests lamina)
+  gtest_discover_tests(lamina_mpi_run_tests PROPERTIES LABELS mpi COST 20 RUN_SERIAL TRUE
+                       ENVIRONMENT OMP_WAIT_POLICY=passive DISCOVERY_TIMEOUT 60)
 endif()

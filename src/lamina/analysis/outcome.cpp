@@ -6,7 +6,9 @@
 
 namespace lamina {
 
-ProjectileMotion projectile_motion(const ParticleStore& s) {
+ProjectileMotion projectile_motion(const ParticleStore& s) { return projectile_motion(s, {}); }
+
+ProjectileMotion projectile_motion(const ParticleStore& s, const Communicator& comm) {
   ProjectileMotion m;
   m.top_z = -std::numeric_limits<double>::infinity();
   m.bottom_z = std::numeric_limits<double>::infinity();
@@ -19,6 +21,15 @@ ProjectileMotion projectile_motion(const ParticleStore& s) {
     momentum += mass * s.velocity[i];
     m.top_z = std::max(m.top_z, s.position[i].z);
     m.bottom_z = std::min(m.bottom_z, s.position[i].z);
+  }
+  if (comm.distributed()) {
+    double sums[] = {m.mass, moment.x, moment.y, moment.z, momentum.x, momentum.y, momentum.z};
+    comm.sum(sums);
+    m.mass = sums[0];
+    moment = {sums[1], sums[2], sums[3]};
+    momentum = {sums[4], sums[5], sums[6]};
+    m.top_z = comm.max(m.top_z);
+    m.bottom_z = comm.min(m.bottom_z);
   }
   if (m.mass > 0.0) {
     // Divided, not multiplied by 1 / mass: the summary's residual velocity

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "lamina/core/tensor.hpp"
+#include "lamina/parallel/communicator.hpp"
 #include "lamina/particles/store.hpp"
 
 namespace lamina {
@@ -30,6 +31,9 @@ struct ProjectileMotion {
 /// The projectile's motion in `store` (owned particles of body 0); mass 0
 /// when the model has no projectile particle.
 ProjectileMotion projectile_motion(const ParticleStore& store);
+/// The same over the owned particles of every rank of `comm` (alone: the same
+/// sums in the same order as the one above).
+ProjectileMotion projectile_motion(const ParticleStore& store, const Communicator& comm);
 
 enum class Outcome { undecided, perforated, rebounded, stopped };
 std::string to_string(Outcome o);

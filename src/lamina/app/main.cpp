@@ -14,6 +14,7 @@
 #include <malloc.h>
 
 #include "lamina/core/error.hpp"
+#include "lamina/parallel/communicator.hpp"
 #include "lamina/run/ballistic.hpp"
 #include "lamina/run/bench.hpp"
 #include "lamina/run/install_paths.hpp"
@@ -45,6 +46,8 @@ void keep_freed_memory() {
 // Report how a run (fresh or resumed) ended and give its exit code.
 int finish_run(const lamina::RunResult& r, const lamina::RunOptions& options) {
   using lamina::RunStatus;
+  // (On several ranks every rank ends alike: rank 0 says how.)
+  const bool say = lamina::Communicator::world().root();
   switch (r.status) {
     case RunStatus::completed:
       if (!options.quiet)
@@ -52,19 +55,47 @@ int finish_run(const lamina::RunResult& r, const lamina::RunOptions& options) {
                      (options.out / "report.html").c_str());
       return code(lamina::ExitCode::success);
     case RunStatus::unstable:
-      std::fprintf(stderr, "error: the run went unstable: %s\n", r.message.c_str());
+      if (say) std::fprintf(stderr, "error: the run went unstable: %s\n", r.message.c_str());
       return code(lamina::ExitCode::unstable);
     case RunStatus::interrupted:
-      std::fprintf(stderr, "stopped: %s; results so far in %s\n", r.message.c_str(),
-                   options.out.c_str());
+      if (say)
+        std::fprintf(stderr, "stopped: %s; results so far in %s\n", r.message.c_str(),
+                     options.out.c_str());
       return 130;
   }
   return code(lamina::ExitCode::failure);
 }
 
+int lamina_main(int argc, char** argv);
+
+// Report an error that ends the program. On several ranks: every rank says
+// what it found (rank 0 plainly, the others with their rank, so that an
+// error one rank alone meets is not lost), and input errors, which every
+// rank meets alike, from rank 0 alone.
+void report_error(const char* prefix, const char* what, bool input) {
+  const lamina::Communicator world = lamina::Communicator::world();
+  if (world.root())
+    std::fprintf(stderr, "%s%s\n", prefix, what);
+  else if (!input)
+    std::fprintf(stderr, "[rank %d] %s%s\n", world.rank(), prefix, what);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  lamina::ParallelSession mpi(argc, argv);
+  const int rc = lamina_main(argc, argv);
+  // An error on several ranks: the others may wait in a collective for the
+  // rank that stopped; MPI_Abort ends them all (a run's own outcomes, such as
+  // an unstable run, end every rank alike and return normally).
+  if (rc != 0 && rc != 3 && rc != 130 && lamina::Communicator::world().distributed())
+    lamina::ParallelSession::abort(rc);
+  return rc;
+}
+
+namespace {
+
+int lamina_main(int argc, char** argv) {
   using namespace lamina;
   keep_freed_memory();
   CLI::App app{"lamina: SPH prediction of high-velocity impact damage in composite laminates"};
@@ -192,6 +223,15 @@ int main(int argc, char** argv) {
     return code(ExitCode::bad_input);
   }
 
+  const Communicator world = Communicator::world();
+  if (!world.root()) quiet = true;
+  if (world.distributed() && !*run) {
+    report_error("error: ",
+                 "on several MPI ranks only lamina run runs for now (docs/parallel.md); "
+                 "run the others on one process",
+                 true);
+    return code(ExitCode::bad_input);
+  }
   try {
     if (*bench) {
       if (bench_steps == "all")
@@ -282,6 +322,7 @@ int main(int argc, char** argv) {
     // One run's results are not silently replaced by another's (as Abaqus
     // asks before it replaces a job's files); the studies' members and
     // --resume decide for themselves.
+    // (On several ranks every rank looks before rank 0 writes: the barrier below.)
     if (!overwrite)
       for (const char* file :
            {"summary.json", "history.csv", "particles.pvd", "case.resolved.toml", "checkpoints"})
@@ -291,22 +332,28 @@ int main(int argc, char** argv) {
                           "--overwrite to replace them, or go on with that run with "
                           "lamina run --resume {}",
                           options.out.string(), file, options.out.string()));
+    world.barrier();
     if (!quiet)
-      std::fprintf(stderr, "%s: running case \"%s\" into %s\n", version_string().c_str(),
-                   c.run.name.c_str(), options.out.c_str());
+      std::fprintf(
+          stderr, "%s: running case \"%s\" into %s%s\n", version_string().c_str(),
+          c.run.name.c_str(), options.out.c_str(),
+          world.distributed() ? fmt::format(" on {} MPI ranks", world.size()).c_str() : "");
     return finish_run(run_simulation(c, options), options);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    report_error("error: ", e.what(), true);
     return code(ExitCode::bad_input);
   } catch (const IoError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    report_error("error: ", e.what(), false);
     return code(ExitCode::io_failure);
   } catch (const InstabilityError& e) {
-    std::fprintf(stderr, "error: the run went unstable: %s\n", e.what());
+    report_error("error: the run went unstable: ", e.what(), false);
     return code(ExitCode::unstable);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "internal error: %s (please report this)\n", e.what());
+    report_error("internal error: ", (std::string(e.what()) + " (please report this)").c_str(),
+                 false);
     return code(ExitCode::failure);
   }
   return code(ExitCode::failure);
 }
+
+}  // namespace

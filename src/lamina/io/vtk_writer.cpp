@@ -255,6 +255,44 @@ AtomicFile write_vtu_lazy(const std::filesystem::path& path, std::span<const Vec
   return file;
 }
 
+void write_pvtu(const std::filesystem::path& path, const std::vector<LazyField>& fields,
+                const std::vector<std::string>& pieces, double time) {
+  std::string xml = "<?xml version=\"1.0\"?>\n<!-- lamina particle frame in pieces; units: SI\n";
+  for (const LazyField& field : fields)
+    xml += fmt::format("     {}: {}\n", comment_safe(field.name),
+                       field.unit.empty() ? "-" : comment_safe(field.unit));
+  xml += "-->\n";
+  xml +=
+      "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n";
+  xml += "  <PUnstructuredGrid GhostLevel=\"0\">\n";
+  xml += fmt::format(
+      "    <PFieldData>\n"
+      "      <PDataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
+      "format=\"ascii\">{}</PDataArray>\n"
+      "    </PFieldData>\n",
+      time);
+  xml +=
+      "    <PPoints>\n      <PDataArray type=\"Float64\" Name=\"Points\" "
+      "NumberOfComponents=\"3\"/>\n    </PPoints>\n";
+  xml += "    <PPointData>\n";
+  for (const LazyField& field : fields) {
+    xml += fmt::format("      <PDataArray type=\"{}\" Name=\"{}\"", type_name(field),
+                       xml_escape(field.name));
+    if (field.components > 1) xml += fmt::format(" NumberOfComponents=\"{}\"", field.components);
+    for (std::size_t k = 0; k < field.component_names.size(); ++k)
+      xml += fmt::format(" ComponentName{}=\"{}\"", k, xml_escape(field.component_names[k]));
+    xml += "/>\n";
+  }
+  xml += "    </PPointData>\n";
+  for (const std::string& piece : pieces)
+    xml += fmt::format("    <Piece Source=\"{}\"/>\n", xml_escape(piece));
+  xml += "  </PUnstructuredGrid>\n</VTKFile>\n";
+  AtomicFile file(path);
+  file.write(xml);
+  file.commit();
+}
+
 void write_vtu(const std::filesystem::path& path, std::span<const Vec3> points,
                const std::vector<PointField>& fields, double time) {
   std::vector<LazyField> sources;

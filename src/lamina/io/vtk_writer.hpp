@@ -82,4 +82,13 @@ PointField materialise(const LazyField& field, std::size_t points);
 AtomicFile write_vtu_lazy(const std::filesystem::path& path, std::span<const Vec3> points,
                           const std::vector<LazyField>& fields, double time);
 
+/// Write the .pvtu file of a frame written in pieces (one .vtu a rank of a
+/// distributed run, each as write_vtu_lazy writes one), atomically: the
+/// fields' names, types and components, which every piece has, the time,
+/// and the pieces' file names relative to `path`'s folder. ParaView and VTK's
+/// vtkXMLPUnstructuredGridReader read it as one data set. IoError if it
+/// can't be written.
+void write_pvtu(const std::filesystem::path& path, const std::vector<LazyField>& fields,
+                const std::vector<std::string>& pieces, double time);
+
 }  // namespace lamina

@@ -201,6 +201,16 @@ void Communicator::broadcast(std::string& text, int root) const {
   (void)root;
 }
 
+std::optional<std::string> Communicator::first_message(
+    const std::optional<std::string>& mine) const {
+  if (!distributed()) return mine;
+  const double first = min(mine ? static_cast<double>(rank_) : static_cast<double>(size_));
+  if (first >= size_) return std::nullopt;
+  std::string text = mine ? *mine : std::string();
+  broadcast(text, static_cast<int>(first));
+  return text;
+}
+
 void Communicator::barrier() const {
 #ifdef LAMINA_HAVE_MPI
   if (distributed()) check(MPI_Barrier(handle(world_)), "MPI_Barrier");

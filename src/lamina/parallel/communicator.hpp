@@ -10,6 +10,7 @@
 /// MPI types stay in communicator.cpp: nothing else includes <mpi.h>.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -52,6 +53,10 @@ class Communicator {
   /// `from[k]`; non-blocking sends and receives, all waited for here.
   void exchange(const std::vector<int>& to, const std::vector<std::span<const std::byte>>& send,
                 const std::vector<int>& from, const std::vector<std::span<std::byte>>& recv) const;
+  /// The message of the first rank (in rank order) that has one, on every
+  /// rank; none where no rank has one. For a check that one rank may fail
+  /// alone: every rank then stops with the same diagnosis.
+  std::optional<std::string> first_message(const std::optional<std::string>& mine) const;
   /// Rank `root`'s text on every rank.
   void broadcast(std::string& text, int root = 0) const;
   void barrier() const;

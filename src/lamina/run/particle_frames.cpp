@@ -155,6 +155,11 @@ AtomicFile write_particle_frame(const std::filesystem::path& path, const Particl
   return write_vtu_lazy(path, owned_positions(store), standard_fields(store), time);
 }
 
+void write_particle_pieces_file(const std::filesystem::path& path, const ParticleStore& store,
+                                const std::vector<std::string>& pieces, double time) {
+  write_pvtu(path, standard_fields(store), pieces, time);
+}
+
 std::span<const Vec3> owned_positions(const ParticleStore& store) {
   return {store.position.data(), store.owned()};
 }

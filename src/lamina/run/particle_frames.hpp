@@ -4,6 +4,7 @@
 /// io/vtk_writer.hpp.
 #include <filesystem>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "lamina/core/tensor.hpp"
@@ -37,5 +38,10 @@ std::span<const Vec3> owned_positions(const ParticleStore& store);
 /// another thread (io/background_writer.hpp). IoError if it can't be written.
 AtomicFile write_particle_frame(const std::filesystem::path& path, const ParticleStore& store,
                                 double time);
+
+/// The .pvtu of a frame written in `pieces` (write_particle_frame of each
+/// rank's owned particles), its fields those of `store` (any rank's).
+void write_particle_pieces_file(const std::filesystem::path& path, const ParticleStore& store,
+                                const std::vector<std::string>& pieces, double time);
 
 }  // namespace lamina

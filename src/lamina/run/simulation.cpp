@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include <unistd.h>
+
 #include "lamina/analysis/damage_maps.hpp"
 #include "lamina/analysis/damage_metrics.hpp"
 #include "lamina/analysis/outcome.hpp"
@@ -165,16 +167,20 @@ void check_bounds(const Solver& solver, const Bounds& b) {
     if (x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z)
       bad = std::min(bad, i);
   }
-  if (bad == n) return;
-  const Vec3& x = s.position[bad];
-  double outside = 0.0;
-  for (int a = 0; a < 3; ++a) outside = std::max({outside, lo[a] - x[a], x[a] - hi[a]});
-  throw InstabilityError(fmt::format(
-      "particle {} (body {}, material \"{}\") left the bounding region {}: its position ({:.6g}, "
-      "{:.6g}, {:.6g}) mm lies {:.6g} mm outside the initial bounding box of the model grown by "
-      "{:.6g} mm (run.bounds_margin); speed {:.6g} m/s, density {:.6g} kg/m3",
-      s.id[bad], s.body[bad], material_name(solver, bad), time_and_step(solver), x.x * 1e3,
-      x.y * 1e3, x.z * 1e3, outside * 1e3, b.margin * 1e3, norm(s.velocity[bad]), s.density[bad]));
+  std::optional<std::string> message;
+  if (bad != n) {
+    const Vec3& x = s.position[bad];
+    double outside = 0.0;
+    for (int a = 0; a < 3; ++a) outside = std::max({outside, lo[a] - x[a], x[a] - hi[a]});
+    message = fmt::format(
+        "particle {} (body {}, material \"{}\") left the bounding region {}: its position ({:.6g}, "
+        "{:.6g}, {:.6g}) mm lies {:.6g} mm outside the initial bounding box of the model grown by "
+        "{:.6g} mm (run.bounds_margin); speed {:.6g} m/s, density {:.6g} kg/m3",
+        s.id[bad], s.body[bad], material_name(solver, bad), time_and_step(solver), x.x * 1e3,
+        x.y * 1e3, x.z * 1e3, outside * 1e3, b.margin * 1e3, norm(s.velocity[bad]), s.density[bad]);
+  }
+  // On several ranks every rank stops with the first rank's diagnosis.
+  if (const auto first = solver.comm().first_message(message)) throw InstabilityError(*first);
 }
 
 [[noreturn]] void throw_energy_error(const Solver& solver, double error, double limit, double e,
@@ -256,7 +262,7 @@ class Session {
         last_checkpoint_step_(resumed_from ? solver.steps() : -1),
         replay_from_(resumed_from),
         replay_step_(solver.steps()) {
-    ensure_directory(checkpoint_dir_);
+    if (root_) ensure_directory(checkpoint_dir_);
     // (A rigid wall has no plate to map.)
     if (c.output.maps && c.target.shape != "rigid_wall")
       for (double t : c.output.map_times)
@@ -276,7 +282,8 @@ class Session {
       while (c_.run.end_time - solver_.time() > 1e-12 * c_.run.end_time) {
         if (c_.run.max_steps > 0 && solver_.steps() >= c_.run.max_steps) break;
         if (c_.run.stop_at_outcome && outcome_.outcome() != Outcome::undecided) break;
-        if (options_.stop_requested && options_.stop_requested->load()) {
+        // (Every rank stops at the same step: the one where any rank saw the signal.)
+        if (options_.stop_requested && solver_.comm().any(options_.stop_requested->load())) {
           result = interrupted();
           break;
         }
@@ -349,7 +356,7 @@ class Session {
   // simulated time: often enough that a run stopped at its outcome goes
   // little past it, seldom enough to cost nothing beside the steps.
   void judge_outcome() {
-    outcome_.sample(solver_.time(), projectile_motion(solver_.particles()));
+    outcome_.sample(solver_.time(), projectile_motion(solver_.particles(), solver_.comm()));
     next_outcome_check_ = solver_.time() + outcome_interval_;
   }
 
@@ -388,7 +395,7 @@ class Session {
   // A history row and, with VTK output on, a frame.
   void record(bool scheduled) {
     const Diagnostics d = solver_.diagnostics();
-    const DamageMetrics m = measure_damage(solver_.particles(), model_, contact_time_);
+    const DamageMetrics m = measure_damage(all(), model_, contact_time_);
     const HistorySample sample{.time = solver_.time(),
                                .dt = last_dt_,
                                .step = solver_.steps(),
@@ -398,12 +405,14 @@ class Session {
                                .symmetry_factor = model_.symmetry_factor};
     history_.add_row(history_row(history_table_, sample));
     history_.flush();
-    if (c_.output.vtk) {
+    if (c_.output.vtk && solver_.comm().distributed()) {
+      write_frame_pieces();
+    } else if (c_.output.vtk) {
       frames_.wait();  // the last frame's error surfaces here
       std::string name = pvd_.frame_file_name(progress_.frames);
-      frames_.submit_commit(write_particle_frame(pvd_.path().parent_path() / name,
-                                                 solver_.particles(), solver_.time()),
-                            [&pvd = pvd_, time = solver_.time(), name] { pvd.add(time, name); });
+      frames_.submit_commit(
+          write_particle_frame(pvd_.path().parent_path() / name, all(), solver_.time()),
+          [&pvd = pvd_, time = solver_.time(), name] { pvd.add(time, name); });
     }
     ++progress_.frames;
     // A resumed run drops what came after the last scheduled record, so that
@@ -411,13 +420,34 @@ class Session {
     if (scheduled) progress_.last_record_time = solver_.time();
   }
 
+  // A distributed run's frame: each rank's owned particles as a piece
+  // (<frame>_<rank>.vtu), then, once every piece is on disk, rank 0's .pvtu
+  // that names them, listed in the .pvd (docs/outputs.md).
+  void write_frame_pieces() {
+    const Communicator& comm = solver_.comm();
+    const std::string name = pvd_.frame_file_name(progress_.frames);
+    const std::string stem = fs::path(name).stem().string();
+    auto piece = [&](int rank) { return fmt::format("{}_{}.vtu", stem, rank); };
+    write_particle_frame(options_.out / piece(comm.rank()), solver_.particles(), solver_.time())
+        .commit();
+    comm.barrier();
+    if (!root_) return;
+    std::vector<std::string> pieces(static_cast<std::size_t>(comm.size()));
+    for (std::size_t r = 0; r < pieces.size(); ++r) pieces[r] = piece(static_cast<int>(r));
+    write_particle_pieces_file(options_.out / (stem + ".pvtu"), solver_.particles(), pieces,
+                               solver_.time());
+    pvd_.add(solver_.time(), stem + ".pvtu");
+  }
+
   void draw_maps(double after_contact) {
     MapOptions map_options;
     map_options.title = fmt::format("{}: {:g} m/s, {:.2f} us after contact", c_.run.name,
                                     c_.projectile.velocity, after_contact * 1e6);
     map_options.deformed = c_.output.deformed_maps;
+    const ParticleStore& every = all();
+    if (!root_) return;
     const auto files =
-        write_damage_maps(solver_.particles(), model_, options_.out / "maps",
+        write_damage_maps(every, model_, options_.out / "maps",
                           fmt::format("t{:.2f}us", after_contact * 1e6), map_options);
     for (const auto& f : files)
       progress_.map_files.push_back(fs::relative(f, options_.out).string());
@@ -446,8 +476,9 @@ class Session {
       solver_.restore_state(ck.solver);
     } else {
       Model fresh = build_model(c_);
-      solver_ = Solver(fresh.setup, std::move(fresh.store));
+      solver_ = Solver(fresh.setup, std::move(fresh.store), solver_.comm());
     }
+    gathered_step_ = -1;
     while (solver_.steps() < good_step_)
       solver_.step(replay_dts_.at(static_cast<std::size_t>(solver_.steps() - replay_step_)));
   }
@@ -455,11 +486,12 @@ class Session {
   void write_state(const fs::path& path, const SolverState& state, RunProgress p) {
     const auto t0 = Clock::now();
     p.wall_seconds = wall_before_ + seconds_since(wall0_);
-    write_checkpoint(path, state, p, case_toml_, version_string());
+    // (A distributed run's state is the whole model's, gathered: rank 0 writes it.)
+    if (root_) write_checkpoint(path, state, p, case_toml_, version_string());
     checkpoint_seconds_ += seconds_since(t0);
     ++checkpoints_written_;
     std::error_code ec;
-    checkpoint_bytes_ = fs::file_size(path, ec);
+    if (root_) checkpoint_bytes_ = fs::file_size(path, ec);
   }
 
   // A checkpoint is taken only of a state that passed every check (after a
@@ -476,7 +508,7 @@ class Session {
     replay_from_ = path;
     replay_step_ = solver_.steps();
     replay_dts_.clear();
-    prune_checkpoints(checkpoint_dir_, c_.checkpoint.keep);
+    if (root_) prune_checkpoints(checkpoint_dir_, c_.checkpoint.keep);
     last_checkpoint_step_ = solver_.steps();
     last_checkpoint_wall_ = seconds_since(wall0_);
     return path;
@@ -487,7 +519,10 @@ class Session {
   // of a state that means something.
   nlohmann::ordered_json keep_unstable_state() {
     const std::string failing = fmt::format("unstable-failing-{:09d}.vtu", solver_.steps());
-    write_particle_frame(options_.out / failing, solver_.particles(), solver_.time()).commit();
+    {
+      const ParticleStore& every = all();
+      if (root_) write_particle_frame(options_.out / failing, every, solver_.time()).commit();
+    }
     nlohmann::ordered_json files;
     files["failing_frame"] = failing;
     try {
@@ -503,7 +538,10 @@ class Session {
         checkpoint_dir_ / fmt::format("unstable-last-good-{:09d}.h5", good_step_);
     write_state(good_checkpoint, solver_.state_view(), good_progress_);
     const std::string good_frame = fmt::format("unstable-last-good-{:09d}.vtu", good_step_);
-    write_particle_frame(options_.out / good_frame, solver_.particles(), solver_.time()).commit();
+    {
+      const ParticleStore& every = all();
+      if (root_) write_particle_frame(options_.out / good_frame, every, solver_.time()).commit();
+    }
     files["last_good_checkpoint"] = fs::relative(good_checkpoint, options_.out).string();
     files["last_good_frame"] = good_frame;
     files["last_good_step"] = good_step_;
@@ -517,6 +555,12 @@ class Session {
     const double session_wall = seconds_since(wall0_);
     const Diagnostics d = solver_.diagnostics();
     const SystemState s = system_state(d, model_);
+    // Every rank's share of the counts; the rest is rank 0's to write.
+    const Communicator& comm = solver_.comm();
+    const std::uint64_t owned = comm.sum(static_cast<std::uint64_t>(solver_.particles().owned()));
+    const std::uint64_t ghosts = comm.sum(static_cast<std::uint64_t>(solver_.particles().ghosts()));
+    const ParticleStore& every = all();
+    if (!root_) return;
     double conserved0 = 0.0, drift = 0.0;
     for (int a = 0; a < 3; ++a) {
       conserved0 += s0_.momentum[a] * s0_.momentum[a];
@@ -530,8 +574,9 @@ class Session {
                                                          : "interrupted";
     if (!result.message.empty()) j["message"] = result.message;
     j["warnings"] = model_.laminate ? model_.laminate->warnings : std::vector<std::string>{};
-    j["particles"] = solver_.particles().owned();
-    j["ghosts"] = solver_.particles().ghosts();
+    j["particles"] = owned;
+    j["ghosts"] = ghosts;
+    if (comm.distributed()) j["ranks"] = comm.size();
     for (const auto& b : model_.bodies) j["particles_per_body"][b.name] = b.particles;
     j["symmetry"] = to_string(c_.model.symmetry);
     j["symmetry_factor"] = model_.symmetry_factor;
@@ -540,7 +585,7 @@ class Session {
     j["end_time"] = c_.run.end_time;
     j["wall_seconds"] = wall_before_ + session_wall;
     j["threads"] = omp_get_max_threads();
-    j["particle_steps_per_second"] = static_cast<double>(solver_.particles().owned()) *
+    j["particle_steps_per_second"] = static_cast<double>(owned) *
                                      static_cast<double>(end_step - steps_before_) /
                                      std::max(session_wall, 1e-9);
     {
@@ -571,7 +616,7 @@ class Session {
     j["projectile"]["final_z"] = d.projectile_position.z;
     j["energy"]["damage_released_J"] = model_.symmetry_factor * d.damage_released;
     // First contact at gap / speed, as for the maps (the onsets after contact).
-    const DamageMetrics metrics = measure_damage(solver_.particles(), model_, contact_time_);
+    const DamageMetrics metrics = measure_damage(every, model_, contact_time_);
     auto measured = to_json(metrics);
     for (auto& [key, value] : measured["projectile_extra"].items()) j["projectile"][key] = value;
     // Perforated is the outcome once one is decided (a ball wholly past the
@@ -616,10 +661,25 @@ class Session {
     write_run_report(options_.out);
   }
 
+  // Every particle of the run: this process's, or on several ranks every
+  // rank's gathered in id order (collective; once a step).
+  const ParticleStore& all() {
+    if (!solver_.comm().distributed()) return solver_.particles();
+    if (gathered_step_ != solver_.steps()) {
+      gathered_ = solver_.gathered_particles();
+      gathered_step_ = solver_.steps();
+    }
+    return gathered_;
+  }
+
   const Case& c_;
   const RunOptions& options_;
   const Model& model_;
   Solver& solver_;
+  /// Rank 0 (or the one process) writes the outputs.
+  const bool root_ = solver_.comm().root();
+  ParticleStore gathered_;
+  long gathered_step_ = -1;
   const Bounds& bounds_;
   PvdWriter& pvd_;
   CsvWriter& history_;
@@ -645,7 +705,8 @@ class Session {
   double next_outcome_check_ = 0.0;
   std::vector<double> map_times_;
   std::size_t next_map_ = 0;
-  ProgressReporter progress_line_{options_.quiet, c_.run.progress_interval, options_.study};
+  ProgressReporter progress_line_{options_.quiet || !root_, c_.run.progress_interval,
+                                  options_.study};
 
   // Checkpoints, and their cost.
   long last_checkpoint_step_;
@@ -682,14 +743,46 @@ bool resume_settable_key(std::string_view key) {
          (key.starts_with("checkpoint.") && key.size() > 11);
 }
 
+namespace {
+
+/// Where a rank other than 0 keeps its copy of the history and the frame
+/// list of a distributed run (its steps' decisions read them; rank 0 writes
+/// the run's own): a folder of its own under the system's temporary one,
+/// removed when the run ends.
+class RankScratch {
+ public:
+  explicit RankScratch(const Communicator& comm) {
+    if (comm.root()) return;
+    path_ = fs::temp_directory_path() /
+            fmt::format("lamina-{}-rank{}", static_cast<long>(::getpid()), comm.rank());
+    ensure_directory(path_);
+  }
+  ~RankScratch() {
+    std::error_code ec;
+    if (!path_.empty()) fs::remove_all(path_, ec);
+  }
+  RankScratch(const RankScratch&) = delete;
+  RankScratch& operator=(const RankScratch&) = delete;
+  /// The folder for `out`'s history and frame list on this rank.
+  fs::path folder(const fs::path& out) const { return path_.empty() ? out : path_; }
+
+ private:
+  fs::path path_;
+};
+
+}  // namespace
+
 RunResult run_simulation(const Case& c, const RunOptions& options) {
   if (options.threads > 0) omp_set_num_threads(options.threads);
-  ensure_directory(options.out);
-  write_file_atomically(options.out / "case.resolved.toml",
-                        write_case_toml(c, fmt::format("resolved by {}", version_string())));
+  const Communicator world = Communicator::world();
+  if (world.root()) {
+    ensure_directory(options.out);
+    write_file_atomically(options.out / "case.resolved.toml",
+                          write_case_toml(c, fmt::format("resolved by {}", version_string())));
+  }
   // Checkpoints of an earlier run in this folder belong to outputs this run
   // replaces; left there, --resume would go on from them.
-  {
+  if (world.root()) {
     std::error_code ec;
     for (const auto& f : list_checkpoints(options.out / "checkpoints")) fs::remove(f.path, ec);
     for (fs::directory_iterator it(options.out / "checkpoints", ec), end; !ec && it != end;
@@ -701,16 +794,18 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   }
 
   Model model = build_model(c);
-  if (model.laminate && !options.quiet)
+  if (model.laminate && !options.quiet && world.root())
     for (const auto& w : model.laminate->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const Bounds bounds = bounding_region(model.store, c.run);
   // The solver takes the particles over: keeping the built copy beside it
-  // would add half as much again to a run's memory.
-  Solver solver(model.setup, std::move(model.store));
+  // would add half as much again to a run's memory. (On several ranks each
+  // keeps its share: docs/parallel.md.)
+  Solver solver(model.setup, std::move(model.store), world);
   model.store = ParticleStore{};
 
-  PvdWriter pvd(options.out / "particles.pvd");
-  CsvWriter history(options.out / "history.csv", column_names(history_table(model)),
+  const RankScratch scratch(world);
+  PvdWriter pvd(scratch.folder(options.out) / "particles.pvd");
+  CsvWriter history(scratch.folder(options.out) / "history.csv", column_names(history_table(model)),
                     history_comment(c, model, version_string()));
 
   const Diagnostics d0 = solver.diagnostics();
@@ -767,8 +862,11 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
     throw InputError(fmt::format("--resume '{}': no checkpoint in '{}' could be read:\n  {}",
                                  dir.string(), checkpoint_dir.string(),
                                  fmt::join(problems, "\n  ")));
+  const Communicator world = Communicator::world();
+  // (Every rank has read its checkpoint before rank 0 sets any aside.)
+  world.barrier();
   for (const auto& f : files) {
-    if (f.path == from) break;
+    if (f.path == from || !world.root()) break;
     fs::path aside = f.path;
     aside += ".damaged";
     // Left under its name it would be kept by the pruning instead of a good one.
@@ -787,7 +885,7 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
   Model model = build_model(c);
   const Bounds bounds =
       bounding_region(model.store, c.run);  // of the initial state, as the run had
-  Solver solver(model.setup, std::move(model.store));
+  Solver solver(model.setup, std::move(model.store), world);
   model.store = ParticleStore{};
   try {
     solver.restore_state(ck.solver);
@@ -795,8 +893,16 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
     throw InputError(fmt::format("checkpoint '{}': {}", from.string(), e.what()));
   }
 
-  // The outputs go on from the checkpoint's last scheduled row and frame.
-  const fs::path history_path = dir / "history.csv";
+  // The outputs go on from the checkpoint's last scheduled row and frame
+  // (the other ranks' from copies of rank 0's: RankScratch).
+  const RankScratch scratch(world);
+  // (Every rank has its copy before rank 0 changes the files.)
+  if (!world.root()) {
+    for (const char* name : {"history.csv", "particles.pvd"})
+      if (fs::exists(dir / name, ec)) fs::copy_file(dir / name, scratch.folder(dir) / name, ec);
+  }
+  world.barrier();
+  const fs::path history_path = scratch.folder(dir) / "history.csv";
   std::optional<CsvWriter> history;
   try {
     history = CsvWriter::resume(history_path, column_names(history_table(model)));
@@ -806,7 +912,7 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
   }
   history->drop_after(ck.run.last_record_time);
   history->flush();
-  const fs::path pvd_path = dir / "particles.pvd";
+  const fs::path pvd_path = scratch.folder(dir) / "particles.pvd";
   std::optional<PvdWriter> pvd;
   if (c.output.vtk && fs::exists(pvd_path, ec)) {
     try {
@@ -819,8 +925,9 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
   } else {
     pvd.emplace(pvd_path);
   }
-  write_file_atomically(dir / "case.resolved.toml",
-                        write_case_toml(c, fmt::format("resolved by {}", version_string())));
+  if (world.root())
+    write_file_atomically(dir / "case.resolved.toml",
+                          write_case_toml(c, fmt::format("resolved by {}", version_string())));
 
   RunProgress progress = ck.run;
   ++progress.resumes;
@@ -840,10 +947,10 @@ RunResult resume_simulation(const std::vector<std::string>& overrides, const Run
           solver.time() >= (contact_time + t) * (1.0 - 1e-12))
         ++progress.next_map;
   }
-  if (ck.version != version_string())
+  if (ck.version != version_string() && world.root())
     std::fprintf(stderr, "warning: %s was written by %s; this is %s\n", from.c_str(),
                  ck.version.c_str(), version_string().c_str());
-  if (!options.quiet)
+  if (!options.quiet && world.root())
     std::fprintf(stderr, "resuming case \"%s\" from %s (t = %s, step %ld)\n", c.run.name.c_str(),
                  from.c_str(), format_quantity(solver.time(), Dimension::time).c_str(),
                  solver.steps());

@@ -577,11 +577,10 @@ void Solver::check_finite() const {
   }
   if (domain_) {
     // The first rank with a bad particle tells every rank what it found.
-    const double first = comm_.min(bad == n ? static_cast<double>(comm_.size()) : comm_.rank());
-    if (first >= comm_.size()) return;
-    std::string message = bad == n ? std::string() : finiteness_message(bad);
-    comm_.broadcast(message, static_cast<int>(first));
-    throw InstabilityError(message);
+    const auto message = comm_.first_message(
+        bad == n ? std::nullopt : std::optional<std::string>(finiteness_message(bad)));
+    if (message) throw InstabilityError(*message);
+    return;
   }
   if (bad == n) return;
   throw InstabilityError(finiteness_message(bad));

@@ -209,6 +209,9 @@ class Solver {
 
   // --- checkpoint state (solver_state.cpp) ---
   /// The state to go on from (checkpoints, the last-good snapshot of a run).
+  /// Distributed (collective): the whole model's, every rank's particles
+  /// gathered in id order, as one process would save it; restore_state then
+  /// takes such a state on any number of ranks (docs/parallel.md).
   SolverState save_state() const;
   /// As save_state(), into `state`, reusing its buffers: once `state` has
   /// held a state of this solver, saving allocates nothing.
@@ -225,6 +228,8 @@ class Solver {
   // --- end of checkpoint state ---
 
  private:
+  /// restore_state of a distributed solver (docs/parallel.md).
+  void restore_distributed(const SolverState& state);
   /// The state's numbers beside its arrays (time, steps, counters, contact), for n particles.
   void state_scalars(SolverState& state, std::size_t n) const;
   void step_impl(double dt);

@@ -54,13 +54,6 @@ void copy_in_parallel(void* to, const void* from, std::size_t bytes) {
     std::memcpy(d + p * piece, s + p * piece, std::min(piece, bytes - p * piece));
 }
 
-// A distributed run's state is every rank's (docs/parallel.md): not yet.
-[[noreturn]] void throw_distributed_checkpoint() {
-  throw InputError(
-      "checkpoints of a run on several ranks are not written or read yet (docs/parallel.md); "
-      "run on one process to checkpoint or resume");
-}
-
 }  // namespace
 
 SolverState Solver::save_state() const {
@@ -70,7 +63,7 @@ SolverState Solver::save_state() const {
 }
 
 SolverState Solver::state_view() const {
-  if (domain_) throw_distributed_checkpoint();
+  if (domain_) return save_state();  // gathered from every rank: a copy
   SolverState state;
   const std::size_t n = store_.owned();
   for_each_particle_field<saved>([&](const auto& f) {
@@ -97,18 +90,32 @@ void Solver::state_scalars(SolverState& state, std::size_t n) const {
   state.rebuilds = rebuilds_;
   state.fallbacks = fallbacks_;
   state.contact = contact_;
+  if (domain_) {
+    // Every rank's share of the sums (a restore gives them to rank 0).
+    double sums[] = {damage_released_, contact_.energy, contact_.force_on_projectile.x,
+                     contact_.force_on_projectile.y, contact_.force_on_projectile.z};
+    comm_.sum(sums);
+    state.damage_released = sums[0];
+    state.contact.energy = sums[1];
+    state.contact.force_on_projectile = {sums[2], sums[3], sums[4]};
+    state.contact.active_pairs = comm_.sum(static_cast<std::uint64_t>(contact_.active_pairs));
+  }
 }
 
 void Solver::save_state(SolverState& state) const {
-  if (domain_) throw_distributed_checkpoint();
-  const std::size_t n = store_.owned();
+  // Distributed: the state of the whole model, every rank's particles in id
+  // order, as one process would save it (so it resumes on any rank count).
+  ParticleStore whole;
+  if (domain_) whole = domain_->gather(store_);
+  const ParticleStore& from = domain_ ? whole : store_;
+  const std::size_t n = from.owned();
   std::size_t k = 0;
   for_each_particle_field<saved>([&](const auto& f) {
     using T = typename std::decay_t<decltype(f)>::value_type;
     static_assert(plain_field_element<T>());
     // A saved on-demand array the solver did not size (the plastic state of
     // a case without a plastic material) is not part of the state.
-    if (!f.added() && (store_.*f.member).empty()) return;
+    if (!f.added() && (from.*f.member).empty()) return;
     const std::string_view group = saved_group(f.flags.saved);
     if (state.arrays.size() <= k) state.arrays.emplace_back();
     StateArray& a = state.arrays[k++];
@@ -120,15 +127,50 @@ void Solver::save_state(SolverState& state) const {
     // A saved on-demand array the solver sized (the rebuild positions always,
     // the plastic state where a material is plastic) holds the owned
     // particles at least.
-    assert((store_.*f.member).size() >= n);
-    copy_in_parallel(a.bytes.data(), (store_.*f.member).data(), n * sizeof(T));
+    assert((from.*f.member).size() >= n);
+    copy_in_parallel(a.bytes.data(), (from.*f.member).data(), n * sizeof(T));
   });
   state.arrays.resize(k);
   state_scalars(state, n);
 }
 
+void Solver::restore_distributed(const SolverState& state) {
+  // The one-process restore, on the whole model gathered from the ranks
+  // (the checks of the saved ids, materials and bodies then read as they
+  // do alone), then this rank's share of it: the particles its box held at
+  // the saving run's last rebuild, so that a run resumed on as many ranks
+  // as it was saved from owns what the saving run owned.
+  std::unique_ptr<Domain> domain = std::move(domain_);
+  store_ = domain->gather(store_);
+  regroup();
+  restore_state(state);
+  domain_ = std::move(domain);
+  const std::size_t whole = store_.owned();
+  const std::vector<Vec3> where(store_.reference_position.begin(),
+                                store_.reference_position.begin() + static_cast<long>(whole));
+  domain_->keep_own(store_, where);
+  regroup();
+  if (!comm_.root()) {
+    contact_ = {};
+    damage_released_ = 0.0;
+  }
+  // Ghosts and lists at the rebuild positions, then the particles back.
+  const std::size_t n = store_.owned();
+  const std::vector<Vec3> current(store_.position.begin(),
+                                  store_.position.begin() + static_cast<long>(n));
+  std::copy(store_.reference_position.begin(),
+            store_.reference_position.begin() + static_cast<long>(n), store_.position.begin());
+  rebuild_neighbours();
+  std::copy(current.begin(), current.end(), store_.position.begin());
+  backend_->refresh_ghosts(store_, setup_.planes, domain_.get());
+  rebuilds_ = state.rebuilds;
+}
+
 void Solver::restore_state(const SolverState& state) {
-  if (domain_) throw_distributed_checkpoint();
+  if (domain_) {
+    restore_distributed(state);
+    return;
+  }
   const std::size_t n = store_.owned();
   if (state.particles != n)
     throw InputError(fmt::format(
