@@ -80,9 +80,14 @@ TEST(MpiRun, TwoRanksGiveTheOneProcessRunsOutputs) {
   std::vector<std::string> ka, kb;
   key_paths(a, "", ka);
   key_paths(b, "", kb);
-  std::erase(kb, "/ranks");
-  EXPECT_EQ(ka, kb) << "summary.json has the one-process keys (and ranks)";
+  EXPECT_EQ(ka, kb) << "summary.json has the one-process keys";
+  EXPECT_EQ(a["ranks"], 1);
   EXPECT_EQ(b["ranks"], 2);
+  EXPECT_EQ(b["parallel"]["owned_min"].get<double>() + b["parallel"]["owned_max"].get<double>(),
+            b["particles"].get<double>())
+      << "two ranks' owned particles add up";
+  EXPECT_GT(b["parallel"]["halo_bytes_per_step"].get<double>(), 0.0);
+  EXPECT_EQ(a["parallel"]["halo_bytes_per_step"].get<double>(), 0.0);
   EXPECT_EQ(b["particles"], a["particles"]);
   expect_same_run(a, b);
   // The history: the same rows, the same time column.

@@ -1,5 +1,6 @@
 #include "lamina/parallel/communicator.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -12,6 +13,25 @@
 
 namespace lamina {
 namespace {
+
+CommunicationStats stats;
+
+/// Adds the wall time of its scope, one call and `bytes` sent to the stats.
+class Timed {
+ public:
+  explicit Timed(std::size_t bytes) : t0_(std::chrono::steady_clock::now()) {
+    stats.bytes_sent += bytes;
+    ++stats.calls;
+  }
+  ~Timed() {
+    stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  Timed(const Timed&) = delete;
+  Timed& operator=(const Timed&) = delete;
+
+ private:
+  std::chrono::steady_clock::time_point t0_;
+};
 
 bool& initialised_here() {
   static bool flag = false;
@@ -27,6 +47,8 @@ void check(int rc, const char* what) {
 #endif
 
 }  // namespace
+
+const CommunicationStats& communication_stats() { return stats; }
 
 bool mpi_built_in() {
 #ifdef LAMINA_HAVE_MPI
@@ -70,9 +92,11 @@ double Communicator::sum(double value) const {
 
 std::uint64_t Communicator::sum(std::uint64_t value) const {
 #ifdef LAMINA_HAVE_MPI
-  if (distributed())
+  if (distributed()) {
+    const Timed timed(sizeof value);
     check(MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_UINT64_T, MPI_SUM, handle(world_)),
           "MPI_Allreduce");
+  }
 #endif
   return value;
 }
@@ -94,6 +118,7 @@ void Communicator::sum(std::span<double> values) const { LAMINA_REDUCE(MPI_SUM) 
 bool Communicator::any(bool value) const {
 #ifdef LAMINA_HAVE_MPI
   if (distributed()) {
+    const Timed timed(sizeof(int));
     int v = value ? 1 : 0;
     check(MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_LOR, handle(world_)), "MPI_Allreduce");
     return v != 0;
@@ -105,6 +130,7 @@ bool Communicator::any(bool value) const {
 std::vector<std::byte> Communicator::all_gather(std::span<const std::byte> mine) const {
 #ifdef LAMINA_HAVE_MPI
   if (distributed()) {
+    const Timed timed(mine.size());
     // Counts in bytes as MPI ints: a piece over 2 GB would need a derived type.
     if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw std::runtime_error("MPI: one rank's piece of a gather is over 2 GB");
@@ -123,6 +149,27 @@ std::vector<std::byte> Communicator::all_gather(std::span<const std::byte> mine)
   return {mine.begin(), mine.end()};
 }
 
+std::vector<std::byte> Communicator::gather_to_root(std::span<const std::byte> mine) const {
+#ifdef LAMINA_HAVE_MPI
+  if (distributed()) {
+    const Timed timed(mine.size());
+    if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw std::runtime_error("MPI: one rank's piece of a gather is over 2 GB");
+    const int count = static_cast<int>(mine.size());
+    std::vector<int> counts(static_cast<std::size_t>(size_), 0), offsets(counts.size() + 1, 0);
+    check(MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, handle(world_)),
+          "MPI_Gather");
+    for (std::size_t r = 0; r < counts.size(); ++r) offsets[r + 1] = offsets[r] + counts[r];
+    std::vector<std::byte> all(root() ? static_cast<std::size_t>(offsets.back()) : 0);
+    check(MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(),
+                      MPI_BYTE, 0, handle(world_)),
+          "MPI_Gatherv");
+    return all;
+  }
+#endif
+  return {mine.begin(), mine.end()};
+}
+
 std::vector<std::vector<std::byte>> Communicator::all_to_all(
     const std::vector<std::vector<std::byte>>& send) const {
   std::vector<std::vector<std::byte>> recv(static_cast<std::size_t>(size_));
@@ -130,8 +177,12 @@ std::vector<std::vector<std::byte>> Communicator::all_to_all(
   if (distributed()) {
     const auto n = static_cast<std::size_t>(size_);
     std::vector<int> scount(n, 0), rcount(n, 0);
-    for (std::size_t r = 0; r < n && r < send.size(); ++r)
+    std::size_t bytes = 0;
+    for (std::size_t r = 0; r < n && r < send.size(); ++r) {
       scount[r] = static_cast<int>(send[r].size());
+      if (r != static_cast<std::size_t>(rank_)) bytes += send[r].size();
+    }
+    const Timed timed(bytes);
     check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, handle(world_)),
           "MPI_Alltoall");
     std::vector<MPI_Request> requests;
@@ -165,6 +216,9 @@ void Communicator::exchange(const std::vector<int>& to,
                             const std::vector<std::span<std::byte>>& recv) const {
 #ifdef LAMINA_HAVE_MPI
   if (distributed()) {
+    std::size_t bytes = 0;
+    for (const auto& b : send) bytes += b.size();
+    const Timed timed(bytes);
     std::vector<MPI_Request> requests;
     requests.reserve(to.size() + from.size());
     for (std::size_t k = 0; k < from.size(); ++k)
@@ -190,6 +244,7 @@ void Communicator::exchange(const std::vector<int>& to,
 void Communicator::broadcast(std::string& text, int root) const {
 #ifdef LAMINA_HAVE_MPI
   if (distributed()) {
+    const Timed timed(rank_ == root ? text.size() : 0);
     auto length = static_cast<std::uint64_t>(text.size());
     check(MPI_Bcast(&length, 1, MPI_UINT64_T, root, handle(world_)), "MPI_Bcast");
     text.resize(length);
@@ -213,7 +268,10 @@ std::optional<std::string> Communicator::first_message(
 
 void Communicator::barrier() const {
 #ifdef LAMINA_HAVE_MPI
-  if (distributed()) check(MPI_Barrier(handle(world_)), "MPI_Barrier");
+  if (distributed()) {
+    const Timed timed(0);
+    check(MPI_Barrier(handle(world_)), "MPI_Barrier");
+  }
 #endif
 }
 

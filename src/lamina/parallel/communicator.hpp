@@ -44,6 +44,8 @@ class Communicator {
 
   /// Every rank's bytes, end to end in rank order, on every rank.
   std::vector<std::byte> all_gather(std::span<const std::byte> mine) const;
+  /// Every rank's bytes, end to end in rank order, on rank 0 (empty on the others).
+  std::vector<std::byte> gather_to_root(std::span<const std::byte> mine) const;
   /// Each rank's `send[r]` to rank r (empty for none); returns what each
   /// rank sent here, indexed by the sender. Sizes are exchanged first.
   std::vector<std::vector<std::byte>> all_to_all(
@@ -66,6 +68,16 @@ class Communicator {
   int rank_ = 0;
   int size_ = 1;
 };
+
+/// What this process's communication has cost so far: the wall seconds
+/// inside MPI calls (waits for the other ranks included), the bytes it sent
+/// and the calls (docs/parallel.md; the summary's `parallel`).
+struct CommunicationStats {
+  double seconds = 0.0;
+  std::uint64_t bytes_sent = 0;
+  std::uint64_t calls = 0;
+};
+const CommunicationStats& communication_stats();
 
 /// Whether this build has MPI (LAMINA_MPI).
 bool mpi_built_in();

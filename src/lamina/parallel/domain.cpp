@@ -234,6 +234,7 @@ void Domain::append(ParticleStore& s, double range) {
   std::vector<std::vector<std::byte>> send(parts);
   for (std::size_t p = 0; p < parts; ++p)
     if (!to_index_[p].empty()) pack_refreshed_fields(s, to_index_[p], send[p]);
+  for (const auto& b : send) halo_bytes_ += b.size();
   const std::vector<std::vector<std::byte>> recv = comm_.all_to_all(send);
   const std::size_t per = refreshed_bytes();
   to_.clear();
@@ -274,6 +275,7 @@ void Domain::pack_refreshed(const ParticleStore& s) {
 void Domain::refresh(ParticleStore& s) {
   if (!comm_.distributed()) return;
   pack_refreshed(s);
+  for (const auto& b : send_buffer_) halo_bytes_ += b.size();
   std::vector<std::span<const std::byte>> send(send_buffer_.begin(), send_buffer_.end());
   std::vector<std::span<std::byte>> recv(recv_buffer_.begin(), recv_buffer_.end());
   comm_.exchange(to_, send, from_, recv);
@@ -291,6 +293,7 @@ void Domain::refresh_tags(ParticleStore& s) {
       std::memcpy(out[q].data() + k * b, &s.laminate_tag[to_index_[q][k]], b);
   }
   for (std::size_t q = 0; q < from_.size(); ++q) in[q].resize(from_count_[q] * b);
+  for (const auto& o : out) halo_bytes_ += o.size();
   std::vector<std::span<const std::byte>> send(out.begin(), out.end());
   std::vector<std::span<std::byte>> recv(in.begin(), in.end());
   comm_.exchange(to_, send, from_, recv);
@@ -299,7 +302,7 @@ void Domain::refresh_tags(ParticleStore& s) {
       std::memcpy(&s.laminate_tag[from_first_[q] + k], in[q].data() + k * b, b);
 }
 
-ParticleStore Domain::gather(const ParticleStore& s) const {
+ParticleStore Domain::gather(const ParticleStore& s, bool to_root) const {
   const std::vector<std::uint8_t> present = present_fields(s);
   const std::size_t n = s.owned();
   std::vector<std::uint32_t> all(n);
@@ -308,7 +311,8 @@ ParticleStore Domain::gather(const ParticleStore& s) const {
   const auto count = static_cast<std::uint64_t>(n);
   std::memcpy(mine.data(), &count, sizeof count);
   pack_present(s, present, all, mine);
-  const std::vector<std::byte> bytes = comm_.all_gather(mine);
+  const std::vector<std::byte> bytes =
+      to_root ? comm_.gather_to_root(mine) : comm_.all_gather(mine);
   const std::size_t per = present_bytes(present);
   std::vector<Piece> pieces;
   std::vector<Origin> origins;

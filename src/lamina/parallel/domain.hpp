@@ -52,12 +52,16 @@ class Domain final : public RemoteGhosts {
   /// One ghost-copied field's remote ghosts only (e.g. the laminate tags
   /// after the interface contact changed them).
   void refresh_tags(ParticleStore& s);
-  /// Every rank's owned particles, every sized field, in id order; no ghosts.
-  ParticleStore gather(const ParticleStore& s) const;
+  /// Every rank's owned particles, every sized field, in id order; no
+  /// ghosts. On every rank, or with `to_root` on rank 0 only (the others get
+  /// an empty store).
+  ParticleStore gather(const ParticleStore& s, bool to_root = false) const;
 
   /// Halo figures of the last append(): particles sent and received.
   std::size_t halo_sent() const;
   std::size_t halo_received() const;
+  /// Bytes this rank has sent in halo messages (append, refresh, tags) so far.
+  std::uint64_t halo_bytes_sent() const { return halo_bytes_; }
 
  private:
   /// Which fields of particle_field_table are sized on some rank (in table order).
@@ -72,6 +76,7 @@ class Domain final : public RemoteGhosts {
   std::vector<std::vector<std::uint32_t>> to_index_;
   std::vector<std::size_t> from_first_, from_count_;
   std::vector<std::vector<std::byte>> send_buffer_, recv_buffer_;
+  std::uint64_t halo_bytes_ = 0;
 };
 
 }  // namespace lamina

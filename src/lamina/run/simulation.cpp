@@ -560,6 +560,16 @@ class Session {
     const std::uint64_t owned = comm.sum(static_cast<std::uint64_t>(solver_.particles().owned()));
     const std::uint64_t ghosts = comm.sum(static_cast<std::uint64_t>(solver_.particles().ghosts()));
     const ParticleStore& every = all();
+    // What the ranks cost each other (docs/parallel.md): the most any rank
+    // spent in communication, the spread of the owned counts, the halo.
+    const double comm_seconds = comm.max(communication_stats().seconds);
+    const double owned_min = comm.min(static_cast<double>(solver_.particles().owned()));
+    const double owned_max = comm.max(static_cast<double>(solver_.particles().owned()));
+    const Domain* domain = solver_.domain();
+    const std::uint64_t halo_particles =
+        comm.sum(static_cast<std::uint64_t>(domain ? domain->halo_sent() : 0));
+    const std::uint64_t halo_bytes =
+        comm.sum(static_cast<std::uint64_t>(domain ? domain->halo_bytes_sent() : 0));
     if (!root_) return;
     double conserved0 = 0.0, drift = 0.0;
     for (int a = 0; a < 3; ++a) {
@@ -576,7 +586,7 @@ class Session {
     j["warnings"] = model_.laminate ? model_.laminate->warnings : std::vector<std::string>{};
     j["particles"] = owned;
     j["ghosts"] = ghosts;
-    if (comm.distributed()) j["ranks"] = comm.size();
+    j["ranks"] = comm.size();
     for (const auto& b : model_.bodies) j["particles_per_body"][b.name] = b.particles;
     j["symmetry"] = to_string(c_.model.symmetry);
     j["symmetry_factor"] = model_.symmetry_factor;
@@ -596,6 +606,19 @@ class Session {
           {"neighbours", ph.neighbours},   {"gradient", ph.gradient},
           {"material", ph.material},       {"forces", ph.forces},
           {"integration", ph.integration}, {"other", std::max(session_wall - ph.total(), 0.0)}};
+    }
+    {
+      const long session_steps = std::max(end_step - steps_before_, 1L);
+      auto& par = j["parallel"];
+      par["ranks"] = comm.size();
+      par["communication_seconds"] = comm_seconds;
+      par["communication_share"] = comm_seconds / std::max(session_wall, 1e-9);
+      par["owned_min"] = owned_min;
+      par["owned_max"] = owned_max;
+      par["imbalance"] = owned_max * comm.size() / std::max(static_cast<double>(owned), 1.0);
+      par["halo_particles"] = halo_particles;
+      par["halo_bytes_per_step"] =
+          static_cast<double>(halo_bytes) / static_cast<double>(session_steps);
     }
     j["resumes"] = progress_.resumes;
     if (resumed_from_) j["resumed_from"] = fs::relative(*resumed_from_, options_.out).string();
@@ -662,14 +685,16 @@ class Session {
   }
 
   // Every particle of the run: this process's, or on several ranks every
-  // rank's gathered in id order (collective; once a step).
+  // rank's gathered in id order to rank 0 (collective; once a step). The
+  // other ranks get their own particles: what they measure of them is not
+  // written (their history copy only counts rows).
   const ParticleStore& all() {
     if (!solver_.comm().distributed()) return solver_.particles();
     if (gathered_step_ != solver_.steps()) {
-      gathered_ = solver_.gathered_particles();
+      gathered_ = solver_.gathered_particles(true);
       gathered_step_ = solver_.steps();
     }
-    return gathered_;
+    return root_ ? gathered_ : solver_.particles();
   }
 
   const Case& c_;

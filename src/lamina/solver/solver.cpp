@@ -672,8 +672,8 @@ Diagnostics Solver::diagnostics() const {
 
 namespace lamina {
 
-ParticleStore Solver::gathered_particles() const {
-  if (domain_) return domain_->gather(store_);
+ParticleStore Solver::gathered_particles(bool to_root) const {
+  if (domain_) return domain_->gather(store_, to_root);
   ParticleStore copy = store_;
   copy.clear_ghosts();
   return copy;

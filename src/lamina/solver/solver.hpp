@@ -177,8 +177,9 @@ class Solver {
   const ParticleStore& particles() const { return store_; }
   ParticleStore& particles() { return store_; }
   /// Every rank's owned particles in one store, in id order, on every rank
-  /// (collective); alone, a copy of the owned particles.
-  ParticleStore gathered_particles() const;
+  /// or with `to_root` on rank 0 only (collective); alone, a copy of the
+  /// owned particles.
+  ParticleStore gathered_particles(bool to_root = false) const;
   const Communicator& comm() const { return comm_; }
   /// The halo of a distributed run (null alone).
   const Domain* domain() const { return domain_.get(); }

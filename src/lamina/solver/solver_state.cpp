@@ -105,8 +105,10 @@ void Solver::state_scalars(SolverState& state, std::size_t n) const {
 void Solver::save_state(SolverState& state) const {
   // Distributed: the state of the whole model, every rank's particles in id
   // order, as one process would save it (so it resumes on any rank count).
+  // (Gathered to rank 0, which writes it: the other ranks' state holds no
+  // particles.)
   ParticleStore whole;
-  if (domain_) whole = domain_->gather(store_);
+  if (domain_) whole = domain_->gather(store_, true);
   const ParticleStore& from = domain_ ? whole : store_;
   const std::size_t n = from.owned();
   std::size_t k = 0;
