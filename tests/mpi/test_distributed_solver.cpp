@@ -114,6 +114,39 @@ TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterCont
   EXPECT_NEAR(ds.total(), da.total(), 1e-6 * da.total());
 }
 
+TEST(Domain, RebalanceEvensTheCountsAndKeepsEveryParticleOnce) {
+  const Communicator world = Communicator::world();
+  // 8,000 particles on a lattice, every rank with all of them at first, and
+  // boxes cut from the particles of one corner only: badly balanced.
+  ParticleStore s;
+  std::vector<Vec3> points, corner;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j)
+      for (int k = 0; k < 20; ++k) {
+        const Vec3 x{0.1 * i, 0.1 * j, 0.1 * k};
+        s.add(x, {}, 1.0, 1.0, 0.1, 0.1, 0, 0);
+        points.push_back(x);
+        if (i < 5 && j < 5 && k < 5) corner.push_back(x);
+      }
+  Domain d(world, Decomposition::recursive_bisection(corner, world.size()));
+  d.keep_own(s, points);
+  const double before = d.imbalance(s);
+  if (world.distributed()) {
+    EXPECT_GT(before, rebalance_threshold);
+  }
+  d.rebalance(s);
+  d.migrate(s);
+  // Even to a lattice plane of 400 (the cuts fall between planes).
+  EXPECT_LE(d.imbalance(s), rebalance_threshold);
+  EXPECT_EQ(d.rebalances(), 1u);
+  const ParticleStore all = d.gather(s);
+  ASSERT_EQ(all.owned(), 8000u);
+  for (std::size_t i = 0; i < all.owned(); ++i) {
+    ASSERT_EQ(all.id[i], i) << "every particle once, in id order";
+    EXPECT_EQ(norm(all.position[i] - points[i]), 0.0) << "with its own fields";
+  }
+}
+
 TEST(Decomposition, BisectionBalancesCountsAndCoversSpace) {
   std::vector<Vec3> points;
   for (int i = 0; i < 20; ++i)

@@ -219,6 +219,21 @@ void Domain::migrate(ParticleStore& s) {
   assemble(s, &s, pieces, present, origins);
 }
 
+double Domain::imbalance(const ParticleStore& s) const {
+  const auto n = static_cast<double>(s.owned());
+  const double most = comm_.max(n), total = comm_.sum(n);
+  return total > 0.0 ? most * comm_.size() / total : 1.0;
+}
+
+void Domain::rebalance(const ParticleStore& s) {
+  const std::vector<std::byte> all =
+      comm_.all_gather(std::as_bytes(std::span<const Vec3>(s.position.data(), s.owned())));
+  std::vector<Vec3> points(all.size() / sizeof(Vec3));
+  std::memcpy(points.data(), all.data(), all.size());
+  decomposition_ = Decomposition::recursive_bisection(points, comm_.size());
+  ++rebalances_;
+}
+
 void Domain::append(ParticleStore& s, double range) {
   const auto parts = static_cast<std::size_t>(comm_.size());
   const auto me = static_cast<std::size_t>(comm_.rank());

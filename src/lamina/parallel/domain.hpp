@@ -33,6 +33,14 @@
 
 namespace lamina {
 
+/// The imbalance (the most particles a rank owns over the mean) past which a
+/// rebuild first cuts the boxes again from the particles' current positions.
+/// 1.2: the slowest rank then costs every rank at most a fifth more than an
+/// even share; a new cut costs an all-gather of every position (24 bytes a
+/// particle) and a migration of up to all particles, so it should not come
+/// for the few per cent the ball's flight moves.
+inline constexpr double rebalance_threshold = 1.2;
+
 class Domain final : public RemoteGhosts {
  public:
   Domain(Communicator comm, Decomposition decomposition);
@@ -47,6 +55,14 @@ class Domain final : public RemoteGhosts {
   /// Send the owned particles outside this rank's box to their owners and
   /// take in those sent here (collective; drops the ghosts first).
   void migrate(ParticleStore& s);
+  /// The most particles a rank owns over the mean (collective).
+  double imbalance(const ParticleStore& s) const;
+  /// Cut the boxes again, by recursive bisection of every rank's owned
+  /// positions now (all-gathered, so the same cut on every rank); the next
+  /// migrate() moves the particles to them (collective).
+  void rebalance(const ParticleStore& s);
+  /// How many times rebalance() has cut the boxes again.
+  std::size_t rebalances() const { return rebalances_; }
   void append(ParticleStore& s, double range) override;
   void refresh(ParticleStore& s) override;
   /// One ghost-copied field's remote ghosts only (e.g. the laminate tags
@@ -77,6 +93,7 @@ class Domain final : public RemoteGhosts {
   std::vector<std::size_t> from_first_, from_count_;
   std::vector<std::vector<std::byte>> send_buffer_, recv_buffer_;
   std::uint64_t halo_bytes_ = 0;
+  std::size_t rebalances_ = 0;
 };
 
 }  // namespace lamina

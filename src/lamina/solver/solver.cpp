@@ -281,6 +281,8 @@ double Solver::contact_time_step() const {
 
 void Solver::rebuild_neighbours() {
   if (domain_) {
+    // (The ranks' particles drift apart as the bodies move: cut again.)
+    if (domain_->imbalance(store_) > rebalance_threshold) domain_->rebalance(store_);
     domain_->migrate(store_);
     regroup();
   }
