@@ -16,6 +16,7 @@ namespace {
 
 CommunicationStats stats;
 
+#ifdef LAMINA_HAVE_MPI
 /// Adds the wall time of its scope, one call and `bytes` sent to the stats.
 class Timed {
  public:
@@ -32,11 +33,14 @@ class Timed {
  private:
   std::chrono::steady_clock::time_point t0_;
 };
+#endif
 
+#ifdef LAMINA_HAVE_MPI
 bool& initialised_here() {
   static bool flag = false;
   return flag;
 }
+#endif
 
 #ifdef LAMINA_HAVE_MPI
 MPI_Comm handle(bool world) { return world ? MPI_COMM_WORLD : MPI_COMM_SELF; }
