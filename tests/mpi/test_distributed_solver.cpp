@@ -74,6 +74,34 @@ TEST(DistributedSolver, IsoPlateMatchesOneProcessOver200Steps) {
   }
 }
 
+TEST(DistributedSolver, ParticlesMigratingBetweenRanksKeepTheOneProcessRun) {
+  // A plate narrower than the model is tall: the boxes are cut across z, so
+  // the ball and the plate's struck top cross from box to box.
+  const Communicator world = Communicator::world();
+  const Case c =
+      read_case(case_file("iso-plate-600.toml"),
+                {"target.size=[\"2 mm\", \"2 mm\", \"1.6 mm\"]", "projectile.gap=0.3 mm"});
+  Pair p = both(c);
+  for (int k = 0; k < 250; ++k) {
+    const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
+    ASSERT_EQ(p.alone.step(dt), dt);
+    ASSERT_EQ(p.spread.step(dt), dt);
+  }
+  const ParticleStore& a = p.alone.particles();
+  const ParticleStore g = p.spread.gathered_particles();
+  ASSERT_EQ(g.owned(), a.owned());
+  const double dx = worst(a.position, g.position, a.owned(), 2e-3);
+  const double dv = worst(a.velocity, g.velocity, a.owned(), 600.0);
+  if (world.root()) std::printf("migration: worst position %.3g, velocity %.3g\n", dx, dv);
+  EXPECT_LT(dx, 1e-10);
+  EXPECT_LT(dv, 1e-10);
+  if (world.distributed()) {
+    const std::uint64_t moved =
+        world.sum(static_cast<std::uint64_t>(p.spread.domain()->migrated()));
+    EXPECT_GT(moved, 0u) << "particles changed ranks";
+  }
+}
+
 TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterContact) {
   // The paper's coarse case: plies, interlayers, damage, delamination that
   // opens and its interface contact, the ball's contact, two mirror planes.

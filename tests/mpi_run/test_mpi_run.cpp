@@ -218,6 +218,23 @@ TEST(MpiRun, SigtermOnMpirunStopsEveryRankWithACheckpoint) {
   EXPECT_EQ(resumed.code, 0) << resumed.output;
 }
 
+TEST(MpiRun, ASweepOnTwoRanksWritesTheOneProcessTable) {
+  const fs::path dir = testing::temp_dir("MpiRun", "Sweep");
+  const std::string args =
+      "sweep " + coarse + " --velocities 400,600 --set 'run.end_time=\"0.4 us\"' --quiet --out ";
+  ASSERT_EQ(shell(alone(args + (dir / "one").string())).code, 0);
+  const auto r = shell(on_ranks(2, args + (dir / "two").string()));
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* member : {"v400", "v600"})
+    expect_same_run(summary(dir / "one" / member), summary(dir / "two" / member));
+  // The table: the same rows, the same columns (the wall time aside).
+  const auto cut = [&](const fs::path& d) {
+    return shell("cut -d, -f1-11 " + (d / "sweep.csv").string()).output;
+  };
+  EXPECT_EQ(cut(dir / "one"), cut(dir / "two"));
+  EXPECT_TRUE(fs::exists(dir / "two" / "report.html"));
+}
+
 TEST(MpiRun, BadInputOnSeveralRanksIsOneMessageAndExitCode2) {
   const fs::path dir = testing::temp_dir("MpiRun", "BadInput");
   const auto r = shell(
@@ -231,7 +248,8 @@ TEST(MpiRun, BadInputOnSeveralRanksIsOneMessageAndExitCode2) {
   EXPECT_EQ(r.output.find("[rank 1]"), std::string::npos) << r.output;
   const auto other = shell(on_ranks(2, "check " + coarse));
   EXPECT_EQ(other.code, 2) << other.output;
-  EXPECT_NE(other.output.find("only lamina run"), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("lamina run, sweep and validate run"), std::string::npos)
+      << other.output;
 }
 
 }  // namespace

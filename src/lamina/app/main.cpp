@@ -72,7 +72,10 @@ int lamina_main(int argc, char** argv);
 // what it found (rank 0 plainly, the others with their rank, so that an
 // error one rank alone meets is not lost), and input errors, which every
 // rank meets alike, from rank 0 alone.
+bool error_exit = false;  // lamina_main ended on an error (report_error)
+
 void report_error(const char* prefix, const char* what, bool input) {
+  error_exit = true;
   const lamina::Communicator world = lamina::Communicator::world();
   if (world.root())
     std::fprintf(stderr, "%s%s\n", prefix, what);
@@ -88,7 +91,7 @@ int main(int argc, char** argv) {
   // An error on several ranks: the others may wait in a collective for the
   // rank that stopped; MPI_Abort ends them all (a run's own outcomes, such as
   // an unstable run, end every rank alike and return normally).
-  if (rc != 0 && rc != 3 && rc != 130 && lamina::Communicator::world().distributed())
+  if (error_exit && rc != 3 && lamina::Communicator::world().distributed())
     lamina::ParallelSession::abort(rc);
   return rc;
 }
@@ -225,10 +228,10 @@ int lamina_main(int argc, char** argv) {
 
   const Communicator world = Communicator::world();
   if (!world.root()) quiet = true;
-  if (world.distributed() && !*run) {
+  if (world.distributed() && !*run && !*sweep && !*validate) {
     report_error("error: ",
-                 "on several MPI ranks only lamina run runs for now (docs/parallel.md); "
-                 "run the others on one process",
+                 "on several MPI ranks lamina run, sweep and validate run; the others run on one "
+                 "process for now (docs/parallel.md)",
                  true);
     return code(ExitCode::bad_input);
   }
@@ -278,7 +281,8 @@ int lamina_main(int argc, char** argv) {
                                             (read_case(case_path, sets).run.name + "-sweep")
                                       : std::filesystem::path(out_dir);
         ok = run_sweep(case_path, options);
-        std::fprintf(stderr, "sweep: table in %s\n", (options.out / "sweep.csv").c_str());
+        if (world.root())
+          std::fprintf(stderr, "sweep: table in %s\n", (options.out / "sweep.csv").c_str());
       } else {
         ValidateOptions options;
         options.resolution = resolution;

@@ -200,7 +200,10 @@ void Domain::migrate(ParticleStore& s) {
   }
   std::vector<std::vector<std::byte>> send(parts);
   for (std::size_t p = 0; p < parts; ++p)
-    if (!leaving[p].empty()) pack_present(s, present, leaving[p], send[p]);
+    if (!leaving[p].empty()) {
+      pack_present(s, present, leaving[p], send[p]);
+      migrated_ += leaving[p].size();
+    }
   const std::vector<std::vector<std::byte>> recv = comm_.all_to_all(send);
   const std::size_t per = present_bytes(present);
   std::vector<Piece> pieces;

@@ -61,6 +61,8 @@ class Domain final : public RemoteGhosts {
   /// positions now (all-gathered, so the same cut on every rank); the next
   /// migrate() moves the particles to them (collective).
   void rebalance(const ParticleStore& s);
+  /// Particles this rank has sent to others in migrate() so far.
+  std::size_t migrated() const { return migrated_; }
   /// How many times rebalance() has cut the boxes again.
   std::size_t rebalances() const { return rebalances_; }
   void append(ParticleStore& s, double range) override;
@@ -94,6 +96,7 @@ class Domain final : public RemoteGhosts {
   std::vector<std::vector<std::byte>> send_buffer_, recv_buffer_;
   std::uint64_t halo_bytes_ = 0;
   std::size_t rebalances_ = 0;
+  std::size_t migrated_ = 0;
 };
 
 }  // namespace lamina

@@ -18,6 +18,7 @@
 #include "lamina/io/atomic_file.hpp"
 #include "lamina/io/json_path.hpp"
 #include "lamina/io/xy_plot.hpp"
+#include "lamina/parallel/communicator.hpp"
 #include "lamina/run/report.hpp"
 #include "lamina/run/study_members.hpp"
 #include "lamina/setup/case_reader.hpp"
@@ -65,7 +66,11 @@ std::vector<double> parse_velocities(const std::string& text) {
 }
 
 bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& options) {
-  ensure_directory(options.out);
+  // On several MPI ranks each member runs on all of them (docs/parallel.md)
+  // and rank 0 writes the study's own files.
+  const Communicator world = Communicator::world();
+  if (world.root()) ensure_directory(options.out);
+  world.barrier();
   std::vector<json> summaries;
   bool all = true;
   // The progress names the member and gives the whole study's time left,
@@ -100,13 +105,15 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ++members_run;
       if (r.status != RunStatus::completed) {
-        std::fprintf(stderr, "sweep: %g m/s did not complete: %s\n", v, r.message.c_str());
+        if (world.root())
+          std::fprintf(stderr, "sweep: %g m/s did not complete: %s\n", v, r.message.c_str());
         all = false;
         if (r.status == RunStatus::interrupted) break;
       }
     }
     if (auto s = read_json(dir / "summary.json")) summaries.push_back(*s);
   }
+  if (!world.root()) return all;
 
   // One row per velocity: the damage numbers of docs/outputs.md.
   std::string csv =
@@ -492,6 +499,9 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
   return out;
 }
 
+// The findings judged from the members' summaries, printed and written.
+static bool validate_and_write(const ValidateOptions& options);
+
 bool run_validate(const ValidateOptions& options) {
   if (options.resolution != "coarse" && options.resolution != "paper")
     throw InputError(
@@ -510,6 +520,19 @@ bool run_validate(const ValidateOptions& options) {
   sweep.study = "validate";
   const bool complete = run_sweep(base, sweep);
   if (!complete) return false;
+  // Rank 0 judges the findings from the members' summaries and tells the
+  // others the verdict (the exit code of every rank).
+  const Communicator world = Communicator::world();
+  if (world.distributed()) {
+    std::string verdict(1, '0');
+    if (world.root() && validate_and_write(options)) verdict[0] = '1';
+    world.broadcast(verdict);
+    return verdict[0] == '1';
+  }
+  return validate_and_write(options);
+}
+
+static bool validate_and_write(const ValidateOptions& options) {
   const std::vector<Finding> findings = judge_findings(options.out);
   bool all = true;
   std::string report;
