@@ -5,6 +5,7 @@
 // Each test starts the programs itself (ctest label mpi).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -235,6 +236,24 @@ TEST(MpiRun, ASweepOnTwoRanksWritesTheOneProcessTable) {
   EXPECT_TRUE(fs::exists(dir / "two" / "report.html"));
 }
 
+TEST(MpiRun, BenchOnTwoRanksCountsEveryRanksParticlesAndPairs) {
+  const auto one = shell(alone("bench --case iso-plate --steps 20 --threads 1 --json"));
+  ASSERT_EQ(one.code, 0) << one.output;
+  const auto two = shell(on_ranks(2, "bench --case iso-plate --steps 20 --threads 1 --json"));
+  ASSERT_EQ(two.code, 0) << two.output;
+  // One JSON line, from rank 0.
+  ASSERT_EQ(std::count(two.output.begin(), two.output.end(), '\n'), 1) << two.output;
+  const json a = json::parse(one.output), b = json::parse(two.output);
+  EXPECT_EQ(b["ranks"], 2);
+  EXPECT_EQ(b["particles"].get<double>(), a["particles"].get<double>());
+  EXPECT_EQ(b["steps"], a["steps"]);
+  // Every rank's pairs, counted as one process counts them (to round-off).
+  EXPECT_NEAR(b["kernel_neighbours"].get<double>(), a["kernel_neighbours"].get<double>(),
+              1e-9 * a["kernel_neighbours"].get<double>());
+  EXPECT_NEAR(b["neighbours"].get<double>(), a["neighbours"].get<double>(),
+              1e-9 * a["neighbours"].get<double>());
+}
+
 TEST(MpiRun, BadInputOnSeveralRanksIsOneMessageAndExitCode2) {
   const fs::path dir = testing::temp_dir("MpiRun", "BadInput");
   const auto r = shell(
@@ -248,7 +267,7 @@ TEST(MpiRun, BadInputOnSeveralRanksIsOneMessageAndExitCode2) {
   EXPECT_EQ(r.output.find("[rank 1]"), std::string::npos) << r.output;
   const auto other = shell(on_ranks(2, "check " + coarse));
   EXPECT_EQ(other.code, 2) << other.output;
-  EXPECT_NE(other.output.find("lamina run, sweep and validate run"), std::string::npos)
+  EXPECT_NE(other.output.find("lamina run, sweep, validate and bench run"), std::string::npos)
       << other.output;
 }
 

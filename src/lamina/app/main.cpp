@@ -228,10 +228,10 @@ int lamina_main(int argc, char** argv) {
 
   const Communicator world = Communicator::world();
   if (!world.root()) quiet = true;
-  if (world.distributed() && !*run && !*sweep && !*validate) {
+  if (world.distributed() && !*run && !*sweep && !*validate && !*bench) {
     report_error("error: ",
-                 "on several MPI ranks lamina run, sweep and validate run; the others run on one "
-                 "process for now (docs/parallel.md)",
+                 "on several MPI ranks lamina run, sweep, validate and bench run; the others run "
+                 "on one process for now (docs/parallel.md)",
                  true);
     return code(ExitCode::bad_input);
   }

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include "lamina/core/error.hpp"
 #include "lamina/io/background_writer.hpp"
 #include "lamina/io/vtk_writer.hpp"
+#include "lamina/parallel/communicator.hpp"
 #include "lamina/run/install_paths.hpp"
 #include "lamina/run/particle_frames.hpp"
 #include "lamina/run/simulation.hpp"
@@ -183,11 +185,13 @@ void add_kernel_pairs(nlohmann::ordered_json& j, const PairTally& tally, double 
 nlohmann::ordered_json run_whole_case(const BenchCase& bc, const std::filesystem::path& file,
                                       const Case& c, const BenchOptions& options, int threads) {
   const bool scratch = options.out.empty();
-  const std::filesystem::path out =
-      scratch ? std::filesystem::temp_directory_path() /
-                    fmt::format("lamina-bench-{}-{}-run", ::getpid(), bc.name)
-              : std::filesystem::path(options.out);
-  if (scratch) std::filesystem::remove_all(out);
+  // (One folder for every rank of a distributed run: rank 0's name.)
+  std::string folder = fmt::format("lamina-bench-{}-{}-run", ::getpid(), bc.name);
+  Communicator::world().broadcast(folder);
+  const std::filesystem::path out = scratch ? std::filesystem::temp_directory_path() / folder
+                                            : std::filesystem::path(options.out);
+  if (scratch && Communicator::world().root()) std::filesystem::remove_all(out);
+  Communicator::world().barrier();
 
   // What the figures need of the solver, taken after each step: the solver
   // lives inside run_simulation.
@@ -222,9 +226,18 @@ nlohmann::ordered_json run_whole_case(const BenchCase& bc, const std::filesystem
   };
   reset_peak_rss();
   const RunResult result = run_simulation(c, run);
-  const double wall = seconds_since(t0) - tally.seconds;
-  const double peak_mb = peak_rss_mb();
-  if (scratch) std::filesystem::remove_all(out);
+  // Every rank's share, as for fixed steps.
+  const Communicator world = Communicator::world();
+  const double wall = world.max(seconds_since(t0) - tally.seconds);
+  const double peak_mb = world.sum(peak_rss_mb());
+  world.barrier();  // every rank's pieces written before rank 0 removes them
+  tally.kernel_entries = world.sum(tally.kernel_entries);
+  listed_entries = world.sum(listed_entries);
+  mean_neighbours = world.sum(mean_neighbours * static_cast<double>(particles));
+  particles = static_cast<std::size_t>(world.sum(static_cast<std::uint64_t>(particles)));
+  mean_neighbours /= static_cast<double>(std::max<std::size_t>(particles, 1));
+  solver_bytes = static_cast<std::size_t>(world.sum(static_cast<std::uint64_t>(solver_bytes)));
+  if (scratch && world.root()) std::filesystem::remove_all(out);
 
   const double n = static_cast<double>(std::max<std::size_t>(particles, 1));
   const double s = static_cast<double>(std::max(steps, 1L));
@@ -247,7 +260,8 @@ nlohmann::ordered_json run_whole_case(const BenchCase& bc, const std::filesystem
   j["pairs_per_second"] = listed_entries / wall;
   add_kernel_pairs(j, tally, n, s, wall);
   j["threads"] = threads;
-  j["peak_rss_mb"] = peak_mb;
+  j["ranks"] = world.size();
+  j["peak_rss_mb"] = peak_mb;  // (every rank's, added)
   j["bytes_per_particle"] = static_cast<double>(solver_bytes) / n;
   j["peak_bytes_per_particle"] = peak_mb * 1048576.0 / n;
   // The solver's phases per step; "output" is the rest of the steps' time:
@@ -268,6 +282,15 @@ nlohmann::ordered_json run_whole_case(const BenchCase& bc, const std::filesystem
   return j;
 }
 
+// On several MPI ranks (docs/parallel.md) rank 0 prints; every rank benches.
+[[gnu::format(printf, 1, 2)]] void say_printf(const char* format, ...) {
+  if (!Communicator::world().root()) return;
+  std::va_list args;
+  va_start(args, format);
+  std::vprintf(format, args);
+  va_end(args);
+}
+
 nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options, int threads) {
   const std::filesystem::path file = cases_directory() / bc.file;
   std::vector<std::string> overrides = bc.overrides;
@@ -280,12 +303,14 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
   reset_peak_rss();
   const auto setup0 = std::chrono::steady_clock::now();
   Model model = build_model(c);
-  Solver solver(std::move(model.setup), std::move(model.store));
+  const Communicator world = Communicator::world();
+  Solver solver(std::move(model.setup), std::move(model.store), world);
   model.store = ParticleStore{};  // the solver holds its own copy
   const double setup_seconds = seconds_since(setup0);
 
-  const std::filesystem::path scratch = std::filesystem::temp_directory_path() /
-                                        fmt::format("lamina-bench-{}-{}", ::getpid(), bc.name);
+  const std::filesystem::path scratch =
+      std::filesystem::temp_directory_path() /
+      fmt::format("lamina-bench-{}-{}-{}", ::getpid(), world.rank(), bc.name);
   std::filesystem::create_directories(scratch);
   double output = 0.0, dt_sum = 0.0;
   BackgroundWriter frames;
@@ -311,12 +336,18 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
   const double o0 = omp_get_wtime();
   frames.wait();
   output += omp_get_wtime() - o0;
-  const double wall = seconds_since(t0) - tally.seconds;
+  // Every rank's share (the slowest rank's time: the steps wait for it).
+  const double wall = world.max(seconds_since(t0) - tally.seconds);
+  tally.kernel_entries = world.sum(tally.kernel_entries);
   std::filesystem::remove_all(scratch);
 
   const auto& p = solver.particles();
   const auto& lists = solver.neighbours();
-  const double n = static_cast<double>(p.owned());
+  const double n = world.sum(static_cast<double>(p.owned()));
+  const double neighbours =
+      world.sum(static_cast<double>(p.owned()) * lists.body.mean_neighbours()) / n;
+  const double solver_bytes = world.sum(static_cast<double>(solver.bytes()));
+  const double peak_mb = world.sum(peak_rss_mb());
   const double per_step = wall / static_cast<double>(steps);
   const double mean_dt = dt_sum / static_cast<double>(steps);
   const PhaseTimes& ph = solver.phase_times();
@@ -328,21 +359,22 @@ nlohmann::ordered_json run_case(const BenchCase& bc, const BenchOptions& options
   j["mode"] = "steps";
   if (!options.sets.empty()) j["overrides"] = options.sets;
   j["spacing_m"] = c.model.spacing;
-  j["particles"] = p.owned();
-  j["neighbours"] = lists.body.mean_neighbours();
+  j["particles"] = n;
+  j["neighbours"] = neighbours;
   j["steps"] = steps;
   j["wall_seconds"] = wall;
   j["particle_steps_per_second"] = n * s / wall;
   // Listed neighbours (skin included) of the last list, kept as it was
   // defined; kernel_pairs_per_second counts those within the support.
-  j["pairs_per_second"] = n * lists.body.mean_neighbours() * s / wall;
+  j["pairs_per_second"] = n * neighbours * s / wall;
   add_kernel_pairs(j, tally, n, s, wall);
   j["threads"] = threads;
-  j["peak_rss_mb"] = peak_rss_mb();
+  j["ranks"] = world.size();
+  j["peak_rss_mb"] = peak_mb;  // (every rank's, added)
   // The solver's own data, and the process's peak while the case ran (the
   // memory per particle of docs/performance.md): libraries, rebuild and output transients
   // too.
-  j["bytes_per_particle"] = static_cast<double>(solver.bytes()) / n;
+  j["bytes_per_particle"] = solver_bytes / n;
   j["peak_bytes_per_particle"] = j["peak_rss_mb"].get<double>() * 1048576.0 / n;
   j["phases"] = {{"neighbours", ph.neighbours / s},   {"gradient", ph.gradient / s},
                  {"material", ph.material / s},       {"forces", ph.forces / s},
@@ -370,7 +402,7 @@ namespace {
 
 void print_row(const std::string& label, const nlohmann::ordered_json& j, int threads) {
   const auto& ph = j["phases"];
-  std::printf(
+  say_printf(
       "%-19s %9zu %6.1f %6.1f %6ld %9.2f %11.3g %9.3g %9.3g %6d %8.0f %7.0f %7.0f  %.2e %.2e %.2e "
       "%.2e %.2e %.2e | %.0f\n",
       label.c_str(), j["particles"].get<std::size_t>(), j["neighbours"].get<double>(),
@@ -416,15 +448,15 @@ void run_bench(const BenchOptions& options) {
   if (names.empty()) names = {"iso-plate", "paper-coarse"};
   if (!options.json) {
     const HostInfo& h = host_info();
-    std::printf("# %s (AVX-512: %s); built for %s (%d bits)%s\n", h.cpu_model.c_str(),
-                h.cpu_avx512 ? "yes" : "no", h.simd.c_str(), h.simd_bits,
-                options.whole_run ? "; --steps all: whole runs, outputs on" : "");
+    say_printf("# %s (AVX-512: %s); built for %s (%d bits)%s\n", h.cpu_model.c_str(),
+               h.cpu_avx512 ? "yes" : "no", h.simd.c_str(), h.simd_bits,
+               options.whole_run ? "; --steps all: whole runs, outputs on" : "");
     // neigh and pairs/s: listed neighbours (skin included); kneigh and
     // kpairs/s: those within the kernel support.
-    std::printf("%-19s %9s %6s %6s %6s %9s %11s %9s %9s %6s %8s %7s %7s  %s\n", "case", "particles",
-                "neigh", "kneigh", "steps", "wall_s", "p-steps/s", "pairs/s", "kpairs/s", "thr",
-                "rss_MB", "B/part", "peakB/p",
-                "s/step: neigh grad mat force integ out | projected s");
+    say_printf("%-19s %9s %6s %6s %6s %9s %11s %9s %9s %6s %8s %7s %7s  %s\n", "case", "particles",
+               "neigh", "kneigh", "steps", "wall_s", "p-steps/s", "pairs/s", "kpairs/s", "thr",
+               "rss_MB", "B/part", "peakB/p",
+               "s/step: neigh grad mat force integ out | projected s");
   }
   const int repeat = std::max(options.repeat, 1);
   for (const auto& name : names) {
@@ -442,7 +474,7 @@ void run_bench(const BenchOptions& options) {
         auto j = run_case(*it, options, counts[c]);
         if (repeat > 1) j["run"] = r;
         if (options.json)
-          std::printf("%s\n", j.dump().c_str());
+          say_printf("%s\n", j.dump().c_str());
         else
           print_row(repeat > 1 ? fmt::format("{} #{}", name, r) : name, j, counts[c]);
         std::fflush(stdout);
@@ -456,7 +488,7 @@ void run_bench(const BenchOptions& options) {
       const auto median = median_run(runs[c]);
       median_wall[c] = median["wall_seconds"].get<double>();
       if (options.json)
-        std::printf("%s\n", median.dump().c_str());
+        say_printf("%s\n", median.dump().c_str());
       else
         print_row(fmt::format("{} median", name), median, counts[c]);
       std::fflush(stdout);
@@ -482,11 +514,11 @@ void run_bench(const BenchOptions& options) {
         j["round_speedups"] = rounds;
         j["efficiency"] = efficiency;
         add_host(j);
-        std::printf("%s\n", j.dump().c_str());
+        say_printf("%s\n", j.dump().c_str());
       } else {
         std::string each;
         for (double x : rounds) each += fmt::format(" {:.2f}", x);
-        std::printf(
+        say_printf(
             "%s\n",
             fmt::format("{} speedup, {} threads over {}: {:.2f} x ({}: {:.3g} / {:.3g} s), "
                         "efficiency {:.0f} %; by round:{}",
