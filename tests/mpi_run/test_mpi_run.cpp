@@ -254,6 +254,25 @@ TEST(MpiRun, BenchOnTwoRanksCountsEveryRanksParticlesAndPairs) {
               1e-9 * a["neighbours"].get<double>());
 }
 
+TEST(MpiRun, AnUnstableRunOnTwoRanksKeepsItsLastGoodState) {
+  // The energy limit set below what the impact costs: every rank sees the
+  // same global energy error at the same step.
+  const fs::path dir = testing::temp_dir("MpiRun", "Unstable");
+  const fs::path out = dir / "run";
+  const auto r = shell(on_ranks(2, "run " + coarse + " --out " + out.string() +
+                                       " --set run.energy_error_limit=0.001 --set "
+                                       "checkpoint.interval_steps=50 --quiet"));
+  EXPECT_EQ(r.code, 3) << r.output;
+  const json s = summary(out);
+  EXPECT_EQ(s["status"], "unstable");
+  const auto& kept = s["outputs"]["unstable"];
+  ASSERT_TRUE(kept.contains("last_good_checkpoint")) << kept.dump();
+  EXPECT_TRUE(fs::exists(out / kept["failing_frame"].get<std::string>()));
+  EXPECT_TRUE(fs::exists(out / kept["last_good_frame"].get<std::string>()));
+  EXPECT_TRUE(fs::exists(out / kept["last_good_checkpoint"].get<std::string>()));
+  EXPECT_LT(kept["last_good_step"].get<long>(), s["steps"].get<long>() + 1);
+}
+
 TEST(MpiRun, BadInputOnSeveralRanksIsOneMessageAndExitCode2) {
   const fs::path dir = testing::temp_dir("MpiRun", "BadInput");
   const auto r = shell(
