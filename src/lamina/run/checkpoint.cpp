@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <span>
 #include <string_view>
@@ -49,8 +50,11 @@ std::size_t scalar_bytes(StateScalar s) { return H5Tget_size(native_type(s)); }
 // Writing.
 
 void write_contents(hid_t file, const Hdf5Writer& w, const SolverState& s, const RunProgress& r,
-                    std::string_view case_toml, std::string_view version) {
+                    std::string_view case_toml, std::string_view version, int ranks) {
   w.attribute(file, "format", format_name);
+  // A distributed run's checkpoint is in pieces (checkpoint_piece_path); the
+  // main file says how many. (Left out alone: the file is what it was.)
+  if (ranks > 1) w.attribute(file, "ranks", static_cast<long>(ranks));
   w.attribute(file, "format_version", format_version);
   w.attribute(file, "version", version);
   w.attribute(file, "step", s.steps);
@@ -179,8 +183,12 @@ fs::path checkpoint_path(const fs::path& dir, long step) {
   return dir / fmt::format("checkpoint-{:09d}.h5", step);
 }
 
+fs::path checkpoint_piece_path(const fs::path& path, int rank) {
+  return path.string() + fmt::format(".rank{}", rank);
+}
+
 void write_checkpoint(const fs::path& path, const SolverState& solver, const RunProgress& run,
-                      std::string_view case_toml, std::string_view version) {
+                      std::string_view case_toml, std::string_view version, int ranks) {
   silence_hdf5();
   const fs::path temporary = path.string() + ".tmp." + std::to_string(::getpid());
   const Hdf5Writer w{path, std::string(file_kind)};
@@ -191,7 +199,7 @@ void write_checkpoint(const fs::path& path, const SolverState& solver, const Run
     if (!file.ok())
       throw IoError(fmt::format("cannot write checkpoint '{}' (temporary file '{}'): {}",
                                 path.string(), temporary.string(), hdf5_error()));
-    write_contents(file, w, solver, run, case_toml, version);
+    write_contents(file, w, solver, run, case_toml, version, ranks);
     if (!file.close()) w.fail("closing the file");
     // fsync before rename: otherwise a crash can leave the name pointing at a
     // file whose data never reached the disk.
@@ -214,7 +222,61 @@ void write_checkpoint(const fs::path& path, const SolverState& solver, const Run
   sync_directory(path.parent_path());
 }
 
+namespace {
+
+/// The arrays of `state` (n particles) in the order of their ids.
+void sort_by_id(SolverState& state) {
+  const auto id = std::find_if(state.arrays.begin(), state.arrays.end(),
+                               [](const StateArray& a) { return a.name == "particles/id"; });
+  if (id == state.arrays.end()) return;
+  const std::size_t n = state.particles;
+  std::vector<std::uint32_t> ids(n);
+  std::memcpy(ids.data(), id->bytes.data(), n * sizeof(std::uint32_t));
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+  for (StateArray& a : state.arrays) {
+    const std::size_t per = n > 0 ? a.bytes.size() / n : 0;
+    std::vector<std::byte> sorted(a.bytes.size());
+    for (std::size_t k = 0; k < n; ++k)
+      std::memcpy(sorted.data() + k * per, a.bytes.data() + order[k] * per, per);
+    a.bytes.swap(sorted);
+  }
+}
+
+}  // namespace
+
 Checkpoint read_checkpoint(const fs::path& path) {
+  Checkpoint c = read_checkpoint_file(path);
+  if (c.ranks <= 1) return c;
+  // The other ranks' pieces: their particles after rank 0's, then all of
+  // them in id order, the whole model's state as one process saves it.
+  for (int r = 1; r < c.ranks; ++r) {
+    const fs::path piece = checkpoint_piece_path(path, r);
+    Checkpoint p = read_checkpoint_file(piece);
+    if (p.solver.steps != c.solver.steps)
+      throw InputError(fmt::format("checkpoint '{}': its piece '{}' is of step {}, not {}",
+                                   path.string(), piece.string(), p.solver.steps, c.solver.steps));
+    if (p.solver.arrays.size() != c.solver.arrays.size())
+      throw InputError(fmt::format("checkpoint '{}': its piece '{}' holds other arrays",
+                                   path.string(), piece.string()));
+    for (std::size_t k = 0; k < c.solver.arrays.size(); ++k) {
+      if (p.solver.arrays[k].name != c.solver.arrays[k].name)
+        throw InputError(fmt::format("checkpoint '{}': its piece '{}' holds other arrays",
+                                     path.string(), piece.string()));
+      auto& into = c.solver.arrays[k].bytes;
+      const auto& more = p.solver.arrays[k].bytes;
+      into.insert(into.end(), more.begin(), more.end());
+    }
+    c.solver.particles += p.solver.particles;
+  }
+  sort_by_id(c.solver);
+  c.ranks = 1;
+  return c;
+}
+
+Checkpoint read_checkpoint_file(const fs::path& path) {
   silence_hdf5();
   const Hdf5Reader r{path, std::string(file_kind)};
   std::error_code ec;
@@ -236,6 +298,10 @@ Checkpoint read_checkpoint(const fs::path& path) {
         fmt::format("format version {}; this program reads version {}", version, format_version));
 
   Checkpoint c;
+  if (H5Aexists(file, "ranks") > 0) {
+    c.ranks = static_cast<int>(r.integer(file, "ranks"));
+    if (c.ranks < 1) r.fail("a checkpoint of fewer than one rank");
+  }
   c.version = r.string_attribute(file, "version");
   c.case_toml = r.string_dataset(file, "case");
   SolverState& s = c.solver;
@@ -308,10 +374,15 @@ void prune_checkpoints(const fs::path& dir, long keep) {
   for (std::size_t k = static_cast<std::size_t>(std::max(keep, 1L)); k < files.size(); ++k)
     fs::remove(files[k].path, ec);
   // Collected first: removing entries while iterating a folder is unspecified.
+  // With them go the pieces whose main file is gone (checkpoint_piece_path).
   std::vector<fs::path> temporaries;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().filename().string().find(".h5.tmp.") != std::string::npos)
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.find(".h5.tmp.") != std::string::npos) temporaries.push_back(it->path());
+    const std::size_t piece = name.find(".h5.rank");
+    if (piece != std::string::npos && !fs::exists(dir / name.substr(0, piece + 3), ec))
       temporaries.push_back(it->path());
+  }
   for (const auto& t : temporaries) fs::remove(t, ec);
 }
 

@@ -41,7 +41,10 @@ struct RunProgress {
 
 /// Everything a checkpoint file holds.
 struct Checkpoint {
-  std::string version;    ///< the program that wrote it (version_string())
+  std::string version;  ///< the program that wrote it (version_string())
+  /// The ranks whose pieces make the checkpoint (read_checkpoint_file of a
+  /// distributed run's main file); read_checkpoint joins them and gives 1.
+  int ranks = 1;
   std::string case_toml;  ///< the resolved case (setup/case_writer)
   SolverState solver;
   RunProgress run;
@@ -54,13 +57,27 @@ std::filesystem::path checkpoint_path(const std::filesystem::path& dir, long ste
 /// `<path>.tmp.<pid>`, fsync, rename); IoError naming the file on any
 /// failure, with `path` left as it was. The parts are passed apart so that
 /// the solver's state is written where it lies, without a copy.
+/// A distributed run (docs/parallel.md) writes one piece a rank: rank r > 0
+/// its owned particles to checkpoint_piece_path(path, r), and rank 0, once
+/// every piece is on disk, its own to `path` with `ranks` = the rank count.
 void write_checkpoint(const std::filesystem::path& path, const SolverState& solver,
-                      const RunProgress& run, std::string_view case_toml, std::string_view version);
+                      const RunProgress& run, std::string_view case_toml, std::string_view version,
+                      int ranks = 1);
+
+/// `<path>.rank<rank>`: rank `rank`'s piece of the checkpoint at `path`.
+std::filesystem::path checkpoint_piece_path(const std::filesystem::path& path, int rank);
 
 /// Read a checkpoint back. InputError naming the file when it is missing,
 /// not HDF5, truncated, damaged (a checksum fails) or not a checkpoint of
 /// this format; never a crash.
+/// A checkpoint in pieces is read whole: every rank's particles joined in
+/// id order, the state of the whole model as one process saves it (so it
+/// resumes on any rank count); InputError where a piece is missing, damaged
+/// or of another step.
 Checkpoint read_checkpoint(const std::filesystem::path& path);
+/// One file of a checkpoint as it is (a main file, or a piece); its `ranks`
+/// says how many pieces a main file has.
+Checkpoint read_checkpoint_file(const std::filesystem::path& path);
 
 /// A checkpoint file in a folder.
 struct CheckpointFile {

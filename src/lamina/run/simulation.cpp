@@ -486,8 +486,18 @@ class Session {
   void write_state(const fs::path& path, const SolverState& state, RunProgress p) {
     const auto t0 = Clock::now();
     p.wall_seconds = wall_before_ + seconds_since(wall0_);
-    // (A distributed run's state is the whole model's, gathered: rank 0 writes it.)
-    if (root_) write_checkpoint(path, state, p, case_toml_, version_string());
+    // A distributed run's checkpoint is a piece a rank, rank 0's last, once
+    // every piece is on disk (run/checkpoint.hpp).
+    const Communicator& comm = solver_.comm();
+    if (!comm.distributed()) {
+      write_checkpoint(path, state, p, case_toml_, version_string());
+    } else {
+      if (!root_)
+        write_checkpoint(checkpoint_piece_path(path, comm.rank()), state, p, case_toml_,
+                         version_string());
+      comm.barrier();
+      if (root_) write_checkpoint(path, state, p, case_toml_, version_string(), comm.size());
+    }
     checkpoint_seconds_ += seconds_since(t0);
     ++checkpoints_written_;
     std::error_code ec;
@@ -810,12 +820,18 @@ RunResult run_simulation(const Case& c, const RunOptions& options) {
   if (world.root()) {
     std::error_code ec;
     for (const auto& f : list_checkpoints(options.out / "checkpoints")) fs::remove(f.path, ec);
+    // (And their pieces, of a distributed run: prune_checkpoints.)
+    std::vector<fs::path> stale;
     for (fs::directory_iterator it(options.out / "checkpoints", ec), end; !ec && it != end;
-         it.increment(ec))
-      if (it->path().filename().string().starts_with("unstable-last-good-")) {
-        std::error_code ignored;
-        fs::remove(it->path(), ignored);
-      }
+         it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (name.starts_with("unstable-last-good-") || name.find(".h5.rank") != std::string::npos)
+        stale.push_back(it->path());
+    }
+    for (const auto& f : stale) {
+      std::error_code ignored;
+      fs::remove(f, ignored);
+    }
   }
 
   Model model = build_model(c);

@@ -219,6 +219,8 @@ class Solver {
   void save_state(SolverState& state) const;
   /// The state as save_state() gives it, but with each array lent from the
   /// solver's (StateArray::view) instead of copied: for writing it out now.
+  /// Distributed (collective): this rank's owned particles only, with the
+  /// whole run's counters and sums, its piece of a checkpoint.
   SolverState state_view() const;
   /// Continue from `state`, saved by a solver of the same model (built from
   /// the same case); InputError when it does not fit. Ghosts and neighbour

@@ -63,7 +63,8 @@ SolverState Solver::save_state() const {
 }
 
 SolverState Solver::state_view() const {
-  if (domain_) return save_state();  // gathered from every rank: a copy
+  // (Distributed: this rank's owned particles, with the whole run's
+  // counters and sums: its piece of a checkpoint, run/checkpoint.hpp.)
   SolverState state;
   const std::size_t n = store_.owned();
   for_each_particle_field<saved>([&](const auto& f) {
