@@ -142,6 +142,49 @@ TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterCont
   EXPECT_NEAR(ds.total(), da.total(), 1e-6 * da.total());
 }
 
+TEST(DistributedSolver, FailureJudgedOnTheKernelAverageMatchesOneProcess) {
+  // laminate.failure_stress = "kernel_average": the trial stress and volume
+  // of the remote ghosts come from their owners before the average.
+  const Case c =
+      read_case(case_file("paper-coarse-600.toml"), {"laminate.failure_stress=\"kernel_average\""});
+  Pair p = both(c);
+  const double contact = c.projectile.gap / c.projectile.approach_speed();
+  while (p.alone.time() < contact + 0.6e-6) {
+    const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
+    ASSERT_EQ(p.alone.step(dt), dt);
+    ASSERT_EQ(p.spread.step(dt), dt);
+  }
+  const ParticleStore& a = p.alone.particles();
+  const ParticleStore g = p.spread.gathered_particles();
+  ASSERT_EQ(g.owned(), a.owned());
+  std::size_t damaged = 0, differ = 0;
+  for (std::size_t i = 0; i < a.owned(); ++i) {
+    damaged += a.damage[i] != 0;
+    differ += a.damage[i] != g.damage[i];
+  }
+  EXPECT_GT(damaged, 0u);
+  EXPECT_LE(static_cast<double>(differ), 0.005 * static_cast<double>(damaged))
+      << differ << " of " << damaged << " damaged particles differ";
+  EXPECT_LT(worst(a.velocity, g.velocity, a.owned(), 600.0), 1e-6);
+  // The stress judged in the last step, particle by particle: the average
+  // over the remote neighbours too (a stale remote trial stress shows here).
+  const std::vector<Sym3>& ja = p.alone.judged_stress();
+  ASSERT_EQ(g.judged_stress.size(), a.owned());
+  // (The largest component, of the stress and of the difference.)
+  auto size = [](const Sym3& t) {
+    return std::max({std::abs(t.xx), std::abs(t.yy), std::abs(t.zz), std::abs(t.yz), std::abs(t.xz),
+                     std::abs(t.xy)});
+  };
+  double scale = 0.0, most = 0.0;
+  for (std::size_t i = 0; i < a.owned(); ++i) {
+    scale = std::max(scale, size(ja[i]));
+    most = std::max(most, size(ja[i] - g.judged_stress[i]));
+  }
+  if (Communicator::world().root())
+    std::printf("kernel average: worst judged stress %.3g of %.3g Pa\n", most, scale);
+  EXPECT_LT(most, 1e-8 * scale);
+}
+
 TEST(Domain, RebalanceEvensTheCountsAndKeepsEveryParticleOnce) {
   const Communicator world = Communicator::world();
   // 8,000 particles on a lattice, every rank with all of them at first, and

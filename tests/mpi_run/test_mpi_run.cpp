@@ -90,6 +90,8 @@ TEST(MpiRun, TwoRanksGiveTheOneProcessRunsOutputs) {
   EXPECT_GT(b["parallel"]["halo_bytes_per_step"].get<double>(), 0.0);
   EXPECT_EQ(a["parallel"]["halo_bytes_per_step"].get<double>(), 0.0);
   EXPECT_EQ(b["particles"], a["particles"]);
+  EXPECT_NEAR(b["mean_neighbours"].get<double>(), a["mean_neighbours"].get<double>(),
+              1e-9 * a["mean_neighbours"].get<double>());
   expect_same_run(a, b);
   // The history: the same rows, the same time column.
   const auto ha = shell("cut -d, -f1 " + (dir / "one" / "history.csv").string());

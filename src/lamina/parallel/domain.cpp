@@ -301,14 +301,17 @@ void Domain::refresh(ParticleStore& s) {
     unpack_refreshed_fields(s, recv_buffer_[q].data(), from_first_[q], from_count_[q]);
 }
 
-void Domain::refresh_tags(ParticleStore& s) {
+void Domain::refresh_tags(ParticleStore& s) { refresh_values(s.laminate_tag); }
+
+template <class T>
+void Domain::refresh_values(std::vector<T>& values) const {
   if (!comm_.distributed()) return;
-  constexpr std::size_t b = sizeof(std::uint32_t);
+  constexpr std::size_t b = sizeof(T);
   std::vector<std::vector<std::byte>> out(to_.size()), in(from_.size());
   for (std::size_t q = 0; q < to_.size(); ++q) {
     out[q].resize(to_index_[q].size() * b);
     for (std::size_t k = 0; k < to_index_[q].size(); ++k)
-      std::memcpy(out[q].data() + k * b, &s.laminate_tag[to_index_[q][k]], b);
+      std::memcpy(out[q].data() + k * b, &values[to_index_[q][k]], b);
   }
   for (std::size_t q = 0; q < from_.size(); ++q) in[q].resize(from_count_[q] * b);
   for (const auto& o : out) halo_bytes_ += o.size();
@@ -317,8 +320,11 @@ void Domain::refresh_tags(ParticleStore& s) {
   comm_.exchange(to_, send, from_, recv);
   for (std::size_t q = 0; q < from_.size(); ++q)
     for (std::size_t k = 0; k < from_count_[q]; ++k)
-      std::memcpy(&s.laminate_tag[from_first_[q] + k], in[q].data() + k * b, b);
+      std::memcpy(&values[from_first_[q] + k], in[q].data() + k * b, b);
 }
+template void Domain::refresh_values(std::vector<std::uint32_t>&) const;
+template void Domain::refresh_values(std::vector<double>&) const;
+template void Domain::refresh_values(std::vector<Sym3>&) const;
 
 ParticleStore Domain::gather(const ParticleStore& s, bool to_root) const {
   const std::vector<std::uint8_t> present = present_fields(s);

@@ -70,6 +70,11 @@ class Domain final : public RemoteGhosts {
   /// One ghost-copied field's remote ghosts only (e.g. the laminate tags
   /// after the interface contact changed them).
   void refresh_tags(ParticleStore& s);
+  /// The remote ghosts' entries of `values`, an array of the store's layout
+  /// (owned, mirror ghosts, remote ghosts) whose owned and mirror entries
+  /// are set, from their owners (collective; Solver::average_trial_stress).
+  template <class T>
+  void refresh_values(std::vector<T>& values) const;
   /// Every rank's owned particles, every sized field, in id order; no
   /// ghosts. On every rank, or with `to_root` on rank 0 only (the others get
   /// an empty store).
@@ -94,7 +99,7 @@ class Domain final : public RemoteGhosts {
   std::vector<std::vector<std::uint32_t>> to_index_;
   std::vector<std::size_t> from_first_, from_count_;
   std::vector<std::vector<std::byte>> send_buffer_, recv_buffer_;
-  std::uint64_t halo_bytes_ = 0;
+  mutable std::uint64_t halo_bytes_ = 0;
   std::size_t rebalances_ = 0;
   std::size_t migrated_ = 0;
 };

@@ -580,6 +580,12 @@ class Session {
         comm.sum(static_cast<std::uint64_t>(domain ? domain->halo_sent() : 0));
     const std::uint64_t halo_bytes =
         comm.sum(static_cast<std::uint64_t>(domain ? domain->halo_bytes_sent() : 0));
+    // (Every rank's rows: the mean a one-process run gives, to round-off.)
+    const double mean_neighbours =
+        comm.distributed() ? comm.sum(solver_.neighbours().body.mean_neighbours() *
+                                      static_cast<double>(solver_.particles().owned())) /
+                                 std::max(static_cast<double>(owned), 1.0)
+                           : solver_.neighbours().body.mean_neighbours();
     if (!root_) return;
     double conserved0 = 0.0, drift = 0.0;
     for (int a = 0; a < 3; ++a) {
@@ -632,7 +638,7 @@ class Session {
     }
     j["resumes"] = progress_.resumes;
     if (resumed_from_) j["resumed_from"] = fs::relative(*resumed_from_, options_.out).string();
-    j["mean_neighbours"] = solver_.neighbours().body.mean_neighbours();
+    j["mean_neighbours"] = mean_neighbours;
     j["neighbour_rebuilds"] = solver_.neighbour_rebuilds();
     j["correction_fallbacks"] = solver_.correction_fallbacks();
     j["energy"]["initial_J"] = s0_.total;

@@ -176,6 +176,11 @@ void Solver::average_trial_stress() {
   // step n's, refreshed before the force loop).
   store_.copy_to_ghosts(store_.trial_stress, setup_.planes);
   store_.copy_to_ghosts(store_.trial_volume, setup_.planes);
+  // (A distributed run's remote ghosts: from their owners, mirrors included.)
+  if (domain_) {
+    domain_->refresh_values(store_.trial_stress);
+    domain_->refresh_values(store_.trial_volume);
+  }
   backend_->average_stress(store_, lists_.body, store_.trial_stress, store_.trial_volume,
                            averaged_material_, cut_open_pairs_, store_.judged_stress,
                            store_.judged_weight);

@@ -26,10 +26,6 @@ Solver::Solver(SolverSetup setup, ParticleStore store, Communicator comm)
     if (backend_kind(setup_) != BackendKind::cpu)
       throw InputError(
           "a distributed run needs the cpu backend (the reference path is one process)");
-    if (setup_.damage.enabled && setup_.damage.failure_stress == FailureStress::kernel_average)
-      throw InputError(
-          "laminate.failure_stress = \"kernel_average\" does not run on several ranks yet "
-          "(docs/parallel.md); run it on one process");
     if (setup_.sph.artificial_stress_mean != ArtificialStressMean::none)
       throw InputError(
           "sph.artificial_stress_mean does not run on several ranks yet (docs/parallel.md); run "
