@@ -185,6 +185,27 @@ TEST(DistributedSolver, FailureJudgedOnTheKernelAverageMatchesOneProcess) {
   EXPECT_LT(most, 1e-8 * scale);
 }
 
+TEST(DistributedSolver, MeanFreeArtificialStressMatchesOneProcess) {
+  // sph.artificial_stress_mean = "particle": the force loop's mean <f^n>_j
+  // of a remote neighbour comes from its owner midway through the loop.
+  const Case c =
+      read_case(case_file("paper-coarse-600.toml"), {"sph.artificial_stress_mean=\"particle\""});
+  Pair p = both(c);
+  const double contact = c.projectile.gap / c.projectile.approach_speed();
+  while (p.alone.time() < contact + 0.4e-6) {
+    const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
+    ASSERT_EQ(p.alone.step(dt), dt);
+    ASSERT_EQ(p.spread.step(dt), dt);
+  }
+  const ParticleStore& a = p.alone.particles();
+  const ParticleStore g = p.spread.gathered_particles();
+  ASSERT_EQ(g.owned(), a.owned());
+  const double dv = worst(a.velocity, g.velocity, a.owned(), 600.0);
+  if (Communicator::world().root()) std::printf("mean-free: worst velocity %.3g\n", dv);
+  // (Round-off: 1e-18 here; a stale remote mean, without the exchange, 5e-10.)
+  EXPECT_LT(dv, 1e-13);
+}
+
 TEST(Domain, RebalanceEvensTheCountsAndKeepsEveryParticleOnce) {
   const Communicator world = Communicator::world();
   // 8,000 particles on a lattice, every rank with all of them at first, and

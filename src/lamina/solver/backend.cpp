@@ -67,6 +67,8 @@ class ReferenceBackend final : public HostBackend {
 
   std::size_t bytes() const override { return unused_schedule_.bytes(); }
 
+  void set_remote_values(std::function<void(std::vector<double>&)> /*exchange*/) override {}
+
  private:
   SymmetricSchedule unused_schedule_;
 };
@@ -116,6 +118,10 @@ class CpuBackend final : public HostBackend {
   }
 
   std::size_t bytes() const override { return scratch_.bytes(); }
+
+  void set_remote_values(std::function<void(std::vector<double>&)> exchange) override {
+    scratch_.remote_values = std::move(exchange);
+  }
 
  private:
   bool uniform_;  ///< one h and one dp for all particles (uniform_resolution)

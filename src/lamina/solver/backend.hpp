@@ -22,6 +22,7 @@
 /// same interface (and may call the same pair terms).
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -85,6 +86,12 @@ class Backend {
                               const std::vector<Sym3>& stress, const std::vector<double>& volume,
                               const std::vector<std::uint8_t>& averaged, bool cut_open_pairs,
                               std::vector<Sym3>& average, std::vector<double>& weight) = 0;
+
+  /// A distributed solver's exchange of the remote ghosts' entries of an
+  /// array (parallel/domain.hpp), for the sums a loop needs of its
+  /// neighbours midway (PairScratch::remote_values). The reference backend
+  /// runs on one process and keeps none.
+  virtual void set_remote_values(std::function<void(std::vector<double>&)> exchange) = 0;
 
   /// Bytes of the backend's own scratch (capacity), for lamina bench.
   virtual std::size_t bytes() const = 0;

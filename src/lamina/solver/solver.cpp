@@ -26,10 +26,6 @@ Solver::Solver(SolverSetup setup, ParticleStore store, Communicator comm)
     if (backend_kind(setup_) != BackendKind::cpu)
       throw InputError(
           "a distributed run needs the cpu backend (the reference path is one process)");
-    if (setup_.sph.artificial_stress_mean != ArtificialStressMean::none)
-      throw InputError(
-          "sph.artificial_stress_mean does not run on several ranks yet (docs/parallel.md); run "
-          "it on one process");
   }
   store_.clear_ghosts();
   store_.shrink_to_fit();
@@ -108,6 +104,11 @@ Solver::Solver(SolverSetup setup, ParticleStore store, Communicator comm)
     domain_ =
         std::make_unique<Domain>(comm_, Decomposition::recursive_bisection(where, comm_.size()));
     domain_->keep_own(store_, where);
+    // The loops' sums that need their remote neighbours' midway (the
+    // mean-free artificial stress's means), from their owners. (The domain,
+    // not this solver: it keeps its address when a solver is moved.)
+    backend_->set_remote_values(
+        [domain = domain_.get()](std::vector<double>& values) { domain->refresh_values(values); });
     opening_of_id_.assign(n, -1);
     for (std::size_t k = 0; k < opening_interlayer_.size(); ++k)
       opening_of_id_[opening_interlayer_[k]] = static_cast<std::int32_t>(k);

@@ -565,9 +565,14 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
   }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) ws[i] = ps[i] > 0.0 ? ws[i] / ps[i] : 0.0;
-    // A ghost's mean is its source's (mirror-invariant).
+    // A ghost's mean is its source's (mirror-invariant); a remote ghost's is
+    // its owner's, sent (PairScratch::remote_values).
 #pragma omp parallel for schedule(static)
-  for (std::size_t g = n; g < total; ++g) ws[g] = ws[s.ghost_link[g - n].source];
+  for (std::size_t g = n; g < total; ++g) {
+    const std::uint32_t source = s.ghost_link[g - n].source;
+    if (source != remote_source) ws[g] = ws[source];
+  }
+  if (scratch.remote_values) scratch.remote_values(weighted);
 }
 
 template <class Kernel, bool Uniform, bool FourthPower>

@@ -34,6 +34,7 @@
 /// tests/unit/test_pair_loops.cpp checks both agree to round-off.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "lamina/core/case.hpp"
@@ -182,6 +183,10 @@ struct PairScratch {
   std::vector<std::vector<std::uint32_t>> cut_pairs;
   /// The gradient loop's record of the pairs, for the force loop.
   SupportBits support;
+  /// Set by a distributed solver (docs/parallel.md): give the remote ghosts'
+  /// entries of an array of the store's layout from their owners (collective;
+  /// the mean-free artificial stress's <f^n>_j). Empty alone.
+  std::function<void(std::vector<double>&)> remote_values;
   std::size_t bytes() const {
     std::size_t cut = 0;
     for (const auto& c : cut_pairs) cut += c.capacity() * sizeof(std::uint32_t);
