@@ -45,6 +45,30 @@ double worst(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::size_t
   return w;
 }
 
+/// One step of both solvers with the smaller of their stable steps (which
+/// agree to round-off, as the sound speeds do), so that the states compared
+/// are of one time.
+void step_both(Pair& p) {
+  const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
+  ASSERT_NEAR(p.spread.stable_time_step(), p.alone.stable_time_step(), 1e-12 * dt);
+  ASSERT_EQ(p.alone.step(dt), dt);
+  ASSERT_EQ(p.spread.step(dt), dt);
+}
+
+/// Both solvers stepped to time `t`.
+void run_until(Pair& p, double t) {
+  while (p.alone.time() < t && !::testing::Test::HasFatalFailure()) step_both(p);
+}
+
+/// Both solvers of the coarse paper case with `set`, stepped to `after`
+/// seconds after first contact.
+Pair coarse_case_after_contact(const std::string& set, double after) {
+  const Case c = read_case(case_file("paper-coarse-600.toml"), {set});
+  Pair p = both(c);
+  run_until(p, c.projectile.gap / c.projectile.approach_speed() + after);
+  return p;
+}
+
 TEST(DistributedSolver, IsoPlateMatchesOneProcessOver200Steps) {
   const Communicator world = Communicator::world();
   const Case c = read_case(case_file("iso-plate-600.toml"), {"model.spacing=0.32 mm"});
@@ -82,11 +106,7 @@ TEST(DistributedSolver, ParticlesMigratingBetweenRanksKeepTheOneProcessRun) {
       read_case(case_file("iso-plate-600.toml"),
                 {"target.size=[\"2 mm\", \"2 mm\", \"1.6 mm\"]", "projectile.gap=0.3 mm"});
   Pair p = both(c);
-  for (int k = 0; k < 250; ++k) {
-    const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
-    ASSERT_EQ(p.alone.step(dt), dt);
-    ASSERT_EQ(p.spread.step(dt), dt);
-  }
+  for (int k = 0; k < 250 && !HasFatalFailure(); ++k) step_both(p);
   const ParticleStore& a = p.alone.particles();
   const ParticleStore g = p.spread.gathered_particles();
   ASSERT_EQ(g.owned(), a.owned());
@@ -108,14 +128,7 @@ TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterCont
   const Case c = read_case(case_file("paper-coarse-600.toml"));
   Pair p = both(c);
   const double contact = c.projectile.gap / c.projectile.approach_speed();
-  // The time steps agree to round-off (the sound speeds do); both take the
-  // smaller, so that the states compared are of one time.
-  while (p.alone.time() < contact + 1.0e-6) {
-    const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
-    ASSERT_NEAR(p.spread.stable_time_step(), p.alone.stable_time_step(), 1e-12 * dt);
-    ASSERT_EQ(p.alone.step(dt), dt);
-    ASSERT_EQ(p.spread.step(dt), dt);
-  }
+  run_until(p, contact + 1.0e-6);
   const ParticleStore& a = p.alone.particles();
   const ParticleStore g = p.spread.gathered_particles();
   ASSERT_EQ(g.owned(), a.owned());
@@ -145,15 +158,7 @@ TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterCont
 TEST(DistributedSolver, FailureJudgedOnTheKernelAverageMatchesOneProcess) {
   // laminate.failure_stress = "kernel_average": the trial stress and volume
   // of the remote ghosts come from their owners before the average.
-  const Case c =
-      read_case(case_file("paper-coarse-600.toml"), {"laminate.failure_stress=\"kernel_average\""});
-  Pair p = both(c);
-  const double contact = c.projectile.gap / c.projectile.approach_speed();
-  while (p.alone.time() < contact + 0.6e-6) {
-    const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
-    ASSERT_EQ(p.alone.step(dt), dt);
-    ASSERT_EQ(p.spread.step(dt), dt);
-  }
+  Pair p = coarse_case_after_contact("laminate.failure_stress=\"kernel_average\"", 0.6e-6);
   const ParticleStore& a = p.alone.particles();
   const ParticleStore g = p.spread.gathered_particles();
   ASSERT_EQ(g.owned(), a.owned());
@@ -188,15 +193,7 @@ TEST(DistributedSolver, FailureJudgedOnTheKernelAverageMatchesOneProcess) {
 TEST(DistributedSolver, MeanFreeArtificialStressMatchesOneProcess) {
   // sph.artificial_stress_mean = "particle": the force loop's mean <f^n>_j
   // of a remote neighbour comes from its owner midway through the loop.
-  const Case c =
-      read_case(case_file("paper-coarse-600.toml"), {"sph.artificial_stress_mean=\"particle\""});
-  Pair p = both(c);
-  const double contact = c.projectile.gap / c.projectile.approach_speed();
-  while (p.alone.time() < contact + 0.4e-6) {
-    const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
-    ASSERT_EQ(p.alone.step(dt), dt);
-    ASSERT_EQ(p.spread.step(dt), dt);
-  }
+  Pair p = coarse_case_after_contact("sph.artificial_stress_mean=\"particle\"", 0.4e-6);
   const ParticleStore& a = p.alone.particles();
   const ParticleStore g = p.spread.gathered_particles();
   ASSERT_EQ(g.owned(), a.owned());

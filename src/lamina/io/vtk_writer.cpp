@@ -165,18 +165,27 @@ void write_block(AtomicFile& file, std::size_t points, int components, const Fil
 
 // Writes a whole frame into `file`: the XML, whose offsets follow from the
 // sizes alone, then the blocks, each field computed as it is written.
-void write_frame(AtomicFile& file, std::span<const Vec3> points,
-                 const std::vector<LazyField>& fields, double time) {
-  const std::size_t n = points.size();
-  std::string xml = "<?xml version=\"1.0\"?>\n<!-- lamina particle frame; units: SI\n";
+// The XML declaration, the comment that lists each field's unit, and the
+// opening VTKFile element of a `type` file.
+std::string file_head(std::string_view title, std::string_view type,
+                      const std::vector<LazyField>& fields) {
+  std::string xml = fmt::format("<?xml version=\"1.0\"?>\n<!-- {}; units: SI\n", title);
   for (const LazyField& field : fields) {
     xml += fmt::format("     {}: {}\n", comment_safe(field.name),
                        field.unit.empty() ? "-" : comment_safe(field.unit));
   }
   xml += "-->\n";
-  xml +=
-      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-      "header_type=\"UInt64\">\n";
+  xml += fmt::format(
+      "<VTKFile type=\"{}\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n",
+      type);
+  return xml;
+}
+
+void write_frame(AtomicFile& file, std::span<const Vec3> points,
+                 const std::vector<LazyField>& fields, double time) {
+  const std::size_t n = points.size();
+  std::string xml = file_head("lamina particle frame", "UnstructuredGrid", fields);
   xml += "  <UnstructuredGrid>\n";
   // ParaView takes a FieldData array named TimeValue as the frame's time;
   // {} is the shortest text that reads back as the same double.
@@ -257,14 +266,7 @@ AtomicFile write_vtu_lazy(const std::filesystem::path& path, std::span<const Vec
 
 void write_pvtu(const std::filesystem::path& path, const std::vector<LazyField>& fields,
                 const std::vector<std::string>& pieces, double time) {
-  std::string xml = "<?xml version=\"1.0\"?>\n<!-- lamina particle frame in pieces; units: SI\n";
-  for (const LazyField& field : fields)
-    xml += fmt::format("     {}: {}\n", comment_safe(field.name),
-                       field.unit.empty() ? "-" : comment_safe(field.unit));
-  xml += "-->\n";
-  xml +=
-      "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-      "header_type=\"UInt64\">\n";
+  std::string xml = file_head("lamina particle frame in pieces", "PUnstructuredGrid", fields);
   xml += "  <PUnstructuredGrid GhostLevel=\"0\">\n";
   xml += fmt::format(
       "    <PFieldData>\n"

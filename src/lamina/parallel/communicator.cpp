@@ -48,6 +48,29 @@ MPI_Comm handle(bool world) { return world ? MPI_COMM_WORLD : MPI_COMM_SELF; }
 void check(int rc, const char* what) {
   if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
 }
+
+/// Each rank's piece of a gather in bytes, and where each begins, on every
+/// rank (or on rank 0 alone, `to_root`). Counts are MPI ints: a piece over
+/// 2 GB would need a derived type.
+struct Pieces {
+  int count = 0;  ///< this rank's
+  std::vector<int> counts, offsets;
+};
+
+Pieces piece_sizes(std::size_t mine, MPI_Comm comm, int size, bool to_root) {
+  if (mine > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw std::runtime_error("MPI: one rank's piece of a gather is over 2 GB");
+  Pieces p;
+  p.count = static_cast<int>(mine);
+  p.counts.assign(static_cast<std::size_t>(size), 0);
+  p.offsets.assign(p.counts.size() + 1, 0);
+  if (to_root)
+    check(MPI_Gather(&p.count, 1, MPI_INT, p.counts.data(), 1, MPI_INT, 0, comm), "MPI_Gather");
+  else
+    check(MPI_Allgather(&p.count, 1, MPI_INT, p.counts.data(), 1, MPI_INT, comm), "MPI_Allgather");
+  for (std::size_t r = 0; r < p.counts.size(); ++r) p.offsets[r + 1] = p.offsets[r] + p.counts[r];
+  return p;
+}
 #endif
 
 }  // namespace
@@ -135,17 +158,10 @@ std::vector<std::byte> Communicator::all_gather(std::span<const std::byte> mine)
 #ifdef LAMINA_HAVE_MPI
   if (distributed()) {
     const Timed timed(mine.size());
-    // Counts in bytes as MPI ints: a piece over 2 GB would need a derived type.
-    if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-      throw std::runtime_error("MPI: one rank's piece of a gather is over 2 GB");
-    const int count = static_cast<int>(mine.size());
-    std::vector<int> counts(static_cast<std::size_t>(size_)), offsets(counts.size() + 1, 0);
-    check(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, handle(world_)),
-          "MPI_Allgather");
-    for (std::size_t r = 0; r < counts.size(); ++r) offsets[r + 1] = offsets[r] + counts[r];
-    std::vector<std::byte> all(static_cast<std::size_t>(offsets.back()));
-    check(MPI_Allgatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(),
-                         MPI_BYTE, handle(world_)),
+    const Pieces p = piece_sizes(mine.size(), handle(world_), size_, false);
+    std::vector<std::byte> all(static_cast<std::size_t>(p.offsets.back()));
+    check(MPI_Allgatherv(mine.data(), p.count, MPI_BYTE, all.data(), p.counts.data(),
+                         p.offsets.data(), MPI_BYTE, handle(world_)),
           "MPI_Allgatherv");
     return all;
   }
@@ -157,15 +173,9 @@ std::vector<std::byte> Communicator::gather_to_root(std::span<const std::byte> m
 #ifdef LAMINA_HAVE_MPI
   if (distributed()) {
     const Timed timed(mine.size());
-    if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-      throw std::runtime_error("MPI: one rank's piece of a gather is over 2 GB");
-    const int count = static_cast<int>(mine.size());
-    std::vector<int> counts(static_cast<std::size_t>(size_), 0), offsets(counts.size() + 1, 0);
-    check(MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, handle(world_)),
-          "MPI_Gather");
-    for (std::size_t r = 0; r < counts.size(); ++r) offsets[r + 1] = offsets[r] + counts[r];
-    std::vector<std::byte> all(root() ? static_cast<std::size_t>(offsets.back()) : 0);
-    check(MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(),
+    const Pieces p = piece_sizes(mine.size(), handle(world_), size_, true);
+    std::vector<std::byte> all(root() ? static_cast<std::size_t>(p.offsets.back()) : 0);
+    check(MPI_Gatherv(mine.data(), p.count, MPI_BYTE, all.data(), p.counts.data(), p.offsets.data(),
                       MPI_BYTE, 0, handle(world_)),
           "MPI_Gatherv");
     return all;
