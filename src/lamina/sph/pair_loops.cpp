@@ -579,7 +579,15 @@ template <class Kernel, bool Uniform, bool FourthPower>
 void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                 PairScratch& scratch, Packing packing) {
   const std::size_t n = s.owned(), total = s.size();
-  if (n == 0) return;
+  if (n == 0) {
+    // A rank of a distributed run that owns no particle still takes part in
+    // the exchange of the means (collective), or the others would wait.
+    if (artificial_stress_mean_free(settings) && scratch.remote_values) {
+      scratch.stress_mean.assign(total, 0.0);
+      scratch.remote_values(scratch.stress_mean);
+    }
+    return;
+  }
   require_loop_input(body, "force_loop", total);
   auto& a = scratch.stress_over_rho2;
   a.resize(total);
