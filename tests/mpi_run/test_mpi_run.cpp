@@ -175,6 +175,22 @@ TEST(MpiRun, ACheckpointOfTwoRanksResumesOnThreeAsAnUninterruptedRun) {
   expect_same_run(a, b);
 }
 
+TEST(MpiRun, CheckpointsByWallTimeAreTakenByEveryRankAtOneStep) {
+  // Each rank's clock passes checkpoint.interval_wall at its own moment; the
+  // checkpoint is collective, so every rank must take it at the same step
+  // (else the ranks wait on each other in different calls). The ranks'
+  // clocks differ by microseconds, so without the agreement a mismatch is a
+  // matter of chance at each checkpoint: this run takes dozens of them.
+  const fs::path dir = testing::temp_dir("MpiRun", "WallCheckpoints");
+  const auto r = shell(on_ranks(3, "run " + coarse + " --out " + (dir / "run").string() +
+                                       " --set 'run.end_time=\"0.8 us\"' --set "
+                                       "'checkpoint.interval_wall=\"0.02 s\"' --set "
+                                       "checkpoint.keep=100 --quiet"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json s = summary(dir / "run");
+  EXPECT_GT(s["checkpoints"]["written"].get<int>(), 5) << "checkpoints by wall time";
+}
+
 TEST(MpiRun, AKilledRankEndsEveryRankAndLeavesALoadableCheckpoint) {
   const fs::path dir = testing::temp_dir("MpiRun", "Killed");
   const fs::path out = dir / "run";

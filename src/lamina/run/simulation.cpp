@@ -347,8 +347,11 @@ class Session {
     if (solver_.steps() % snapshot_interval == 0) snapshot();
     const bool by_steps =
         c_.checkpoint.interval_steps > 0 && solver_.steps() % c_.checkpoint.interval_steps == 0;
-    const bool by_wall = c_.checkpoint.interval_wall > 0.0 &&
-                         wall - last_checkpoint_wall_ >= c_.checkpoint.interval_wall;
+    // (On several ranks every rank decides alike, as the checkpoint is
+    // collective: the first rank whose clock passes the interval decides.)
+    const bool by_wall =
+        c_.checkpoint.interval_wall > 0.0 &&
+        solver_.comm().any(wall - last_checkpoint_wall_ >= c_.checkpoint.interval_wall);
     if (by_steps || by_wall) checkpoint();
   }
 
