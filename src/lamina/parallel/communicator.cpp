@@ -139,8 +139,26 @@ std::uint64_t Communicator::sum(std::uint64_t value) const {
 #endif
 void Communicator::min(std::span<double> values) const { LAMINA_REDUCE(MPI_MIN) }
 void Communicator::max(std::span<double> values) const { LAMINA_REDUCE(MPI_MAX) }
-void Communicator::sum(std::span<double> values) const { LAMINA_REDUCE(MPI_SUM) }
 #undef LAMINA_REDUCE
+
+void Communicator::sum(std::span<double> values) const {
+  // Not MPI_Allreduce's sum: its algorithm may add the ranks' parts in
+  // another order on each rank, and a rank whose energy or projectile speed
+  // differs in the last bit could decide otherwise at a threshold and leave
+  // the others waiting. Every rank adds every rank's parts in rank order:
+  // the same bits everywhere, and the same for a fixed rank count whatever
+  // MPI's algorithm (the sums are a few numbers: latency, not bandwidth).
+  if (!distributed() || values.empty()) return;
+  const std::vector<std::byte> all = all_gather(std::as_bytes(values));
+  const std::size_t n = values.size();
+  std::vector<double> parts(all.size() / sizeof(double));
+  std::memcpy(parts.data(), all.data(), all.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    double total = 0.0;
+    for (std::size_t r = 0; r < static_cast<std::size_t>(size_); ++r) total += parts[r * n + k];
+    values[k] = total;
+  }
+}
 
 bool Communicator::any(bool value) const {
 #ifdef LAMINA_HAVE_MPI

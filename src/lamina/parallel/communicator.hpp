@@ -35,7 +35,8 @@ class Communicator {
   double max(double value) const;
   double sum(double value) const;
   std::uint64_t sum(std::uint64_t value) const;
-  /// Element-wise, in place, over every rank.
+  /// Element-wise, in place, over every rank; a sum adds the ranks' parts
+  /// in rank order on every rank, so every rank has the same bits.
   void min(std::span<double> values) const;
   void max(std::span<double> values) const;
   void sum(std::span<double> values) const;
