@@ -266,11 +266,12 @@ void Communicator::exchange(const std::vector<int>& to,
     return;
   }
 #endif
-  // Alone: only messages to itself.
-  for (std::size_t k = 0; k < from.size(); ++k)
-    for (std::size_t q = 0; q < to.size(); ++q)
-      if (to[q] == from[k] && send[q].size() == recv[k].size() && !send[q].empty())
-        std::memcpy(recv[k].data(), send[q].data(), send[q].size());
+  // Alone there is no other rank to send to or hear from (a Domain exists
+  // only on several ranks).
+  (void)to;
+  (void)send;
+  (void)from;
+  (void)recv;
 }
 
 void Communicator::broadcast(std::string& text, int root) const {

@@ -174,12 +174,16 @@ void Solver::regroup() {
   for (auto& g : groups_) g.clear();
   for (std::size_t i = 0; i < n; ++i)
     groups_[static_cast<std::size_t>(store_.material[i])].push_back(static_cast<std::uint32_t>(i));
-  if (!domain_) return;
+  // (The local index of each id serves the openings only.)
+  if (!domain_ || opening_interlayer_.empty()) return;
   local_of_id_.assign(opening_of_id_.size(), std::numeric_limits<std::uint32_t>::max());
   for (std::size_t i = 0; i < n; ++i) local_of_id_[store_.id[i]] = static_cast<std::uint32_t>(i);
 }
 
 void Solver::update_openings_distributed() {
+  // No interlayer, nothing to open (the same on every rank: the columns are
+  // the whole model's), and no collective.
+  if (opening_interlayer_.empty()) return;
   const std::uint32_t both = laminate_open_below | laminate_open_above;
   const std::size_t n = store_.owned();
   // Last step's new bits become "was open": for every owned particle, which
