@@ -616,6 +616,34 @@ TEST(PairLoopsTest, ARankThatOwnsNothingTakesItsHaloBeforeTheMeansExchange) {
   EXPECT_EQ(exchanged, 1);
 }
 
+// The same rank in a step: the gradient loop sums the means (here none) and
+// takes part in their exchange, after its halo; the force loop that follows
+// at the same positions takes them and exchanges nothing more, as the ranks
+// that own particles do (one exchange a step on every rank, or they wait).
+TEST(PairLoopsTest, ARankThatOwnsNothingExchangesTheGradientLoopsMeansOnceAStep) {
+  ParticleStore s;
+  s.add_remote_ghosts(3);
+  NeighbourList body;
+  body.offset = {0};
+  body.half = true;
+  SphSettings settings;
+  settings.artificial_stress_mean = ArtificialStressMean::particle;
+  PairScratch scratch;
+  int arrived = 0, exchanged = 0;
+  scratch.halo.arrive = [&] { ++arrived; };
+  scratch.remote_values = [&](std::vector<double>& values) {
+    EXPECT_EQ(arrived, 1) << "the means' exchange before the halo had come";
+    EXPECT_EQ(values.size(), s.size());
+    ++exchanged;
+  };
+  velocity_gradient_loop<CubicSplineKernel>(s, body, settings, true, scratch);
+  EXPECT_EQ(exchanged, 1);
+  EXPECT_TRUE(scratch.stress_mean_ready);
+  force_loop<CubicSplineKernel>(s, body, settings, true, scratch, PairSource::gradient);
+  EXPECT_EQ(exchanged, 1) << "the force loop summed and exchanged the means again";
+  EXPECT_FALSE(scratch.stress_mean_ready);
+}
+
 TEST(PairLoopsTest, RowTailsOfRemoteGhostsWaitForTheHaloAndAgreeWithTheWhole) {
   for (int threads : {1, 2, 7}) expect_tails_wait_for_the_halo(false, threads, false);
   expect_tails_wait_for_the_halo(true, 2, false);

@@ -51,13 +51,21 @@ class ReferenceBackend final : public HostBackend {
 
   std::size_t velocity_gradient(ParticleStore& s, const NeighbourList& body,
                                 const SphSettings& settings, bool cut_open_pairs) override {
+    // The mean-free artificial stress's means at the gradient's positions,
+    // volumes and cut, for the forces of the same step, as the cpu
+    // backend's gradient loop sums them.
+    mean_ready_ = artificial_stress_mean_free(settings);
+    if (mean_ready_)
+      compute_artificial_stress_mean<Kernel>(s, body, settings, cut_open_pairs, mean_);
     return compute_velocity_gradient<Kernel>(s, body, settings, cut_open_pairs);
   }
 
   void forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
               bool cut_open_pairs, std::vector<std::uint32_t>& cut_pairs,
-              PairSource /*pairs*/) override {
-    compute_forces<Kernel>(s, body, settings, cut_open_pairs);
+              PairSource pairs) override {
+    const bool means = pairs == PairSource::gradient && mean_ready_;
+    mean_ready_ = false;
+    compute_forces<Kernel>(s, body, settings, cut_open_pairs, means ? &mean_ : nullptr);
     if (cut_open_pairs) collect_cut_pairs<Kernel>(s, body, cut_pairs);
   }
 
@@ -70,12 +78,16 @@ class ReferenceBackend final : public HostBackend {
                                   unused_schedule_, average, weight);
   }
 
-  std::size_t bytes() const override { return unused_schedule_.bytes(); }
+  std::size_t bytes() const override {
+    return unused_schedule_.bytes() + mean_.capacity() * sizeof(double);
+  }
 
   void set_remote_values(std::function<void(std::vector<double>&)> /*exchange*/) override {}
 
  private:
   SymmetricSchedule unused_schedule_;
+  std::vector<double> mean_;  ///< the gradient's <f^n>_i (compute_artificial_stress_mean)
+  bool mean_ready_ = false;
 };
 
 /// The cell list, half rows, the optimised symmetric loops (sph/pair_loops.hpp).

@@ -139,7 +139,7 @@ void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList&
 
 template <class Kernel>
 void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                    bool cut_open_pairs) {
+                    bool cut_open_pairs, const std::vector<double>* means) {
   require_full(body, "compute_forces");
   const std::size_t n = s.owned();
   const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;
@@ -149,9 +149,11 @@ void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettin
   const bool pair_energy = settings.energy == EnergyForm::pair;
   // The mean-free pair term (R_i + R_j)(f^n - <f^n>) as Monaghan's plus
   // -(<f^n>_i R_i + <f^n>_j R_j): a shift of each particle's sigma / rho^2.
-  std::vector<double> mean;
+  std::vector<double> summed;
   const bool mean_free = artificial_stress_mean_free(settings);
-  if (mean_free) compute_artificial_stress_mean<Kernel>(s, body, settings, cut_open_pairs, mean);
+  if (mean_free && !means)
+    compute_artificial_stress_mean<Kernel>(s, body, settings, cut_open_pairs, summed);
+  const std::vector<double>& mean = means ? *means : summed;
   auto stress_over_rho2 = [&](std::size_t k) {
     const double rho = s.density[k];
     Sym3 a = (1.0 / (rho * rho)) * s.stress[k];
@@ -393,9 +395,11 @@ template void compute_artificial_stress_mean<WendlandC2Kernel>(const ParticleSto
                                                                const SphSettings&, bool,
                                                                std::vector<double>&);
 template void compute_forces<CubicSplineKernel>(ParticleStore&, const NeighbourList&,
-                                                const SphSettings&, bool);
+                                                const SphSettings&, bool,
+                                                const std::vector<double>*);
 template void compute_forces<WendlandC2Kernel>(ParticleStore&, const NeighbourList&,
-                                               const SphSettings&, bool);
+                                               const SphSettings&, bool,
+                                               const std::vector<double>*);
 template void collect_cut_pairs<CubicSplineKernel>(const ParticleStore&, const NeighbourList&,
                                                    std::vector<std::uint32_t>&);
 template void collect_cut_pairs<WendlandC2Kernel>(const ParticleStore&, const NeighbourList&,

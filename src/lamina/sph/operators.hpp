@@ -75,9 +75,12 @@ void compute_artificial_stress_mean(const ParticleStore& s, const NeighbourList&
 /// sum_j m_j [..] : (v_ij (x) grad_i W_ij) when settings.energy is pair, or with the viscous
 /// heating 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij only (the caller adds sigma : D / rho) when it is
 /// strain_rate. With `cut_open_pairs`, the pairs laminate_pair_cut() cuts are left out.
+/// `means`, where given, are the <f^n>_i to use (size() entries, as
+/// compute_artificial_stress_mean writes them: the solver sums them at the
+/// velocity gradient's volumes and cut); else they are summed here.
 template <class Kernel>
 void compute_forces(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                    bool cut_open_pairs = false);
+                    bool cut_open_pairs = false, const std::vector<double>* means = nullptr);
 
 /// The pairs of `body` (full or half list) within the support that
 /// laminate_pair_cut() cuts, each once, as (i, j) with j > i, in row order:

@@ -286,7 +286,9 @@ struct RowPairs {
   /// what follows it is then one piece of code for either source of pairs,
   /// whose bits cannot differ between them (compiled twice, GCC contracted
   /// the x86-64-v3 force loop's two copies differently).
-  template <class Kernel, bool Uniform, bool ForForces>
+  /// `Shape` (the gradient loop with the mean-free artificial stress) also
+  /// computes w, as the force loop does.
+  template <class Kernel, bool Uniform, bool ForForces, bool Shape = ForForces>
   void gather(Packing packing, std::size_t i, Entries head, Entries tail,
               const std::uint32_t* index, const Vec3* pos, const double* hs,
               const PairKernel& uniform, const std::uint32_t* tags, std::vector<std::uint32_t>* cut,
@@ -335,16 +337,36 @@ struct RowPairs {
         inv_rho[k] = 2.0 * (inv_abc * (a * b));
       } else {
         f[k] = slope_factor * Kernel::shape_slope(q) / r;
+        if constexpr (Shape) w[k] = Kernel::shape(q);
       }
     }
   }
 };
 
-template <class Kernel, bool Uniform>
+/// The gradient loop. With `Mean` (the mean-free artificial stress) it also
+/// sums each particle's <f^n>_i (compute_artificial_stress_mean,
+/// sph/operators.hpp) from the same pairs at the same positions, into
+/// scratch.stress_mean, for the force loop of the same step: the mean's
+/// denominator sum_j V_j (x_j - x_i) . (-grad_i W_ij) is the trace of M_i,
+/// so only the numerator is added, one product a pair (docs/numerics.md).
+template <class Kernel, bool Uniform, bool Mean>
 std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
                           PairScratch& scratch) {
   const std::size_t n = s.owned(), total = s.size();
-  if (n == 0) return 0;
+  scratch.stress_mean_ready = Mean;
+  if constexpr (Mean) scratch.stress_mean.resize(total);
+  if (n == 0) {
+    // A rank of a distributed run that owns no particle still takes part in
+    // the exchange of the means (collective), after its halo refresh.
+    if constexpr (Mean) {
+      if (scratch.remote_values) {
+        if (scratch.halo.arrive) scratch.halo.arrive();
+        std::fill(scratch.stress_mean.begin(), scratch.stress_mean.end(), 0.0);
+        scratch.remote_values(scratch.stress_mean);
+      }
+    }
+    return 0;
+  }
   require_loop_input(body, "velocity_gradient_loop", total);
   auto& volume = scratch.volume;
   volume.resize(total);
@@ -375,6 +397,12 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   Mat3* gs = s.velocity_gradient.data();
   Sym3* ms = moment.data();
   double* ds = s.density_rate.data();
+  // The mean's numerator, then <f^n>_i itself once the row is finished.
+  double* ws = Mean ? scratch.stress_mean.data() : nullptr;
+  const bool fourth = settings.artificial_stress_exponent == 4.0;
+  const double exponent = settings.artificial_stress_exponent;
+  const double uniform_inv_wdp = 1.0 / Kernel::shape(s.spacing[0] * uniform_kernel.inv_h);
+  const double* dps = s.spacing.data();
   // Which entries lie within the support, for the force loop that follows
   // at the same positions (PairSource::gradient); for no list until they
   // are all written.
@@ -421,6 +449,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
               gs[i] = Mat3{};
               ms[i] = Sym3{};
               ds[i] = 0.0;
+              if constexpr (Mean) ws[i] = 0.0;
             }
           }
           if (thread == 0 && halo.progress) halo.progress();
@@ -441,8 +470,31 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           constexpr Packing record = Packing::test_and_record;
           const Entries piece = phase == 0 ? row_head(record, i, offset, stop, support_bits)
                                            : row_tail(record, i, offset, stop, support_bits);
-          rp.template gather<Kernel, Uniform, false>(record, i, piece, Entries{}, index, pos, hs,
-                                                     uniform_kernel, tags, nullptr, nullptr);
+          rp.template gather<Kernel, Uniform, false, Mean>(
+              record, i, piece, Entries{}, index, pos, hs, uniform_kernel, tags, nullptr, nullptr);
+          // The mean's pair products V-less: f_ij^n (x_j - x_i) . (-grad_i W_ij)
+          // = f_ij^n (-f r^2), in w (f_ij = W(r) / W(dp), as in the force loop).
+          double mw = 0.0;
+          if constexpr (Mean) {
+            const double dpi = dps[i];
+            double* wk = rp.w;
+            const double *fk = rp.f, *r2k = rp.r2, *hk = rp.h;
+            const std::uint32_t* jk = rp.j;
+            auto inv_wdp = [&](std::size_t k) {
+              return Uniform ? uniform_inv_wdp
+                             : 1.0 / Kernel::shape(pair_terms::mean(dpi, dps[jk[k]]) / hk[k]);
+            };
+            if (fourth) {
+#pragma omp simd
+              for (std::size_t k = 0; k < rp.count; ++k)
+                wk[k] = pair_terms::artificial_stress_fourth_power(wk[k] * inv_wdp(k)) *
+                        (-fk[k] * r2k[k]);
+            } else {
+              for (std::size_t k = 0; k < rp.count; ++k)
+                wk[k] = pair_terms::artificial_stress_power(wk[k] * inv_wdp(k), exponent, false) *
+                        (-fk[k] * r2k[k]);
+            }
+          }
           if (!continuity) {
             // One pair at a time, its sixteen products as four vectors of four
             // lanes: u (x) f d (G's first eight entries) in p0 and p1,
@@ -476,7 +528,9 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
               acc1 += wj * p1;
               accr += wj * r;
               accs += wj * q;
+              if constexpr (Mean) mw += wj * rp.w[k];
               if (j >= n) continue;  // a ghost carries no sums
+              if constexpr (Mean) ws[j] += vol_i * rp.w[k];
               // Four-lane accesses: an eight-lane one to a 72-byte Mat3 would
               // nearly always straddle two cache lines.
               double* gj = &gs[j].m[0][0];
@@ -496,6 +550,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
             mi[4] += accs[0];
             mi[5] += accs[1];
             gi[8] += accs[2];
+            if constexpr (Mean) ws[i] += mw;
             continue;
           }
           for (std::size_t k = 0; k < rp.count; ++k) {
@@ -532,7 +587,9 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
             m12 -= wj * q12;
             m22 -= wj * q22;
             if (continuity) div -= mass[j] * c;
+            if constexpr (Mean) mw += wj * rp.w[k];
             if (j >= n) continue;  // a ghost carries no sums
+            if constexpr (Mean) ws[j] += vol_i * rp.w[k];
             double* gj = &gs[j].m[0][0];
             double* mj = &ms[j].xx;
             gj[0] += vol_i * p00;
@@ -571,6 +628,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           mi.xz += m02;
           mi.xy += m01;
           ds[i] += div;
+          if constexpr (Mean) ws[i] += mw;
         }
         // L = G M^-1 of the particles whose sums are complete.
         auto finish = [&](std::size_t i) {
@@ -578,6 +636,10 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           Mat3 mm;
           mm.m = {{{m.xx, m.xy, m.xz}, {m.xy, m.yy, m.yz}, {m.xz, m.yz, m.zz}}};
           fallbacks += finish_velocity_gradient(s, i, gs[i], mm, ds[i], settings);
+          if constexpr (Mean) {
+            const double norm = m.xx + m.yy + m.zz;  // sum_j V_j (x_j - x_i) . (-grad_i W_ij)
+            ws[i] = norm > 0.0 ? ws[i] / norm : 0.0;
+          }
         };
         if (phase == 1) {
           for (std::size_t q = b; q < e; ++q) finish(tail_rows[q]);
@@ -593,6 +655,20 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
         }
         sched.finish(t);
       }
+    }
+  }
+  if constexpr (Mean) {
+    // A ghost's mean is its source's (mirror-invariant); a remote ghost's is
+    // its owner's, sent once the halo has come (the exchange may not start
+    // while a refresh is on its way).
+#pragma omp parallel for schedule(static)
+    for (std::size_t g = n; g < total; ++g) {
+      const std::uint32_t source = s.ghost_link[g - n].source;
+      if (source != remote_source) ws[g] = ws[source];
+    }
+    if (scratch.remote_values) {
+      if (!remote.split() && halo.arrive) halo.arrive();
+      scratch.remote_values(scratch.stress_mean);
     }
   }
   support.made_for(body, n, total, Kernel::support, Uniform);
@@ -695,14 +771,17 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
 
 template <class Kernel, bool Uniform, bool FourthPower>
 void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& settings,
-                PairScratch& scratch, Packing packing) {
+                PairScratch& scratch, Packing packing, bool means_summed) {
   const std::size_t n = s.owned(), total = s.size();
+  // The mean-free artificial stress's <f^n>_i: the gradient loop's of this
+  // step (`means_summed`), or summed here first.
+  const bool sum_means = artificial_stress_mean_free(settings) && !means_summed;
   if (n == 0) {
     // A rank of a distributed run that owns no particle still takes part in
     // the exchange of the means (collective), or the others would wait; its
     // halo refresh comes first, as on the others (the means' exchange may
     // not start while one is on its way).
-    if (artificial_stress_mean_free(settings) && scratch.remote_values) {
+    if (sum_means && scratch.remote_values) {
       if (scratch.halo.arrive) scratch.halo.arrive();
       scratch.stress_mean.assign(total, 0.0);
       scratch.remote_values(scratch.stress_mean);
@@ -725,7 +804,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   // The means' loop reads whole rows, and their remote neighbours' means
   // are exchanged midway: it waits for the remote ghosts' values first.
   bool arrived = !remote.split();
-  if (mean_free) {
+  if (sum_means) {
     if (!arrived && halo.arrive) halo.arrive();
     arrived = true;
     artificial_stress_mean_impl<Kernel, Uniform, FourthPower>(s, body, settings, scratch, packing);
@@ -1111,8 +1190,11 @@ template <class Kernel>
 std::size_t velocity_gradient_loop(ParticleStore& s, const NeighbourList& body,
                                    const SphSettings& settings, bool uniform,
                                    PairScratch& scratch) {
-  return uniform ? gradient_impl<Kernel, true>(s, body, settings, scratch)
-                 : gradient_impl<Kernel, false>(s, body, settings, scratch);
+  if (artificial_stress_mean_free(settings))
+    return uniform ? gradient_impl<Kernel, true, true>(s, body, settings, scratch)
+                   : gradient_impl<Kernel, false, true>(s, body, settings, scratch);
+  return uniform ? gradient_impl<Kernel, true, false>(s, body, settings, scratch)
+                 : gradient_impl<Kernel, false, false>(s, body, settings, scratch);
 }
 
 template <class Kernel>
@@ -1125,18 +1207,22 @@ void force_loop(ParticleStore& s, const NeighbourList& body, const SphSettings& 
               scratch.support.is_for(body, s.owned(), s.size(), Kernel::support, uniform)
           ? Packing::recorded
           : Packing::test;
+  // The gradient loop's means, where it summed them at these positions
+  // (the same on every rank of a distributed run: the exchange is collective).
+  const bool means = pairs == PairSource::gradient && scratch.stress_mean_ready;
+  scratch.stress_mean_ready = false;
   // The default n = 4 is two squares in the SIMD pass, without pow().
   const bool fourth = settings.artificial_stress_exponent == 4.0;
   if (uniform) {
     if (fourth)
-      force_impl<Kernel, true, true>(s, body, settings, scratch, packing);
+      force_impl<Kernel, true, true>(s, body, settings, scratch, packing, means);
     else
-      force_impl<Kernel, true, false>(s, body, settings, scratch, packing);
+      force_impl<Kernel, true, false>(s, body, settings, scratch, packing, means);
   } else {
     if (fourth)
-      force_impl<Kernel, false, true>(s, body, settings, scratch, packing);
+      force_impl<Kernel, false, true>(s, body, settings, scratch, packing, means);
     else
-      force_impl<Kernel, false, false>(s, body, settings, scratch, packing);
+      force_impl<Kernel, false, false>(s, body, settings, scratch, packing, means);
   }
 }
 

@@ -219,8 +219,13 @@ struct PairScratch {
   std::vector<Sym3> stress_over_rho2;
   /// The force loop's <f^n>_j of the mean-free artificial stress (owned
   /// particles and ghosts; compute_artificial_stress_mean, sph/operators.hpp),
-  /// and the sum of its denominator while it is summed (owned particles).
+  /// and the sum of its denominator while the force loop sums it itself
+  /// (owned particles).
   std::vector<double> stress_mean, stress_mean_norm;
+  /// Whether the gradient loop summed stress_mean at the positions the force
+  /// loop that follows with PairSource::gradient reads (it then takes them
+  /// and sums no means of its own); cleared by that force loop.
+  bool stress_mean_ready = false;
   SymmetricSchedule schedule;
   /// Leave out the pairs an opened interface cuts (laminate_pair_cut,
   /// particles/store.hpp); set by the solver once an interlayer has
@@ -256,7 +261,10 @@ struct PairScratch {
 bool uniform_resolution(const ParticleStore& s);
 
 /// As compute_velocity_gradient (sph/operators.hpp), over a half list.
-/// `uniform` must be uniform_resolution(s).
+/// `uniform` must be uniform_resolution(s). With the mean-free artificial
+/// stress (artificial_stress_mean_free) it also sums the means <f^n>_i of
+/// compute_artificial_stress_mean into scratch.stress_mean, from the same
+/// pairs, for the force loop of the same step (PairSource::gradient).
 template <class Kernel>
 std::size_t velocity_gradient_loop(ParticleStore& s, const NeighbourList& body,
                                    const SphSettings& settings, bool uniform, PairScratch& scratch);
