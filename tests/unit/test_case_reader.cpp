@@ -88,8 +88,8 @@ TEST(CaseReaderTest, ResolvesEveryDefault) {
   EXPECT_EQ(c.sph.viscosity_alpha, 1.0);
   EXPECT_EQ(c.sph.viscosity_beta, 2.0);
   EXPECT_TRUE(c.sph.artificial_stress);
-  EXPECT_EQ(c.sph.artificial_stress_epsilon, 0.3);
-  EXPECT_EQ(c.sph.artificial_stress_mean, ArtificialStressMean::none);
+  EXPECT_EQ(c.sph.artificial_stress_epsilon, 0.33);
+  EXPECT_EQ(c.sph.artificial_stress_mean, ArtificialStressMean::particle);
   EXPECT_EQ(c.sph.artificial_stress_exponent, 4.0);
   EXPECT_TRUE(c.sph.gradient_correction);
   EXPECT_EQ(c.sph.correction_min_determinant, 1e-3);
@@ -107,6 +107,24 @@ TEST(CaseReaderTest, ResolvesEveryDefault) {
   // The library material the case uses is part of the resolved case.
   ASSERT_EQ(c.materials.count("steel"), 1u);
   EXPECT_TRUE(c.materials.at("steel") == *library_material("steel"));
+}
+
+// Each pair term of the artificial stress has its own epsilon where the case
+// gives none: the mean-free term's 0.33, Monaghan's published 0.3 with his
+// term (docs/numerics.md); an epsilon given is taken with either.
+TEST(CaseReaderTest, ArtificialStressEpsilonDefaultsToItsPairTerms) {
+  EXPECT_EQ(parse(minimal).sph.artificial_stress_epsilon, 0.33);
+  const Case monaghan = parse(minimal, {"sph.artificial_stress_mean=\"none\""});
+  EXPECT_EQ(monaghan.sph.artificial_stress_mean, ArtificialStressMean::none);
+  EXPECT_EQ(monaghan.sph.artificial_stress_epsilon, 0.3);
+  EXPECT_EQ(parse(minimal, {"sph.artificial_stress_mean=\"none\"",
+                            "sph.artificial_stress_epsilon=0.25"})
+                .sph.artificial_stress_epsilon,
+            0.25);
+  EXPECT_EQ(parse(minimal, {"sph.artificial_stress_mean=\"particle\"",
+                            "sph.artificial_stress_epsilon=0.3"})
+                .sph.artificial_stress_epsilon,
+            0.3);
 }
 
 TEST(CaseReaderTest, ReadsEverySetting) {

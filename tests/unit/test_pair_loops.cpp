@@ -422,11 +422,19 @@ void poison(T& v) {
   }
 }
 
-void expect_tails_wait_for_the_halo(bool two_spacings, int threads, bool opened) {
+void expect_tails_wait_for_the_halo(bool two_spacings, int threads, bool opened,
+                                    ArtificialStressMean mean) {
   SCOPED_TRACE(testing::Message() << threads << " threads, two spacings " << two_spacings
-                                  << ", opened " << opened);
+                                  << ", opened " << opened << ", mean " << static_cast<int>(mean));
   SphSettings settings;
   settings.density = DensityForm::continuity;
+  settings.artificial_stress_mean = mean;
+  // With the mean-free artificial stress the gradient loop sums the means
+  // and the force loop of the step takes them (PairSource::gradient), so
+  // its heads too run before the halo has come; Monaghan's term has none,
+  // and the force loop tests every listed entry (PairSource::list).
+  const bool mean_free = artificial_stress_mean_free(settings);
+  const PairSource first = mean_free ? PairSource::gradient : PairSource::list;
   ParticleStore whole = lattice(two_spacings, opened);
   compute_artificial_stress(whole, settings);
   whole.refresh_ghosts(symmetry_planes(Symmetry::quarter));
@@ -502,7 +510,14 @@ void expect_tails_wait_for_the_halo(bool two_spacings, int threads, bool opened)
   whole_scratch.cut_open_pairs = scratch.cut_open_pairs = opened;
   velocity_gradient_loop<CubicSplineKernel>(whole, whole_lists.body, settings, !two_spacings,
                                             whole_scratch);
-  force_loop<CubicSplineKernel>(whole, whole_lists.body, settings, !two_spacings, whole_scratch);
+  force_loop<CubicSplineKernel>(whole, whole_lists.body, settings, !two_spacings, whole_scratch,
+                                first);
+  // The means' exchange: the remote ghosts' from the whole lattice's.
+  scratch.remote_values = [&](std::vector<double>& values) {
+    ASSERT_EQ(values.size(), part.size());
+    for (std::size_t k = 0; k < remote.size(); ++k)
+      values[first_remote + k] = whole_scratch.stress_mean[remote[k]];
+  };
 
   const std::size_t n = part.owned();
   const NeighbourList& list = part_lists.body;
@@ -543,7 +558,7 @@ void expect_tails_wait_for_the_halo(bool two_spacings, int threads, bool opened)
     }
   }
   poison_remote();  // (the force loop's refresh, on its way again)
-  force_loop<CubicSplineKernel>(part, list, settings, !two_spacings, scratch);
+  force_loop<CubicSplineKernel>(part, list, settings, !two_spacings, scratch, first);
   EXPECT_EQ(arrivals, 2u);
   for (std::size_t i = 0; i < n; ++i) {
     if (!headless(i)) continue;
@@ -632,7 +647,7 @@ TEST(PairLoopsTest, ARankThatOwnsNothingExchangesTheGradientLoopsMeansOnceAStep)
   int arrived = 0, exchanged = 0;
   scratch.halo.arrive = [&] { ++arrived; };
   scratch.remote_values = [&](std::vector<double>& values) {
-    EXPECT_EQ(arrived, 1) << "the means' exchange before the halo had come";
+    EXPECT_GT(arrived, exchanged) << "the means' exchange before the halo had come";
     EXPECT_EQ(values.size(), s.size());
     ++exchanged;
   };
@@ -641,13 +656,18 @@ TEST(PairLoopsTest, ARankThatOwnsNothingExchangesTheGradientLoopsMeansOnceAStep)
   EXPECT_TRUE(scratch.stress_mean_ready);
   force_loop<CubicSplineKernel>(s, body, settings, true, scratch, PairSource::gradient);
   EXPECT_EQ(exchanged, 1) << "the force loop summed and exchanged the means again";
-  EXPECT_FALSE(scratch.stress_mean_ready);
+  // Not at the gradient's positions (PairSource::list): it sums its own.
+  force_loop<CubicSplineKernel>(s, body, settings, true, scratch, PairSource::list);
+  EXPECT_EQ(exchanged, 2);
 }
 
 TEST(PairLoopsTest, RowTailsOfRemoteGhostsWaitForTheHaloAndAgreeWithTheWhole) {
-  for (int threads : {1, 2, 7}) expect_tails_wait_for_the_halo(false, threads, false);
-  expect_tails_wait_for_the_halo(true, 2, false);
-  expect_tails_wait_for_the_halo(false, 2, true);
+  for (const ArtificialStressMean mean :
+       {ArtificialStressMean::none, ArtificialStressMean::particle}) {
+    for (int threads : {1, 2, 7}) expect_tails_wait_for_the_halo(false, threads, false, mean);
+    expect_tails_wait_for_the_halo(true, 2, false, mean);
+    expect_tails_wait_for_the_halo(false, 2, true, mean);
+  }
 }
 
 }  // namespace

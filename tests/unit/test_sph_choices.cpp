@@ -26,8 +26,8 @@ TEST(SphChoicesTest, DefaultsAreTheDocumentedOnes) {
   EXPECT_DOUBLE_EQ(c.sph.viscosity_alpha, 1.0);
   EXPECT_DOUBLE_EQ(c.sph.viscosity_beta, 2.0);
   EXPECT_TRUE(c.sph.artificial_stress);
-  EXPECT_DOUBLE_EQ(c.sph.artificial_stress_epsilon, 0.3);
-  EXPECT_EQ(c.sph.artificial_stress_mean, ArtificialStressMean::none);
+  EXPECT_DOUBLE_EQ(c.sph.artificial_stress_epsilon, 0.33);
+  EXPECT_EQ(c.sph.artificial_stress_mean, ArtificialStressMean::particle);
   EXPECT_DOUBLE_EQ(c.sph.artificial_stress_exponent, 4.0);
   EXPECT_TRUE(c.sph.gradient_correction);
   EXPECT_DOUBLE_EQ(c.run.cfl, 0.3);

@@ -19,16 +19,17 @@ namespace {
 
 // The findings, by number (validation.json), that hold at 0.16 mm with the
 // code of this revision, measured: 1, crater and top-ply fibre breaks at all
-// five velocities; 6, largest patches 792 and 1016 cells at 600 m/s, onsets
-// 0.156 and 0.703 us after contact; 9, median shear shares at onset 0.24
-// (fibre tension), 0.43 (fibre compression), 0.02-0.03 (matrix), 0.96
-// (delamination); 10, the one back-face crack at 885 m/s along x; 11,
-// 35.3 < 43.2 < 46.3 < 48.0 mm2. Failing there: 2 (one front-face patch,
-// 4.16 x 4.16 mm, axis 90 degrees), 3 (3 back-face cracks and 24 fibre
-// breaks at 344 m/s), 4 (one back-face crack from 600 m/s), 5 (24 at
-// 344 m/s; 5.22 mm2 at 618 m/s), 7 (P and N 10.88 mm each), 8 (the upper
-// patch reaches 5.44 mm in y, as far as the lower one).
-const std::set<int> holding_at_coarse = {1, 6, 8, 9, 10, 11};
+// five velocities; 6, largest patches 784 and 976 cells at 600 m/s, onsets
+// 0.156 and 0.703 us after contact; 9, median shear shares at onset 0.41
+// (fibre tension), 0.33 (fibre compression), 0.03 (matrix), 0.97
+// (delamination); 10, the three back-face cracks at 885 m/s along x; 11,
+// 35.0 < 41.4 < 45.1 < 49.4 mm2. Failing there: 2 (one front-face patch,
+// 3.84 x 4.48 mm, axis 90 degrees), 3 (3 back-face cracks and 24 fibre
+// breaks at 344 m/s), 4 (one back-face crack at 600 and 618 m/s), 5 (24 at
+// 344 m/s; 2.66 mm2 at 618 m/s), 7 (P 10.24 against N 10.88 mm), 8 (the
+// upper patch reaches 5.44 mm in y, as far as the lower one: one cell; it
+// held by one cell with Monaghan's artificial-stress term, docs/validation.md).
+const std::set<int> holding_at_coarse = {1, 6, 9, 10, 11};
 
 TEST(PaperFindingsTest, CoarseSeriesReportsEveryFindingAndTheOnesThatHold) {
   const auto out =

@@ -102,13 +102,17 @@ struct SphSettings {
   double viscosity_alpha = 1.0;   ///< docs/physics.md 3, Monaghan-Gingold alpha
   double viscosity_beta = 2.0;    ///< docs/physics.md 3, Monaghan-Gingold beta
   bool artificial_stress = true;  ///< Monaghan 2000; Gray, Monaghan & Swift 2001
-  /// Monaghan's 0.3; with artificial_stress_mean = particle take 0.33, which
-  /// holds the softest zero-energy mode as 0.3 does without (docs/numerics.md).
-  double artificial_stress_epsilon = 0.3;
+  /// 0.33 with the mean-free term (the default), which holds the softest
+  /// zero-energy mode as Monaghan's 0.3 does with his term (docs/numerics.md);
+  /// a case that chooses artificial_stress_mean = none and gives no epsilon
+  /// gets Monaghan's (monaghan_epsilon).
+  double artificial_stress_epsilon = 0.33;
+  static constexpr double monaghan_epsilon = 0.3;  ///< Monaghan 2000; Gray, Monaghan & Swift 2001
   double artificial_stress_exponent = 4.0;
-  /// none (the published term) by default while the per-particle mean costs
-  /// its own pass over the pairs (docs/numerics.md).
-  ArtificialStressMean artificial_stress_mean = ArtificialStressMean::none;
+  /// The mean-free pair term (R_i + R_j)(f^n - <f^n>): a uniform tension
+  /// transmitted within 2 % of C, where Monaghan's published term (none) is
+  /// 9 % soft (issue 19; docs/numerics.md).
+  ArtificialStressMean artificial_stress_mean = ArtificialStressMean::particle;
   bool gradient_correction = true;           ///< Randles-Libersky / Bonet-Lok L = G M^-1
   double correction_min_determinant = 1e-3;  ///< det(M) below this: fall back to M = I
   DensityForm density = DensityForm::velocity_gradient;

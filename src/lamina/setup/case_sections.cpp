@@ -72,11 +72,16 @@ void read_sph(const Section& s, SphSettings& sph) {
   assign(sph.viscosity_alpha, s.number("viscosity_alpha", plain, non_negative));
   assign(sph.viscosity_beta, s.number("viscosity_beta", plain, non_negative));
   assign(sph.artificial_stress, s.boolean("artificial_stress"));
-  assign(sph.artificial_stress_epsilon, s.number("artificial_stress_epsilon", plain, non_negative));
   assign(sph.artificial_stress_exponent, s.number("artificial_stress_exponent", plain, positive));
   assign(sph.artificial_stress_mean,
          s.enumeration("artificial_stress_mean",
                        {ArtificialStressMean::particle, ArtificialStressMean::none}));
+  // Each pair term's own epsilon where the case gives none (SphSettings).
+  if (s.has("artificial_stress_epsilon"))
+    assign(sph.artificial_stress_epsilon,
+           s.number("artificial_stress_epsilon", plain, non_negative));
+  else if (sph.artificial_stress_mean == ArtificialStressMean::none)
+    sph.artificial_stress_epsilon = SphSettings::monaghan_epsilon;
   assign(sph.gradient_correction, s.boolean("gradient_correction"));
   assign(sph.correction_min_determinant, s.number("correction_min_determinant", plain, positive));
   assign(sph.density,

@@ -64,7 +64,6 @@ class ReferenceBackend final : public HostBackend {
               bool cut_open_pairs, std::vector<std::uint32_t>& cut_pairs,
               PairSource pairs) override {
     const bool means = pairs == PairSource::gradient && mean_ready_;
-    mean_ready_ = false;
     compute_forces<Kernel>(s, body, settings, cut_open_pairs, means ? &mean_ : nullptr);
     if (cut_open_pairs) collect_cut_pairs<Kernel>(s, body, cut_pairs);
   }

@@ -1207,10 +1207,10 @@ void force_loop(ParticleStore& s, const NeighbourList& body, const SphSettings& 
               scratch.support.is_for(body, s.owned(), s.size(), Kernel::support, uniform)
           ? Packing::recorded
           : Packing::test;
-  // The gradient loop's means, where it summed them at these positions
-  // (the same on every rank of a distributed run: the exchange is collective).
+  // The gradient loop's means, where it summed them (PairSource::gradient:
+  // at these positions; the same on every rank of a distributed run, whose
+  // exchange of the means is collective).
   const bool means = pairs == PairSource::gradient && scratch.stress_mean_ready;
-  scratch.stress_mean_ready = false;
   // The default n = 4 is two squares in the SIMD pass, without pow().
   const bool fourth = settings.artificial_stress_exponent == 4.0;
   if (uniform) {

@@ -222,9 +222,9 @@ struct PairScratch {
   /// and the sum of its denominator while the force loop sums it itself
   /// (owned particles).
   std::vector<double> stress_mean, stress_mean_norm;
-  /// Whether the gradient loop summed stress_mean at the positions the force
-  /// loop that follows with PairSource::gradient reads (it then takes them
-  /// and sums no means of its own); cleared by that force loop.
+  /// Whether the last gradient loop summed stress_mean: a force loop with
+  /// PairSource::gradient (no position moved since) then takes them and
+  /// sums no means of its own.
   bool stress_mean_ready = false;
   SymmetricSchedule schedule;
   /// Leave out the pairs an opened interface cuts (laminate_pair_cut,
