@@ -156,17 +156,24 @@ TEST(MpiRun, ACheckpointOfTwoRanksResumesOnThreeAsAnUninterruptedRun) {
                                   " --set 'run.end_time=\"0.8 us\"' --quiet"))
                 .code,
             0);
-  // A checkpoint a rank: rank 0's file names the pieces of the others.
-  const fs::path main_file = dir / "parts" / "checkpoints" / "checkpoint-000000140.h5";
-  ASSERT_TRUE(fs::exists(main_file));
+  // A checkpoint a rank: rank 0's file (the newest, the end's: its name
+  // holds the step) names the pieces of the others.
+  fs::path main_file;
+  for (const auto& e : fs::directory_iterator(dir / "parts" / "checkpoints")) {
+    const std::string name = e.path().filename().string();
+    if (name.starts_with("checkpoint-") && name.ends_with(".h5") &&
+        (main_file.empty() || name > main_file.filename().string()))
+      main_file = e.path();
+  }
+  ASSERT_FALSE(main_file.empty()) << "no checkpoint in " << (dir / "parts" / "checkpoints");
   ASSERT_TRUE(fs::exists(main_file.string() + ".rank1"));
   // Without its piece the checkpoint is refused by name, not read short.
+  const std::string piece = main_file.filename().string() + ".rank1";
   fs::copy(dir / "parts", dir / "short", fs::copy_options::recursive);
-  fs::remove(dir / "short" / "checkpoints" / "checkpoint-000000140.h5.rank1");
+  fs::remove(dir / "short" / "checkpoints" / piece);
   const auto refused = shell(alone("run --resume " + (dir / "short").string() + " --quiet"));
   EXPECT_EQ(refused.code, 2) << refused.output;
-  EXPECT_NE(refused.output.find("checkpoint-000000140.h5.rank1"), std::string::npos)
-      << refused.output;
+  EXPECT_NE(refused.output.find(piece), std::string::npos) << refused.output;
   const auto r = shell(on_ranks(
       3, "run --resume " + (dir / "parts").string() + " --set 'run.end_time=\"1 us\"' --quiet"));
   ASSERT_EQ(r.code, 0) << r.output;
