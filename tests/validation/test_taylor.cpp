@@ -4,8 +4,8 @@
 // checkpoint (analysis/rod_profile.hpp) and compared with the measured
 // length and footprint.
 //
-// The footprint is within the 5 % (-1.7 % at the case's D0/20, on
-// the mirror wall), the length is not: the rod comes out 12.9 % long, and
+// The footprint is within the 5 % (-4.6 % at the case's D0/20, on
+// the mirror wall), the length is not: the rod comes out 13.7 % long, and
 // finer spacings close that gap slowly (docs/validation.md gives the
 // convergence runs and the experiments that place its cause in the rod, not
 // the wall). As PaperFindingsTest holds the paper's findings that do and do
@@ -69,9 +69,10 @@ constexpr double measured_profile[][2] = {
 constexpr double energy_bound = 0.02;
 
 // The documented distances from the measurement (header comment), per cent:
-// the length with a margin of about 2 points over the measured +12.9 so that
-// a different compiler's rounding does not decide the verdict; the footprint
-// (measured -1.7) at the target, 5.
+// the length with a margin over the measured +13.7 (set at 2 points over the
+// +12.9 of Monaghan's artificial-stress term, the default before, and kept)
+// so that a different compiler's rounding does not decide the verdict; the
+// footprint (measured -4.6) at the target, 5.
 constexpr double length_bound = 15.0;
 constexpr double footprint_bound = 5.0;
 constexpr double target = 5.0;
