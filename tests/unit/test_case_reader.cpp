@@ -117,12 +117,12 @@ TEST(CaseReaderTest, ArtificialStressEpsilonDefaultsToItsPairTerms) {
   const Case monaghan = parse(minimal, {"sph.artificial_stress_mean=\"none\""});
   EXPECT_EQ(monaghan.sph.artificial_stress_mean, ArtificialStressMean::none);
   EXPECT_EQ(monaghan.sph.artificial_stress_epsilon, 0.3);
-  EXPECT_EQ(parse(minimal, {"sph.artificial_stress_mean=\"none\"",
-                            "sph.artificial_stress_epsilon=0.25"})
-                .sph.artificial_stress_epsilon,
-            0.25);
-  EXPECT_EQ(parse(minimal, {"sph.artificial_stress_mean=\"particle\"",
-                            "sph.artificial_stress_epsilon=0.3"})
+  EXPECT_EQ(
+      parse(minimal, {"sph.artificial_stress_mean=\"none\"", "sph.artificial_stress_epsilon=0.25"})
+          .sph.artificial_stress_epsilon,
+      0.25);
+  EXPECT_EQ(parse(minimal,
+                  {"sph.artificial_stress_mean=\"particle\"", "sph.artificial_stress_epsilon=0.3"})
                 .sph.artificial_stress_epsilon,
             0.3);
 }
