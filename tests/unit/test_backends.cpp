@@ -206,12 +206,16 @@ TEST(BackendsTest, CpuAndReferenceAgreeOnARandomisedBlock) {
         expect_backends_agree(seed++, {kernel, two_spacings, false, threads});
 }
 
+// Both pair terms of the artificial stress: the mean-free one's means leave
+// out the cut pairs as the gradient loop has them.
 TEST(BackendsTest, CpuAndReferenceAgreeAcrossAnOpenedInterface) {
   unsigned seed = 40;
-  for (bool two_spacings : {false, true})
-    for (int threads : {1, 2})
-      expect_backends_agree(seed++,
-                            {.two_spacings = two_spacings, .opened = true, .threads = threads});
+  for (ArtificialStressMean mean : {ArtificialStressMean::none, ArtificialStressMean::particle})
+    for (bool two_spacings : {false, true})
+      for (int threads : {1, 2})
+        expect_backends_agree(
+            seed++,
+            {.two_spacings = two_spacings, .opened = true, .threads = threads, .mean = mean});
 }
 
 TEST(BackendsTest, CpuAndReferenceAgreeInEachForm) {

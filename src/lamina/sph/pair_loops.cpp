@@ -343,6 +343,32 @@ struct RowPairs {
   }
 };
 
+/// The means of the mean-free artificial stress, once the owned particles'
+/// are summed (scratch.stress_mean): a ghost's is its source's (a scalar of
+/// the neighbourhood, mirror-invariant), a remote ghost's its owner's, sent
+/// by PairScratch::remote_values once this rank's halo has come (`arrived`;
+/// the exchange may not start while a refresh is on its way).
+void share_stress_means(const ParticleStore& s, PairScratch& scratch, bool arrived) {
+  const std::size_t n = s.owned(), total = s.size();
+  double* ws = scratch.stress_mean.data();
+#pragma omp parallel for schedule(static)
+  for (std::size_t g = n; g < total; ++g) {
+    const std::uint32_t source = s.ghost_link[g - n].source;
+    if (source != remote_source) ws[g] = ws[source];
+  }
+  if (!scratch.remote_values) return;
+  if (!arrived && scratch.halo.arrive) scratch.halo.arrive();
+  scratch.remote_values(scratch.stress_mean);
+}
+
+/// A rank of a distributed run that owns no particle still takes part in
+/// the exchange of the means (collective), or the others would wait; its
+/// halo refresh comes first, as on the others.
+void share_no_stress_means(const ParticleStore& s, PairScratch& scratch) {
+  scratch.stress_mean.assign(s.size(), 0.0);
+  share_stress_means(s, scratch, false);
+}
+
 /// The gradient loop. With `Mean` (the mean-free artificial stress) it also
 /// sums each particle's <f^n>_i (compute_artificial_stress_mean,
 /// sph/operators.hpp) from the same pairs at the same positions, into
@@ -356,15 +382,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   scratch.stress_mean_ready = Mean;
   if constexpr (Mean) scratch.stress_mean.resize(total);
   if (n == 0) {
-    // A rank of a distributed run that owns no particle still takes part in
-    // the exchange of the means (collective), after its halo refresh.
-    if constexpr (Mean) {
-      if (scratch.remote_values) {
-        if (scratch.halo.arrive) scratch.halo.arrive();
-        std::fill(scratch.stress_mean.begin(), scratch.stress_mean.end(), 0.0);
-        scratch.remote_values(scratch.stress_mean);
-      }
-    }
+    if constexpr (Mean) share_no_stress_means(s, scratch);
     return 0;
   }
   require_loop_input(body, "velocity_gradient_loop", total);
@@ -657,20 +675,8 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
       }
     }
   }
-  if constexpr (Mean) {
-    // A ghost's mean is its source's (mirror-invariant); a remote ghost's is
-    // its owner's, sent once the halo has come (the exchange may not start
-    // while a refresh is on its way).
-#pragma omp parallel for schedule(static)
-    for (std::size_t g = n; g < total; ++g) {
-      const std::uint32_t source = s.ghost_link[g - n].source;
-      if (source != remote_source) ws[g] = ws[source];
-    }
-    if (scratch.remote_values) {
-      if (!remote.split() && halo.arrive) halo.arrive();
-      scratch.remote_values(scratch.stress_mean);
-    }
-  }
+  // (A split list's halo came before the rows' tails.)
+  if constexpr (Mean) share_stress_means(s, scratch, remote.split());
   support.made_for(body, n, total, Kernel::support, Uniform);
   return fallbacks;
 }
@@ -759,14 +765,7 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
   }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) ws[i] = ps[i] > 0.0 ? ws[i] / ps[i] : 0.0;
-    // A ghost's mean is its source's (mirror-invariant); a remote ghost's is
-    // its owner's, sent (PairScratch::remote_values).
-#pragma omp parallel for schedule(static)
-  for (std::size_t g = n; g < total; ++g) {
-    const std::uint32_t source = s.ghost_link[g - n].source;
-    if (source != remote_source) ws[g] = ws[source];
-  }
-  if (scratch.remote_values) scratch.remote_values(weighted);
+  share_stress_means(s, scratch, true);  // (force_impl waited for the halo)
 }
 
 template <class Kernel, bool Uniform, bool FourthPower>
@@ -777,15 +776,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   // step (`means_summed`), or summed here first.
   const bool sum_means = artificial_stress_mean_free(settings) && !means_summed;
   if (n == 0) {
-    // A rank of a distributed run that owns no particle still takes part in
-    // the exchange of the means (collective), or the others would wait; its
-    // halo refresh comes first, as on the others (the means' exchange may
-    // not start while one is on its way).
-    if (sum_means && scratch.remote_values) {
-      if (scratch.halo.arrive) scratch.halo.arrive();
-      scratch.stress_mean.assign(total, 0.0);
-      scratch.remote_values(scratch.stress_mean);
-    }
+    if (sum_means) share_no_stress_means(s, scratch);
     return;
   }
   require_loop_input(body, "force_loop", total);
