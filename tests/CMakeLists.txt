@@ -7,8 +7,9 @@ set(cost_unit 1)
 set(cost_verification 20)
 set(cost_validation 200)
 # A hung test fails at its tier's limit instead of holding CI to its own
-# (generous: the ballistic study takes about 8 min on a slow 2-core machine,
-# and scripts/sanitize.sh runs the unit tier under ASan).
+# (generous: the ballistic study took 11 min beside the other tests on a slow
+# 2-core machine with seven members, and scripts/sanitize.sh runs the unit
+# tier under ASan).
 set(timeout_unit 900)
 set(timeout_verification 900)
 set(timeout_validation 1500)

@@ -2,7 +2,11 @@
 // as a user runs it: the limit bracketed to the tolerance by members whose
 // outcomes were all decided, the Lambert-Jonas fit through the perforating
 // members within their spread, a second run that resumes (runs nothing),
-// and the study's page. A wide tolerance keeps the study to seven members.
+// and the study's page. A wide tolerance keeps the study to five members:
+// one bisection (400:800 to 400:600) and three curve members (700, 800 and
+// 900 m/s). It leaves out the members nearest the limit (500 m/s with the
+// tolerance 100: it came to rest only at 41 us, 41 of that study's 93 us
+// of simulated time); one bisection tests the bisection as well.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,9 +33,9 @@ json read(const fs::path& file) {
 TEST(BallisticStudy, CoarsePaperCaseBracketsTheLimitFitsTheCurveAndResumes) {
   const fs::path out = fs::path(LAMINA_TEST_OUTPUT) / "ballistic-study";
   fs::remove_all(out);
-  const double tolerance = 100.0;
+  const double tolerance = 200.0;
   const std::string command = std::string(LAMINA_BINARY) + " ballistic " + LAMINA_SOURCE_DIR +
-                              "/cases/paper-coarse-600.toml --velocities 400:800 --tolerance 100"
+                              "/cases/paper-coarse-600.toml --velocities 400:800 --tolerance 200"
                               " --curve-points 3 --quiet --set output.vtk=false"
                               " --set output.maps=false --out " +
                               out.string();
