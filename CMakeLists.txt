@@ -102,6 +102,45 @@ set_source_files_properties(src/lamina/solver/solver.cpp PROPERTIES COMPILE_OPTI
 # width (sph/finish_velocity_gradient.cpp).
 set_source_files_properties(src/lamina/sph/finish_velocity_gradient.cpp PROPERTIES COMPILE_OPTIONS
                             "-ffp-contract=off")
+# The artificial stress's loop over particles (compute_artificial_stress)
+# selects its answer among branch-free cases; GCC specialises the scaling's
+# division and products per case, and an operation that may trap needs a
+# mask to run as SIMD lanes there, which AVX2 lacks: the loop stayed scalar
+# with -march=x86-64-v3 (4.5 times as slow as with AVX-512's masks). Nothing
+# in lamina enables floating-point traps or reads the exception flags, so
+# this file is compiled without them; the results are unchanged (the same
+# IEEE operations). Not for every file: in the pair loops it changed the
+# native build's code for the worse (the force loop 30 to 39 ms a step on
+# the paper case).
+set_source_files_properties(src/lamina/sph/operators.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-trapping-math")
+# The pair loops likewise, on targets without AVX-512's masks (AVX2, NEON,
+# SSE2) only: there it lets GCC run more of the gradient and force loops as
+# lanes (paper case, -march=x86-64-v3 on the Zen 5 of docs/performance.md:
+# gradient 25.5 to 20.5 ms a step, forces 52.8 to 44.4 with the line
+# above), where with AVX-512 it made the force loop slower. On those targets
+# the results move by round-off, as they do between any two targets (the
+# loops GCC now runs as lanes do not round exactly as the scalar code did):
+# the coarse case's damage counts are the same mode by mode and ply by ply,
+# its residual velocity the same to 1e-9. The native AVX-512 build is byte
+# for byte the same with or without these lines.
+include(CheckCXXSourceCompiles)
+set(lamina_target_flags "")
+if(LAMINA_ARCH)
+  set(lamina_target_flags "-march=${LAMINA_ARCH}")
+elseif(LAMINA_NATIVE)
+  set(lamina_target_flags "-march=native")
+endif()
+set(CMAKE_REQUIRED_FLAGS "${lamina_target_flags}")
+check_cxx_source_compiles("#ifndef __AVX512F__
+#error no AVX-512
+#endif
+int main() { return 0; }" LAMINA_TARGET_HAS_AVX512)
+unset(CMAKE_REQUIRED_FLAGS)
+if(NOT LAMINA_TARGET_HAS_AVX512)
+  set_source_files_properties(src/lamina/sph/pair_loops.cpp PROPERTIES COMPILE_OPTIONS
+                              "-fno-trapping-math")
+endif()
 add_dependencies(lamina_core lamina_version)
 target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(lamina_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus
