@@ -13,6 +13,15 @@ set(cost_validation 200)
 set(timeout_unit 900)
 set(timeout_verification 900)
 set(timeout_validation 1500)
+# The test code itself (assertions, set-up, GoogleTest's machinery) is
+# compiled at -O1 in the optimised build types: building it at -O3 took more
+# than half of the build's compile time (test_app.cpp: 22.5 s at -O3, 13.0 s
+# at -O1), and its run time is in the library, which keeps the build type's
+# level. docs/testing.md says so.
+function(lamina_test_optimisation target)
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>)
+endfunction()
+
 foreach(tier unit verification validation)
   file(GLOB_RECURSE tier_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/*.cpp)
   if(tier_sources)
@@ -26,6 +35,7 @@ foreach(tier unit verification validation)
       LAMINA_BUILD_DIR="${CMAKE_BINARY_DIR}"
       # What the tests keep for CI to look at (screenshots): build/test-output/.
       LAMINA_TEST_OUTPUT="${CMAKE_BINARY_DIR}/test-output")
+    lamina_test_optimisation(lamina_${tier}_tests)
     add_dependencies(lamina_${tier}_tests lamina)
     # Passive waiting: under ctest -j a spinning OpenMP barrier can wait for a
     # descheduled thread for a whole time slice.
@@ -42,6 +52,7 @@ if(LAMINA_WITH_MPI)
   file(GLOB mpi_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
   add_executable(lamina_mpi_tests ${mpi_sources})
   target_link_libraries(lamina_mpi_tests PRIVATE lamina_core GTest::gtest)
+  lamina_test_optimisation(lamina_mpi_tests)
   find_program(LAMINA_MPIRUN NAMES mpirun mpiexec REQUIRED)
   foreach(ranks 1 2 3 4)
     add_test(NAME mpi_ranks_${ranks}
@@ -54,6 +65,7 @@ if(LAMINA_WITH_MPI)
   file(GLOB mpi_run_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi_run/*.cpp)
   add_executable(lamina_mpi_run_tests ${mpi_run_sources})
   target_link_libraries(lamina_mpi_run_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+  lamina_test_optimisation(lamina_mpi_run_tests)
   target_compile_definitions(lamina_mpi_run_tests PRIVATE LAMINA_BINARY="$<TARGET_FILE:lamina>"
                              LAMINA_MPIRUN="${LAMINA_MPIRUN}" LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(lamina_mpi_run_tests lamina)
