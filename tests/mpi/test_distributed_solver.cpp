@@ -1,13 +1,19 @@
 // A run on N ranks against the same run on one process (docs/parallel.md):
-// the ctest label `mpi` runs this under mpirun -np 1, 2, 3 and 4. Every rank
-// also runs the one-process solver on the whole model, so each compares
-// the gathered particles with its own reference.
+// the ctest label `mpi` runs this under mpirun -np 1, 2, 3 and 4. The root
+// also runs the one-process solver on the whole model and compares the
+// particles gathered to it with that reference. (Each rank once ran its own
+// reference: on CI's 2 cores the 4-rank test then stepped five whole models.)
+// Every decision that ends a loop or a test early is taken on all ranks
+// alike, so that a failure on the root cannot leave the others waiting in a
+// collective.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,17 +30,26 @@ std::filesystem::path case_file(const std::string& name) {
   return std::filesystem::path(LAMINA_SOURCE_DIR) / "cases" / name;
 }
 
-/// Both solvers from one case: the one-process one and the distributed one.
+/// Both solvers from one case: the distributed one on every rank, the
+/// one-process one on the root only.
 struct Pair {
-  Solver alone;
+  std::optional<Solver> alone;
   Solver spread;
 };
 
 Pair both(const Case& c) {
-  Model a = build_model(c);
   Model b = build_model(c);
-  return {Solver(a.setup, std::move(a.store)),
-          Solver(b.setup, std::move(b.store), Communicator::world())};
+  Pair p{std::nullopt, Solver(b.setup, std::move(b.store), Communicator::world())};
+  if (Communicator::world().root()) {
+    Model a = build_model(c);
+    p.alone.emplace(a.setup, std::move(a.store));
+  }
+  return p;
+}
+
+/// The root's value on every rank (the others pass nothing).
+double from_root(const std::optional<double>& value) {
+  return Communicator::world().min(value ? *value : std::numeric_limits<double>::infinity());
 }
 
 /// The largest |a - b| / scale over the owned particles of two stores in id
@@ -49,15 +64,19 @@ double worst(const std::vector<Vec3>& a, const std::vector<Vec3>& b, std::size_t
 /// agree to round-off, as the sound speeds do), so that the states compared
 /// are of one time.
 void step_both(Pair& p) {
-  const double dt = std::min(p.alone.stable_time_step(), p.spread.stable_time_step());
-  ASSERT_NEAR(p.spread.stable_time_step(), p.alone.stable_time_step(), 1e-12 * dt);
-  ASSERT_EQ(p.alone.step(dt), dt);
+  const double spread = p.spread.stable_time_step();
+  const double alone =
+      from_root(p.alone ? std::optional(p.alone->stable_time_step()) : std::nullopt);
+  const double dt = std::min(alone, spread);
+  ASSERT_NEAR(spread, alone, 1e-12 * dt);
+  const bool alone_short = Communicator::world().any(p.alone && p.alone->step(dt) != dt);
+  ASSERT_FALSE(alone_short) << "the one-process solver took the whole step";
   ASSERT_EQ(p.spread.step(dt), dt);
 }
 
 /// Both solvers stepped to time `t`.
 void run_until(Pair& p, double t) {
-  while (p.alone.time() < t && !::testing::Test::HasFatalFailure()) step_both(p);
+  while (p.spread.time() < t && !::testing::Test::HasFatalFailure()) step_both(p);
 }
 
 /// Both solvers of the coarse paper case with `set`, stepped to `after`
@@ -74,28 +93,30 @@ TEST(DistributedSolver, IsoPlateMatchesOneProcessOver200Steps) {
   const Case c = read_case(case_file("iso-plate-600.toml"), {"model.spacing=0.32 mm"});
   Pair p = both(c);
   for (int k = 0; k < 200; ++k) {
-    const double dt = p.alone.step();
+    const double dt = from_root(p.alone ? std::optional(p.alone->step()) : std::nullopt);
     const double dt_spread = p.spread.step();
     ASSERT_EQ(dt, dt_spread) << "step " << k << ": the ranks agree on one time step";
   }
-  const ParticleStore& a = p.alone.particles();
-  const ParticleStore g = p.spread.gathered_particles();
-  ASSERT_EQ(g.owned(), a.owned());
-  for (std::size_t i = 0; i < a.owned(); ++i) ASSERT_EQ(g.id[i], a.id[i]);
-  // Scales: the plate's size for positions, the impact speed for velocities.
-  const double dx = worst(a.position, g.position, a.owned(), 9e-3);
-  const double dv = worst(a.velocity, g.velocity, a.owned(), 600.0);
-  if (world.root()) std::printf("iso-plate: worst position %.3g, velocity %.3g\n", dx, dv);
-  EXPECT_LT(dx, 1e-10);
-  EXPECT_LT(dv, 1e-10);
-  const Diagnostics da = p.alone.diagnostics(), ds = p.spread.diagnostics();
-  EXPECT_NEAR(ds.total(), da.total(), 1e-10 * da.total());
-  EXPECT_NEAR(norm(ds.momentum - da.momentum), 0.0, 1e-10 * norm(da.momentum));
+  const ParticleStore g = p.spread.gathered_particles(true);
+  const Diagnostics ds = p.spread.diagnostics();
   if (world.distributed()) {
     // Every rank holds particles, and some of them came through the halo.
     EXPECT_GT(p.spread.particles().owned(), 0u);
     EXPECT_GT(p.spread.domain()->halo_received(), 0u);
   }
+  if (!p.alone) return;
+  const ParticleStore& a = p.alone->particles();
+  ASSERT_EQ(g.owned(), a.owned());
+  for (std::size_t i = 0; i < a.owned(); ++i) ASSERT_EQ(g.id[i], a.id[i]);
+  // Scales: the plate's size for positions, the impact speed for velocities.
+  const double dx = worst(a.position, g.position, a.owned(), 9e-3);
+  const double dv = worst(a.velocity, g.velocity, a.owned(), 600.0);
+  std::printf("iso-plate: worst position %.3g, velocity %.3g\n", dx, dv);
+  EXPECT_LT(dx, 1e-10);
+  EXPECT_LT(dv, 1e-10);
+  const Diagnostics da = p.alone->diagnostics();
+  EXPECT_NEAR(ds.total(), da.total(), 1e-10 * da.total());
+  EXPECT_NEAR(norm(ds.momentum - da.momentum), 0.0, 1e-10 * norm(da.momentum));
 }
 
 TEST(DistributedSolver, ParticlesMigratingBetweenRanksKeepTheOneProcessRun) {
@@ -107,19 +128,20 @@ TEST(DistributedSolver, ParticlesMigratingBetweenRanksKeepTheOneProcessRun) {
                 {"target.size=[\"2 mm\", \"2 mm\", \"1.6 mm\"]", "projectile.gap=0.3 mm"});
   Pair p = both(c);
   for (int k = 0; k < 250 && !HasFatalFailure(); ++k) step_both(p);
-  const ParticleStore& a = p.alone.particles();
-  const ParticleStore g = p.spread.gathered_particles();
-  ASSERT_EQ(g.owned(), a.owned());
-  const double dx = worst(a.position, g.position, a.owned(), 2e-3);
-  const double dv = worst(a.velocity, g.velocity, a.owned(), 600.0);
-  if (world.root()) std::printf("migration: worst position %.3g, velocity %.3g\n", dx, dv);
-  EXPECT_LT(dx, 1e-10);
-  EXPECT_LT(dv, 1e-10);
+  const ParticleStore g = p.spread.gathered_particles(true);
   if (world.distributed()) {
     const std::uint64_t moved =
         world.sum(static_cast<std::uint64_t>(p.spread.domain()->migrated()));
     EXPECT_GT(moved, 0u) << "particles changed ranks";
   }
+  if (!p.alone) return;
+  const ParticleStore& a = p.alone->particles();
+  ASSERT_EQ(g.owned(), a.owned());
+  const double dx = worst(a.position, g.position, a.owned(), 2e-3);
+  const double dv = worst(a.velocity, g.velocity, a.owned(), 600.0);
+  std::printf("migration: worst position %.3g, velocity %.3g\n", dx, dv);
+  EXPECT_LT(dx, 1e-10);
+  EXPECT_LT(dv, 1e-10);
 }
 
 TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterContact) {
@@ -129,8 +151,10 @@ TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterCont
   Pair p = both(c);
   const double contact = c.projectile.gap / c.projectile.approach_speed();
   run_until(p, contact + 1.0e-6);
-  const ParticleStore& a = p.alone.particles();
-  const ParticleStore g = p.spread.gathered_particles();
+  const ParticleStore g = p.spread.gathered_particles(true);
+  const Diagnostics ds = p.spread.diagnostics();
+  if (!p.alone) return;
+  const ParticleStore& a = p.alone->particles();
   ASSERT_EQ(g.owned(), a.owned());
   std::array<std::size_t, 5> ca{}, cg{};
   for (std::size_t i = 0; i < a.owned(); ++i)
@@ -144,12 +168,11 @@ TEST(DistributedSolver, CoarseLaminateMatchesOneProcessToOneMicrosecondAfterCont
               0.005 * static_cast<double>(ca[m]) + 0.5)
         << "damaged particles of mode " << m;
   }
-  const Diagnostics da = p.alone.diagnostics(), ds = p.spread.diagnostics();
-  if (Communicator::world().root())
-    std::printf(
-        "damage one process %zu %zu %zu %zu %zu, ranks %zu %zu %zu %zu %zu; ball %.12g %.12g\n",
-        ca[0], ca[1], ca[2], ca[3], ca[4], cg[0], cg[1], cg[2], cg[3], cg[4],
-        da.projectile_velocity.z, ds.projectile_velocity.z);
+  const Diagnostics da = p.alone->diagnostics();
+  std::printf(
+      "damage one process %zu %zu %zu %zu %zu, ranks %zu %zu %zu %zu %zu; ball %.12g %.12g\n",
+      ca[0], ca[1], ca[2], ca[3], ca[4], cg[0], cg[1], cg[2], cg[3], cg[4],
+      da.projectile_velocity.z, ds.projectile_velocity.z);
   EXPECT_NEAR(ds.projectile_velocity.z, da.projectile_velocity.z,
               1e-6 * std::abs(da.projectile_velocity.z));
   EXPECT_NEAR(ds.total(), da.total(), 1e-6 * da.total());
@@ -159,8 +182,9 @@ TEST(DistributedSolver, FailureJudgedOnTheKernelAverageMatchesOneProcess) {
   // laminate.failure_stress = "kernel_average": the trial stress and volume
   // of the remote ghosts come from their owners before the average.
   Pair p = coarse_case_after_contact("laminate.failure_stress=\"kernel_average\"", 0.6e-6);
-  const ParticleStore& a = p.alone.particles();
-  const ParticleStore g = p.spread.gathered_particles();
+  const ParticleStore g = p.spread.gathered_particles(true);
+  if (!p.alone) return;
+  const ParticleStore& a = p.alone->particles();
   ASSERT_EQ(g.owned(), a.owned());
   std::size_t damaged = 0, differ = 0;
   for (std::size_t i = 0; i < a.owned(); ++i) {
@@ -173,7 +197,7 @@ TEST(DistributedSolver, FailureJudgedOnTheKernelAverageMatchesOneProcess) {
   EXPECT_LT(worst(a.velocity, g.velocity, a.owned(), 600.0), 1e-6);
   // The stress judged in the last step, particle by particle: the average
   // over the remote neighbours too (a stale remote trial stress shows here).
-  const std::vector<Sym3>& ja = p.alone.judged_stress();
+  const std::vector<Sym3>& ja = p.alone->judged_stress();
   ASSERT_EQ(g.judged_stress.size(), a.owned());
   // (The largest component, of the stress and of the difference.)
   auto size = [](const Sym3& t) {
@@ -185,8 +209,7 @@ TEST(DistributedSolver, FailureJudgedOnTheKernelAverageMatchesOneProcess) {
     scale = std::max(scale, size(ja[i]));
     most = std::max(most, size(ja[i] - g.judged_stress[i]));
   }
-  if (Communicator::world().root())
-    std::printf("kernel average: worst judged stress %.3g of %.3g Pa\n", most, scale);
+  std::printf("kernel average: worst judged stress %.3g of %.3g Pa\n", most, scale);
   EXPECT_LT(most, 1e-8 * scale);
 }
 
@@ -194,11 +217,12 @@ TEST(DistributedSolver, MeanFreeArtificialStressMatchesOneProcess) {
   // sph.artificial_stress_mean = "particle": the force loop's mean <f^n>_j
   // of a remote neighbour comes from its owner midway through the loop.
   Pair p = coarse_case_after_contact("sph.artificial_stress_mean=\"particle\"", 0.4e-6);
-  const ParticleStore& a = p.alone.particles();
-  const ParticleStore g = p.spread.gathered_particles();
+  const ParticleStore g = p.spread.gathered_particles(true);
+  if (!p.alone) return;
+  const ParticleStore& a = p.alone->particles();
   ASSERT_EQ(g.owned(), a.owned());
   const double dv = worst(a.velocity, g.velocity, a.owned(), 600.0);
-  if (Communicator::world().root()) std::printf("mean-free: worst velocity %.3g\n", dv);
+  std::printf("mean-free: worst velocity %.3g\n", dv);
   // (Round-off: 1e-18 here; a stale remote mean, without the exchange, 5e-10.)
   EXPECT_LT(dv, 1e-13);
 }
