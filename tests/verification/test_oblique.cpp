@@ -1,7 +1,7 @@
 // Oblique impact and the rigid wall (issue 22): momentum conserved to
 // round-off in an oblique full model, and a ball bouncing off the rigid wall
 // with its energy kept and no particle through the wall. (The half model of
-// an oblique impact against its full one: tests/unit/test_oblique_half.cpp.)
+// an oblique impact against its full one: tests/verification/test_oblique_half.cpp.)
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -100,18 +100,18 @@ int layer_of(double z0, double spacing) {
   return static_cast<int>(std::lround(-z0 / spacing - 0.5));
 }
 
-std::string mm(double metres) { return fmt::format("{:.3g}", metres * 1e3); }
+std::string mm_on_map(double metres) { return fmt::format("{:.3g}", metres * 1e3); }
 
 std::vector<View> views_of(const Model& model, const Plate& plate) {
   std::vector<View> v;
   v.push_back({"front", "front face",
                fmt::format("top particle layer (z = {} mm), seen from the impact side",
-                           mm(-0.5 * plate.spacing)),
+                           mm_on_map(-0.5 * plate.spacing)),
                Selection::front, 0, 1, false, -1});
   v.push_back({"back", "back face",
                fmt::format("bottom particle layer (z = {} mm), seen from the impact side "
                            "(x and y as on the front face)",
-                           mm(-(plate.layers - 0.5) * plate.spacing)),
+                           mm_on_map(-(plate.layers - 0.5) * plate.spacing)),
                Selection::back, 0, 1, false, -1});
   v.push_back({"n_section", "N-section (x = 0)",
                "particles within one spacing of the plane x = 0, normal to the 0-degree fibres",
@@ -130,7 +130,7 @@ std::vector<View> views_of(const Model& model, const Plate& plate) {
       v.push_back({fmt::format("delamination_{}", f.index),
                    fmt::format("delamination at the {} {}", which, f.name),
                    fmt::format("interlayer particles of the {} interface (z = {} mm)", f.name,
-                               mm(f.z_layer)),
+                               mm_on_map(f.z_layer)),
                    Selection::interface, 0, 1, false, f.index});
     }
   }
@@ -202,27 +202,22 @@ struct LegendItem {
   std::string label;
 };
 
-std::string mode_label(int mode) {
-  std::string s(damage_mode_name(mode));
-  std::replace(s.begin(), s.end(), '_', ' ');
-  return s;
-}
-
 std::vector<LegendItem> legend_items(const View& v, bool deformed) {
   std::vector<LegendItem> items;
   if (v.selection == Selection::interface) {
     items.push_back({intact_colour, "intact interlayer"});
-    items.push_back({damage_mode_colour(4), mode_label(4)});
+    items.push_back({damage_mode_colour(4), damage_mode_label(4)});
     return items;
   }
   items.push_back({intact_colour, "intact"});
   if (!v.shear)
-    for (int mode : severity_order) items.push_back({damage_mode_colour(mode), mode_label(mode)});
+    for (int mode : severity_order)
+      items.push_back({damage_mode_colour(mode), damage_mode_label(mode)});
   if (deformed && v.section()) items.push_back({projectile_colour, "projectile"});
   return items;
 }
 
-constexpr int swatch = 14;
+constexpr int swatch_px = 14;
 constexpr int swatch_gap = 6;
 constexpr int item_gap = 22;
 constexpr int colour_bar_width = 240;
@@ -239,7 +234,7 @@ int legend(cairo_t* cr, const View& v, const std::vector<LegendItem>& items, int
     x += static_cast<int>(text_width(cr, lead, text_size)) + item_gap / 2;
   }
   for (const auto& item : items) {
-    const int w = swatch + swatch_gap + static_cast<int>(text_width(cr, item.label, text_size));
+    const int w = swatch_px + swatch_gap + static_cast<int>(text_width(cr, item.label, text_size));
     if (x + w > width - text_pad && x > text_pad) {
       ++row;
       x = text_pad;
@@ -247,12 +242,12 @@ int legend(cairo_t* cr, const View& v, const std::vector<LegendItem>& items, int
     const double middle = top + row * legend_row + 0.5 * legend_row;
     if (draw) {
       set_colour(cr, item.colour);
-      cairo_rectangle(cr, x, middle - 0.5 * swatch, swatch, swatch);
+      cairo_rectangle(cr, x, middle - 0.5 * swatch_px, swatch_px, swatch_px);
       cairo_fill_preserve(cr);
       set_colour(cr, black);
       cairo_set_line_width(cr, 0.5);
       cairo_stroke(cr);
-      put_text(cr, x + swatch + swatch_gap, middle, item.label, text_size, Anchor::left);
+      put_text(cr, x + swatch_px + swatch_gap, middle, item.label, text_size, Anchor::left);
     }
     x += w + item_gap;
   }
@@ -266,20 +261,20 @@ int legend(cairo_t* cr, const View& v, const std::vector<LegendItem>& items, int
     const double left = text_pad + text_width(cr, label, text_size) + 10.0;
     for (int k = 0; k < colour_bar_width; ++k) {
       set_colour(cr, shear_share_colour((k + 0.5) / colour_bar_width));
-      cairo_rectangle(cr, left + k, middle - 0.5 * swatch, 1.0, swatch);
+      cairo_rectangle(cr, left + k, middle - 0.5 * swatch_px, 1.0, swatch_px);
       cairo_fill(cr);
     }
     set_colour(cr, black);
     cairo_set_line_width(cr, 1.0);
-    cairo_rectangle(cr, left - 0.5, middle - 0.5 * swatch - 0.5, colour_bar_width + 1.0,
-                    swatch + 1.0);
+    cairo_rectangle(cr, left - 0.5, middle - 0.5 * swatch_px - 0.5, colour_bar_width + 1.0,
+                    swatch_px + 1.0);
     cairo_stroke(cr);
     for (double t : {0.0, 0.25, 0.5, 0.75, 1.0}) {
       const double x_tick = left + t * colour_bar_width;
-      cairo_move_to(cr, x_tick, middle + 0.5 * swatch);
-      cairo_line_to(cr, x_tick, middle + 0.5 * swatch + 4.0);
+      cairo_move_to(cr, x_tick, middle + 0.5 * swatch_px);
+      cairo_line_to(cr, x_tick, middle + 0.5 * swatch_px + 4.0);
       cairo_stroke(cr);
-      put_text(cr, x_tick, middle + 0.5 * swatch + 11.0, tick_label(t, 0.25), small_size,
+      put_text(cr, x_tick, middle + 0.5 * swatch_px + 11.0, tick_label(t, 0.25), small_size,
                Anchor::centre);
     }
     put_text(cr, left + colour_bar_width + 10.0, middle, "0: normal stresses only, 1: shear only",

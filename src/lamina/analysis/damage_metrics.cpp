@@ -1,6 +1,7 @@
 #include "lamina/analysis/damage_metrics.hpp"
 
 #include "lamina/analysis/outcome.hpp"
+#include "lamina/io/json_path.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +16,7 @@ namespace {
 constexpr double infinity = std::numeric_limits<double>::infinity();
 constexpr std::uint8_t fiber_flags = fiber_tension | fiber_compression;
 constexpr std::uint8_t matrix_flags = matrix_cracking | matrix_crushing;
-constexpr double mm = 1e3;   // m -> mm
+constexpr double mm_per_m = 1e3;
 constexpr double mm2 = 1e6;  // m2 -> mm2
 
 // Call f on x and on each of its mirror images across `planes` (every subset of
@@ -204,23 +205,18 @@ double median(std::vector<double> v) {
   return 0.5 * (lower + upper);
 }
 
-// NaN as JSON null (nlohmann writes a NaN as null anyway; this says so).
-nlohmann::ordered_json number_or_null(double x) {
-  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
-}
-
 nlohmann::ordered_json component_json(const DamageComponent& k) {
   nlohmann::ordered_json j;
   j["cells"] = k.cells;
   j["area_mm2"] = k.area * mm2;
-  j["centroid_x_mm"] = k.centroid_x * mm;
-  j["centroid_y_mm"] = k.centroid_y * mm;
+  j["centroid_x_mm"] = k.centroid_x * mm_per_m;
+  j["centroid_y_mm"] = k.centroid_y * mm_per_m;
   j["angle_deg"] = k.angle;
-  j["length_mm"] = k.length * mm;
-  j["width_mm"] = k.width * mm;
-  j["extent_x_mm"] = k.extent_x * mm;
-  j["extent_y_mm"] = k.extent_y * mm;
-  j["distance_mm"] = k.distance * mm;
+  j["length_mm"] = k.length * mm_per_m;
+  j["width_mm"] = k.width * mm_per_m;
+  j["extent_x_mm"] = k.extent_x * mm_per_m;
+  j["extent_y_mm"] = k.extent_y * mm_per_m;
+  j["distance_mm"] = k.distance * mm_per_m;
   return j;
 }
 
@@ -248,8 +244,8 @@ nlohmann::ordered_json mode_json(const ModeCounts& counts, nlohmann::ordered_jso
 
 nlohmann::ordered_json face_json(const FaceDamage& f) {
   nlohmann::ordered_json j;
-  j["matrix_extent_x_mm"] = f.matrix_extent_x * mm;
-  j["matrix_extent_y_mm"] = f.matrix_extent_y * mm;
+  j["matrix_extent_x_mm"] = f.matrix_extent_x * mm_per_m;
+  j["matrix_extent_y_mm"] = f.matrix_extent_y * mm_per_m;
   j["fiber_broken"] = f.fiber_broken;
   j["matrix_cracks"] = f.matrix_cracks;
   j["matrix_cracks_with_axis"] = f.matrix_cracks_with_axis;
@@ -462,10 +458,10 @@ nlohmann::ordered_json to_json(const DamageMetrics& metrics) {
   for (const InterfaceDamage& d : metrics.interfaces) {
     nlohmann::ordered_json j;
     j["name"] = d.name;
-    j["z_mm"] = d.z * mm;
+    j["z_mm"] = d.z * mm_per_m;
     j["area_mm2"] = d.area * mm2;
-    j["extent_x_mm"] = d.extent_x * mm;
-    j["extent_y_mm"] = d.extent_y * mm;
+    j["extent_x_mm"] = d.extent_x * mm_per_m;
+    j["extent_y_mm"] = d.extent_y * mm_per_m;
     j["particles"] = d.particles;
     j["onset_time_s"] = number_or_null(d.onset_time);
     j["onset_after_contact_s"] = number_or_null(d.onset_after_contact);
@@ -481,16 +477,16 @@ nlohmann::ordered_json to_json(const DamageMetrics& metrics) {
   nlohmann::ordered_json sections, per_interface = nlohmann::ordered_json::array();
   double p_total = 0.0, n_total = 0.0, p_cells = 0.0, n_cells = 0.0;
   for (const InterfaceDamage& d : metrics.interfaces) {
-    p_total += d.p_section * mm;
-    n_total += d.n_section * mm;
-    p_cells += d.p_length * mm;
-    n_cells += d.n_length * mm;
+    p_total += d.p_section * mm_per_m;
+    n_total += d.n_section * mm_per_m;
+    p_cells += d.p_length * mm_per_m;
+    n_cells += d.n_length * mm_per_m;
     nlohmann::ordered_json j;
     j["name"] = d.name;
-    j["p_delamination_mm"] = d.p_section * mm;
-    j["n_delamination_mm"] = d.n_section * mm;
-    j["p_length_mm"] = d.p_length * mm;
-    j["n_length_mm"] = d.n_length * mm;
+    j["p_delamination_mm"] = d.p_section * mm_per_m;
+    j["n_delamination_mm"] = d.n_section * mm_per_m;
+    j["p_length_mm"] = d.p_length * mm_per_m;
+    j["n_length_mm"] = d.n_length * mm_per_m;
     per_interface.push_back(std::move(j));
   }
   sections["p_delamination_mm"] = p_total;
@@ -503,9 +499,9 @@ nlohmann::ordered_json to_json(const DamageMetrics& metrics) {
   damage["back_face"] = face_json(metrics.back_face);
 
   nlohmann::ordered_json crater;
-  crater["depth_mm"] = metrics.crater.depth * mm;
-  crater["width_mm"] = metrics.crater.width_x * mm;
-  crater["width_y_mm"] = metrics.crater.width_y * mm;
+  crater["depth_mm"] = metrics.crater.depth * mm_per_m;
+  crater["width_mm"] = metrics.crater.width_x * mm_per_m;
+  crater["width_y_mm"] = metrics.crater.width_y * mm_per_m;
   damage["crater"] = std::move(crater);
   damage["sections"] = std::move(sections);
   nlohmann::ordered_json shear;
@@ -513,12 +509,12 @@ nlohmann::ordered_json to_json(const DamageMetrics& metrics) {
     shear[std::string(damage_mode_name(m))] =
         number_or_null(metrics.shear_share_median[static_cast<std::size_t>(m)]);
   damage["shear_share_at_onset"] = std::move(shear);
-  damage["spacing_mm"] = metrics.spacing * mm;
+  damage["spacing_mm"] = metrics.spacing * mm_per_m;
   damage["contact_time_s"] = number_or_null(metrics.contact_time);
 
   nlohmann::ordered_json projectile;
   projectile["residual_velocity"] = metrics.projectile.residual_velocity;
-  projectile["penetration_depth_mm"] = metrics.projectile.penetration_depth * mm;
+  projectile["penetration_depth_mm"] = metrics.projectile.penetration_depth * mm_per_m;
   projectile["perforated"] = metrics.projectile.perforated;
   const Vec3& v = metrics.projectile.residual_velocity_vector;
   projectile["residual_velocity_vector_m_s"] = {v.x, v.y, v.z};

@@ -108,6 +108,12 @@ std::string_view damage_mode_name(int index) {
   return mode_names[index];
 }
 
+std::string damage_mode_label(int index) {
+  std::string s(damage_mode_name(index));
+  std::replace(s.begin(), s.end(), '_', ' ');
+  return s;
+}
+
 PlyCriteria ply_criteria(const Sym3& s, const PlyStrengths& p) {
   const double s11 = s.xx, s22 = s.yy, s23 = s.yz, s13 = s.xz, s12 = s.xy;
   PlyCriteria r{};

@@ -87,6 +87,10 @@ constexpr std::uint8_t damage_mode_flag(int index) {
 /// "delamination" for index 0..4 (the output keys); "" for any other index.
 std::string_view damage_mode_name(int index);
 
+/// The name as a reader sees it on maps and pages: "fiber tension" ...
+/// "delamination" (underscores as spaces).
+std::string damage_mode_label(int index);
+
 /// One criterion's left-hand side and the part of it that its shear terms
 /// contribute; shear / value is the shear share of the paper's Fig. 7.
 struct CriterionValue {

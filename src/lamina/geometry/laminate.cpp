@@ -13,7 +13,7 @@ namespace {
 
 // A length in metres as a number of millimetres, at most 4 decimals (4
 // significant digits below 0.01 mm, so that a mistyped unit still shows).
-std::string mm(double metres) {
+std::string mm_in_message(double metres) {
   const double millimetres = metres * 1e3;
   if (millimetres != 0.0 && std::abs(millimetres) < 0.01) return fmt::format("{:.4g}", millimetres);
   std::string s = fmt::format("{:.4f}", millimetres);
@@ -56,7 +56,7 @@ LaminatePlan plan_laminate(const Layup& layup, double ply_thickness, double spac
     fail(
         fmt::format("a spacing of {} mm gives {} particle layers through the {} mm plate "
                     "(at most {}); check the units of the spacing and ply thickness",
-                    mm(spacing), rounded, mm(nominal), max_layers));
+                    mm_in_message(spacing), rounded, mm_in_message(nominal), max_layers));
   const int n = static_cast<int>(rounded);
 
   LaminatePlan plan;
@@ -122,7 +122,7 @@ LaminatePlan plan_laminate(const Layup& layup, double ply_thickness, double spac
   const std::string advice = fmt::format(
       "make the spacing finer (at most {} mm, a third of the thinnest block of {} mm, always "
       "works) or the plies thicker",
-      mm(advised), mm(thinnest_block * t));
+      mm_in_message(advised), mm_in_message(thinnest_block * t));
 
   for (std::size_t j = 1; j < claims.size(); ++j) {
     if (claims[j].layer != claims[j - 1].layer) continue;
@@ -130,9 +130,10 @@ LaminatePlan plan_laminate(const Layup& layup, double ply_thickness, double spac
         "a spacing of {} mm is too coarse for plies of {} mm: the interfaces {} "
         "(plies {}/{}) and {} (plies {}/{}) would both take the particle layer at "
         "z = {} mm as their interlayer; {}",
-        mm(spacing), mm(t), interface_name(claims[j - 1].ply_above), claims[j - 1].ply_above + 1,
-        claims[j - 1].ply_above + 2, interface_name(claims[j].ply_above), claims[j].ply_above + 1,
-        claims[j].ply_above + 2, mm(plan.layers[claims[j].layer].z), advice));
+        mm_in_message(spacing), mm_in_message(t), interface_name(claims[j - 1].ply_above),
+        claims[j - 1].ply_above + 1, claims[j - 1].ply_above + 2,
+        interface_name(claims[j].ply_above), claims[j].ply_above + 1, claims[j].ply_above + 2,
+        mm_in_message(plan.layers[claims[j].layer].z), advice));
   }
 
   for (std::size_t j = 0; j < claims.size(); ++j) {
@@ -175,14 +176,14 @@ LaminatePlan plan_laminate(const Layup& layup, double ply_thickness, double spac
       fail(
           fmt::format("a spacing of {} mm is too coarse for plies of {} mm: {} ({} mm) keeps "
                       "no particle layer besides {}; {}",
-                      mm(spacing), mm(t), block, mm(block_nominal),
+                      mm_in_message(spacing), mm_in_message(t), block, mm_in_message(block_nominal),
                       adjacent_interlayers == 1 ? "its interlayer" : "its interlayers", advice));
     const double block_built = (own_layers + 0.5 * adjacent_interlayers) * spacing;
     if (off_by_more_than_one_percent(block_built, block_nominal))
       plan.warnings.push_back(fmt::format(
           "{} ({} mm) is built {} mm thick ({}): {} particle layers of {} mm plus half of {}",
-          block, mm(block_nominal), mm(block_built), percent(block_built, block_nominal),
-          own_layers, mm(spacing),
+          block, mm_in_message(block_nominal), mm_in_message(block_built),
+          percent(block_built, block_nominal), own_layers, mm_in_message(spacing),
           adjacent_interlayers == 1 ? "its interlayer" : "each of its 2 interlayers"));
     first_ply = last_ply + 1;
     previous_interlayer = next_interlayer;
@@ -192,8 +193,8 @@ LaminatePlan plan_laminate(const Layup& layup, double ply_thickness, double spac
     plan.warnings.push_back(fmt::format(
         "the plate is built {} mm thick ({} particle layers of {} mm) instead of its nominal {} "
         "mm ({} plies of {} mm) ({})",
-        mm(plan.built_thickness), n, mm(spacing), mm(nominal), plies, mm(t),
-        percent(plan.built_thickness, nominal)));
+        mm_in_message(plan.built_thickness), n, mm_in_message(spacing), mm_in_message(nominal),
+        plies, mm_in_message(t), percent(plan.built_thickness, nominal)));
   return plan;
 }
 

@@ -38,16 +38,16 @@ void write_all(int fd, const char* data, std::size_t size, const std::filesystem
   }
 }
 
-// Make the rename itself durable. Best effort: some file systems refuse
-// fsync on a folder, and the data are already safe in the file by then.
+}  // namespace
+
+// Best effort: some file systems refuse fsync on a folder, and the data are
+// already safe in the file by then.
 void sync_directory(const std::filesystem::path& dir) {
   const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) return;
   ::fsync(fd);
   ::close(fd);
 }
-
-}  // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path path)
     : path_(std::move(path)), temporary_(path_.string() + ".tmp." + std::to_string(::getpid())) {

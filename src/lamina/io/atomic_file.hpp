@@ -53,6 +53,10 @@ class AtomicFile {
 /// Replace `path` by `bytes` atomically (an AtomicFile written and committed).
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
 
+/// fsync the folder `dir` (the current one when empty), which makes a rename
+/// into it durable; silent where the file system refuses.
+void sync_directory(const std::filesystem::path& dir);
+
 /// Create the folder `path` (and its parents) if needed; throws IoError naming
 /// it if it can't be created, is not a folder, or is not writable.
 void ensure_directory(const std::filesystem::path& path);

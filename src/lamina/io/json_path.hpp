@@ -1,6 +1,8 @@
 #pragma once
 /// One value deep in a JSON document (a run's summary.json, a study's
-/// validation.json), found by its path of object keys.
+/// validation.json), found by its path of object keys; and a number written
+/// as one, or as null when it is not finite.
+#include <cmath>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 
@@ -18,6 +20,12 @@ inline const nlohmann::json& json_at(const nlohmann::json& j,
     n = &(*n)[key];
   }
   return *n;
+}
+
+/// x, or null when x is NaN or infinite (nlohmann writes a NaN as null
+/// anyway; this says so where a value can be missing).
+inline nlohmann::ordered_json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
 }
 
 }  // namespace lamina

@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "lamina/core/clock.hpp"
+
 #ifdef LAMINA_HAVE_MPI
 #define OMPI_SKIP_MPICXX 1  // the C bindings only
 #include <mpi.h>
@@ -24,9 +26,7 @@ class Timed {
     stats.bytes_sent += bytes;
     ++stats.calls;
   }
-  ~Timed() {
-    stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  }
+  ~Timed() { stats.seconds += seconds_since(t0_); }
   Timed(const Timed&) = delete;
   Timed& operator=(const Timed&) = delete;
 

@@ -9,15 +9,14 @@
 namespace lamina {
 namespace {
 
-constexpr auto refreshed = [](const auto& f) { return f.refreshed(); };
-
 template <class Entry>
 using value_of = typename std::decay_t<Entry>::value_type;
 
 /// Bytes a particle of the ghost-copied fields takes in a halo message.
 std::size_t refreshed_bytes() {
   std::size_t b = 0;
-  for_each_particle_field<refreshed>([&](const auto& f) { b += sizeof(value_of<decltype(f)>); });
+  for_each_particle_field<refreshed_fields>(
+      [&](const auto& f) { b += sizeof(value_of<decltype(f)>); });
   return b;
 }
 
@@ -26,7 +25,7 @@ void pack_refreshed_fields(const ParticleStore& s, const std::vector<std::uint32
                            std::vector<std::byte>& out) {
   out.resize(index.size() * refreshed_bytes());
   std::byte* p = out.data();
-  for_each_particle_field<refreshed>([&](const auto& f) {
+  for_each_particle_field<refreshed_fields>([&](const auto& f) {
     const auto& values = s.*f.member;
     using T = value_of<decltype(f)>;
     for (const std::uint32_t i : index) {
@@ -39,7 +38,7 @@ void pack_refreshed_fields(const ParticleStore& s, const std::vector<std::uint32
 /// The ghost-copied fields of `count` particles from `in` into s at [first, first + count).
 void unpack_refreshed_fields(ParticleStore& s, const std::byte* in, std::size_t first,
                              std::size_t count) {
-  for_each_particle_field<refreshed>([&](const auto& f) {
+  for_each_particle_field<refreshed_fields>([&](const auto& f) {
     auto& values = s.*f.member;
     using T = value_of<decltype(f)>;
     for (std::size_t k = 0; k < count; ++k) {

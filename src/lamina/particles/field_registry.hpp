@@ -202,4 +202,11 @@ constexpr void for_each_entry(F&& f) {
 /// The Keep of for_each_entry that takes every entry.
 inline constexpr auto every_field = [](const auto&) { return true; };
 
+/// Keeps by a field's extent and ghost copy (FieldEntry::added, has_ghosts,
+/// refreshed): the fields add() grows, those that hold ghosts, and those a
+/// ghost refresh copies.
+inline constexpr auto added_fields = [](const auto& f) { return f.added(); };
+inline constexpr auto ghost_fields = [](const auto& f) { return f.has_ghosts(); };
+inline constexpr auto refreshed_fields = [](const auto& f) { return f.refreshed(); };
+
 }  // namespace lamina

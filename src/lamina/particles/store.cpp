@@ -4,19 +4,11 @@
 #include <stdexcept>
 
 namespace lamina {
-namespace {
-
-// Keep-predicates over particle_field_table (particles/field_registry.hpp).
-constexpr auto added = [](const auto& f) { return f.added(); };
-constexpr auto has_ghosts = [](const auto& f) { return f.has_ghosts(); };
-constexpr auto refreshed = [](const auto& f) { return f.refreshed(); };
-
-}  // namespace
-
 std::size_t ParticleStore::add(const Vec3& x, const Vec3& v, double m, double rho, double h,
                                double dp, std::int32_t mat, std::int32_t b) {
   assert(ghosts() == 0);
-  for_each_particle_field<added>([&](const auto& f) { (this->*f.member).push_back(f.initial); });
+  for_each_particle_field<added_fields>(
+      [&](const auto& f) { (this->*f.member).push_back(f.initial); });
   position.back() = x;
   velocity.back() = v;
   mass.back() = m;
@@ -31,7 +23,7 @@ std::size_t ParticleStore::add(const Vec3& x, const Vec3& v, double m, double rh
 }
 
 void ParticleStore::clear_ghosts() {
-  for_each_particle_field<has_ghosts>([&](const auto& f) { (this->*f.member).resize(owned_); });
+  for_each_particle_field<ghost_fields>([&](const auto& f) { (this->*f.member).resize(owned_); });
   ghost_link.clear();
   ghost_runs_.clear();
 }
@@ -41,7 +33,7 @@ void ParticleStore::add_ghosts(const GhostLink* links, std::size_t count,
   const std::size_t first = size();
   // resize() fills the new entries once; refresh_ghost then writes every hot
   // field of each, in parallel (one push_back copy at a time was serial).
-  for_each_particle_field<has_ghosts>(
+  for_each_particle_field<ghost_fields>(
       [&](const auto& f) { (this->*f.member).resize(first + count); });
   ghost_link.insert(ghost_link.end(), links, links + count);
   if (!ghost_runs_.empty() && ghost_runs_.back().kind == GhostSource::mirror)
@@ -54,7 +46,7 @@ void ParticleStore::add_ghosts(const GhostLink* links, std::size_t count,
 
 void ParticleStore::add_remote_ghosts(std::size_t count) {
   const std::size_t first = size();
-  for_each_particle_field<has_ghosts>(
+  for_each_particle_field<ghost_fields>(
       [&](const auto& f) { (this->*f.member).resize(first + count); });
   ghost_link.insert(ghost_link.end(), count, GhostLink{.source = remote_source, .planes = 0});
   if (!ghost_runs_.empty() && ghost_runs_.back().kind == GhostSource::remote)
@@ -86,7 +78,7 @@ void ParticleStore::refresh_ghost(std::size_t g, const std::vector<MirrorPlane>&
   const GhostLink link = ghost_link[g - owned_];
   const std::size_t s = link.source;
   const MirrorImage image(planes, link.planes);
-  for_each_particle_field<refreshed>([&](const auto& f) {
+  for_each_particle_field<refreshed_fields>([&](const auto& f) {
     auto& values = this->*f.member;
     if constexpr (std::is_same_v<typename std::decay_t<decltype(f)>::value_type, Vec3>) {
       values[g] = f.flags.ghost == GhostCopy::point ? image.point(values[s]) : image(values[s]);
@@ -147,11 +139,11 @@ void ParticleStore::shrink_to_fit() {
 }
 
 void ParticleStore::reserve(std::size_t count) {
-  for_each_particle_field<added>([&](const auto& f) { (this->*f.member).reserve(count); });
+  for_each_particle_field<added_fields>([&](const auto& f) { (this->*f.member).reserve(count); });
 }
 
 void ParticleStore::reserve_ghosts(std::size_t count) {
-  for_each_particle_field<has_ghosts>(
+  for_each_particle_field<ghost_fields>(
       [&](const auto& f) { (this->*f.member).reserve(owned_ + count); });
   ghost_link.reserve(count);
 }

@@ -12,8 +12,10 @@
 #include <optional>
 
 #include "lamina/analysis/lambert_jonas.hpp"
+#include "lamina/core/clock.hpp"
 #include "lamina/core/error.hpp"
 #include "lamina/io/atomic_file.hpp"
+#include "lamina/io/json_path.hpp"
 #include "lamina/io/xy_plot.hpp"
 #include "lamina/run/report.hpp"
 #include "lamina/run/study_members.hpp"
@@ -27,8 +29,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using ojson = nlohmann::ordered_json;
 
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
 // Bisection's velocities are rounded to this (m/s), so that folder names and
 // case files say them exactly; the tolerance may not be finer.
 constexpr double velocity_step = 0.01;
@@ -41,16 +41,14 @@ constexpr double curve_reach = 1.5;
 
 double rounded(double v) { return std::round(v / velocity_step) * velocity_step; }
 
-ojson number_or_null(double x) { return std::isfinite(x) ? ojson(x) : ojson(nullptr); }
-
 // What the study keeps of one member.
 struct Member {
   double velocity = 0.0;  // m/s
   std::string role;       // "bracket", "bisection", "curve"
   std::string status = "missing";
   std::string outcome = "undecided";
-  double residual = nan;  // m/s, along -z at the outcome
-  double outcome_time = nan, wall = nan;
+  double residual = NAN;  // m/s, along -z at the outcome
+  double outcome_time = NAN, wall = NAN;
   bool perforated() const { return outcome == "perforated"; }
 };
 
@@ -86,7 +84,7 @@ class Study {
       run.study = &progress;
       const auto start = std::chrono::steady_clock::now();
       const RunResult r = run_simulation(c, run);
-      seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      seconds_ += seconds_since(start);
       ++runs_;
       if (r.status == RunStatus::interrupted) interrupted_ = true;
     }

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "lamina/core/clock.hpp"
 #include "lamina/core/error.hpp"
 #include "lamina/io/background_writer.hpp"
 #include "lamina/io/vtk_writer.hpp"
@@ -73,10 +74,6 @@ double peak_rss_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 /// The machine a line was measured on: the CPU's model and what it offers,

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "lamina/core/error.hpp"
+#include "lamina/io/atomic_file.hpp"
 #include "lamina/io/hdf5.hpp"
 
 namespace lamina {
@@ -106,15 +107,6 @@ void write_contents(hid_t file, const Hdf5Writer& w, const SolverState& s, const
   std::string maps;
   for (const auto& f : r.map_files) maps += f + "\n";
   w.attribute(run, "map_files", std::string_view(maps));
-}
-
-void sync_directory(const fs::path& dir) {
-  // Makes the rename durable. Best effort: some file systems refuse fsync on
-  // a folder, and the data are already safe in the file by then.
-  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
 }
 
 // ---------------------------------------------------------------------------

@@ -25,6 +25,7 @@
 #include "lamina/io/json_path.hpp"
 #include "lamina/run/resource_report_css.hpp"
 #include "lamina/run/resource_report_js.hpp"
+#include "lamina/run/study_members.hpp"
 #include "lamina/run/view_script.hpp"
 #include "lamina/setup/case_reader.hpp"
 
@@ -133,7 +134,7 @@ std::string yes_no(const json& v) {
   return v.is_boolean() ? (v.get<bool>() ? "yes" : "no") : "n/a";
 }
 
-std::string mm(double metres) { return fmt::format("{:g}", metres * 1e3); }
+std::string mm_on_page(double metres) { return fmt::format("{:g}", metres * 1e3); }
 
 std::string duration(const json& v) {
   if (!v.is_number()) return "n/a";
@@ -141,12 +142,6 @@ std::string duration(const json& v) {
   if (s < 120.0) return fmt::format("{:.3g} s", s);
   if (s < 7200.0) return fmt::format("{:.3g} min", s / 60.0);
   return fmt::format("{:.3g} h", s / 3600.0);
-}
-
-std::string mode_label(int mode) {
-  std::string s(damage_mode_name(mode));
-  std::replace(s.begin(), s.end(), '_', ' ');
-  return s;
 }
 
 std::string swatch(MapColour c) {
@@ -189,10 +184,10 @@ std::string case_in_words(const RunFolder& r) {
       std::string plies;
       try {
         const Layup layup = parse_layup(c.laminate.layup, "laminate.layup");
-        plies =
-            fmt::format(", {} plies of {} mm", layup.angles.size(), mm(c.laminate.ply_thickness));
+        plies = fmt::format(", {} plies of {} mm", layup.angles.size(),
+                            mm_on_page(c.laminate.ply_thickness));
       } catch (const InputError&) {
-        plies = fmt::format(", plies of {} mm", mm(c.laminate.ply_thickness));
+        plies = fmt::format(", plies of {} mm", mm_on_page(c.laminate.ply_thickness));
       }
       rows.emplace_back("lay-up", html_escape(fmt::format(
                                       "{}{} ({}), {} interlayers {}", c.laminate.layup, plies,
@@ -206,16 +201,18 @@ std::string case_in_words(const RunFolder& r) {
                                               to_string(c.target.wall)));
     else
       rows.emplace_back(
-          "plate", html_escape(fmt::format(
-                       "{} x {} x {} mm{}{}", mm(plate[0]), mm(plate[1]), mm(plate[2]),
-                       c.laminate.present() ? "" : fmt::format(" of {}", c.target.material),
-                       c.target.fixed_edge_width > 0.0
-                           ? fmt::format(", edges held over {} mm", mm(c.target.fixed_edge_width))
-                           : ", edges free")));
+          "plate",
+          html_escape(fmt::format(
+              "{} x {} x {} mm{}{}", mm_on_page(plate[0]), mm_on_page(plate[1]),
+              mm_on_page(plate[2]),
+              c.laminate.present() ? "" : fmt::format(" of {}", c.target.material),
+              c.target.fixed_edge_width > 0.0
+                  ? fmt::format(", edges held over {} mm", mm_on_page(c.target.fixed_edge_width))
+                  : ", edges free")));
     rows.emplace_back(
         "projectile",
         html_escape(fmt::format(
-            "{} mm {} {} at {:g} m/s{}", mm(c.projectile.diameter), c.projectile.material,
+            "{} mm {} {} at {:g} m/s{}", mm_on_page(c.projectile.diameter), c.projectile.material,
             c.projectile.shape, c.projectile.velocity,
             c.projectile.obliquity == 0.0
                 ? std::string()
@@ -229,8 +226,8 @@ std::string case_in_words(const RunFolder& r) {
     rows.emplace_back("resolution",
                       html_escape(fmt::format(
                           "spacing {} mm, h = {:g} dp ({} kernel), {} particles, {}",
-                          mm(c.model.spacing), c.model.smoothing_ratio, to_string(c.model.kernel),
-                          num(r.summary["particles"], 9), symmetry)));
+                          mm_on_page(c.model.spacing), c.model.smoothing_ratio,
+                          to_string(c.model.kernel), num(r.summary["particles"], 9), symmetry)));
     std::string model;
     if (c.laminate.present()) {
       model = c.laminate.damage
@@ -266,14 +263,6 @@ std::string case_in_words(const RunFolder& r) {
 }
 
 // --- the headline numbers -----------------------------------------------------
-
-double total_delaminated_area(const json& s) {
-  const json& list = json_at(s, {"damage", "interfaces"});
-  if (!list.is_array()) return NAN;
-  double sum = 0.0;
-  for (const auto& i : list) sum += i.value("area_mm2", 0.0);
-  return sum;
-}
 
 std::string card(std::string_view value, std::string_view label) {
   return fmt::format(
@@ -321,13 +310,13 @@ std::string results(const json& s) {
     std::vector<std::vector<std::string>> rows;
     for (int mode : damage_severity_order) {
       const std::string name(damage_mode_name(mode));
-      rows.push_back({swatch(damage_mode_colour(mode)) + html_escape(mode_label(mode)),
+      rows.push_back({swatch(damage_mode_colour(mode)) + html_escape(damage_mode_label(mode)),
                       num(json_at(s, {"damage", "counts", name.c_str()}), 9)});
     }
     out += html_table(header, rows);
     if (per_ply.is_array() && !per_ply.empty()) {
       std::vector<std::string> h{"ply", "angle (deg)"};
-      for (int mode : damage_severity_order) h.push_back(html_escape(mode_label(mode)));
+      for (int mode : damage_severity_order) h.push_back(html_escape(damage_mode_label(mode)));
       std::vector<std::vector<std::string>> ply_rows;
       for (const auto& p : per_ply) {
         std::vector<std::string> row{num(json_at(p, {"ply"}), 6), num(json_at(p, {"angle"}), 4)};
@@ -597,7 +586,7 @@ std::string comparison_table(const std::vector<RunFolder>& runs) {
   for (int mode : damage_severity_order) {
     const std::string name(damage_mode_name(mode));
     std::vector<std::string> cells{swatch(damage_mode_colour(mode)) +
-                                   html_escape(mode_label(mode) + " (particles)")};
+                                   html_escape(damage_mode_label(mode) + " (particles)")};
     for (const auto& r : runs)
       cells.push_back(num(json_at(r.summary, {"damage", "counts", name.c_str()}), 9));
     rows.push_back(std::move(cells));

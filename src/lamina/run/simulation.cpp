@@ -18,6 +18,7 @@
 #include "lamina/analysis/damage_maps.hpp"
 #include "lamina/analysis/damage_metrics.hpp"
 #include "lamina/analysis/outcome.hpp"
+#include "lamina/core/clock.hpp"
 #include "lamina/core/error.hpp"
 #include "lamina/core/text.hpp"
 #include "lamina/core/version.hpp"
@@ -39,10 +40,6 @@ namespace lamina {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 }  // namespace
 

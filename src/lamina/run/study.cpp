@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "lamina/analysis/damage_metrics.hpp"
+#include "lamina/core/clock.hpp"
 #include "lamina/core/error.hpp"
 #include "lamina/damage/chang_chang.hpp"
 #include "lamina/io/atomic_file.hpp"
@@ -32,13 +33,6 @@ using json = nlohmann::json;
 // Short for the members' numbers (run/study_members.hpp).
 double number(const json& j, std::initializer_list<const char*> path, double fallback = NAN) {
   return json_number(j, path, fallback);
-}
-
-double total_delaminated_area(const json& summary) {
-  double area = 0.0;
-  if (summary.contains("damage") && summary["damage"].contains("interfaces"))
-    for (const auto& i : summary["damage"]["interfaces"]) area += i.value("area_mm2", 0.0);
-  return area;
 }
 
 }  // namespace
@@ -101,8 +95,7 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
       run.study = &study;
       const auto start = std::chrono::steady_clock::now();
       const RunResult r = run_simulation(c, run);
-      member_seconds +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      member_seconds += seconds_since(start);
       ++members_run;
       if (r.status != RunStatus::completed) {
         if (world.root())
@@ -142,7 +135,7 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
     for (const char* mode : {"fiber_tension", "fiber_compression", "matrix_cracking",
                              "matrix_crushing", "delamination"})
       csv += fmt::format(",{:g}", number(s, {"damage", "counts", mode}));
-    csv += fmt::format(",{:.6g}", total_delaminated_area(s));
+    csv += fmt::format(",{:.6g}", total_delaminated_area(s, 0.0));
     for (std::size_t k = 0; k < interfaces; ++k) {
       const json* i = nullptr;
       if (s.contains("damage") && s["damage"].contains("interfaces") &&
@@ -166,7 +159,7 @@ bool run_sweep(const std::filesystem::path& case_file, const SweepOptions& optio
                     number(s, {"damage", "crater", "width_mm"}),
                     number(s, {"energy_balance_error"}), number(s, {"wall_seconds"}));
     area.x.push_back(v);
-    area.y.push_back(total_delaminated_area(s));
+    area.y.push_back(total_delaminated_area(s, 0.0));
     residual.x.push_back(v);
     residual.y.push_back(number(s, {"projectile", "residual_velocity"}));
   }
@@ -487,7 +480,7 @@ std::vector<Finding> judge_findings(const std::filesystem::path& series) {
   // 11. (extra) Delaminated area growing with velocity.
   {
     std::vector<double> a;
-    for (double v : {344.0, 485.0, 600.0, 885.0}) a.push_back(total_delaminated_area(s[v]));
+    for (double v : {344.0, 485.0, 600.0, 885.0}) a.push_back(total_delaminated_area(s[v], 0.0));
     add("delaminated area growing with velocity (344 < 485 < 600 < 885 m/s)",
         fmt::format("{:.2f}, {:.2f}, {:.2f}, {:.2f} mm2", a[0], a[1], a[2], a[3]),
         a[0] < a[1] && a[1] < a[2] && a[2] < a[3],

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "lamina/io/json_path.hpp"
 #include "lamina/setup/case_writer.hpp"
 
 namespace lamina {
@@ -51,6 +52,14 @@ double json_number(const nlohmann::json& j, std::initializer_list<const char*> p
   }
   if (node->is_boolean()) return node->get<bool>() ? 1.0 : 0.0;
   return node->is_number() ? node->get<double>() : fallback;
+}
+
+double total_delaminated_area(const nlohmann::json& summary, double missing) {
+  const nlohmann::json& list = json_at(summary, {"damage", "interfaces"});
+  if (!list.is_array()) return missing;
+  double sum = 0.0;
+  for (const auto& i : list) sum += i.value("area_mm2", 0.0);
+  return sum;
 }
 
 }  // namespace lamina

@@ -31,4 +31,8 @@ bool member_done(const std::filesystem::path& dir, const Case& c);
 double json_number(const nlohmann::json& j, std::initializer_list<const char*> path,
                    double fallback = NAN);
 
+/// The delaminated areas of every interface of a run's summary added (mm2);
+/// `missing` when the summary has no list of interfaces.
+double total_delaminated_area(const nlohmann::json& summary, double missing = NAN);
+
 }  // namespace lamina

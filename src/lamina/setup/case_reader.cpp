@@ -33,7 +33,6 @@ using reader::check_structure;
 using reader::check_text_structure;
 using reader::checked_ascii;
 using reader::closest;
-using reader::Context;
 using reader::read_checkpoint;
 using reader::read_contact;
 using reader::read_laminate;
@@ -49,7 +48,7 @@ using reader::unsafe_file_name;
 
 Case parse_case(std::string_view toml_text, const std::string& source_name,
                 const std::vector<std::string>& overrides) {
-  Context ctx(source_name);
+  reader::Context ctx(source_name);
   const std::string ascii = checked_ascii(ctx, toml_text);
   check_text_structure(ctx, ascii, "");
   toml::table root;
