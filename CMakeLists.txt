@@ -18,6 +18,13 @@ option(LAMINA_NATIVE "Compile for this machine's CPU (-march=native): the pair l
 # the pair loops are one source whose lanes follow it (sph/simd.hpp).
 set(LAMINA_ARCH "" CACHE STRING "Compile for this CPU (-march=LAMINA_ARCH) instead of -march=native")
 option(LAMINA_FUZZ "Build the libFuzzer targets (fuzz/; needs clang)" OFF)
+# A unity build of the library (CMake's UNITY_BUILD, 8 sources a batch):
+# toml++, nlohmann-json, fmt and the library's own headers parsed once a batch.
+# scripts/sanitize.sh uses it (its build took 424 CPU seconds for the library
+# file by file, 273 in batches); the main build stays file by file. Sources
+# with their own compile options (the fp-contract and trapping-math ones
+# below) are never batched, so they keep them.
+option(LAMINA_UNITY_BUILD "Compile the library's sources in batches of 8 (a unity build)" OFF)
 # MPI (docs/parallel.md): ON where Open MPI's C bindings are found. OFF builds
 # the one-process program, with the same command line and outputs.
 set(LAMINA_MPI "AUTO" CACHE STRING "Build with MPI: ON, OFF or AUTO (ON where MPI is found)")
@@ -140,6 +147,9 @@ unset(CMAKE_REQUIRED_FLAGS)
 if(NOT LAMINA_TARGET_HAS_AVX512)
   set_source_files_properties(src/lamina/sph/pair_loops.cpp PROPERTIES COMPILE_OPTIONS
                               "-fno-trapping-math")
+endif()
+if(LAMINA_UNITY_BUILD)
+  set_target_properties(lamina_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 endif()
 add_dependencies(lamina_core lamina_version)
 target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)

@@ -23,7 +23,11 @@ echo "+ configure $build ($flags)"
 # Portable code (LAMINA_NATIVE=OFF): the pair loops are one source whose
 # SIMD lanes follow the target (sph/simd.hpp); here they are two wide
 # (SSE2), where the main build has four (AVX2) or eight (AVX-512).
+# The library as a unity build (batches of 8 sources) and the test code at
+# -O0 (the library keeps -O1, where the tests' time is): together about half
+# the CPU time of building everything file by file at -O1 (docs/testing.md).
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DLAMINA_WERROR=ON -DLAMINA_BENCH=OFF -DLAMINA_NATIVE=OFF \
+  -DLAMINA_UNITY_BUILD=ON -DLAMINA_TEST_CXX_FLAGS=-O0 \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 echo "+ build lamina and the unit tests"

@@ -14,12 +14,21 @@ set(timeout_unit 900)
 set(timeout_verification 900)
 set(timeout_validation 1500)
 # The test code itself (assertions, set-up, GoogleTest's machinery) is
-# compiled at -O1 in the optimised build types: building it at -O3 took more
-# than half of the build's compile time (test_app.cpp: 22.5 s at -O3, 13.0 s
-# at -O1), and its run time is in the library, which keeps the build type's
-# level. docs/testing.md says so.
+# compiled with LAMINA_TEST_CXX_FLAGS after the build's own flags: -O1 in the
+# optimised build types, where -O3 took more than half of the build's compile
+# time (test_app.cpp: 22.5 s at -O3, 13.0 s at -O1); scripts/sanitize.sh
+# gives -O0. Its run time is in the library, which keeps the build's level.
+# docs/testing.md says so.
+if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  set(test_flags_default "-O1")
+else()
+  set(test_flags_default "")
+endif()
+set(LAMINA_TEST_CXX_FLAGS "${test_flags_default}" CACHE STRING
+    "Compiler flags for the test code only, after the build's flags (default: -O1 in optimised builds)")
+separate_arguments(test_cxx_flags NATIVE_COMMAND "${LAMINA_TEST_CXX_FLAGS}")
 function(lamina_test_optimisation target)
-  target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>)
+  target_compile_options(${target} PRIVATE ${test_cxx_flags})
 endfunction()
 
 foreach(tier unit verification validation)
