@@ -66,4 +66,9 @@ set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
     -fno-omit-frame-pointer -g)
 target_compile_options(fuzz_case_reader PRIVATE ${fuzz_flags} -O1)
 target_link_options(fuzz_case_reader PRIVATE ${fuzz_flags})
-set_target_properties(fuzz_case_reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# The reader as a unity build in two batches of at most 12 sources (CMake's
+# UNITY_BUILD; one a core on CI): with toml++ header-only, each source
+# compiled toml++'s implementation again, and the build took most of
+# scripts/fuzz.sh's time (the script 38 s against 81 s).
+set_target_properties(fuzz_case_reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+                                                  UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 12)
