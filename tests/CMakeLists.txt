@@ -10,6 +10,13 @@ set(cost_validation 200)
 # (generous: the ballistic study took 11 min beside the other tests on a slow
 # 2-core machine with seven members, and scripts/sanitize.sh runs the unit
 # tier under ASan).
+# The validation tier's runs take one OpenMP thread each: it is where the
+# test time goes, and under ctest -j 2 two of its two-thread runs on CI's 2
+# cores wait on each other's descheduled threads (every test, ctest -j 2 on
+# the 2-vCPU Zen 5: 339 s against 375 s with two threads a run; the unit and
+# verification tiers keep the machine's count, so the threaded loops stay
+# tested in every run).
+set(properties_validation ENVIRONMENT_MODIFICATION OMP_NUM_THREADS=set:1)
 set(timeout_unit 900)
 set(timeout_verification 900)
 set(timeout_validation 1500)
@@ -49,7 +56,7 @@ foreach(tier unit verification validation)
     # Passive waiting: under ctest -j a spinning OpenMP barrier can wait for a
     # descheduled thread for a whole time slice.
     gtest_discover_tests(lamina_${tier}_tests PROPERTIES LABELS ${tier} COST ${cost_${tier}}
-                         TIMEOUT ${timeout_${tier}} ENVIRONMENT OMP_WAIT_POLICY=passive
+                         TIMEOUT ${timeout_${tier}} ENVIRONMENT OMP_WAIT_POLICY=passive ${properties_${tier}}
                          DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
