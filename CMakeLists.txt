@@ -24,7 +24,9 @@ option(LAMINA_FUZZ "Build the libFuzzer targets (fuzz/; needs clang)" OFF)
 # file by file, 273 in batches); the main build stays file by file. Sources
 # with their own compile options (the fp-contract and trapping-math ones
 # below) are never batched, so they keep them.
-option(LAMINA_UNITY_BUILD "Compile the library's sources in batches of 8 (a unity build)" OFF)
+option(LAMINA_UNITY_BUILD "Compile the library's sources in batches (a unity build)" OFF)
+set(LAMINA_UNITY_BUILD_BATCH_SIZE 8 CACHE STRING
+    "Sources a batch of the unity build (0: every source in one translation unit)")
 # MPI (docs/parallel.md): ON where Open MPI's C bindings are found. OFF builds
 # the one-process program, with the same command line and outputs.
 set(LAMINA_MPI "AUTO" CACHE STRING "Build with MPI: ON, OFF or AUTO (ON where MPI is found)")
@@ -149,7 +151,8 @@ if(NOT LAMINA_TARGET_HAS_AVX512)
                               "-fno-trapping-math")
 endif()
 if(LAMINA_UNITY_BUILD)
-  set_target_properties(lamina_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  set_target_properties(lamina_core PROPERTIES UNITY_BUILD ON
+                                               UNITY_BUILD_BATCH_SIZE ${LAMINA_UNITY_BUILD_BATCH_SIZE})
 endif()
 add_dependencies(lamina_core lamina_version)
 target_include_directories(lamina_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)

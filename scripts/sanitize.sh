@@ -30,6 +30,27 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DLAMINA_WERROR=ON -DLAM
   -DLAMINA_UNITY_BUILD=ON -DLAMINA_TEST_CXX_FLAGS=-O0 \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+# Which sources share a batch shifts as files are added, so the rule the
+# unity build needs (no two sources of the library define or import one name
+# in their anonymous namespaces) is checked for every pair at once: all of
+# them as one translation unit, syntax only (about 10 s).
+echo "+ the library's sources as one translation unit (syntax only)"
+check=build-unity-check
+cmake -S . -B "$check" -G Ninja -DCMAKE_BUILD_TYPE=None -DLAMINA_WERROR=ON -DLAMINA_TESTS=OFF \
+  -DLAMINA_BENCH=OFF -DLAMINA_NATIVE=OFF -DLAMINA_UNITY_BUILD=ON -DLAMINA_UNITY_BUILD_BATCH_SIZE=0 >/dev/null
+# The generated headers (version, resources) the sources include.
+ninja -C "$check" cmake_object_order_depends_target_lamina_core >/dev/null
+python3 - "$check" <<'PY' || {
+import json, subprocess, sys
+for e in json.load(open(sys.argv[1] + "/compile_commands.json")):
+    if e["file"].endswith("unity_0_cxx.cxx"):
+        sys.exit(subprocess.call(e["command"] + " -fsyntax-only", shell=True, cwd=e["directory"]))
+sys.exit("no unity source in " + sys.argv[1] + "/compile_commands.json")
+PY
+  echo "sanitize.sh: two sources of the library clash as one translation unit (above): give" \
+    "the helper one home or a name of its own (docs/testing.md)" >&2
+  exit 1
+}
 echo "+ build lamina and the unit tests"
 cmake --build "$build" -j "$jobs" --target lamina lamina_unit_tests
 
