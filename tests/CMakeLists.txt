@@ -10,6 +10,9 @@ set(cost_validation 200)
 # (generous: the ballistic study took 11 min beside the other tests on a slow
 # 2-core machine with seven members, and scripts/sanitize.sh runs the unit
 # tier under ASan).
+set(timeout_unit 900)
+set(timeout_verification 900)
+set(timeout_validation 1500)
 # The validation tier's runs take one OpenMP thread each: it is where the
 # test time goes, and under ctest -j 2 two of its two-thread runs on CI's 2
 # cores wait on each other's descheduled threads (every test, ctest -j 2 on
@@ -17,9 +20,6 @@ set(cost_validation 200)
 # verification tiers keep the machine's count, so the threaded loops stay
 # tested in every run).
 set(properties_validation ENVIRONMENT_MODIFICATION OMP_NUM_THREADS=set:1)
-set(timeout_unit 900)
-set(timeout_verification 900)
-set(timeout_validation 1500)
 # The test code itself (assertions, set-up, GoogleTest's machinery) is
 # compiled with LAMINA_TEST_CXX_FLAGS after the build's own flags: -O1 in the
 # optimised build types, where -O3 took more than half of the build's compile
