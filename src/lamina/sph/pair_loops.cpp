@@ -850,6 +850,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
 
   const double alpha = settings.viscosity_alpha, beta = settings.viscosity_beta;
   const bool use_r = settings.artificial_stress && settings.artificial_stress_epsilon != 0.0;
+  const double r_on = use_r ? 1.0 : 0.0;
   const double exponent = settings.artificial_stress_exponent;
   const EnergyForm energy = settings.energy;
   const bool balsara = settings.viscosity_switch == ViscositySwitch::balsara;
@@ -1002,7 +1003,12 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
               } else {
                 fr = rp.w[k];
               }
-              if (!use_r) fr = 0.0;  // (and R is zero then, but need not be relied on)
+              // Off, the term is zero (and R is then, but need not be relied
+              // on). A product, not a select: GCC 12 has no AVX2 form of a
+              // select on a loop-invariant bool and left the whole pass
+              // scalar there. fr is finite and >= 0, so fr * 1 is fr and
+              // fr * 0 is +0, the select's bits.
+              fr *= r_on;
               const Sym3& rj = rs[j];
               pair_terms::add_artificial_stress(a, fr, ri, rj);
               const Vec3 u{vi.x - vel[j].x, vi.y - vel[j].y, vi.z - vel[j].z};  // v_ij
