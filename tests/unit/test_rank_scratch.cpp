@@ -1,6 +1,8 @@
 // The sweep of rank scratch folders left by ranks that ended without their
-// destructor (MPI_Abort): only folders of processes that are gone go.
+// destructor (MPI_Abort): only folders that no live rank holds go.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -55,6 +57,32 @@ TEST(RankScratchTest, SweepRemovesOnlyTheFoldersOfProcessesThatAreGone) {
   EXPECT_TRUE(fs::is_regular_file(dir / ("lamina-" + dead + "-rank2")));
   // Nothing left to sweep the second time.
   EXPECT_EQ(remove_stale_rank_scratch(dir), 0u);
+}
+
+// A folder's lock file decides where it has one: held, the folder is a
+// live rank's whatever its pid names here (a process of another pid
+// namespace sharing the folder); free, its owner is gone though the pid
+// names a live process (the pid handed out again).
+TEST(RankScratchTest, TheLockFileDecidesOverThePid) {
+  const fs::path dir = testing::temp_dir("RankScratchTest", "Lock");
+  const std::string dead = std::to_string(dead_pid());
+  const std::string alive = std::to_string(::getpid());
+  const fs::path held = dir / ("lamina-" + dead + "-rank1");
+  const fs::path free = dir / ("lamina-" + alive + "-rank3");
+  fs::create_directories(held);
+  fs::create_directories(free);
+  std::ofstream(free / rank_scratch_lock) << "";
+  const int fd = ::open((held / rank_scratch_lock).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+
+  EXPECT_EQ(remove_stale_rank_scratch(dir), 1u);
+  EXPECT_TRUE(fs::is_directory(held));
+  EXPECT_FALSE(fs::exists(free));
+  // Once its holder lets go, the dead pid's folder goes too.
+  ::close(fd);
+  EXPECT_EQ(remove_stale_rank_scratch(dir), 1u);
+  EXPECT_FALSE(fs::exists(held));
 }
 
 TEST(RankScratchTest, SweepOfAFolderThatDoesNotExistRemovesNothing) {

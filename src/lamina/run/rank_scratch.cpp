@@ -1,12 +1,15 @@
 #include "lamina/run/rank_scratch.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/types.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <charconv>
+#include <cstdio>
 #include <optional>
 #include <string_view>
 #include <system_error>
@@ -39,6 +42,24 @@ std::optional<long> scratch_pid(std::string_view name) {
   return pid;
 }
 
+/// Whether a folder's owner is gone, by its lock file when it has one.
+/// While the answer is "gone" from the lock, `held` keeps the lock (so
+/// that no owner takes it while the folder is removed); the caller closes it.
+bool owner_gone(const fs::path& folder, long pid, int& held) {
+  const fs::path lock = folder / rank_scratch_lock;
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd >= 0) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      held = fd;
+      return true;
+    }
+    ::close(fd);
+    return false;  // EWOULDBLOCK: a live rank holds it
+  }
+  // No lock file: gone only on ESRCH (EPERM means it lives, under another user).
+  return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
 }  // namespace
 
 std::size_t remove_stale_rank_scratch(const fs::path& dir) {
@@ -49,10 +70,11 @@ std::size_t remove_stale_rank_scratch(const fs::path& dir) {
     if (!pid) continue;
     std::error_code kind_ec;
     if (!it->is_directory(kind_ec)) continue;
-    // Gone only on ESRCH: EPERM means it lives, under another user.
-    if (::kill(static_cast<pid_t>(*pid), 0) == 0 || errno != ESRCH) continue;
+    int held = -1;
+    if (!owner_gone(it->path(), *pid, held)) continue;
     std::error_code remove_ec;
     if (fs::remove_all(it->path(), remove_ec) > 0 && !remove_ec) ++removed;
+    if (held >= 0) ::close(held);
   }
   return removed;
 }
@@ -63,11 +85,28 @@ RankScratch::RankScratch(const Communicator& comm) {
   remove_stale_rank_scratch(temp);
   path_ = temp / fmt::format("lamina-{}-rank{}", static_cast<long>(::getpid()), comm.rank());
   ensure_directory(path_);
+  // Held until the process ends: a sweep of another run leaves the folder.
+  // Locked under a name of its own first, so that no sweep finds the lock
+  // file before it is held.
+  const fs::path lock = path_ / rank_scratch_lock;
+  const fs::path fresh = path_ / fmt::format("{}.{}", rank_scratch_lock, ::getpid());
+  lock_ = ::open(fresh.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+  if (lock_ < 0 || ::flock(lock_, LOCK_EX | LOCK_NB) != 0 ||
+      std::rename(fresh.c_str(), lock.c_str()) != 0) {
+    const int error = errno;
+    if (lock_ >= 0) ::close(lock_);
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+    throw std::system_error(error, std::generic_category(),
+                            fmt::format("cannot hold the rank's scratch folder {} (its {})",
+                                        path_.string(), rank_scratch_lock));
+  }
 }
 
 RankScratch::~RankScratch() {
   std::error_code ec;
   if (!path_.empty()) fs::remove_all(path_, ec);
+  if (lock_ >= 0) ::close(lock_);
 }
 
 }  // namespace lamina
