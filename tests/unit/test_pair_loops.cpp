@@ -110,6 +110,9 @@ struct Forms {
   bool opened = false;     ///< some pairs cut by an opened interface
   bool balsara = false;    ///< sph.viscosity_switch = balsara (factors of every particle set)
   bool corrected = false;  ///< sph.momentum = corrected (with the strain_rate energy form)
+  /// sph.artificial_stress = false, with R left non-zero in every particle
+  /// (the loops must not rely on it being zero then).
+  bool stress_off = false;
 };
 
 void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
@@ -137,14 +140,23 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
     settings.energy = EnergyForm::strain_rate;
     ref.gradient_correction.resize(ref.size());
   }
+  if (forms.stress_off) settings.artificial_stress = false;
   compute_artificial_stress(ref, settings);
-  const auto in_tension = [](const Sym3& r) {
-    return r.xx != 0 || r.yy != 0 || r.zz != 0 || r.yz != 0 || r.xz != 0 || r.xy != 0;
-  };
-  const auto tensile =
-      std::count_if(ref.artificial_stress.begin(), ref.artificial_stress.end(), in_tension);
-  ASSERT_GT(tensile, 0) << "no particle in tension: the artificial stress's pairs go untested";
-  ASSERT_LT(static_cast<std::size_t>(tensile), ref.size()) << "every particle in tension";
+  if (forms.stress_off) {
+    // Off, the term is zero whatever R holds.
+    for (std::size_t k = 0; k < ref.size(); ++k) {
+      const double v = 1e3 * (1.0 + std::fmod(0.618034 * double(k), 1.0));
+      ref.artificial_stress[k] = Sym3{v, -v, 0.5 * v, 0.25 * v, -0.5 * v, v};
+    }
+  } else {
+    const auto in_tension = [](const Sym3& r) {
+      return r.xx != 0 || r.yy != 0 || r.zz != 0 || r.yz != 0 || r.xz != 0 || r.xy != 0;
+    };
+    const auto tensile =
+        std::count_if(ref.artificial_stress.begin(), ref.artificial_stress.end(), in_tension);
+    ASSERT_GT(tensile, 0) << "no particle in tension: the artificial stress's pairs go untested";
+    ASSERT_LT(static_cast<std::size_t>(tensile), ref.size()) << "every particle in tension";
+  }
   ParticleStore opt = ref;
   const NeighbourCriteria c{
       .support = 2.0, .contact_ratio = 1.0, .skin = 0.02e-3, .contact_skin = 0.05e-3};
@@ -261,6 +273,20 @@ TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTheCorrectedMomentum) {
         expect_loops_agree(
             two_spacings, threads,
             {.density = DensityForm::velocity_gradient, .opened = opened, .corrected = true});
+}
+
+// The artificial stress switched off: no pair carries it, though every
+// particle's R is left non-zero (the optimised pass takes the term off by a
+// product with 0, not by a branch).
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTheArtificialStressOff) {
+  for (bool two_spacings : {false, true})
+    for (EnergyForm energy : {EnergyForm::pair, EnergyForm::own_stress})
+      for (int threads : {1, 2}) {
+        Forms forms;
+        forms.energy = energy;
+        forms.stress_off = true;
+        expect_loops_agree(two_spacings, threads, forms);
+      }
 }
 
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceInEachForm) {
