@@ -769,23 +769,17 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
   share_stress_means(s, scratch, true);  // (force_impl waited for the halo)
 }
 
-/// Particle j's Mat3 of an array of them, read as pair_terms' m[r][c] from
+/// Particle j's Mat3 of an array of them, read as pair_terms' p(r, c) from
 /// the array's values as one run of doubles, value (9 j + 3 r + c): GCC 12
 /// forms no gather from std::array's element references at a stride of 72
 /// bytes (the corrected momentum's force pass stayed scalar: 60 ms a step on
 /// the paper case), and does from these (50 ms).
 struct FlatMat3 {
-  struct Row {
-    const double* p;
-    std::size_t first;
-    [[gnu::always_inline]] double operator[](std::size_t c) const { return p[first + c]; }
-  };
-  struct Rows {
-    const double* p;
-    std::size_t first;  ///< the index of the matrix's first value in p
-    [[gnu::always_inline]] Row operator[](std::size_t r) const { return {p, first + 3 * r}; }
-  };
-  Rows m;
+  const double* p;
+  std::size_t first;  ///< the index of the matrix's first value in p
+  [[gnu::always_inline]] double operator()(std::size_t r, std::size_t c) const {
+    return p[first + 3 * r + c];
+  }
 };
 static_assert(sizeof(Mat3) == 9 * sizeof(double) && std::is_standard_layout_v<Mat3>,
               "a Mat3 is its nine values, row by row");
@@ -977,7 +971,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
             // Row i's P_i and 1 / rho_i, for the corrected pass alone; the
             // P of all (FlatMat3).
             const auto* p_all = reinterpret_cast<const double*>(ps);
-            const FlatMat3 pi{{p_all, 9 * i}};
+            const FlatMat3 pi{p_all, 9 * i};
             double inv_rho_i = 0.0;
             if constexpr (Corrected) inv_rho_i = 1.0 / rho[i];
 #pragma omp simd simdlen(8)
@@ -1042,7 +1036,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
                   Corrected ? -0.5 * pair_terms::pair_power(u, t) : 0.0;
               if constexpr (Corrected) {
                 const Vec3 ts = pair_terms::corrected_stress_times_gradient(
-                    pi, FlatMat3{{p_all, 9 * std::size_t{j}}}, g, inv_rho_i, 1.0 / rho[j]);
+                    pi, FlatMat3{p_all, 9 * std::size_t{j}}, g, inv_rho_i, 1.0 / rho[j]);
                 t.x += ts.x;
                 t.y += ts.y;
                 t.z += ts.z;

@@ -121,18 +121,19 @@ template <class S, class V>
 /// power of i's stress over its pairs, sum_j m_j (v_j - v_i) . P_i g /
 /// rho_j, is sigma_i : L_i / rho_i with L_i the corrected velocity gradient
 /// (sph/operators.hpp): exactly the stress power the strain_rate energy form
-/// books for i.
+/// books for i. `M` is any type read as p(r, c): Mat3, or the optimised
+/// loop's FlatMat3 (sph/pair_loops.cpp).
 template <class M, class V, class T>
 [[gnu::always_inline]] inline V corrected_stress_times_gradient(const M& p_i, const M& p_j,
                                                                 const V& g, T inv_rho_i,
                                                                 T inv_rho_j) {
   V t;
-  t.x = inv_rho_j * (p_i.m[0][0] * g.x + p_i.m[0][1] * g.y + p_i.m[0][2] * g.z) +
-        inv_rho_i * (p_j.m[0][0] * g.x + p_j.m[0][1] * g.y + p_j.m[0][2] * g.z);
-  t.y = inv_rho_j * (p_i.m[1][0] * g.x + p_i.m[1][1] * g.y + p_i.m[1][2] * g.z) +
-        inv_rho_i * (p_j.m[1][0] * g.x + p_j.m[1][1] * g.y + p_j.m[1][2] * g.z);
-  t.z = inv_rho_j * (p_i.m[2][0] * g.x + p_i.m[2][1] * g.y + p_i.m[2][2] * g.z) +
-        inv_rho_i * (p_j.m[2][0] * g.x + p_j.m[2][1] * g.y + p_j.m[2][2] * g.z);
+  t.x = inv_rho_j * (p_i(0, 0) * g.x + p_i(0, 1) * g.y + p_i(0, 2) * g.z) +
+        inv_rho_i * (p_j(0, 0) * g.x + p_j(0, 1) * g.y + p_j(0, 2) * g.z);
+  t.y = inv_rho_j * (p_i(1, 0) * g.x + p_i(1, 1) * g.y + p_i(1, 2) * g.z) +
+        inv_rho_i * (p_j(1, 0) * g.x + p_j(1, 1) * g.y + p_j(1, 2) * g.z);
+  t.z = inv_rho_j * (p_i(2, 0) * g.x + p_i(2, 1) * g.y + p_i(2, 2) * g.z) +
+        inv_rho_i * (p_j(2, 0) * g.x + p_j(2, 1) * g.y + p_j(2, 2) * g.z);
   return t;
 }
 
