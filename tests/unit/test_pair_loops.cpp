@@ -113,6 +113,8 @@ struct Forms {
   /// sph.artificial_stress = false, with R left non-zero in every particle
   /// (the loops must not rely on it being zero then).
   bool stress_off = false;
+  /// sph.artificial_stress_mean = none (Monaghan's term, no per-particle mean).
+  bool monaghan = false;
 };
 
 void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
@@ -141,6 +143,7 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
     ref.gradient_correction.resize(ref.size());
   }
   if (forms.stress_off) settings.artificial_stress = false;
+  if (forms.monaghan) settings.artificial_stress_mean = ArtificialStressMean::none;
   compute_artificial_stress(ref, settings);
   if (forms.stress_off) {
     // Off, the term is zero whatever R holds.
@@ -273,6 +276,16 @@ TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTheCorrectedMomentum) {
         expect_loops_agree(
             two_spacings, threads,
             {.density = DensityForm::velocity_gradient, .opened = opened, .corrected = true});
+}
+
+// The corrected pass forms each particle's bracket part from R and the mean
+// (zeros without the mean-free term): Monaghan's term as well.
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTheCorrectedMomentumAndMonaghansTerm) {
+  for (bool two_spacings : {false, true})
+    for (int threads : {1, 2})
+      expect_loops_agree(
+          two_spacings, threads,
+          {.density = DensityForm::velocity_gradient, .corrected = true, .monaghan = true});
 }
 
 // The artificial stress switched off: no pair carries it, though every

@@ -769,6 +769,17 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
   share_stress_means(s, scratch, true);  // (force_impl waited for the halo)
 }
 
+/// A particle's part of the corrected momentum's bracket: the mean-free
+/// artificial stress alone, -<f^n> R (its stress is in P, FlatMat3 below),
+/// formed as +0 plus the product, as the standard pass's sigma / rho^2 shift
+/// is (force_impl's factors): the pass forms it from the R and the mean it
+/// loads, 7 values a pair where a stored bracket part and R are 12.
+inline Sym3 corrected_bracket_part(double mean, const Sym3& r) {
+  const double m = -mean;
+  return {0.0 + m * r.xx, 0.0 + m * r.yy, 0.0 + m * r.zz,
+          0.0 + m * r.yz, 0.0 + m * r.xz, 0.0 + m * r.xy};
+}
+
 /// Particle j's Mat3 of an array of them, read as pair_terms' p(r, c) from
 /// the array's values as one run of doubles, value (9 j + 3 r + c): GCC 12
 /// forms no gather from std::array's element references at a stride of 72
@@ -831,11 +842,11 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   auto factors = [&](std::size_t j) {
     const double inv_rho = 1.0 / s.density[j];
     if (corrected) {
+      // (Its a_j, the mean-free term alone, the pass forms: corrected_bracket_part.)
       corrected_stress[j] = pair_terms::corrected_stress(s.stress[j], gcs[j], inv_rho);
-      a[j] = Sym3{};
-    } else {
-      a[j] = (inv_rho * inv_rho) * s.stress[j];
+      return;
     }
+    a[j] = (inv_rho * inv_rho) * s.stress[j];
     if (mean_free) a[j] += (-mean[j]) * s.artificial_stress[j];
   };
   const std::size_t local = arrived ? total : remote.first_remote;
@@ -872,6 +883,10 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   const Vec3* wa = s.wave_axis.data();
   const Sym3* as = a.data();
   const Mat3* ps = corrected ? corrected_stress.data() : nullptr;
+  // The corrected pass's bracket parts (corrected_bracket_part), from the
+  // means: zeros without the mean-free term.
+  if (corrected && !mean_free) scratch.zero_means.assign(total, 0.0);
+  const double* means = !corrected ? nullptr : mean_free ? mean : scratch.zero_means.data();
   const Sym3* rs = s.artificial_stress.data();
   const std::uint32_t* tags = scratch.cut_open_pairs ? s.laminate_tag.data() : nullptr;
   auto& cut_pairs = scratch.cut_pairs;
@@ -937,7 +952,8 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
           // c_i^2 - |a_i|^2: the row's part of its directional wave speed.
           const Vec3 ai_axis = wa[i];
           const double bi = pair_terms::wave_speed_base(cs[i], ai_axis);
-          const Sym3 ai = as[i], ri = rs[i];
+          const Sym3 ri = rs[i];
+          const Sym3 ai = corrected ? corrected_bracket_part(means[i], ri) : as[i];
           const bool ti = nonzero(ri);
           const double sw_i = balsara ? sws[i] : 1.0;
           double ax = 0, ay = 0, az = 0, de = 0;
@@ -981,8 +997,18 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
               const std::uint32_t j = rp.j[k];
               const Vec3 d{rp.dx[k], rp.dy[k], rp.dz[k]};
               const double f = rp.f[k];  // grad_i W = f d
-              const Sym3& aj = as[j];
-              Sym3 a = pair_terms::stress_bracket(ai, aj);
+              const Sym3& rj = rs[j];
+              Sym3 a;
+              if constexpr (Corrected) {
+                // ai + corrected_bracket_part(means[j], rj), component by
+                // component: no copy of an aggregate.
+                const double mj = -means[j];
+                a = {ai.xx + (0.0 + mj * rj.xx), ai.yy + (0.0 + mj * rj.yy),
+                     ai.zz + (0.0 + mj * rj.zz), ai.yz + (0.0 + mj * rj.yz),
+                     ai.xz + (0.0 + mj * rj.xz), ai.xy + (0.0 + mj * rj.xy)};
+              } else {
+                a = pair_terms::stress_bracket(ai, as[j]);
+              }
               // R_i + R_j is zero for most pairs (both in compression): R is
               // the tensile part of the stress, zero for a particle that has
               // none, and zero everywhere with the term off. Added for every
@@ -1003,7 +1029,6 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
               // scalar there. fr is finite and >= 0, so fr * 1 is fr and
               // fr * 0 is +0, the select's bits.
               fr *= r_on;
-              const Sym3& rj = rs[j];
               pair_terms::add_artificial_stress(a, fr, ri, rj);
               const Vec3 u{vi.x - vel[j].x, vi.y - vel[j].y, vi.z - vel[j].z};  // v_ij
               const double vx = pair_terms::dot(u, d);
@@ -1060,6 +1085,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
                 // (Component by component: a copy of the gathered aggregate
                 // keeps GCC from vectorising the loop.)
                 Sym3 own_i{ai.xx, ai.yy, ai.zz, ai.yz, ai.xz, ai.xy};
+                const Sym3& aj = as[j];
                 Sym3 own_j{aj.xx, aj.yy, aj.zz, aj.yz, aj.xz, aj.xy};
                 pair_terms::add_own_artificial_stress(own_i, fr, ri);
                 pair_terms::add_own_artificial_stress(own_j, fr, rj);

@@ -221,6 +221,8 @@ struct PairScratch {
   /// rho_j (pair_terms::corrected_stress; owned particles and ghosts), its
   /// stress_over_rho2 then holding the mean-free shift alone.
   std::vector<Mat3> corrected_stress;
+  /// Zeros for the corrected force pass's means without the mean-free term.
+  std::vector<double> zero_means;
   /// The force loop's <f^n>_j of the mean-free artificial stress (owned
   /// particles and ghosts; compute_artificial_stress_mean, sph/operators.hpp),
   /// and the sum of its denominator while the force loop sums it itself
@@ -256,7 +258,8 @@ struct PairScratch {
     return (volume.capacity() + stress_mean.capacity() + stress_mean_norm.capacity()) *
                sizeof(double) +
            stress_over_rho2.capacity() * sizeof(Sym3) + corrected_stress.capacity() * sizeof(Mat3) +
-           schedule.bytes() + cut + support.bits.capacity() + remote_rows.bytes();
+           zero_means.capacity() * sizeof(double) + schedule.bytes() + cut +
+           support.bits.capacity() + remote_rows.bytes();
   }
 };
 
