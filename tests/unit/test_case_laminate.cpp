@@ -10,6 +10,7 @@
 #include "lamina/setup/case_writer.hpp"
 #include "lamina/setup/model.hpp"
 #include "lamina/solver/material.hpp"
+#include "lamina/solver/solver.hpp"
 
 namespace lamina {
 namespace {
@@ -161,6 +162,29 @@ TEST(CaseLaminateTest, DelaminationOpensByDefaultAndCanBeTurnedOff) {
   EXPECT_TRUE(parse_case(reference_text(), "case.toml").laminate.delamination_opens);
   const Case closed = expect_key_reads_back("laminate.delamination_opens", "false", "\"yes\"");
   EXPECT_FALSE(closed.laminate.delamination_opens);
+}
+
+TEST(CaseLaminateTest, MatrixCracksStayClosedByDefaultAndCanBeOpened) {
+  EXPECT_FALSE(parse_case(reference_text(), "case.toml").laminate.matrix_cracks_open);
+  const Case open = expect_key_reads_back("laminate.matrix_cracks_open", "true", "1");
+  EXPECT_TRUE(open.laminate.matrix_cracks_open);
+}
+
+// A crack normal off the lattice (a 45-degree ply's) has no lattice line to
+// open along: the solver refuses the case, naming the key and the ply.
+TEST(CaseLaminateTest, MatrixCracksOpenOnlyInZeroAndNinetyDegreePlies) {
+  const Case c = read_case(
+      std::string(LAMINA_SOURCE_DIR) + "/cases/quasi-iso-cylinder.toml",
+      {"target.size=[\"2 mm\", \"2 mm\", \"3.2 mm\"]", "laminate.matrix_cracks_open=true"});
+  const Model model = build_model(c);
+  try {
+    Solver solver(model.setup, model.store);
+    FAIL() << "a 45-degree ply was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("laminate.matrix_cracks_open"), std::string::npos) << what;
+    EXPECT_NE(what.find("45 degrees"), std::string::npos) << what;
+  }
 }
 
 TEST(CaseLaminateTest, FailureIsJudgedOnTheParticlesOwnStressUnlessAskedOtherwise) {

@@ -91,11 +91,12 @@ RunProgress some_progress() {
   return p;
 }
 
-TEST(CheckpointTest, RoundTripThroughAFileContinuesBitIdentically) {
-  const Case c = laminate_case();
+// Save after `before` steps (and on to the next step between rebuilds),
+// write, read back, restore into a new solver and go on 40 steps alongside.
+void expect_round_trip(const Case& c, int before, const char* name) {
   const Model model = build_model(c);
   Solver a(model.setup, model.store);
-  for (int k = 0; k < 40; ++k) a.step();
+  for (int k = 0; k < before; ++k) a.step();
   // Save between rebuilds: the positions then differ from those the ghosts
   // and lists were built at, which is what restore_state must reproduce.
   for (std::size_t before = a.neighbour_rebuilds() - 1; a.neighbour_rebuilds() != before;) {
@@ -106,7 +107,7 @@ TEST(CheckpointTest, RoundTripThroughAFileContinuesBitIdentically) {
   ASSERT_NE(bytes_of(array_named(saved, "solver/reference_position").bytes),
             bytes_of(array_named(saved, "particles/position").bytes));
 
-  const fs::path dir = temp_dir("roundtrip");
+  const fs::path dir = temp_dir(name);
   const fs::path file = checkpoint_path(dir, saved.steps);
   const std::string case_toml = write_case_toml(c, "test");
   write_checkpoint(file, saved, some_progress(), case_toml, "lamina test");
@@ -159,6 +160,28 @@ TEST(CheckpointTest, RoundTripThroughAFileContinuesBitIdentically) {
   EXPECT_GT(std::count_if(pa.damage.begin(), pa.damage.begin() + static_cast<long>(n),
                           [](std::uint8_t d) { return d != 0; }),
             0);
+}
+
+TEST(CheckpointTest, RoundTripThroughAFileContinuesBitIdentically) {
+  expect_round_trip(laminate_case(), 40, "roundtrip");
+}
+
+// With matrix cracks that open, the crack sides are state: saved with the
+// cracks open (some particle's crack entered), restored, and going on alike.
+TEST(CheckpointTest, RoundTripWithOpenMatrixCracksContinuesBitIdentically) {
+  const Case c = read_case(std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml",
+                           {"target.size=[0.004, 0.004, 0.0016]", "model.skin_ratio=0.02",
+                            "laminate.matrix_cracks_open=true"});
+  {
+    const Model model = build_model(c);
+    Solver s(model.setup, model.store);
+    for (int k = 0; k < 100; ++k) s.step();
+    const auto& sides = s.particles().crack_sides;
+    ASSERT_TRUE(std::any_of(sides.begin(), sides.end(), [](const CrackSides& cs) {
+      return cs.now != CrackSides{}.now;
+    })) << "no crack open by the save";
+  }
+  expect_round_trip(c, 100, "roundtrip-cracks");
 }
 
 TEST(CheckpointTest, StateHoldsEveryParticleField) {

@@ -31,12 +31,13 @@ namespace fs = std::filesystem;
 
 // A 4 x 4 mm quarter of the paper's laminate at the coarse spacing: two
 // mirror planes, plies, interlayers, damage; the kernel average and the
-// strain-rate energy form, and a Johnson-Cook copper ball (the plastic
-// state), so that every working array is in use.
+// strain-rate energy form, matrix cracks that open, and a Johnson-Cook
+// copper ball (the plastic state), so that every working array is in use.
 Case laminate_case(bool plastic_ball = true) {
   std::vector<std::string> overrides = {"target.size=[0.004, 0.004, 0.0016]",
                                         "laminate.failure_stress=kernel_average",
-                                        "sph.energy=strain_rate", "laminate.nonlinear_shear=true"};
+                                        "sph.energy=strain_rate", "laminate.nonlinear_shear=true",
+                                        "laminate.matrix_cracks_open=true"};
   if (plastic_ball) overrides.emplace_back("projectile.material=\"ofhc_copper\"");
   return read_case(std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml", overrides);
 }

@@ -31,7 +31,7 @@ namespace {
 // A jittered quarter-plate lattice with its mirror ghosts and smooth velocity
 // and stress fields, so that pairs approach and recede, some particles are in
 // tension (artificial stress on) and pairs reach ghosts.
-ParticleStore lattice(bool two_spacings, bool opened = false) {
+ParticleStore lattice(bool two_spacings, bool opened = false, bool cracked = false) {
   ParticleStore s;
   const double dp = 0.1e-3;
   int k = 0;
@@ -63,7 +63,35 @@ ParticleStore lattice(bool two_spacings, bool opened = false) {
       s.laminate_tag[i] = tag;
     }
   }
+  if (cracked) {
+    // Open matrix cracks (CrackSides, as the solver enters them): one
+    // normal to y in the upper plies, between rows 4 and 5 at x < 1.6 mm
+    // (the plane y = 0.5 mm), and one normal to x in the lower plies on the
+    // mirror plane x = 0 (cracked column 0): pairs across both and across
+    // their mirror images.
+    s.crack_sides.assign(s.owned(), CrackSides{});
+    s.crack_origin.assign(s.owned(), Vec3{});
+    k = 0;
+    for (const Vec3& x0 : plate_lattice({2.4e-3, 2.4e-3, 0.8e-3}, dp, Symmetry::quarter)) {
+      const std::size_t i = static_cast<std::size_t>(k++);
+      s.crack_origin[i] = x0;
+      const long layer = std::lround(-x0.z / dp - 0.5);
+      auto enter = [&](std::size_t a, long row, long cracked_row) {
+        const long d = row - cracked_row;
+        if (d == 0) s.crack_sides[i].now[2 * a + 1] = 0;
+        if (d == 1) s.crack_sides[i].now[2 * a + 1] = 1;
+        if (d == -1) s.crack_sides[i].now[2 * a] = 0;
+        if (d == -2) s.crack_sides[i].now[2 * a] = 1;
+      };
+      if (layer < 3 && x0.x < 1.6e-3) enter(1, std::lround(x0.y / dp - 0.5), 5);
+      if (layer > 3) enter(0, std::lround(x0.x / dp - 0.5), 0);
+    }
+  }
   make_mirror_ghosts(s, symmetry_planes(Symmetry::quarter), 0.4e-3);
+  if (cracked) {
+    s.copy_points_to_ghosts(s.crack_origin, symmetry_planes(Symmetry::quarter));
+    s.copy_to_ghosts(s.crack_sides, symmetry_planes(Symmetry::quarter));
+  }
   return s;
 }
 
@@ -108,6 +136,7 @@ struct Forms {
   EnergyForm energy = EnergyForm::pair;
   double exponent = 4.0;
   bool opened = false;     ///< some pairs cut by an opened interface
+  bool cracked = false;    ///< and by open matrix cracks (with opened)
   bool balsara = false;    ///< sph.viscosity_switch = balsara (factors of every particle set)
   bool corrected = false;  ///< sph.momentum = corrected (with the strain_rate energy form)
   /// sph.artificial_stress = false, with R left non-zero in every particle
@@ -122,7 +151,7 @@ void expect_loops_agree(bool two_spacings, int threads, Forms forms = {}) {
                                   << static_cast<int>(forms.density) << ", energy form "
                                   << static_cast<int>(forms.energy) << ", exponent "
                                   << forms.exponent);
-  ParticleStore ref = lattice(two_spacings, forms.opened);
+  ParticleStore ref = lattice(two_spacings, forms.opened, forms.cracked);
   ASSERT_GT(ref.ghosts(), 0u);
   ASSERT_EQ(uniform_resolution(ref), !two_spacings);
   SphSettings settings;
@@ -276,6 +305,25 @@ TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTheCorrectedMomentum) {
         expect_loops_agree(
             two_spacings, threads,
             {.density = DensityForm::velocity_gradient, .opened = opened, .corrected = true});
+}
+
+// Pairs cut by open matrix cracks as well as by opened interfaces, in each
+// energy form and with the corrected momentum.
+TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOpenMatrixCracks) {
+  for (bool two_spacings : {false, true})
+    for (int threads : {1, 2, 7}) {
+      for (EnergyForm energy : {EnergyForm::pair, EnergyForm::own_stress})
+        expect_loops_agree(two_spacings, threads,
+                           {.density = DensityForm::velocity_gradient,
+                            .energy = energy,
+                            .opened = true,
+                            .cracked = true});
+      expect_loops_agree(two_spacings, threads,
+                         {.density = DensityForm::velocity_gradient,
+                          .opened = true,
+                          .cracked = true,
+                          .corrected = true});
+    }
 }
 
 // The corrected pass forms each particle's bracket part from R and the mean

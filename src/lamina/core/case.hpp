@@ -198,6 +198,11 @@ struct LaminateSpec {
   /// from tension and shear, and carries compression as contact
   /// (docs/laminate.md, "Delamination that opens").
   bool delamination_opens = true;
+  /// A matrix-cracked ply particle cuts the pairs across its crack from
+  /// tension and shear, and carries compression as contact (docs/laminate.md,
+  /// "Matrix cracks that open"). An extension the paper does not have: off
+  /// by default.
+  bool matrix_cracks_open = false;
   /// The stress the criteria are judged on (FailureStress); the one default.
   FailureStress failure_stress = FailureStress::particle;
   /// A ply particle that has reached every ply mode carries

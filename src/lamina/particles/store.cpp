@@ -134,6 +134,22 @@ template void ParticleStore::copy_to_ghosts(std::vector<Sym3>&,
                                             const std::vector<MirrorPlane>&) const;
 template void ParticleStore::copy_to_ghosts(std::vector<Mat3>&,
                                             const std::vector<MirrorPlane>&) const;
+template void ParticleStore::copy_to_ghosts(std::vector<CrackSides>&,
+                                            const std::vector<MirrorPlane>&) const;
+
+void ParticleStore::copy_points_to_ghosts(std::vector<Vec3>& points,
+                                          const std::vector<MirrorPlane>& planes) const {
+  points.resize(size());
+  for (const GhostRun& run : ghost_runs_) {
+    if (run.kind != GhostSource::mirror) continue;  // remote: the halo's
+    const std::size_t first = owned_ + run.first, end = first + run.count;
+#pragma omp parallel for schedule(static)
+    for (std::size_t g = first; g < end; ++g) {
+      const GhostLink link = ghost_link[g - owned_];
+      points[g] = MirrorImage(planes, link.planes).point(points[link.source]);
+    }
+  }
+}
 
 void ParticleStore::shrink_to_fit() {
   for_each_particle_field([&](const auto& f) { (this->*f.member).shrink_to_fit(); });

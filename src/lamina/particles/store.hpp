@@ -16,11 +16,13 @@
 /// (run/particle_frames.cpp) follow from that table; a new field is its
 /// member here and its line there (docs/architecture.md, "Adding a particle field").
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 #include <tuple>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "lamina/core/tensor.hpp"
@@ -65,6 +67,54 @@ struct GhostRun {
   std::size_t count = 0;
 };
 
+/// Where the open matrix cracks beside a particle lie
+/// (laminate.matrix_cracks_open; docs/laminate.md, "Matrix cracks that
+/// open"): for each in-plane lattice axis a (0: x, 1: y) and side s (0: +,
+/// 1: -), how many rows of the particle's lattice line along a lie between
+/// it and the nearest crack plane on that side, as far as the kernel
+/// reaches (0 or 1), `none` otherwise. A cracked ply particle's crack is the
+/// plane between it and its line's neighbour on the - side of its crack
+/// normal: the particle keeps the material on its + side. `now` as the
+/// last update left it; `was` one step before, so that a pair's first step
+/// as a cut pair can be told (pair_was_cut), as laminate_tag's was-open
+/// bits do.
+struct CrackSides {
+  static constexpr std::uint8_t none = 3;
+  std::array<std::uint8_t, 4> now{none, none, none, none};  ///< [2 a + s]
+  std::array<std::uint8_t, 4> was{none, none, none, none};  ///< [2 a + s]
+  bool operator==(const CrackSides&) const = default;
+};
+template <>
+struct FieldElement<CrackSides> {  // now[0..3], was[0..3]
+  static constexpr FieldScalar scalar = FieldScalar::uint8;
+  static constexpr std::size_t components = 8;
+};
+
+/// True when an open matrix crack lies between particles i and j (d = X_i -
+/// X_j of their initial positions, `spacing` their mean lattice spacing), from their CrackSides
+/// rows
+/// (`ci`, `cj`: both `now` or both `was`). Along each in-plane axis the pair
+/// is delta rows apart (|d_a| / spacing to the nearest row, at most 2;
+/// pairs within half a row of one another along a are in one row); a crack
+/// plane is between them where fewer than delta rows lie between i and the
+/// crack on its side facing j, or between j and the crack on its side
+/// facing i. The same from either particle, and from a mirror image of the
+/// pair (the mirror swaps a flipped axis's sides).
+inline bool crack_cut(const std::array<std::uint8_t, 4>& ci, const std::array<std::uint8_t, 4>& cj,
+                      const Vec3& d, double spacing) {
+  for (int a = 0; a < 2; ++a) {
+    const double da = a == 0 ? d.x : d.y;
+    const double rows = std::abs(da) / spacing;
+    if (rows < 0.5) continue;
+    const int delta = rows < 1.5 ? 1 : 2;
+    const int si = da < 0.0 ? 0 : 1;  // j lies on i's + side where x_j > x_i
+    if (ci[static_cast<std::size_t>(2 * a + si)] < delta ||
+        cj[static_cast<std::size_t>(2 * a + 1 - si)] < delta)
+      return true;
+  }
+  return false;
+}
+
 /// What a mirror does to a value: built once per ghost from its planes, then
 /// applied to each of its fields. Reflections across planes normal to one
 /// axis negate that axis's components, so a direction or tensor needs only
@@ -108,6 +158,15 @@ class MirrorImage {
       for (std::size_t b = 0; b < 3; ++b)
         if (flip_[a] != flip_[b]) m.m[a][b] = -m.m[a][b];
     return m;
+  }
+  /// Crack sides: a flipped axis's + and - sides swapped.
+  CrackSides operator()(CrackSides c) const {
+    for (std::size_t a = 0; a < 2; ++a)
+      if (flip_[a]) {
+        std::swap(c.now[2 * a], c.now[2 * a + 1]);
+        std::swap(c.was[2 * a], c.was[2 * a + 1]);
+      }
+    return c;
   }
   /// A scalar or tag: the same on both sides.
   template <class T>
@@ -212,6 +271,14 @@ class ParticleStore {
   /// |div v| / (|div v| + |curl v| + 1e-4 c / h), owned and ghosts
   /// (sph/operators.hpp, balsara_factor).
   std::vector<double> viscosity_switch;
+  /// laminate.matrix_cracks_open only: where the open matrix cracks beside
+  /// each particle lie (CrackSides), owned and ghosts.
+  std::vector<CrackSides> crack_sides;
+  /// laminate.matrix_cracks_open only: the initial positions, owned and
+  /// ghosts (mirrored as points), from which crack_cut counts a pair's
+  /// rows: material rows, so that no pair leaves or joins the cut ones as
+  /// the material deforms.
+  std::vector<Vec3> crack_origin;
   /// sph.momentum = corrected only: the correction each particle's velocity
   /// gradient was taken with, M_i^-1 (the identity where M_i fell back),
   /// owned and ghosts (sph/operators.hpp, finish_velocity_gradient).
@@ -263,6 +330,10 @@ class ParticleStore {
   /// Remote ghosts are left as they are (a distributed run exchanges them).
   template <class T>
   void copy_to_ghosts(std::vector<T>& values, const std::vector<MirrorPlane>& planes) const;
+  /// copy_to_ghosts for an array of positions: each ghost's its source's
+  /// mirrored as a point (MirrorImage::point).
+  void copy_points_to_ghosts(std::vector<Vec3>& points,
+                             const std::vector<MirrorPlane>& planes) const;
 
   /// Release spare capacity left by add(), so that a built model holds only
   /// what it uses.
@@ -364,6 +435,8 @@ inline constexpr auto particle_field_table = [] {
     field(&P::judged_weight, "judged_weight", "1", {.extent = Extent::on_demand}),
     field(&P::viscosity_switch, "viscosity_switch", "1", {.extent = Extent::on_demand, .ghost = GhostCopy::value}),
     field(&P::gradient_correction, "gradient_correction", "1", {.extent = Extent::on_demand, .ghost = GhostCopy::value}),
+    field(&P::crack_sides, "crack_sides", "rows", {.extent = Extent::on_demand, .ghost = GhostCopy::value, .saved = Saved::particles}),
+    field(&P::crack_origin, "crack_origin", "m", {.extent = Extent::on_demand, .ghost = GhostCopy::point}),
       // clang-format on
   };
 }();
@@ -462,6 +535,25 @@ inline bool laminate_pair_was_cut(std::uint32_t ti, std::uint32_t tj) {
   const std::uint32_t keep = laminate_level_mask;
   return laminate_pair_cut((ti & keep) | ((ti >> 2) & (laminate_open_below | laminate_open_above)),
                            (tj & keep) | ((tj >> 2) & (laminate_open_below | laminate_open_above)));
+}
+
+/// True when the pair (i, j) of `s` is cut: by an opened interface
+/// (laminate_pair_cut) or, where the store has crack sides, by an open
+/// matrix crack (crack_cut, on the crack origins). What the reference
+/// operators and the optimised loops leave out where pairs are cut.
+inline bool pair_cut(const ParticleStore& s, std::size_t i, std::size_t j) {
+  if (laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) return true;
+  return !s.crack_sides.empty() &&
+         crack_cut(s.crack_sides[i].now, s.crack_sides[j].now,
+                   s.crack_origin[i] - s.crack_origin[j], 0.5 * (s.spacing[i] + s.spacing[j]));
+}
+
+/// pair_cut() as the tags and crack sides stood one step before.
+inline bool pair_was_cut(const ParticleStore& s, std::size_t i, std::size_t j) {
+  if (laminate_pair_was_cut(s.laminate_tag[i], s.laminate_tag[j])) return true;
+  return !s.crack_sides.empty() &&
+         crack_cut(s.crack_sides[i].was, s.crack_sides[j].was,
+                   s.crack_origin[i] - s.crack_origin[j], 0.5 * (s.spacing[i] + s.spacing[j]));
 }
 
 /// The mirror image of a point across a plane.

@@ -240,6 +240,7 @@ std::string case_in_words(const RunFolder& r) {
                         c.laminate.failure_stress == FailureStress::particle ? "particle's own"
                                                                              : "kernel-averaged");
         model += c.laminate.delamination_opens ? ", delamination opens" : "";
+        model += c.laminate.matrix_cracks_open ? ", matrix cracks open" : "";
         model += fmt::format(", delamination strengths of the {}",
                              to_string(c.laminate.delamination_strengths));
       }

@@ -50,7 +50,7 @@ const std::vector<SectionSchema>& schema() {
        false,
        {"layup", "ply_thickness", "ply_material", "interlayer_material", "interlayers", "damage",
         "nonlinear_shear", "delamination_strengths", "delamination_compression",
-        "matrix_degrades_e3_g13", "delamination_opens", "failure_stress",
+        "matrix_degrades_e3_g13", "delamination_opens", "matrix_cracks_open", "failure_stress",
         "failed_ply_compression_only", "failed_fiber_density_floor"},
        {"layup", "ply_thickness"}},
       {"output", false, {"vtk", "history", "maps", "map_times", "deformed_maps"}, {}},

@@ -221,6 +221,7 @@ void read_laminate(const Section& s, LaminateSpec& l) {
   assign(l.delamination_compression, s.boolean("delamination_compression"));
   assign(l.matrix_degrades_e3_g13, s.boolean("matrix_degrades_e3_g13"));
   assign(l.delamination_opens, s.boolean("delamination_opens"));
+  assign(l.matrix_cracks_open, s.boolean("matrix_cracks_open"));
   assign(l.failure_stress,
          s.enumeration("failure_stress", {FailureStress::particle, FailureStress::kernel_average}));
   assign(l.failed_ply_compression_only, s.boolean("failed_ply_compression_only"));

@@ -279,6 +279,7 @@ std::string write_case_toml(const Case& c, std::string_view header_comment) {
     w.flag("delamination_compression", c.laminate.delamination_compression);
     w.flag("matrix_degrades_e3_g13", c.laminate.matrix_degrades_e3_g13);
     w.flag("delamination_opens", c.laminate.delamination_opens);
+    w.flag("matrix_cracks_open", c.laminate.matrix_cracks_open);
     w.text("failure_stress", to_string(c.laminate.failure_stress));
     w.flag("failed_ply_compression_only", c.laminate.failed_ply_compression_only);
     w.flag("failed_fiber_density_floor", c.laminate.failed_fiber_density_floor);

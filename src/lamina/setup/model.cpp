@@ -101,6 +101,7 @@ Model build_model(const Case& c) {
   setup.damage = {.enabled = c.laminate.damage,
                   .nonlinear_shear = c.laminate.nonlinear_shear,
                   .delamination_opens = c.laminate.delamination_opens,
+                  .matrix_cracks_open = c.laminate.matrix_cracks_open,
                   .failure_stress = c.laminate.failure_stress};
 
   // Body 0: the projectile, moving along -z turned by the obliquity

@@ -49,7 +49,6 @@ void average_impl(const ParticleStore& s, const NeighbourList& body,
   const Vec3* pos = s.position.data();
   const double* hs = s.smoothing.data();
   const std::int32_t* mat = s.material.data();
-  const std::uint32_t* tags = cut_open_pairs ? s.laminate_tag.data() : nullptr;
   const std::uint32_t* index = body.index.data();
   const std::uint32_t* offset = body.offset.data();
   const Sym3* sig = stress.data();
@@ -75,7 +74,7 @@ void average_impl(const ParticleStore& s, const NeighbourList& body,
     for (std::uint32_t k = 0; k < p1 - p0; ++k) {
       if (w[k] == 0.0) continue;
       const std::uint32_t j = index[p0 + k];
-      if (tags && laminate_pair_cut(tags[i], tags[j])) continue;
+      if (cut_open_pairs && pair_cut(s, i, j)) continue;
       acc += (vol[j] * w[k]) * sig[j];
       wacc += vol[j] * w[k];
       if (!scatter || j >= n) continue;

@@ -26,6 +26,10 @@ Solver::Solver(SolverSetup setup, ParticleStore store, Communicator comm)
     if (backend_kind(setup_) != BackendKind::cpu)
       throw InputError(
           "a distributed run needs the cpu backend (the reference path is one process)");
+    if (setup_.damage.matrix_cracks_open)
+      throw InputError(
+          "laminate.matrix_cracks_open: not yet in a distributed run (its crack lines are not "
+          "exchanged between ranks); run the case on one rank, or set it to false");
   }
   store_.clear_ghosts();
   store_.shrink_to_fit();
@@ -93,8 +97,10 @@ Solver::Solver(SolverSetup setup, ParticleStore store, Communicator comm)
   prepare_plastic_fields(store_, setup_.materials);
   if (setup_.sph.energy == EnergyForm::strain_rate) store_.strain_power.assign(n, 0.0);
   if (setup_.damage.delamination_opens) build_opening_columns();
+  if (setup_.damage.matrix_cracks_open) build_crack_lines();
   contact_dt_ = contact_time_step();
   update_openings();
+  update_cracks();
 
   if (comm_.distributed()) {
     // Everything above was found on the whole model, the same on every
@@ -167,6 +173,88 @@ void Solver::build_opening_columns() {
     }
     opening_offset_.push_back(static_cast<std::uint32_t>(opening_member_.size()));
   }
+}
+
+void Solver::build_crack_lines() {
+  // The ply particles by their lattice cell (initial position to a quarter
+  // spacing), as build_opening_columns finds its columns.
+  const std::size_t n = store_.owned();
+  using Cell = std::tuple<std::int64_t, std::int64_t, std::int64_t>;
+  auto cell = [&](std::size_t i) {
+    const double dp = store_.spacing[i];
+    const Vec3& x = store_.initial_position[i];
+    return Cell{std::llround(4.0 * x.x / dp), std::llround(4.0 * x.y / dp),
+                std::llround(4.0 * x.z / dp)};
+  };
+  auto is_ply = [&](std::size_t i) { return store_.ply[i] >= 0 && store_.interface[i] < 0; };
+  std::map<Cell, std::uint32_t> at;
+  for (std::size_t i = 0; i < n; ++i)
+    if (is_ply(i)) at[cell(i)] = static_cast<std::uint32_t>(i);
+  crack_offset_.assign(1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!is_ply(i)) continue;
+    // The crack normal is material axis 2, in the plane across the fibre:
+    // y in a 0-degree ply, x in a 90-degree one. Another angle has no
+    // lattice line along it.
+    const double angle = store_.ply_angle[i];
+    const double folded = std::fmod(std::fmod(angle, 180.0) + 180.0, 180.0);
+    const bool zero = std::abs(folded) < 1e-6 || std::abs(folded - 180.0) < 1e-6;
+    const bool ninety = std::abs(folded - 90.0) < 1e-6;
+    if (!zero && !ninety)
+      throw InputError(fmt::format(
+          "laminate.matrix_cracks_open: ply {} lies at {} degrees; matrix cracks open only in "
+          "0 and 90 degree plies (their crack normals lie along the lattice)",
+          store_.ply[i], angle));
+    const std::size_t a = zero ? 1 : 0;
+    crack_particle_.push_back(static_cast<std::uint32_t>(i));
+    // The crack is the plane between the particle (row 0) and row -1 of its
+    // line along a (CrackSides). The rows that a pair within the support
+    // (two rows at most) can span it from, and what each records: the
+    // particle itself and row +1 on their - side (0 and 1 rows between them
+    // and the plane), rows -1 and -2 on their + side (0 and 1). The
+    // particle's own entry first: its mark (the only 0 on a - side).
+    const Cell c = cell(i);
+    auto enter = [&](std::uint32_t j, std::size_t side, std::uint8_t rows) {
+      crack_member_.push_back(j);
+      crack_slot_.push_back(static_cast<std::uint8_t>(2 * a + side));
+      crack_rows_.push_back(rows);
+    };
+    enter(static_cast<std::uint32_t>(i), 1, 0);
+    for (const std::int64_t k : {1, -1, -2}) {
+      Cell m = c;
+      (a == 0 ? std::get<0>(m) : std::get<1>(m)) += 4 * k;
+      const auto it = at.find(m);
+      if (it == at.end()) continue;
+      const std::uint32_t j = it->second;
+      // (Another material beyond the ply's edge is not its line.)
+      if (store_.material[j] != store_.material[i]) continue;
+      enter(j, k > 0 ? 1 : 0, static_cast<std::uint8_t>(k > 0 ? 1 : -k - 1));
+    }
+    crack_offset_.push_back(static_cast<std::uint32_t>(crack_member_.size()));
+  }
+  store_.crack_sides.assign(n, CrackSides{});
+}
+
+void Solver::update_cracks() {
+  if (!setup_.damage.matrix_cracks_open) return;
+  std::vector<CrackSides>& sides = store_.crack_sides;
+  const std::size_t n = store_.owned();
+  for (std::size_t i = 0; i < n; ++i) sides[i].was = sides[i].now;
+  for (std::size_t k = 0; k < crack_particle_.size(); ++k) {
+    const std::uint32_t p = crack_particle_[k];
+    const std::uint32_t first = crack_offset_[k];
+    // Entered once: the particle's own - side at 0 rows is its crack's mark.
+    // Matrix cracking is permanent (docs/physics.md 5).
+    if (sides[p].now[crack_slot_[first]] == 0) continue;
+    if (!(store_.damage[p] & DamageMode::matrix_cracking)) continue;
+    for (std::uint32_t q = first; q < crack_offset_[k + 1]; ++q) {
+      std::uint8_t& rows = sides[crack_member_[q]].now[crack_slot_[q]];
+      rows = std::min(rows, crack_rows_[q]);
+    }
+    cracks_open_ = true;
+  }
+  if (cracks_open_) cut_open_pairs_ = true;
+  store_.copy_to_ghosts(sides, setup_.planes);
 }
 
 void Solver::regroup() {
@@ -273,7 +361,8 @@ double Solver::contact_time_step() const {
   }
   // (Springs act between bodies, and across opened interfaces within one.)
   // (A rigid wall's spring on a particle has the pair spring's omega: RigidWall.)
-  if (bodies.size() < 2 && opening_interlayer_.empty() && !setup_.wall.present)
+  if (bodies.size() < 2 && opening_interlayer_.empty() && !setup_.damage.matrix_cracks_open &&
+      !setup_.wall.present)
     return std::numeric_limits<double>::max();
   for (double m : plane_wave_modulus_) mod = std::max(mod, m);
   const double k = setup_.contact.stiffness * mod * setup_.contact.distance_ratio * dpmax;
@@ -288,6 +377,12 @@ void Solver::rebuild_neighbours() {
     regroup();
   }
   backend_->build_neighbours(store_, setup_.planes, ghost_range_, criteria_, lists_, domain_.get());
+  // The new ghosts' crack sides and origins, from their sources.
+  if (setup_.damage.matrix_cracks_open) {
+    store_.crack_origin.assign(store_.initial_position.begin(), store_.initial_position.end());
+    store_.copy_points_to_ghosts(store_.crack_origin, setup_.planes);
+    store_.copy_to_ghosts(store_.crack_sides, setup_.planes);
+  }
   store_.reference_position.assign(store_.position.begin(),
                                    store_.position.begin() + static_cast<long>(store_.owned()));
   ++rebuilds_;
@@ -565,6 +660,7 @@ void Solver::step_impl(double dt) {
   lap(phases_.gradient);
   update_materials(dt);
   update_openings();
+  update_cracks();
   lap(phases_.material);
 
   // Forces at n+1, with the velocity predicted to n+1 for viscosity and

@@ -43,6 +43,13 @@ struct DamageSettings {
   /// opens"; particles/store.hpp, laminate_tag).
   bool delamination_opens =
       LaminateSpec{}.delamination_opens;  ///< the case's default, in one place
+  /// A matrix-cracked ply particle cuts the pairs that couple the material
+  /// across its crack (its lattice line along the crack normal, material
+  /// axis 2) from the gradient and the momentum equation, and the cut pairs
+  /// push as contact (docs/laminate.md, "Matrix cracks that open";
+  /// particles/store.hpp, CrackSides). 0 and 90 degree plies, one process.
+  bool matrix_cracks_open =
+      LaminateSpec{}.matrix_cracks_open;  ///< the case's default, in one place
   /// The stress the criteria are judged on: the particle's own, or the
   /// Shepard average of the trial stress over its same-material neighbours
   /// (solver/failure_stress.hpp); the degradation acts on the particle's own
@@ -253,6 +260,14 @@ class Solver {
   /// For delamination_opens: link each interlayer particle to the ply
   /// particles of its lattice column within the kernel's reach (once).
   void build_opening_columns();
+  /// For matrix_cracks_open: link each 0 or 90 degree ply particle to the
+  /// particles of its lattice line along its crack normal within the
+  /// kernel's reach (once); InputError for a ply of another angle.
+  void build_crack_lines();
+  /// Last step's crack sides become `was`; every newly matrix-cracked ply
+  /// particle's crack is entered in its line's crack sides, and they are
+  /// copied to the mirror ghosts (CrackSides).
+  void update_cracks();
   /// Set the laminate_tag bits of every newly delaminated interlayer
   /// particle and of its column (particles/store.hpp), and whether the pair
   /// loops must cut pairs.
@@ -335,6 +350,16 @@ class Solver {
   std::size_t open_interlayers_ = 0;
   std::vector<std::uint32_t> fresh_;  ///< particles whose open bits the last update set
   std::vector<std::uint32_t> cut_pairs_;
+  // Matrix cracks that open (docs/laminate.md): the ply particles that may
+  // crack, each one's line members (CSR, offsets per particle; the first
+  // entry is the particle itself), the CrackSides slot (2 a + side) and rows
+  // each member takes when it cracks; whether any crack is open.
+  std::vector<std::uint32_t> crack_particle_;
+  std::vector<std::uint32_t> crack_offset_;
+  std::vector<std::uint32_t> crack_member_;
+  std::vector<std::uint8_t> crack_slot_;
+  std::vector<std::uint8_t> crack_rows_;
+  bool cracks_open_ = false;
   double damage_released_ = 0.0;  ///< J, complementary energy removed by stress zeroing
   PhaseTimes phases_;
 };

@@ -266,7 +266,11 @@ void Solver::restore_state(const SolverState& state) {
   for (const std::uint32_t p : opening_interlayer_)
     open += (store_.laminate_tag[p] & laminate_open_below) != 0;
   open_interlayers_ = open;
-  cut_open_pairs_ = open > 0;
+  // An open crack leaves 0 rows on a side of its particle (CrackSides).
+  cracks_open_ = false;
+  for (const CrackSides& c : store_.crack_sides)
+    for (const std::uint8_t rows : c.now) cracks_open_ = cracks_open_ || rows == 0;
+  cut_open_pairs_ = open > 0 || cracks_open_;
 }
 
 }  // namespace lamina

@@ -30,7 +30,7 @@ void for_each_pair_in_support(const ParticleStore& s, const NeighbourList& body,
     const double r = norm(dx);
     const double h = pair_terms::mean(hi, s.smoothing[j]);
     if (r >= Kernel::support * h || r == 0.0) continue;
-    if (cut_open_pairs && laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+    if (cut_open_pairs && pair_cut(s, i, j)) continue;
     fn(j, dx, r, h);
   }
 }
@@ -315,13 +315,14 @@ void collect_cut_pairs(const ParticleStore& s, const NeighbourList& body,
   out.clear();
   const std::size_t n = s.owned();
   for (std::size_t i = 0; i < n; ++i) {
-    for_each_pair_in_support<Kernel>(
-        s, body, i, false, [&](std::uint32_t j, const Vec3&, double, double) {
-          // Each pair once (a half list has only these), and only the cut ones.
-          if (j <= i || !laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) return;
-          out.push_back(static_cast<std::uint32_t>(i));
-          out.push_back(j);
-        });
+    for_each_pair_in_support<Kernel>(s, body, i, false,
+                                     [&](std::uint32_t j, const Vec3&, double, double) {
+                                       // Each pair once (a half list has only these), and only the
+                                       // cut ones.
+                                       if (j <= i || !pair_cut(s, i, j)) return;
+                                       out.push_back(static_cast<std::uint32_t>(i));
+                                       out.push_back(j);
+                                     });
   }
 }
 
@@ -348,7 +349,7 @@ bool shrink_interface_rest_shares(ParticleStore& s, const std::vector<std::uint3
   bool shrunk = false;
   for (std::size_t q = 0; q + 1 < pairs.size(); q += 2) {
     const std::size_t i = pairs[q], j = pairs[q + 1];
-    if (laminate_pair_was_cut(s.laminate_tag[i], s.laminate_tag[j])) continue;
+    if (pair_was_cut(s, i, j)) continue;
     const double r = norm(s.position[i] - s.position[j]);
     const double full = ratio * 0.5 * (s.spacing[i] + s.spacing[j]);
     if (r >= full) continue;

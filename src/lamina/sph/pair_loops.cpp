@@ -141,6 +141,22 @@ inline void await_halo(const HaloArrival& halo, bool wait) {
 #pragma omp barrier
 }
 
+/// The pairs left out where interfaces have opened or matrix cracks open
+/// (pair_cut, particles/store.hpp): the arrays it reads, tags null where no
+/// pair is cut, cracks null where no crack opens.
+struct PairCuts {
+  const std::uint32_t* tags = nullptr;
+  const CrackSides* cracks = nullptr;
+  const Vec3* origin = nullptr;
+  const double* spacing = nullptr;
+};
+
+PairCuts pair_cuts(const ParticleStore& s, bool cut_open_pairs) {
+  if (!cut_open_pairs) return {};
+  if (s.crack_sides.empty()) return {.tags = s.laminate_tag.data()};
+  return {s.laminate_tag.data(), s.crack_sides.data(), s.crack_origin.data(), s.spacing.data()};
+}
+
 /// The pairs of one row within the support, as arrays (structure of arrays
 /// over the row's pairs). Gathering them first, branch-free, lets the square
 /// root, the divisions and the kernel polynomial of every pair run as SIMD
@@ -173,8 +189,8 @@ struct RowPairs {
   /// The list entries [p0, p1) of row i that are pairs (0 < r < 2 h_ij),
   /// packed into j, dx, dy, dz, r2 and h in list order after the `m` already
   /// there; returns the count then.
-  /// With `tags` (laminate tags, when some interface has opened), pairs that
-  /// laminate_pair_cut() cuts are left out, and appended to `cut` as (i, j)
+  /// With `cuts` (when some interface has opened or a matrix crack opens),
+  /// pairs that pair_cut() cuts are left out, and appended to `cut` as (i, j)
   /// when it is given.
   /// The entries go simd::width at a time: their positions gathered, d, r^2
   /// and h_ij as SIMD lanes, and the pairs among them packed to the front
@@ -192,13 +208,13 @@ struct RowPairs {
   template <class Kernel, bool Uniform, Packing P>
   std::size_t compact(std::size_t i, std::uint32_t p0, std::uint32_t p1, const std::uint32_t* index,
                       const Vec3* pos, const double* hs, const PairKernel& uniform,
-                      const std::uint32_t* tags, std::vector<std::uint32_t>* cut,
-                      std::uint8_t* row_bits, std::size_t m) {
+                      const PairCuts& cuts, std::vector<std::uint32_t>* cut, std::uint8_t* row_bits,
+                      std::size_t m) {
     using simd::Doubles;
     constexpr std::uint32_t lanes = simd::width;
     const Vec3 xi = pos[i];
     const double hi = hs[i];
-    const std::uint32_t ti = tags ? tags[i] : 0;
+    const std::uint32_t ti = cuts.tags ? cuts.tags[i] : 0;
     alignas(sizeof(std::uint32_t) * lanes) std::uint32_t jv[lanes];
     // Lanes past the end take particle i itself: at r = 0, never a pair.
     auto load_indices = [&](const std::uint32_t* from, std::size_t k, std::size_t end) {
@@ -227,7 +243,13 @@ struct RowPairs {
     auto drop_cut = [&](unsigned& keep) {
       for (unsigned rest = keep; rest; rest &= rest - 1) {
         const unsigned l = static_cast<unsigned>(__builtin_ctz(rest));
-        if (!laminate_pair_cut(ti, tags[jv[l]])) continue;
+        const std::uint32_t jl = jv[l];
+        // (The crack's test as pair_cut() takes it.)
+        if (!laminate_pair_cut(ti, cuts.tags[jl]) &&
+            !(cuts.cracks &&
+              crack_cut(cuts.cracks[i].now, cuts.cracks[jl].now, cuts.origin[i] - cuts.origin[jl],
+                        0.5 * (cuts.spacing[i] + cuts.spacing[jl]))))
+          continue;
         if (cut) {
           cut->push_back(static_cast<std::uint32_t>(i));
           cut->push_back(jv[l]);
@@ -243,7 +265,7 @@ struct RowPairs {
         const std::uint32_t q = p - p0;  // a group never spans two bytes (lanes divides 8)
         unsigned keep = (row_bits[q / 8] >> (q % 8)) & group;
         load_indices(index, p, p1);
-        if (tags) drop_cut(keep);
+        if (cuts.tags) drop_cut(keep);
         simd::compress(keep, jv, j + m);
         m += static_cast<std::size_t>(__builtin_popcount(keep));
       }
@@ -267,7 +289,7 @@ struct RowPairs {
         const std::uint32_t q = p - p0;
         row_bits[q / 8] = static_cast<std::uint8_t>(row_bits[q / 8] | keep << (q % 8));
       }
-      if (tags) drop_cut(keep);
+      if (cuts.tags) drop_cut(keep);
       simd::compress(keep, jv, j + m);
       simd::compress(keep, ddx, dx + m);
       simd::compress(keep, ddy, dy + m);
@@ -292,23 +314,23 @@ struct RowPairs {
   template <class Kernel, bool Uniform, bool ForForces, bool Shape = ForForces>
   void gather(Packing packing, std::size_t i, Entries head, Entries tail,
               const std::uint32_t* index, const Vec3* pos, const double* hs,
-              const PairKernel& uniform, const std::uint32_t* tags, std::vector<std::uint32_t>* cut,
+              const PairKernel& uniform, const PairCuts& cuts, std::vector<std::uint32_t>* cut,
               const double* rho) {
     std::size_t m = 0;
     for (const Entries& e : {head, tail}) {
       if (e.p0 == e.p1) continue;
       switch (packing) {
         case Packing::test:
-          m = compact<Kernel, Uniform, Packing::test>(i, e.p0, e.p1, index, pos, hs, uniform, tags,
+          m = compact<Kernel, Uniform, Packing::test>(i, e.p0, e.p1, index, pos, hs, uniform, cuts,
                                                       cut, e.bits, m);
           break;
         case Packing::test_and_record:
           m = compact<Kernel, Uniform, Packing::test_and_record>(i, e.p0, e.p1, index, pos, hs,
-                                                                 uniform, tags, cut, e.bits, m);
+                                                                 uniform, cuts, cut, e.bits, m);
           break;
         case Packing::recorded:
           m = compact<Kernel, Uniform, Packing::recorded>(i, e.p0, e.p1, index, pos, hs, uniform,
-                                                          tags, cut, e.bits, m);
+                                                          cuts, cut, e.bits, m);
           break;
       }
     }
@@ -407,7 +429,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
   const double* hs = s.smoothing.data();
   const double* mass = s.mass.data();
   const double* vol = volume.data();
-  const std::uint32_t* tags = scratch.cut_open_pairs ? s.laminate_tag.data() : nullptr;
+  const PairCuts cuts = pair_cuts(s, scratch.cut_open_pairs);
   const std::uint32_t* index = body.index.data();
   const std::uint32_t* offset = body.offset.data();
   // The sums, written in place: G_i into velocity_gradient, M_i into the
@@ -490,7 +512,7 @@ std::size_t gradient_impl(ParticleStore& s, const NeighbourList& body, const Sph
           const Entries piece = phase == 0 ? row_head(record, i, offset, stop, support_bits)
                                            : row_tail(record, i, offset, stop, support_bits);
           rp.template gather<Kernel, Uniform, false, Mean>(
-              record, i, piece, Entries{}, index, pos, hs, uniform_kernel, tags, nullptr, nullptr);
+              record, i, piece, Entries{}, index, pos, hs, uniform_kernel, cuts, nullptr, nullptr);
           // The mean's pair products V-less: f_ij^n (x_j - x_i) . (-grad_i W_ij)
           // = f_ij^n (-f r^2), in w (f_ij = W(r) / W(dp), as in the force loop).
           double mw = 0.0;
@@ -710,7 +732,7 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
   const double* dps = s.spacing.data();
   const double* vol = volume.data();
   const Sym3* rs = s.artificial_stress.data();
-  const std::uint32_t* tags = scratch.cut_open_pairs ? s.laminate_tag.data() : nullptr;
+  const PairCuts cuts = pair_cuts(s, scratch.cut_open_pairs);
   const std::uint32_t* index = body.index.data();
   const std::uint32_t* offset = body.offset.data();
   double* ws = weighted.data();
@@ -736,7 +758,7 @@ void artificial_stress_mean_impl(const ParticleStore& s, const NeighbourList& bo
         const double vol_i = vol[i], dpi = dps[i];
         rp.template gather<Kernel, Uniform, false>(
             packing, i, row_head(packing, i, offset, stop, support_bits),
-            row_tail(packing, i, offset, stop, support_bits), index, pos, hs, uniform_kernel, tags,
+            row_tail(packing, i, offset, stop, support_bits), index, pos, hs, uniform_kernel, cuts,
             nullptr, nullptr);
         double wi = 0.0, pi = 0.0;
         for (std::size_t k = 0; k < rp.count; ++k) {
@@ -888,7 +910,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
   if (corrected && !mean_free) scratch.zero_means.assign(total, 0.0);
   const double* means = !corrected ? nullptr : mean_free ? mean : scratch.zero_means.data();
   const Sym3* rs = s.artificial_stress.data();
-  const std::uint32_t* tags = scratch.cut_open_pairs ? s.laminate_tag.data() : nullptr;
+  const PairCuts cuts = pair_cuts(s, scratch.cut_open_pairs);
   auto& cut_pairs = scratch.cut_pairs;
   const int max_threads = omp_get_max_threads();
   cut_pairs.resize(sched.ranges() + (remote.split() ? static_cast<std::size_t>(max_threads) : 0));
@@ -960,7 +982,7 @@ void force_impl(ParticleStore& s, const NeighbourList& body, const SphSettings& 
           const Entries piece = phase == 0 ? row_head(packing, i, offset, stop, support_bits)
                                            : row_tail(packing, i, offset, stop, support_bits);
           rp.template gather<Kernel, Uniform, true>(packing, i, piece, Entries{}, index, pos, hs,
-                                                    uniform_kernel, tags, &cut_pairs[list], rho);
+                                                    uniform_kernel, cuts, &cut_pairs[list], rho);
           const std::size_t count = rp.count;
           if (!FourthPower && use_r) {
             // A general exponent: f_ij^n by pow(), for the pairs in tension only
