@@ -168,6 +168,19 @@ TEST(CaseLaminateTest, MatrixCracksStayClosedByDefaultAndCanBeOpened) {
   EXPECT_FALSE(parse_case(reference_text(), "case.toml").laminate.matrix_cracks_open);
   const Case open = expect_key_reads_back("laminate.matrix_cracks_open", "true", "1");
   EXPECT_TRUE(open.laminate.matrix_cracks_open);
+  // With cracks that open, a matrix-cracked ply particle keeps its density
+  // too (docs/laminate.md), besides the broken-fibre ones; never the epoxy.
+  const MaterialSpec& ply = open.materials.at("t700s_2521r");
+  const auto closed = make_material(ply).degradation;
+  const auto opened = make_material(ply, {.open_crack_density_floor = true}).degradation;
+  for (int f = 0; f < 32; ++f) {
+    const bool cracked = (f & DamageMode::matrix_cracking) != 0;
+    EXPECT_EQ(opened.density_floor[f], closed.density_floor[f] || cracked) << f;
+  }
+  EXPECT_FALSE(closed.density_floor[DamageMode::matrix_cracking]);
+  const auto epoxy =
+      make_material(open.materials.at("epoxy"), {.open_crack_density_floor = true}).degradation;
+  for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.density_floor[f]) << f;
 }
 
 // A crack normal off the lattice (a 45-degree ply's) has no lattice line to

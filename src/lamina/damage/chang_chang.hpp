@@ -173,6 +173,11 @@ struct Degradation {
   /// reached keeps its density at or above rho0 (or its value at failure);
   /// its stress still follows Table 4 (solver/material_update.hpp).
   bool failed_fiber_density_floor = LaminateSpec{}.failed_fiber_density_floor;
+  /// With laminate.matrix_cracks_open (not a key of its own): a matrix-cracked
+  /// ply particle, whose pairs across its crack are cut, keeps its density
+  /// at or above rho0 (or its value at cracking), as a broken-fibre one does
+  /// (docs/laminate.md, "Matrix cracks that open").
+  bool open_crack_density_floor = LaminateSpec{}.matrix_cracks_open;
 
   /// The case keys of the five factors, in this order (setup/case_schema.cpp).
   static constexpr std::array<std::string_view, 5> keys = {

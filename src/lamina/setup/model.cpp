@@ -24,7 +24,8 @@ std::int32_t material_index(std::vector<Material>& materials, const Case& c,
                            .delamination_compression = c.laminate.delamination_compression,
                            .matrix_degrades_e3_g13 = c.laminate.matrix_degrades_e3_g13,
                            .failed_ply_compression_only = c.laminate.failed_ply_compression_only,
-                           .failed_fiber_density_floor = c.laminate.failed_fiber_density_floor}));
+                           .failed_fiber_density_floor = c.laminate.failed_fiber_density_floor,
+                           .open_crack_density_floor = c.laminate.matrix_cracks_open}));
   return static_cast<std::int32_t>(materials.size() - 1);
 }
 

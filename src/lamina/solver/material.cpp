@@ -61,6 +61,7 @@ void build_orthotropic(Material& m, const OrthotropicElastic& elastic,
   factors.matrix_degrades_e3_g13 = options.matrix_degrades_e3_g13;
   factors.failed_ply_compression_only = options.failed_ply_compression_only;
   factors.failed_fiber_density_floor = options.failed_fiber_density_floor;
+  factors.open_crack_density_floor = options.open_crack_density_floor;
   // The strength model: the stiffness of every damage state, built once.
   OrthotropicStrength strength;
   strength.stiffness = degraded_stiffness_table(intact, factors);

@@ -136,6 +136,8 @@ struct DamageOptions {
   bool failed_ply_compression_only = Degradation{}.failed_ply_compression_only;
   /// Degradation::failed_fiber_density_floor (its one default is there).
   bool failed_fiber_density_floor = Degradation{}.failed_fiber_density_floor;
+  /// Degradation::open_crack_density_floor (laminate.matrix_cracks_open).
+  bool open_crack_density_floor = Degradation{}.open_crack_density_floor;
 };
 
 /// The solver's material for a spec: each parameter struct becomes its model
