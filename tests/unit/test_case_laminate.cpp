@@ -129,15 +129,20 @@ TEST(CaseLaminateTest, BrokenFibresKeepTheirDensityUnlessAskedOtherwise) {
   EXPECT_FALSE(off.laminate.failed_fiber_density_floor);
   // The material takes the choice: with it, every ply combination with a
   // fibre mode keeps its density; without it, only the fully failed ones.
+  // With matrix cracks that open (docs/laminate.md), a matrix-cracked one too.
   const MaterialSpec& ply = off.materials.at("t700s_2521r");
   const auto on = make_material(ply).degradation;
   const auto without = make_material(ply, {.failed_fiber_density_floor = false}).degradation;
+  const auto opened = make_material(ply, {.open_crack_density_floor = true}).degradation;
   for (int f = 0; f < 32; ++f) {
     const bool fibre = (f & (DamageMode::fiber_tension | DamageMode::fiber_compression)) != 0;
+    const bool cracked = (f & DamageMode::matrix_cracking) != 0;
     EXPECT_EQ(on.density_floor[f], fibre) << f;
     EXPECT_EQ(without.density_floor[f], fully_failed_ply(static_cast<std::uint8_t>(f))) << f;
+    EXPECT_EQ(opened.density_floor[f], fibre || cracked) << f;
   }
-  const auto epoxy = make_material(off.materials.at("epoxy")).degradation;
+  const auto epoxy =
+      make_material(off.materials.at("epoxy"), {.open_crack_density_floor = true}).degradation;
   for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.density_floor[f]) << f;
 }
 
@@ -168,23 +173,8 @@ TEST(CaseLaminateTest, MatrixCracksStayClosedByDefaultAndCanBeOpened) {
   EXPECT_FALSE(parse_case(reference_text(), "case.toml").laminate.matrix_cracks_open);
   const Case open = expect_key_reads_back("laminate.matrix_cracks_open", "true", "1");
   EXPECT_TRUE(open.laminate.matrix_cracks_open);
-  // With cracks that open, a matrix-cracked ply particle keeps its density
-  // too (docs/laminate.md), besides the broken-fibre ones; never the epoxy.
-  const MaterialSpec& ply = open.materials.at("t700s_2521r");
-  const auto closed = make_material(ply).degradation;
-  const auto opened = make_material(ply, {.open_crack_density_floor = true}).degradation;
-  for (int f = 0; f < 32; ++f) {
-    const bool cracked = (f & DamageMode::matrix_cracking) != 0;
-    EXPECT_EQ(opened.density_floor[f], closed.density_floor[f] || cracked) << f;
-  }
-  EXPECT_FALSE(closed.density_floor[DamageMode::matrix_cracking]);
-  const auto epoxy =
-      make_material(open.materials.at("epoxy"), {.open_crack_density_floor = true}).degradation;
-  for (int f = 0; f < 32; ++f) EXPECT_FALSE(epoxy.density_floor[f]) << f;
 }
 
-// A crack normal off the lattice (a 45-degree ply's) has no lattice line to
-// open along: the solver refuses the case, naming the key and the ply.
 TEST(CaseLaminateTest, MatrixCracksOpenOnlyInZeroAndNinetyDegreePlies) {
   const Case c = read_case(
       std::string(LAMINA_SOURCE_DIR) + "/cases/quasi-iso-cylinder.toml",
