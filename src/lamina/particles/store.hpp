@@ -102,15 +102,13 @@ struct FieldElement<CrackSides> {  // now[0..3], was[0..3]
 /// pair (the mirror swaps a flipped axis's sides).
 inline bool crack_cut(const std::array<std::uint8_t, 4>& ci, const std::array<std::uint8_t, 4>& cj,
                       const Vec3& d, double spacing) {
-  for (int a = 0; a < 2; ++a) {
+  for (std::size_t a = 0; a < 2; ++a) {
     const double da = a == 0 ? d.x : d.y;
     const double rows = std::abs(da) / spacing;
     if (rows < 0.5) continue;
     const int delta = rows < 1.5 ? 1 : 2;
-    const int si = da < 0.0 ? 0 : 1;  // j lies on i's + side where x_j > x_i
-    if (ci[static_cast<std::size_t>(2 * a + si)] < delta ||
-        cj[static_cast<std::size_t>(2 * a + 1 - si)] < delta)
-      return true;
+    const std::size_t si = da < 0.0 ? 0 : 1;  // j lies on i's + side where x_j > x_i
+    if (ci[2 * a + si] < delta || cj[2 * a + 1 - si] < delta) return true;
   }
   return false;
 }
