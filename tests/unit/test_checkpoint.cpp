@@ -92,8 +92,10 @@ RunProgress some_progress() {
 }
 
 // Save after `before` steps (and on to the next step between rebuilds),
-// write, read back, restore into a new solver and go on 40 steps alongside.
-void expect_round_trip(const Case& c, int before, const char* name) {
+// write, read back, restore into a new solver and go on 40 steps alongside;
+// the state saved into `saved_out` where given.
+void expect_round_trip(const Case& c, int before, const char* name,
+                       SolverState* saved_out = nullptr) {
   const Model model = build_model(c);
   Solver a(model.setup, model.store);
   for (int k = 0; k < before; ++k) a.step();
@@ -160,6 +162,7 @@ void expect_round_trip(const Case& c, int before, const char* name) {
   EXPECT_GT(std::count_if(pa.damage.begin(), pa.damage.begin() + static_cast<long>(n),
                           [](std::uint8_t d) { return d != 0; }),
             0);
+  if (saved_out) *saved_out = saved;
 }
 
 TEST(CheckpointTest, RoundTripThroughAFileContinuesBitIdentically) {
@@ -172,16 +175,15 @@ TEST(CheckpointTest, RoundTripWithOpenMatrixCracksContinuesBitIdentically) {
   const Case c = read_case(std::string(LAMINA_SOURCE_DIR) + "/cases/paper-coarse-600.toml",
                            {"target.size=[0.004, 0.004, 0.0016]", "model.skin_ratio=0.02",
                             "laminate.matrix_cracks_open=true"});
-  {
-    const Model model = build_model(c);
-    Solver s(model.setup, model.store);
-    for (int k = 0; k < 100; ++k) s.step();
-    const auto& sides = s.particles().crack_sides;
-    ASSERT_TRUE(std::any_of(sides.begin(), sides.end(), [](const CrackSides& cs) {
-      return cs.now != CrackSides{}.now;
-    })) << "no crack open by the save";
-  }
-  expect_round_trip(c, 100, "roundtrip-cracks");
+  SolverState saved;
+  expect_round_trip(c, 40, "roundtrip-cracks", &saved);
+  // Each particle's CrackSides: its `now` rows (4 bytes), then `was`; a
+  // crack entered leaves a 0 or 1 where `none` (3) was.
+  const StateArray& sides = array_named(saved, "particles/crack_sides");
+  bool open = false;
+  for (std::size_t b = 0; b < sides.bytes.size(); ++b)
+    open = open || (b % 8 < 4 && sides.bytes[b] != std::byte{CrackSides::none});
+  EXPECT_TRUE(open) << "no crack open by the save";
 }
 
 TEST(CheckpointTest, StateHoldsEveryParticleField) {

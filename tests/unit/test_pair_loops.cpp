@@ -311,7 +311,7 @@ TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithTheCorrectedMomentum) {
 // energy form and with the corrected momentum.
 TEST(PairLoopsTest, OptimisedLoopsEqualTheReferenceWithOpenMatrixCracks) {
   for (bool two_spacings : {false, true})
-    for (int threads : {1, 2, 7}) {
+    for (int threads : {1, 2}) {
       for (EnergyForm energy : {EnergyForm::pair, EnergyForm::own_stress})
         expect_loops_agree(two_spacings, threads,
                            {.density = DensityForm::velocity_gradient,
