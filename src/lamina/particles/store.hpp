@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string_view>
 #include <tuple>
 #include <type_traits>
@@ -83,6 +84,13 @@ struct CrackSides {
   std::array<std::uint8_t, 4> now{none, none, none, none};  ///< [2 a + s]
   std::array<std::uint8_t, 4> was{none, none, none, none};  ///< [2 a + s]
   bool operator==(const CrackSides&) const = default;
+  /// True when some crack plane is recorded (a pair of two particles
+  /// without one is never cut by a crack): one compare of the four rows.
+  bool any_now() const {
+    std::uint32_t rows = 0;
+    std::memcpy(&rows, now.data(), sizeof rows);
+    return rows != 0x03030303u;
+  }
 };
 template <>
 struct FieldElement<CrackSides> {  // now[0..3], was[0..3]

@@ -215,6 +215,7 @@ struct RowPairs {
     const Vec3 xi = pos[i];
     const double hi = hs[i];
     const std::uint32_t ti = cuts.tags ? cuts.tags[i] : 0;
+    const bool crack_i = cuts.cracks && cuts.cracks[i].any_now();
     alignas(sizeof(std::uint32_t) * lanes) std::uint32_t jv[lanes];
     // Lanes past the end take particle i itself: at r = 0, never a pair.
     auto load_indices = [&](const std::uint32_t* from, std::size_t k, std::size_t end) {
@@ -244,9 +245,10 @@ struct RowPairs {
       for (unsigned rest = keep; rest; rest &= rest - 1) {
         const unsigned l = static_cast<unsigned>(__builtin_ctz(rest));
         const std::uint32_t jl = jv[l];
-        // (The crack's test as pair_cut() takes it.)
+        // (The crack's test as pair_cut() takes it, skipped where neither
+        // particle has a crack plane beside it: it would find none.)
         if (!laminate_pair_cut(ti, cuts.tags[jl]) &&
-            !(cuts.cracks &&
+            !(cuts.cracks && (crack_i || cuts.cracks[jl].any_now()) &&
               crack_cut(cuts.cracks[i].now, cuts.cracks[jl].now, cuts.origin[i] - cuts.origin[jl],
                         0.5 * (cuts.spacing[i] + cuts.spacing[jl]))))
           continue;
