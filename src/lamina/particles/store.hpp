@@ -99,15 +99,14 @@ struct FieldElement<CrackSides> {  // now[0..3], was[0..3]
 };
 
 /// True when an open matrix crack lies between particles i and j (d = X_i -
-/// X_j of their initial positions, `spacing` their mean lattice spacing), from their CrackSides
-/// rows
-/// (`ci`, `cj`: both `now` or both `was`). Along each in-plane axis the pair
-/// is delta rows apart (|d_a| / spacing to the nearest row, at most 2;
-/// pairs within half a row of one another along a are in one row); a crack
-/// plane is between them where fewer than delta rows lie between i and the
-/// crack on its side facing j, or between j and the crack on its side
-/// facing i. The same from either particle, and from a mirror image of the
-/// pair (the mirror swaps a flipped axis's sides).
+/// X_j of their initial positions, `spacing` their mean lattice spacing),
+/// from their CrackSides rows (`ci`, `cj`: both `now` or both `was`). Along
+/// each in-plane axis the pair is delta rows apart (|d_a| / spacing to the
+/// nearest row, at most 2; pairs within half a row of one another along a
+/// are in one row); a crack plane is between them where fewer than delta
+/// rows lie between i and the crack on its side facing j, or between j and
+/// the crack on its side facing i. The same from either particle, and from
+/// a mirror image of the pair (the mirror swaps a flipped axis's sides).
 inline bool crack_cut(const std::array<std::uint8_t, 4>& ci, const std::array<std::uint8_t, 4>& cj,
                       const Vec3& d, double spacing) {
   for (std::size_t a = 0; a < 2; ++a) {
