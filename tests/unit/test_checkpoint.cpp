@@ -177,12 +177,14 @@ TEST(CheckpointTest, RoundTripWithOpenMatrixCracksContinuesBitIdentically) {
                             "laminate.matrix_cracks_open=true"});
   SolverState saved;
   expect_round_trip(c, 40, "roundtrip-cracks", &saved);
-  // Each particle's CrackSides: its `now` rows (4 bytes), then `was`; a
-  // crack entered leaves a 0 or 1 where `none` (3) was.
+  // The saved crack sides, particle by particle (the array is their bytes).
   const StateArray& sides = array_named(saved, "particles/crack_sides");
   bool open = false;
-  for (std::size_t b = 0; b < sides.bytes.size(); ++b)
-    open = open || (b % 8 < 4 && sides.bytes[b] != std::byte{CrackSides::none});
+  for (std::size_t b = 0; b + sizeof(CrackSides) <= sides.bytes.size(); b += sizeof(CrackSides)) {
+    CrackSides c;
+    std::memcpy(&c, sides.bytes.data() + b, sizeof c);
+    open = open || c.any_now();
+  }
   EXPECT_TRUE(open) << "no crack open by the save";
 }
 

@@ -29,12 +29,13 @@ CrackSides sides_of_row(int row, int cracked = 0) {
 }
 
 TEST(CrackCutTest, CutsThePairsAcrossTheCrackPlaneAndNoOthers) {
-  // Pairs within the support (two rows), also offset along x and z.
-  for (int ri = -3; ri <= 3; ++ri)
-    for (int rj = -3; rj <= 3; ++rj)
+  // Pairs within the support (two rows at the default h = 1.2 dp, four at
+  // the largest, model.smoothing_ratio = 2), also offset along x and z.
+  for (int ri = -5; ri <= 5; ++ri)
+    for (int rj = -5; rj <= 5; ++rj)
       for (int ox : {-1, 0, 2})
         for (int oz : {0, 1}) {
-          if (ri == rj || std::abs(ri - rj) > 2) continue;
+          if (ri == rj || std::abs(ri - rj) > 4) continue;
           const Vec3 d{-ox * dp, (ri - rj) * dp, oz * dp};  // x_i - x_j
           const bool across = (ri < 0) != (rj < 0);
           const CrackSides ci = sides_of_row(ri), cj = sides_of_row(rj);

@@ -72,12 +72,11 @@ struct GhostRun {
 /// (laminate.matrix_cracks_open; docs/laminate.md, "Matrix cracks that
 /// open"): for each in-plane lattice axis a (0: x, 1: y) and side s (0: +,
 /// 1: -), how many rows of the particle's lattice line along a lie between
-/// it and the nearest crack plane on that side, as far as the kernel
-/// reaches (0 or 1), `none` otherwise. A cracked ply particle's crack is the
-/// plane between it and its line's neighbour on the - side of its crack
-/// normal: the particle keeps the material on its + side. `now` as the
-/// last update left it; `was` one step before, so that a pair's first step
-/// as a cut pair can be told (pair_was_cut), as laminate_tag's was-open
+/// it and the nearest crack plane on that side, 0 or 1, `none` otherwise
+/// (crack_cut says why two rows each side of a plane are enough). A cracked ply particle's crack is
+/// the plane between it and its line's neighbour on the - side of its crack normal: the particle
+/// keeps the material on its + side. `now` as the last update left it; `was` one step before, so
+/// that a pair's first step as a cut pair can be told (pair_was_cut), as laminate_tag's was-open
 /// bits do.
 struct CrackSides {
   static constexpr std::uint8_t none = 3;
@@ -107,6 +106,9 @@ struct FieldElement<CrackSides> {  // now[0..3], was[0..3]
 /// rows lie between i and the crack on its side facing j, or between j and
 /// the crack on its side facing i. The same from either particle, and from
 /// a mirror image of the pair (the mirror swaps a flipped axis's sides).
+/// A pair across a plane that spans at most four rows (the support of the
+/// largest model.smoothing_ratio, 2, is four spacings) has an end within
+/// the two rows either side of it, which holds the plane's record.
 inline bool crack_cut(const std::array<std::uint8_t, 4>& ci, const std::array<std::uint8_t, 4>& cj,
                       const Vec3& d, double spacing) {
   for (std::size_t a = 0; a < 2; ++a) {
@@ -118,6 +120,16 @@ inline bool crack_cut(const std::array<std::uint8_t, 4>& ci, const std::array<st
     if (ci[2 * a + si] < delta || cj[2 * a + 1 - si] < delta) return true;
   }
   return false;
+}
+
+/// crack_cut() of the pair (i, j) of arrays laid out as a store's (crack
+/// sides, crack origins, spacings), on the rows `rows` (&CrackSides::now or
+/// ::was): the one form of the test, for pair_cut() and the optimised loops.
+inline bool crack_pair_cut(const CrackSides* sides, const Vec3* origin, const double* spacing,
+                           std::size_t i, std::size_t j,
+                           std::array<std::uint8_t, 4> CrackSides::*rows) {
+  return crack_cut(sides[i].*rows, sides[j].*rows, origin[i] - origin[j],
+                   0.5 * (spacing[i] + spacing[j]));
 }
 
 /// What a mirror does to a value: built once per ghost from its planes, then
@@ -548,17 +560,15 @@ inline bool laminate_pair_was_cut(std::uint32_t ti, std::uint32_t tj) {
 /// operators and the optimised loops leave out where pairs are cut.
 inline bool pair_cut(const ParticleStore& s, std::size_t i, std::size_t j) {
   if (laminate_pair_cut(s.laminate_tag[i], s.laminate_tag[j])) return true;
-  return !s.crack_sides.empty() &&
-         crack_cut(s.crack_sides[i].now, s.crack_sides[j].now,
-                   s.crack_origin[i] - s.crack_origin[j], 0.5 * (s.spacing[i] + s.spacing[j]));
+  return !s.crack_sides.empty() && crack_pair_cut(s.crack_sides.data(), s.crack_origin.data(),
+                                                  s.spacing.data(), i, j, &CrackSides::now);
 }
 
 /// pair_cut() as the tags and crack sides stood one step before.
 inline bool pair_was_cut(const ParticleStore& s, std::size_t i, std::size_t j) {
   if (laminate_pair_was_cut(s.laminate_tag[i], s.laminate_tag[j])) return true;
-  return !s.crack_sides.empty() &&
-         crack_cut(s.crack_sides[i].was, s.crack_sides[j].was,
-                   s.crack_origin[i] - s.crack_origin[j], 0.5 * (s.spacing[i] + s.spacing[j]));
+  return !s.crack_sides.empty() && crack_pair_cut(s.crack_sides.data(), s.crack_origin.data(),
+                                                  s.spacing.data(), i, j, &CrackSides::was);
 }
 
 /// The mirror image of a point across a plane.

@@ -208,8 +208,8 @@ void Solver::build_crack_lines() {
     const std::size_t a = zero ? 1 : 0;
     crack_particle_.push_back(static_cast<std::uint32_t>(i));
     // The crack is the plane between the particle (row 0) and row -1 of its
-    // line along a (CrackSides). The rows that a pair within the support
-    // (two rows at most) can span it from, and what each records: the
+    // line along a (CrackSides). The rows that record it (crack_cut: every
+    // pair across it within the support has an end among them), and what: the
     // particle itself and row +1 on their - side (0 and 1 rows between them
     // and the plane), rows -1 and -2 on their + side (0 and 1). The
     // particle's own entry first: its mark (the only 0 on a - side).

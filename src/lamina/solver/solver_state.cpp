@@ -266,10 +266,9 @@ void Solver::restore_state(const SolverState& state) {
   for (const std::uint32_t p : opening_interlayer_)
     open += (store_.laminate_tag[p] & laminate_open_below) != 0;
   open_interlayers_ = open;
-  // An open crack leaves 0 rows on a side of its particle (CrackSides).
-  cracks_open_ = false;
-  for (const CrackSides& c : store_.crack_sides)
-    for (const std::uint8_t rows : c.now) cracks_open_ = cracks_open_ || rows == 0;
+  // An open crack leaves its record in its line's crack sides.
+  cracks_open_ = std::any_of(store_.crack_sides.begin(), store_.crack_sides.end(),
+                             [](const CrackSides& c) { return c.any_now(); });
   cut_open_pairs_ = open > 0 || cracks_open_;
 }
 

@@ -315,14 +315,13 @@ void collect_cut_pairs(const ParticleStore& s, const NeighbourList& body,
   out.clear();
   const std::size_t n = s.owned();
   for (std::size_t i = 0; i < n; ++i) {
-    for_each_pair_in_support<Kernel>(s, body, i, false,
-                                     [&](std::uint32_t j, const Vec3&, double, double) {
-                                       // Each pair once (a half list has only these), and only the
-                                       // cut ones.
-                                       if (j <= i || !pair_cut(s, i, j)) return;
-                                       out.push_back(static_cast<std::uint32_t>(i));
-                                       out.push_back(j);
-                                     });
+    // Each pair once (a half list has only these), and only the cut ones.
+    auto keep_cut = [&](std::uint32_t j, const Vec3&, double, double) {
+      if (j <= i || !pair_cut(s, i, j)) return;
+      out.push_back(static_cast<std::uint32_t>(i));
+      out.push_back(j);
+    };
+    for_each_pair_in_support<Kernel>(s, body, i, false, keep_cut);
   }
 }
 

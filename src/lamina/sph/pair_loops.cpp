@@ -249,8 +249,7 @@ struct RowPairs {
         // particle has a crack plane beside it: it would find none.)
         if (!laminate_pair_cut(ti, cuts.tags[jl]) &&
             !(cuts.cracks && (crack_i || cuts.cracks[jl].any_now()) &&
-              crack_cut(cuts.cracks[i].now, cuts.cracks[jl].now, cuts.origin[i] - cuts.origin[jl],
-                        0.5 * (cuts.spacing[i] + cuts.spacing[jl]))))
+              crack_pair_cut(cuts.cracks, cuts.origin, cuts.spacing, i, jl, &CrackSides::now)))
           continue;
         if (cut) {
           cut->push_back(static_cast<std::uint32_t>(i));
